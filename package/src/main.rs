@@ -37,12 +37,12 @@ const MODELS: &[ModelSpec] = &[
     },
     ModelSpec {
         package: "limb",
-        table: "limb/modelDescription/Limb.toml",
+        table: "models/limb/modelDescription/Limb.toml",
         cdylib: "libLimb.so",
     },
     ModelSpec {
         package: "load",
-        table: "load/modelDescription/HangingLoad.toml",
+        table: "models/hanging-load/modelDescription/HangingLoad.toml",
         cdylib: "libHangingLoad.so",
     },
 ];

@@ -7,7 +7,7 @@ use std::path::PathBuf;
 /// it has not been built; panics instead when HILLMUSCLE_REQUIRE_FMU is set.
 pub fn hill_muscle_fmu(version: u32) -> Option<PathBuf> {
     let p = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("..")
+        .join("../..")
         .join("target/fmu")
         .join(format!("fmi{version}"))
         .join("HillMuscle.fmu");

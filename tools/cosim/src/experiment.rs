@@ -261,7 +261,7 @@ fn scenario_dir(arg: Option<&Path>) -> PathBuf {
     if local.is_dir() {
         return local;
     }
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../scenarios")
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../scenarios")
 }
 
 /// `cosim experiment NAME`.

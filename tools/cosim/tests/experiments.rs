@@ -14,7 +14,7 @@ fn fmus_present() -> bool {
     if common::hill_muscle_fmu(2).is_none() || common::hill_muscle_fmu(3).is_none() {
         return false;
     }
-    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../target/fmu");
+    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../target/fmu");
     for v in ["fmi2", "fmi3"] {
         for m in ["Limb", "HangingLoad"] {
             let p = dir.join(v).join(format!("{m}.fmu"));
@@ -35,7 +35,7 @@ fn fmus_present() -> bool {
 
 /// Runs `cosim experiment NAME --out-dir OUT`; returns stdout (the summary).
 fn experiment(name: &str, out: &Path, fmi: u32) -> String {
-    let scenarios = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../scenarios");
+    let scenarios = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../scenarios");
     let o = Command::new(env!("CARGO_BIN_EXE_cosim"))
         .args(["experiment", name, "--fmi", &fmi.to_string(), "--out-dir"])
         .arg(out)

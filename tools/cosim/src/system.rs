@@ -1,6 +1,6 @@
 //! System files for `cosim run`: several FMUs, parameters, connections, input tables,
 //! output selection and the run settings, in TOML. Relative paths are relative to the
-//! system file's directory. See `harness/examples/*.toml` and docs/harness.md.
+//! system file's directory. See `scenarios/*.toml` and docs/harness.md.
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};

@@ -1,7 +1,7 @@
 //! RHS evaluations, Jacobians and rejections per communication step of the HillMuscle
 //! model (through the Model trait, no FMI), for the sinusoidal stretch
 //! L = L0 + 0.05 LMopt sin(2 pi t) with the rate input, a = 1, 1 s.
-//! Run: cargo run --release --example solver_work
+//! Run: cargo run --release -p bench --example solver_work
 use fmu_export::{Log, Model};
 use HillMuscle::{vr, HillMuscle as Muscle};
 

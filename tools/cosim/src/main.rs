@@ -114,7 +114,7 @@ struct SimulateArgs {
 
 #[derive(Args, Debug)]
 struct RunArgs {
-    /// The system file (TOML; see harness/examples/ and docs/harness.md).
+    /// The system file (TOML; see scenarios/ and docs/harness.md).
     system: PathBuf,
     /// Result CSV (overrides the file's [output] file; default: <system>_out.csv).
     #[arg(long)]

@@ -15,12 +15,12 @@
 //! prints the integrator work per step (steps, rejected, RHS, Jacobians), parsed from
 //! the `logSolver` messages.
 //!
-//! Run: `cargo bench -p hill-muscle --bench do_step` (after
+//! Run: `cargo bench -p bench --bench do_step` (after
 //! `cargo run --release -p package` for the `fmu` path).
 
 #![allow(non_snake_case)]
 
-#[path = "../tests/common/mod.rs"]
+#[path = "../../tests/common/mod.rs"]
 mod common;
 
 use std::ffi::{c_char, c_int, c_void, CString};

@@ -152,8 +152,8 @@ fn system_file_example_runs() {
     if common::hill_muscle_fmu(2).is_none() || common::hill_muscle_fmu(3).is_none() {
         return;
     }
-    let ex =
-        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/twitch_elastic_rigid.toml");
+    let ex = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../scenarios/twitch-elastic-rigid.toml");
     let sys = System::read(&ex).unwrap();
     let mut m = sys.build(None).unwrap();
     let t = m.run().unwrap();
@@ -185,7 +185,7 @@ fn state_rollback_reproduces_step() {
 /// fmpy's result of the same run, when python with fmpy is available.
 #[test]
 fn agrees_with_fmpy() {
-    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
     // FMPY_PYTHON overrides the project's venv interpreter.
     let py = std::env::var_os("FMPY_PYTHON")
         .map(std::path::PathBuf::from)
