@@ -1,9 +1,10 @@
-//! HillMuscle: the Hill-type musculotendon FMU. This file is the thin model layer:
-//! it maps the FMU variables (generated from `modelDescription/HillMuscle.toml`)
-//! onto the pure physics of `hill-physics`, integrates the muscle length with
-//! `stiff-ode`, and leaves every FMI concern to `fmu-export`.
+//! HillMuscle: the Hill-type musculotendon FMU. This file is the model's physics
+//! hooks: the variables, their starts, checks, get/set and the parameter part of
+//! the FMU state are generated from `modelDescription/HillMuscle.toml` (`bind`
+//! names the field of [`HillMuscle`] each variable lives in); the laws are in
+//! `hill-physics`, the integrator is `stiff-ode`, every FMI concern is `fmu-export`.
 //!
-//! Input hold (MODEL.md §3): during a step from t_k, `L(t) = totalLength +
+//! Input hold (docs/model.md §3): during a step from t_k, `L(t) = totalLength +
 //! totalLengthRate (t - t_k)` and `a` is constant; after the step `totalLength`
 //! reads back as the extrapolated `L(t_k + h)` until the master sets it again.
 #![deny(unsafe_code)]
@@ -11,32 +12,26 @@
 #![allow(non_snake_case)]
 
 use fmu_export::{
-    Experiment, Log, Model, ModelError, ModelInfo, StateError, StateReader, StateWriter, Status,
-    Tolerance, VariableInfo,
+    Causality, InputDerivatives, Integration, Log, Model, ModelError, OutputDerivatives,
+    StateError, StateReader, StateWriter, Tolerance, VariableInfo,
 };
 use hill_physics::{
-    check_param, equilibrium_muscle_length, rigid_regions, rigid_state, tendon_stiffness, Kernel,
-    MuscleState, Params, Regions, LENGTH_LIMIT, VELOCITY_LIMIT,
+    equilibrium_muscle_length, rigid_regions, rigid_state, tendon_stiffness, Kernel, MuscleState,
+    Params, Regions, LENGTH_LIMIT, VELOCITY_LIMIT,
 };
-use stiff_ode::{integrate, OdeSystem, Options, SolverState, Stats};
+use stiff_ode::{integrate, OdeSystem, Options, Stats};
 
 include!(concat!(env!("OUT_DIR"), "/model_info.rs"));
 
-/// Which tendon law is in force (`tendonModel`).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum TendonModel {
-    Elastic = 1,
-    Rigid = 2,
-}
-
-/// Where dL/dt comes from (rigid mode needs it; MODEL.md "Rigid-tendon mode").
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+/// Where dL/dt comes from (rigid mode needs it; docs/model.md §1 "Rigid-tendon mode").
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 enum RateSource {
     /// `totalLengthRate` or an FMI 2 input derivative was set: use it.
     Given,
     /// The master only ever set `totalLength`: rigid mode takes the backward
     /// difference of `totalLength` between communication points; elastic mode
     /// holds L constant within a step (zero-order hold).
+    #[default]
     Difference,
 }
 
@@ -79,14 +74,14 @@ impl OdeSystem<1> for ElasticOde {
 }
 
 /// The HillMuscle instance data: plain data, so `Clone` is the FMU state snapshot.
-#[derive(Debug, Clone)]
+/// The fields named by `bind` in the table are set, read, started and saved by the
+/// generated binding.
+#[derive(Debug, Clone, Default)]
 pub struct HillMuscle {
     params: Params,
     /// Precomputed constants of `params` (refreshed whenever a parameter is set or loaded).
     kernel: Kernel,
     tendon: TendonModel,
-    /// `relativeTolerance` parameter, and whether the user set it explicitly
-    /// (then it wins over the master's experiment tolerance).
     tolerance: Tolerance,
     /// Inputs at the current communication point.
     l: f64,
@@ -100,14 +95,12 @@ pub struct HillMuscle {
     /// Muscle length state (elastic mode).
     lm: f64,
     initialized: bool,
-    solver: SolverState,
-    last_stats: Stats,
-    total_stats: Stats,
+    integration: Integration,
     /// A regularised region has been reported and not yet left.
     warned: bool,
+    /// Outputs and locals (recomputed by the export layer once after a change).
+    out: MuscleState,
 }
-
-const STATE_PARAMS: usize = 11;
 
 impl HillMuscle {
     fn rtol(&self) -> f64 {
@@ -143,19 +136,6 @@ impl HillMuscle {
         }
     }
 
-    fn outputs(&self) -> MuscleState {
-        match self.tendon {
-            TendonModel::Elastic => self.kernel.elastic_state(
-                &self.params,
-                self.current_lm(),
-                self.l,
-                self.l_dot,
-                self.a,
-            ),
-            TendonModel::Rigid => rigid_state(&self.params, self.l, self.rigid_rate(), self.a),
-        }
-    }
-
     fn regions(&self) -> Regions {
         match self.tendon {
             TendonModel::Elastic => {
@@ -170,7 +150,7 @@ impl HillMuscle {
     fn report_regions(&mut self, log: &Log, t: f64) {
         // The check costs one more evaluation of the laws per step (~1/9 of a step):
         // only pay it when somebody listens.
-        if !log.enabled("logStatusWarning") {
+        if !log.warnings_enabled() {
             return;
         }
         let r = self.regions();
@@ -183,89 +163,14 @@ impl HillMuscle {
         self.warned = inside;
     }
 
-    fn param_mut(&mut self, vr: u32) -> Option<&mut f64> {
-        let p = &mut self.params;
-        Some(match vr {
-            vr::MAX_ISOMETRIC_FORCE => &mut p.f0,
-            vr::OPTIMAL_MUSCLE_LENGTH => &mut p.lm_opt,
-            vr::TENDON_SLACK_LENGTH => &mut p.lts,
-            vr::TENDON_STRAIN_AT_MAX_FORCE => &mut p.eps0,
-            vr::TENDON_SHAPE_FACTOR => &mut p.jt,
-            vr::MAX_CONTRACTION_VELOCITY => &mut p.vmax,
-            vr::HILL_CURVATURE => &mut p.k,
-            vr::FORCE_LENGTH_CENTER => &mut p.mu,
-            vr::FORCE_LENGTH_WIDTH => &mut p.sigma,
-            vr::PASSIVE_C1 => &mut p.c1,
-            vr::PASSIVE_C2 => &mut p.c2,
-            _ => return None,
-        })
-    }
-
-    fn params_array(p: &Params) -> [f64; STATE_PARAMS] {
-        [
-            p.f0, p.lm_opt, p.lts, p.eps0, p.jt, p.vmax, p.k, p.mu, p.sigma, p.c1, p.c2,
-        ]
-    }
-
-    fn params_from(w: [f64; STATE_PARAMS]) -> Params {
-        Params {
-            f0: w[0],
-            lm_opt: w[1],
-            lts: w[2],
-            eps0: w[3],
-            jt: w[4],
-            vmax: w[5],
-            k: w[6],
-            mu: w[7],
-            sigma: w[8],
-            c1: w[9],
-            c2: w[10],
-        }
-    }
-
-    fn start(vr: u32) -> f64 {
-        MODEL_INFO.variable(vr).and_then(|v| v.start).unwrap_or(0.0)
+    /// Work counters of the last doStep (for benchmarks and tests).
+    pub fn last_stats(&self) -> Stats {
+        self.integration.last
     }
 }
 
 impl Model for HillMuscle {
-    fn info() -> &'static ModelInfo {
-        &MODEL_INFO
-    }
-
-    fn new() -> Self {
-        let mut m = HillMuscle {
-            params: Params::default(),
-            kernel: Kernel::new(&Params::default()),
-            tendon: TendonModel::Elastic,
-            tolerance: Tolerance::new(Self::start(vr::RELATIVE_TOLERANCE)),
-            l: Self::start(vr::TOTAL_LENGTH),
-            l_dot: Self::start(vr::TOTAL_LENGTH_RATE),
-            a: Self::start(vr::ACTIVATION),
-            rate_source: RateSource::Difference,
-            l_step_start: Self::start(vr::TOTAL_LENGTH),
-            h_last: 0.0,
-            lm: 0.0,
-            initialized: false,
-            solver: SolverState::default(),
-            last_stats: Stats::default(),
-            total_stats: Stats::default(),
-            warned: false,
-        };
-        // The table is the source of the parameter start values too.
-        for var in MODEL_INFO.variables {
-            if let (Some(slot), Some(start)) = (m.param_mut(var.value_reference), var.start) {
-                *slot = start;
-            }
-        }
-        m.kernel = Kernel::new(&m.params);
-        m
-    }
-
     fn check_f64(&self, var: &VariableInfo, value: f64) -> Result<(), String> {
-        if hill_physics::PARAM_NAMES.contains(&var.name) {
-            check_param(var.name, value).map_err(|e| e.reason.to_string())?;
-        }
         // Beyond the physics clamps the outputs would use the clamped value, so
         // L = LM + LT would no longer hold for the value read back: refuse instead.
         match var.value_reference {
@@ -279,85 +184,25 @@ impl Model for HillMuscle {
         }
     }
 
-    fn set_f64(&mut self, vr: u32, value: f64) {
-        match vr {
-            vr::TOTAL_LENGTH => self.l = value,
-            vr::TOTAL_LENGTH_RATE => {
-                self.l_dot = value;
-                self.rate_source = RateSource::Given;
-            }
-            vr::ACTIVATION => self.a = value,
-            vr::RELATIVE_TOLERANCE => self.tolerance.set_parameter(value),
-            _ => {
-                if let Some(slot) = self.param_mut(vr) {
-                    *slot = value;
-                    self.kernel = Kernel::new(&self.params);
-                }
-            }
+    fn after_set(&mut self, var: &VariableInfo) {
+        match var.value_reference {
+            vr::TOTAL_LENGTH_RATE => self.rate_source = RateSource::Given,
+            _ if var.causality == Causality::Parameter => self.kernel = Kernel::new(&self.params),
+            _ => {}
         }
     }
 
-    fn get_f64(&mut self, vr: u32) -> f64 {
-        let needs_state = matches!(
-            vr,
-            vr::TENDON_FORCE
-                | vr::MUSCLE_LENGTH
-                | vr::TENDON_LENGTH
-                | vr::MUSCLE_VELOCITY
-                | vr::TENDON_VELOCITY
-                | vr::ACTIVE_FORCE
-                | vr::PASSIVE_FORCE
-                | vr::DAMPING_FORCE
-        );
-        if needs_state {
-            let s = self.outputs();
-            return match vr {
-                vr::TENDON_FORCE => s.ft,
-                vr::MUSCLE_LENGTH => s.lm,
-                vr::TENDON_LENGTH => s.lt,
-                vr::MUSCLE_VELOCITY => s.lm_dot,
-                vr::TENDON_VELOCITY => s.lt_dot,
-                vr::ACTIVE_FORCE => s.fm,
-                vr::PASSIVE_FORCE => s.fpe,
-                _ => s.fd,
-            };
-        }
-        match vr {
-            vr::TOTAL_LENGTH => self.l,
-            vr::TOTAL_LENGTH_RATE => self.l_dot,
-            vr::ACTIVATION => self.a,
-            vr::RELATIVE_TOLERANCE => self.tolerance.parameter(),
-            _ => self.param_mut(vr).map(|x| *x).unwrap_or(f64::NAN),
-        }
-    }
-
-    fn check_enum(&self, var: &VariableInfo, value: i64) -> Result<(), String> {
-        match (var.value_reference, value) {
-            (vr::TENDON_MODEL, 1 | 2) => Ok(()),
-            (vr::TENDON_MODEL, _) => Err("must be 1 (elastic) or 2 (rigid)".into()),
-            _ => Err("not an enumeration of this model".into()),
-        }
-    }
-
-    fn set_enum(&mut self, vr: u32, value: i64) {
-        if vr == vr::TENDON_MODEL {
-            self.tendon = if value == 2 {
-                TendonModel::Rigid
-            } else {
-                TendonModel::Elastic
-            };
-        }
-    }
-
-    fn get_enum(&mut self, vr: u32) -> i64 {
-        match vr {
-            vr::TENDON_MODEL => self.tendon as i64,
-            _ => 0,
-        }
-    }
-
-    fn setup_experiment(&mut self, experiment: &Experiment) {
-        self.tolerance.set_master(experiment.tolerance);
+    fn update_outputs(&mut self) {
+        self.out = match self.tendon {
+            TendonModel::Elastic => self.kernel.elastic_state(
+                &self.params,
+                self.current_lm(),
+                self.l,
+                self.l_dot,
+                self.a,
+            ),
+            TendonModel::Rigid => rigid_state(&self.params, self.l, self.rigid_rate(), self.a),
+        };
     }
 
     fn exit_initialization(&mut self, log: &Log) -> Result<(), ModelError> {
@@ -375,7 +220,7 @@ impl Model for HillMuscle {
             )));
         }
         self.initialized = true;
-        self.solver = SolverState::default();
+        self.integration.solver = Default::default();
         self.l_step_start = self.l;
         self.h_last = 0.0;
         self.report_regions(log, 0.0);
@@ -405,26 +250,15 @@ impl Model for HillMuscle {
                 a: self.a,
             };
             let mut y = [self.lm];
-            let mut solver = self.solver;
+            let mut solver = self.integration.solver;
             let stats = integrate(&mut sys, &mut solver, &opts, t, t + h, &mut y).map_err(|e| {
                 ModelError::discard(format!(
                     "fmiDoStep: integration of muscleLength from t = {t} over h = {h} failed ({e}); instance unchanged, retry with a smaller step"
                 ))
             })?;
             self.lm = y[0];
-            self.solver = solver;
-            self.last_stats = stats;
-            self.total_stats.add(&stats);
-            if log.enabled("logSolver") {
-                log.log(
-                    Status::Ok,
-                    "logSolver",
-                    &format!(
-                        "t = {t}, h = {h}: {} steps, {} rejected, {} RHS, {} Jacobians, next h = {:.3e}",
-                        stats.steps, stats.rejected, stats.rhs_evals, stats.jac_evals, solver.h_next
-                    ),
-                );
-            }
+            self.integration.record(solver, stats);
+            self.integration.log_step(log, category::LOG_SOLVER, t, h);
         }
         self.l_step_start = l_start;
         self.h_last = h;
@@ -433,6 +267,45 @@ impl Model for HillMuscle {
         Ok(())
     }
 
+    const STATE_VERSION: u32 = 1;
+
+    fn save_state(&self, w: &mut StateWriter) {
+        w.put(&(self.rate_source == RateSource::Given));
+        w.put(&self.l_step_start);
+        w.put(&self.h_last);
+        w.put(&self.lm);
+        w.put(&self.initialized);
+        w.put(&self.integration);
+        w.put(&self.warned);
+    }
+
+    fn load_state(&mut self, r: &mut StateReader) -> Result<(), StateError> {
+        self.kernel = Kernel::new(&self.params);
+        self.rate_source = if r.get("rate given")? {
+            RateSource::Given
+        } else {
+            RateSource::Difference
+        };
+        self.l_step_start = r.get("L at step start")?;
+        self.h_last = r.get("last step size")?;
+        self.lm = r.get("muscleLength")?;
+        self.initialized = r.get("initialized")?;
+        // Each parameter was checked as a set call checks it; the set as a whole only
+        // for an initialised instance: before ExitInitializationMode a state may hold
+        // parameters that are valid one by one but not yet together.
+        if self.initialized {
+            self.params.validate().map_err(|e| StateError::Invalid {
+                field: e.name,
+                reason: format!("{} = {}: {}", e.name, e.value, e.reason),
+            })?;
+        }
+        self.integration = r.get("solver")?;
+        self.warned = r.get("warned")?;
+        Ok(())
+    }
+}
+
+impl InputDerivatives for HillMuscle {
     fn set_input_derivative(
         &mut self,
         var: &VariableInfo,
@@ -452,12 +325,11 @@ impl Model for HillMuscle {
             _ => Err("input derivatives are accepted for 'totalLength' only (activation is held constant)".into()),
         }
     }
+}
 
-    fn get_output_derivative(&mut self, var: &VariableInfo, order: i32) -> Result<f64, String> {
-        if order != 1 {
-            return Err("only order 1 is provided (maxOutputDerivativeOrder = 1)".into());
-        }
-        let s = self.outputs();
+impl OutputDerivatives for HillMuscle {
+    fn get_output_derivative(&mut self, var: &VariableInfo, _order: i32) -> Result<f64, String> {
+        let s = self.out;
         match var.value_reference {
             vr::MUSCLE_LENGTH => Ok(s.lm_dot),
             vr::TENDON_LENGTH => Ok(s.lt_dot),
@@ -475,112 +347,6 @@ impl Model for HillMuscle {
             }),
             _ => Err("not an output".into()),
         }
-    }
-
-    const STATE_VERSION: u32 = 1;
-
-    fn save(&self, w: &mut StateWriter) {
-        for x in Self::params_array(&self.params) {
-            w.f64(x);
-        }
-        w.u8(self.tendon as u8);
-        self.tolerance.save(w);
-        w.f64(self.l);
-        w.f64(self.l_dot);
-        w.f64(self.a);
-        w.bool(self.rate_source == RateSource::Given);
-        w.f64(self.l_step_start);
-        w.f64(self.h_last);
-        w.f64(self.lm);
-        w.bool(self.initialized);
-        for x in self.solver.to_words() {
-            w.f64(x);
-        }
-        for s in [&self.last_stats, &self.total_stats] {
-            for x in s.to_words() {
-                w.u64(x);
-            }
-        }
-        w.bool(self.warned);
-    }
-
-    fn load(&mut self, r: &mut StateReader) -> Result<(), StateError> {
-        let mut p = [0.0; STATE_PARAMS];
-        for x in &mut p {
-            *x = r.finite_f64("parameter")?;
-        }
-        let params = Self::params_from(p);
-        let invalid = |e: hill_physics::ParamError| StateError::Invalid {
-            field: e.name,
-            reason: format!("{} = {}: {}", e.name, e.value, e.reason),
-        };
-        // Each value as the setter checks it; the set as a whole (below) only for an
-        // initialised instance: before ExitInitializationMode a state may hold
-        // parameters that are valid one by one but not yet together.
-        for (name, value) in hill_physics::PARAM_NAMES.iter().zip(params.values()) {
-            check_param(name, value).map_err(invalid)?;
-        }
-        self.params = params;
-        self.kernel = Kernel::new(&params);
-        self.tendon = match r.u8("tendonModel")? {
-            1 => TendonModel::Elastic,
-            2 => TendonModel::Rigid,
-            b => {
-                return Err(StateError::Invalid {
-                    field: "tendonModel",
-                    reason: format!("value {b}"),
-                })
-            }
-        };
-        self.tolerance = Tolerance::load(r)?;
-        self.l = r.finite_f64("totalLength")?;
-        self.l_dot = r.finite_f64("totalLengthRate")?;
-        if self.l.abs() > LENGTH_LIMIT || self.l_dot.abs() > VELOCITY_LIMIT {
-            return Err(StateError::Invalid {
-                field: "totalLength",
-                reason: format!("L = {}, dL/dt = {} beyond the limits", self.l, self.l_dot),
-            });
-        }
-        self.a = r.finite_f64("activation")?;
-        if !(0.0..=1.0).contains(&self.a) {
-            return Err(StateError::Invalid {
-                field: "activation",
-                reason: format!("{} outside [0, 1]", self.a),
-            });
-        }
-        self.rate_source = if r.bool("rate given")? {
-            RateSource::Given
-        } else {
-            RateSource::Difference
-        };
-        self.l_step_start = r.finite_f64("L at step start")?;
-        self.h_last = r.finite_f64("last step size")?;
-        self.lm = r.finite_f64("muscleLength")?;
-        self.initialized = r.bool("initialized")?;
-        if self.initialized {
-            self.params.validate().map_err(invalid)?;
-        }
-        let mut words = [0.0; SolverState::WORDS];
-        for x in &mut words {
-            *x = r.finite_f64("solver state")?;
-        }
-        self.solver = SolverState::from_words(words);
-        for s in [&mut self.last_stats, &mut self.total_stats] {
-            let mut words = [0u64; Stats::WORDS];
-            for x in &mut words {
-                *x = r.u64("solver stats")?;
-            }
-            *s = Stats::from_words(words);
-        }
-        self.warned = r.bool("warned")?;
-        Ok(())
-    }
-}
-
-impl HillMuscle {
-    /// Work counters of the last doStep (for benchmarks and tests).
-    pub fn last_stats(&self) -> Stats {
-        self.last_stats
     }
 }
 

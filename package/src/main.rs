@@ -175,11 +175,6 @@ fn civil(t: i64) -> (i64, u32, u32, u32, u32, u32) {
     )
 }
 
-fn iso8601(t: i64) -> String {
-    let (y, mo, d, h, mi, s) = civil(t);
-    format!("{y:04}-{mo:02}-{d:02}T{h:02}:{mi:02}:{s:02}Z")
-}
-
 fn zip_time(t: i64) -> zip::DateTime {
     let (y, mo, d, h, mi, s) = civil(t);
     // The zip format cannot go before 1980.
@@ -197,7 +192,7 @@ fn zip_time(t: i64) -> zip::DateTime {
 struct Fmi {
     dir: &'static str,
     platform: &'static str,
-    xml: fn(&ModelTable, &str) -> String,
+    xml: fn(&ModelTable) -> String,
     /// A function every FMU of this version exports (sanity check of the cdylib).
     probe: &'static str,
 }
@@ -271,7 +266,6 @@ fn run(args: Args) -> Result<()> {
     });
     let out = args.out.clone().unwrap_or_else(|| root.join("target/fmu"));
     let t = timestamp(root);
-    let date = iso8601(t);
     let ztime = zip_time(t);
 
     for m in MODELS {
@@ -305,7 +299,7 @@ fn run(args: Args) -> Result<()> {
             let entries = vec![
                 (
                     "modelDescription.xml".to_string(),
-                    (fmi.xml)(&table, &date).into_bytes(),
+                    (fmi.xml)(&table).into_bytes(),
                     0o644,
                 ),
                 (
@@ -333,9 +327,9 @@ mod tests {
 
     #[test]
     fn civil_dates() {
-        assert_eq!(iso8601(0), "1970-01-01T00:00:00Z");
-        assert_eq!(iso8601(951_782_400), "2000-02-29T00:00:00Z");
-        assert_eq!(iso8601(1_700_000_000), "2023-11-14T22:13:20Z");
+        assert_eq!(civil(0), (1970, 1, 1, 0, 0, 0));
+        assert_eq!(civil(951_782_400), (2000, 2, 29, 0, 0, 0));
+        assert_eq!(civil(1_700_000_000), (2023, 11, 14, 22, 13, 20));
     }
 
     #[test]

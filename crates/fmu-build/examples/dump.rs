@@ -15,10 +15,9 @@ fn main() {
             std::process::exit(1);
         }
     };
-    let date = "1980-01-01T00:00:00Z";
     let out = match what.as_str() {
-        "fmi2" => t.fmi2_model_description(date),
-        "fmi3" => t.fmi3_model_description(date),
+        "fmi2" => t.fmi2_model_description(),
+        "fmi3" => t.fmi3_model_description(),
         "rust" => t.rust_source(),
         "html" => {
             let frag = t

@@ -97,12 +97,15 @@ impl ModelTable {
             let num = |o: Option<f64>| {
                 o.map(|x| match v.var_type {
                     VarType::Float64 => fmt_real(x),
-                    VarType::Enumeration => fmt_int(x),
+                    VarType::Boolean => (x != 0.0).to_string(),
+                    VarType::Int32 | VarType::Enumeration => fmt_int(x),
                 })
                 .unwrap_or_default()
             };
             let ty = match v.var_type {
                 VarType::Float64 => "Float64".to_string(),
+                VarType::Int32 => "Int32".to_string(),
+                VarType::Boolean => "Boolean".to_string(),
                 VarType::Enumeration => v.declared_type.clone().unwrap_or_default(),
             };
             x.start("tr", &[]);

@@ -2,7 +2,7 @@
 
 use std::fmt::Write;
 
-use crate::table::{ModelTable, VarType};
+use crate::table::{Causality, ModelTable, Role, VarType, Variable};
 
 /// A Rust f64 literal that round-trips (`{:?}` always has a `.` or an exponent).
 fn f64_lit(x: f64) -> String {
@@ -96,9 +96,13 @@ impl ModelTable {
                         let _ =
                             writeln!(o, "    pub const {}: f64 = {};", v.const_name(), f64_lit(s));
                     }
-                    VarType::Enumeration => {
+                    VarType::Enumeration | VarType::Int32 => {
                         let _ =
                             writeln!(o, "    pub const {}: i64 = {};", v.const_name(), s as i64);
+                    }
+                    VarType::Boolean => {
+                        let _ =
+                            writeln!(o, "    pub const {}: bool = {};", v.const_name(), s != 0.0);
                     }
                 }
             }
@@ -131,7 +135,28 @@ impl ModelTable {
                 let _ = writeln!(o, "    }}");
             }
             let _ = writeln!(o, "}}\n");
+            for e in &self.enumerations {
+                self.enum_type(&mut o, e);
+            }
         }
+
+        let _ = writeln!(
+            o,
+            "/// The declared log categories (a misspelt category does not compile)."
+        );
+        let _ = writeln!(o, "pub mod category {{");
+        for (i, c) in self.log_categories.iter().enumerate() {
+            if let Some(d) = &c.description {
+                doc_line(&mut o, "    ", d);
+            }
+            let _ = writeln!(
+                o,
+                "    pub const {}: ::fmu_export::Category = ::fmu_export::Category::new({i}, {:?});",
+                crate::table::screaming_snake(&c.name),
+                c.name
+            );
+        }
+        let _ = writeln!(o, "}}\n");
 
         let _ = writeln!(o, "/// The variable table, for the FMI export layer.");
         let _ = writeln!(
@@ -150,8 +175,16 @@ impl ModelTable {
         for v in &self.variables {
             let ty = match v.var_type {
                 VarType::Float64 => "Float64",
+                VarType::Int32 => "Int32",
+                VarType::Boolean => "Boolean",
                 VarType::Enumeration => "Enumeration",
             };
+            let items: Vec<String> = v
+                .declared_type
+                .as_deref()
+                .and_then(|t| self.enumeration(t))
+                .map(|e| e.items.iter().map(|it| it.value.to_string()).collect())
+                .unwrap_or_default();
             let unit = match &v.unit {
                 Some(u) => format!("Some({u:?})"),
                 None => "None".into(),
@@ -174,6 +207,7 @@ impl ModelTable {
             let _ = writeln!(o, "            min: {},", opt_f64(v.min));
             let _ = writeln!(o, "            max: {},", opt_f64(v.max));
             let _ = writeln!(o, "            unit: {unit},");
+            let _ = writeln!(o, "            enum_values: &[{}],", items.join(", "));
             let _ = writeln!(o, "        }},");
         }
         let _ = writeln!(o, "    ],");
@@ -183,6 +217,256 @@ impl ModelTable {
             f64_lit(self.default_experiment.tolerance.unwrap_or(1e-6))
         );
         let _ = writeln!(o, "}};");
+        if self.model.rust_type.is_some() {
+            self.binding(&mut o);
+        }
         o
     }
+
+    fn enum_type(&self, o: &mut String, e: &crate::table::Enumeration) {
+        if let Some(d) = &e.description {
+            doc_line(o, "", d);
+        }
+        let _ = writeln!(
+            o,
+            "#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]\npub enum {} {{",
+            e.name
+        );
+        for (i, it) in e.items.iter().enumerate() {
+            if let Some(d) = &it.description {
+                doc_line(o, "    ", d);
+            }
+            if i == 0 {
+                let _ = writeln!(o, "    #[default]");
+            }
+            let _ = writeln!(o, "    {} = {},", camel(&it.name), it.value);
+        }
+        let _ = writeln!(o, "}}\n");
+        let _ = writeln!(o, "impl {} {{", e.name);
+        let _ = writeln!(o, "    /// The item of an FMI value, if it is one.");
+        let _ = writeln!(o, "    pub const fn from_i64(v: i64) -> Option<Self> {{");
+        let _ = writeln!(o, "        match v {{");
+        for it in &e.items {
+            let _ = writeln!(
+                o,
+                "            {} => Some(Self::{}),",
+                it.value,
+                camel(&it.name)
+            );
+        }
+        let _ = writeln!(o, "            _ => None,\n        }}\n    }}");
+        let _ = writeln!(o, "    /// The FMI value of the item.");
+        let _ = writeln!(
+            o,
+            "    pub const fn value(self) -> i64 {{\n        self as i64\n    }}\n}}\n"
+        );
+    }
+
+    /// The place expression of a bound variable, e.g. `self.params.f0`.
+    fn place(v: &Variable) -> Option<String> {
+        v.bind.as_ref().map(|b| format!("self.{b}"))
+    }
+
+    fn bound<'a>(
+        &'a self,
+        pred: impl Fn(&Variable) -> bool + 'a,
+    ) -> impl Iterator<Item = (&'a Variable, String)> + 'a {
+        self.variables
+            .iter()
+            .filter(move |v| pred(v))
+            .filter_map(|v| Self::place(v).map(|p| (v, p)))
+    }
+
+    /// `impl ::fmu_export::Binding for <rust_type>`: typed get/set, starts, the bound
+    /// part of the FMU state (loaded through the checks of a set call), capability
+    /// dispatch with a build-time check that the model implements what the table
+    /// declares.
+    fn binding(&self, o: &mut String) {
+        let ty = self.model.rust_type.clone().unwrap_or_default();
+        let c = &self.capabilities;
+        let is_tol = |v: &Variable| v.role == Some(Role::Tolerance);
+        let _ = writeln!(o, "\nimpl ::fmu_export::Binding for {ty} {{");
+        let _ = writeln!(
+            o,
+            "    fn info() -> &'static ::fmu_export::ModelInfo {{\n        &MODEL_INFO\n    }}"
+        );
+        let _ = writeln!(
+            o,
+            "    const CAPABILITIES: ::fmu_export::Capabilities = ::fmu_export::Capabilities {{\n        can_handle_variable_communication_step_size: {},\n        can_interpolate_inputs: {},\n        max_output_derivative_order: {},\n        can_get_and_set_fmu_state: {},\n        can_serialize_fmu_state: {},\n    }};",
+            c.can_handle_variable_communication_step_size,
+            c.can_interpolate_inputs,
+            c.max_output_derivative_order,
+            c.can_get_and_set_fmu_state,
+            c.can_serialize_fmu_state
+        );
+
+        // starts
+        let _ = writeln!(o, "    fn apply_starts(&mut self) {{");
+        for (v, p) in self.bound(|v| v.start.is_some()) {
+            let s = v.start.unwrap_or_default();
+            let rhs = match v.var_type {
+                _ if is_tol(v) => format!("::fmu_export::Tolerance::new({})", f64_lit(s)),
+                VarType::Float64 => f64_lit(s),
+                VarType::Int32 => format!("{}", s as i64),
+                VarType::Boolean => format!("{}", s != 0.0),
+                VarType::Enumeration => format!(
+                    "{}::from_i64({}).unwrap_or_default()",
+                    v.declared_type.clone().unwrap_or_default(),
+                    s as i64
+                ),
+            };
+            let _ = writeln!(o, "        {p} = {rhs};");
+        }
+        let _ = writeln!(o, "    }}");
+
+        // get/set by type
+        let arms = |o: &mut String, tys: &[VarType], get: bool| {
+            for (v, p) in self.bound(|v| tys.contains(&v.var_type)) {
+                let k = format!("vr::{}", v.const_name());
+                let line = match (get, v.var_type) {
+                    (true, VarType::Float64) if is_tol(v) => {
+                        format!("{k} => Some({p}.parameter()),")
+                    }
+                    (false, VarType::Float64) if is_tol(v) => {
+                        format!("{k} => {p}.set_parameter(value),")
+                    }
+                    (true, VarType::Enumeration) => format!("{k} => Some({p}.value()),"),
+                    (false, VarType::Enumeration) => format!(
+                        "{k} => match {}::from_i64(value) {{\n                Some(x) => {p} = x,\n                None => return false,\n            }},",
+                        v.declared_type.clone().unwrap_or_default()
+                    ),
+                    (true, VarType::Int32) => format!("{k} => Some(i64::from({p})),"),
+                    (false, VarType::Int32) => format!(
+                        "{k} => match i32::try_from(value) {{\n                Ok(x) => {p} = x,\n                Err(_) => return false,\n            }},"
+                    ),
+                    (true, _) => format!("{k} => Some({p}),"),
+                    (false, _) => format!("{k} => {p} = value,"),
+                };
+                // Outputs and locals are read only.
+                if !get && !matches!(v.causality, Causality::Parameter | Causality::Input) {
+                    continue;
+                }
+                let _ = writeln!(o, "            {line}");
+            }
+        };
+        for (name, tys, val) in [
+            ("f64", &[VarType::Float64][..], "f64"),
+            ("int", &[VarType::Int32, VarType::Enumeration][..], "i64"),
+            ("bool", &[VarType::Boolean][..], "bool"),
+        ] {
+            let _ = writeln!(
+                o,
+                "    #[allow(unreachable_patterns)]\n    fn bound_get_{name}(&self, vr: u32) -> Option<{val}> {{\n        match vr {{"
+            );
+            arms(o, tys, true);
+            let _ = writeln!(o, "            _ => None,\n        }}\n    }}");
+            let _ = writeln!(
+                o,
+                "    #[allow(unreachable_patterns, unreachable_code, unused_variables)]\n    fn bound_set_{name}(&mut self, vr: u32, value: {val}) -> bool {{\n        match vr {{"
+            );
+            arms(o, tys, false);
+            let _ = writeln!(
+                o,
+                "            _ => return false,\n        }}\n        true\n    }}"
+            );
+        }
+
+        // tolerance
+        match self.bound(is_tol).next() {
+            Some((_, p)) => {
+                let _ = writeln!(o, "    fn tolerance_mut(&mut self) -> Option<&mut ::fmu_export::Tolerance> {{\n        Some(&mut {p})\n    }}");
+            }
+            None => {
+                let _ = writeln!(o, "    fn tolerance_mut(&mut self) -> Option<&mut ::fmu_export::Tolerance> {{\n        None\n    }}");
+            }
+        }
+
+        // state: parameters by type, tolerance, inputs
+        let param = |t: VarType| {
+            move |v: &Variable| v.causality == Causality::Parameter && v.var_type == t && !is_tol(v)
+        };
+        let input = |v: &Variable| v.causality == Causality::Input;
+        let mut order: Vec<(&Variable, String)> = Vec::new();
+        for t in [
+            VarType::Float64,
+            VarType::Enumeration,
+            VarType::Int32,
+            VarType::Boolean,
+        ] {
+            order.extend(self.bound(param(t)));
+        }
+        order.extend(self.bound(is_tol));
+        order.extend(self.bound(input));
+        let _ = writeln!(
+            o,
+            "    fn save_bound(&self, w: &mut ::fmu_export::StateWriter) {{"
+        );
+        for (v, p) in &order {
+            let line = match v.var_type {
+                _ if is_tol(v) => format!("w.put(&{p});"),
+                VarType::Float64 => format!("w.f64({p});"),
+                VarType::Enumeration => format!("w.u8({p}.value() as u8);"),
+                VarType::Int32 => format!("w.i64(i64::from({p}));"),
+                VarType::Boolean => format!("w.bool({p});"),
+            };
+            let _ = writeln!(o, "        {line}");
+        }
+        let _ = writeln!(o, "    }}");
+        let _ = writeln!(
+            o,
+            "    fn load_bound(&mut self, r: &mut ::fmu_export::StateReader) -> Result<(), ::fmu_export::StateError> {{"
+        );
+        for (v, p) in &order {
+            let k = format!("vr::{}", v.const_name());
+            let n = &v.name;
+            let line = match v.var_type {
+                _ if is_tol(v) => format!("{p} = r.get({n:?})?;"),
+                VarType::Float64 => format!(
+                    "{p} = ::fmu_export::check_loaded_f64(self, {k}, r.f64({n:?})?)?;"
+                ),
+                VarType::Enumeration => format!(
+                    "{p} = {}::from_i64(::fmu_export::check_loaded_int::<Self>({k}, i64::from(r.u8({n:?})?))?).unwrap_or_default();",
+                    v.declared_type.clone().unwrap_or_default()
+                ),
+                VarType::Int32 => format!(
+                    "{p} = ::fmu_export::check_loaded_int::<Self>({k}, r.i64({n:?})?)? as i32;"
+                ),
+                VarType::Boolean => format!("{p} = r.bool({n:?})?;"),
+            };
+            let _ = writeln!(o, "        {line}");
+        }
+        let _ = writeln!(o, "        Ok(())\n    }}");
+
+        // capability dispatch
+        let _ = writeln!(o, "    fn dispatch_input_derivative(&mut self, var: &::fmu_export::VariableInfo, order: i32, value: f64) -> Result<(), String> {{");
+        if c.can_interpolate_inputs {
+            let _ = writeln!(o, "        <Self as ::fmu_export::InputDerivatives>::set_input_derivative(self, var, order, value)");
+        } else {
+            let _ = writeln!(o, "        let _ = (order, value);\n        Err(format!(\"input derivatives are not supported for '{{}}' (canInterpolateInputs = false)\", var.name))");
+        }
+        let _ = writeln!(o, "    }}");
+        let _ = writeln!(o, "    fn dispatch_output_derivative(&mut self, var: &::fmu_export::VariableInfo, order: i32) -> Result<f64, String> {{");
+        if c.max_output_derivative_order > 0 {
+            let _ = writeln!(o, "        if order < 1 || order > {} {{\n            return Err(format!(\"order {{order}} is not provided (maxOutputDerivativeOrder = {})\"));\n        }}", c.max_output_derivative_order, c.max_output_derivative_order);
+            let _ = writeln!(o, "        <Self as ::fmu_export::OutputDerivatives>::get_output_derivative(self, var, order)");
+        } else {
+            let _ = writeln!(o, "        let _ = order;\n        Err(format!(\"output derivatives are not available for '{{}}' (maxOutputDerivativeOrder = 0)\", var.name))");
+        }
+        let _ = writeln!(o, "    }}");
+        let _ = writeln!(o, "}}");
+    }
+}
+
+/// `elastic` -> `Elastic`, `two_words` -> `TwoWords`.
+fn camel(name: &str) -> String {
+    name.split(|c: char| !c.is_ascii_alphanumeric())
+        .filter(|w| !w.is_empty())
+        .map(|w| {
+            let mut cs = w.chars();
+            match cs.next() {
+                Some(f) => f.to_ascii_uppercase().to_string() + cs.as_str(),
+                None => String::new(),
+            }
+        })
+        .collect()
 }

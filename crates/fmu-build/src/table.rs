@@ -68,7 +68,37 @@ impl std::error::Error for Error {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
 pub enum VarType {
     Float64,
+    Int32,
+    Boolean,
     Enumeration,
+}
+
+/// What a variable's `bind` target is, when it is not a plain field of its type.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "camelCase")]
+pub enum Role {
+    /// A Float64 parameter bound to an `fmu_export::Tolerance`: the integrator
+    /// tolerance with the project's precedence (explicit, master's, start).
+    Tolerance,
+}
+
+/// The `<CoSimulation>` capability flags, declared per model. The generated binding
+/// checks at build time that the model implements what a flag promises (e.g.
+/// `can_interpolate_inputs` needs `fmu_export::InputDerivatives`).
+#[derive(Debug, Clone, Copy, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Capabilities {
+    #[serde(default)]
+    pub can_handle_variable_communication_step_size: bool,
+    /// FMI 2 input derivatives (first-order hold of inputs).
+    #[serde(default)]
+    pub can_interpolate_inputs: bool,
+    #[serde(default)]
+    pub max_output_derivative_order: u32,
+    #[serde(default)]
+    pub can_get_and_set_fmu_state: bool,
+    #[serde(default)]
+    pub can_serialize_fmu_state: bool,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
@@ -162,6 +192,9 @@ pub struct ModelSection {
     pub license: Option<String>,
     /// File name of the HTML fragment (relative to the table's folder).
     pub documentation_fragment: Option<String>,
+    /// The model's Rust type: with it the generated code binds variables (`bind`)
+    /// to its fields and implements `fmu_export::Binding` for it.
+    pub rust_type: Option<String>,
 }
 
 #[derive(Debug, Clone, Default, Deserialize)]
@@ -264,6 +297,10 @@ pub struct Variable {
     /// Absent means "depends on all" (no `dependencies` attribute).
     pub depends_on: Option<Vec<String>>,
     pub description: Option<String>,
+    /// Rust place (relative to `self`) that holds the value, e.g. `params.f0`:
+    /// the generated binding reads, writes, starts and saves it.
+    pub bind: Option<String>,
+    pub role: Option<Role>,
 }
 
 impl Variable {
@@ -295,6 +332,8 @@ struct RawTable {
     #[serde(default)]
     default_experiment: DefaultExperiment,
     #[serde(default)]
+    capabilities: Capabilities,
+    #[serde(default)]
     log_category: Vec<LogCategory>,
     #[serde(default)]
     unit: Vec<Unit>,
@@ -309,6 +348,7 @@ struct RawTable {
 pub struct ModelTable {
     pub model: ModelSection,
     pub default_experiment: DefaultExperiment,
+    pub capabilities: Capabilities,
     pub log_categories: Vec<LogCategory>,
     pub units: Vec<Unit>,
     pub enumerations: Vec<Enumeration>,
@@ -366,6 +406,7 @@ impl ModelTable {
         let table = ModelTable {
             model: raw.model,
             default_experiment: raw.default_experiment,
+            capabilities: raw.capabilities,
             log_categories: raw.log_category,
             units: raw.unit,
             enumerations: raw.enumeration,
@@ -611,6 +652,31 @@ impl ModelTable {
                 }
             }
 
+            if let Some(b) = &v.bind {
+                if self.model.rust_type.is_none() {
+                    bad(
+                        "bind needs model.rust_type (the type the binding is generated for)".into(),
+                    );
+                }
+                if b.is_empty()
+                    || !b
+                        .chars()
+                        .all(|ch| ch.is_ascii_alphanumeric() || ch == '_' || ch == '.')
+                {
+                    bad(format!("bind {b:?} must be a field path like `params.f0`"));
+                }
+                if v.causality == C::Independent {
+                    bad("the independent variable is answered by the export layer; it cannot be bound".into());
+                }
+            }
+            if v.role == Some(Role::Tolerance)
+                && (v.var_type != VarType::Float64
+                    || v.causality != C::Parameter
+                    || v.bind.is_none())
+            {
+                bad("role tolerance needs a bound Float64 parameter".into());
+            }
+
             if let Some(u) = &v.unit {
                 if v.var_type != VarType::Float64 {
                     bad("only Float64 variables can have a unit".into());
@@ -620,6 +686,22 @@ impl ModelTable {
             }
 
             match v.var_type {
+                VarType::Int32 | VarType::Boolean => {
+                    if v.declared_type.is_some() || v.nominal.is_some() {
+                        bad("declared_type and nominal are not supported for Int32/Boolean".into());
+                    }
+                    for (what, x) in [("start", v.start), ("min", v.min), ("max", v.max)] {
+                        if let Some(x) = x {
+                            let ok = match v.var_type {
+                                VarType::Boolean => what == "start" && (x == 0.0 || x == 1.0),
+                                _ => x.fract() == 0.0 && x.abs() <= i32::MAX as f64,
+                            };
+                            if !ok {
+                                bad(format!("{what} {x} is not a legal {:?} value", v.var_type));
+                            }
+                        }
+                    }
+                }
                 VarType::Float64 => {
                     if v.declared_type.is_some() {
                         bad("declared_type is only supported for Enumeration variables".into());

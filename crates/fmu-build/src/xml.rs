@@ -107,12 +107,7 @@ fn opt(attrs: &mut Vec<(&'static str, String)>, name: &'static str, v: Option<im
 }
 
 impl ModelTable {
-    fn root_attrs(
-        &self,
-        version: &str,
-        token_attr: &'static str,
-        generation_date: &str,
-    ) -> Vec<(&'static str, String)> {
+    fn root_attrs(&self, version: &str, token_attr: &'static str) -> Vec<(&'static str, String)> {
         let m = &self.model;
         let mut a = vec![
             ("fmiVersion", version.to_string()),
@@ -130,7 +125,6 @@ impl ModelTable {
         opt(&mut a, "copyright", m.copyright.clone());
         opt(&mut a, "license", m.license.clone());
         a.push(("generationTool", GENERATION_TOOL.to_string()));
-        a.push(("generationDateAndTime", generation_date.to_string()));
         a.push(("variableNamingConvention", "flat".to_string()));
         a
     }
@@ -184,7 +178,8 @@ impl ModelTable {
     fn value_attrs(v: &Variable, a: &mut Vec<(&'static str, String)>) {
         let num = |x: f64| match v.var_type {
             VarType::Float64 => fmt_real(x),
-            VarType::Enumeration => fmt_int(x),
+            VarType::Boolean => (x != 0.0).to_string(),
+            VarType::Int32 | VarType::Enumeration => fmt_int(x),
         };
         opt(a, "declaredType", v.declared_type.clone());
         opt(a, "unit", v.unit.clone());
@@ -195,26 +190,33 @@ impl ModelTable {
     }
 
     /// FMI 2.0 Co-Simulation modelDescription.xml.
-    pub fn fmi2_model_description(&self, generation_date: &str) -> String {
+    pub fn fmi2_model_description(&self) -> String {
         let mut x = Xml::new();
         x.decl();
-        let mut root = self.root_attrs("2.0", "guid", generation_date);
+        let mut root = self.root_attrs("2.0", "guid");
         root.push(("numberOfEventIndicators", "0".into()));
         x.start("fmiModelDescription", &root);
 
         let id = self.model.model_identifier.clone();
-        let t = || "true".to_string();
+        let c = &self.capabilities;
+        let b = |x: bool| x.to_string();
         x.empty(
             "CoSimulation",
             &[
                 ("modelIdentifier", id),
-                ("canHandleVariableCommunicationStepSize", t()),
-                ("canInterpolateInputs", t()),
-                ("maxOutputDerivativeOrder", "1".into()),
-                ("canNotUseMemoryManagementFunctions", t()),
-                ("canGetAndSetFMUstate", t()),
-                ("canSerializeFMUstate", t()),
-                ("providesDirectionalDerivative", "false".into()),
+                (
+                    "canHandleVariableCommunicationStepSize",
+                    b(c.can_handle_variable_communication_step_size),
+                ),
+                ("canInterpolateInputs", b(c.can_interpolate_inputs)),
+                (
+                    "maxOutputDerivativeOrder",
+                    c.max_output_derivative_order.to_string(),
+                ),
+                ("canNotUseMemoryManagementFunctions", b(true)),
+                ("canGetAndSetFMUstate", b(c.can_get_and_set_fmu_state)),
+                ("canSerializeFMUstate", b(c.can_serialize_fmu_state)),
+                ("providesDirectionalDerivative", b(false)),
             ],
         );
 
@@ -257,6 +259,8 @@ impl ModelTable {
             Self::value_attrs(v, &mut ta);
             let elem = match v.var_type {
                 VarType::Float64 => "Real",
+                VarType::Int32 => "Integer",
+                VarType::Boolean => "Boolean",
                 VarType::Enumeration => "Enumeration",
             };
             x.empty(elem, &ta);
@@ -328,26 +332,32 @@ impl ModelTable {
     }
 
     /// FMI 3.0 Co-Simulation modelDescription.xml.
-    pub fn fmi3_model_description(&self, generation_date: &str) -> String {
+    pub fn fmi3_model_description(&self) -> String {
         let mut x = Xml::new();
         x.decl();
-        let root = self.root_attrs("3.0", "instantiationToken", generation_date);
+        let root = self.root_attrs("3.0", "instantiationToken");
         x.start("fmiModelDescription", &root);
 
-        let t = || "true".to_string();
-        let f = || "false".to_string();
+        let c = &self.capabilities;
+        let b = |x: bool| x.to_string();
         x.empty(
             "CoSimulation",
             &[
                 ("modelIdentifier", self.model.model_identifier.clone()),
-                ("canGetAndSetFMUState", t()),
-                ("canSerializeFMUState", t()),
-                ("providesDirectionalDerivatives", f()),
-                ("providesAdjointDerivatives", f()),
-                ("maxOutputDerivativeOrder", "1".into()),
-                ("providesIntermediateUpdate", f()),
-                ("canHandleVariableCommunicationStepSize", t()),
-                ("hasEventMode", f()),
+                ("canGetAndSetFMUState", b(c.can_get_and_set_fmu_state)),
+                ("canSerializeFMUState", b(c.can_serialize_fmu_state)),
+                ("providesDirectionalDerivatives", b(false)),
+                ("providesAdjointDerivatives", b(false)),
+                (
+                    "maxOutputDerivativeOrder",
+                    c.max_output_derivative_order.to_string(),
+                ),
+                ("providesIntermediateUpdate", b(false)),
+                (
+                    "canHandleVariableCommunicationStepSize",
+                    b(c.can_handle_variable_communication_step_size),
+                ),
+                ("hasEventMode", b(false)),
             ],
         );
 
@@ -385,6 +395,8 @@ impl ModelTable {
             Self::value_attrs(v, &mut a);
             let elem = match v.var_type {
                 VarType::Float64 => "Float64",
+                VarType::Int32 => "Int32",
+                VarType::Boolean => "Boolean",
                 VarType::Enumeration => "Enumeration",
             };
             x.empty(elem, &a);

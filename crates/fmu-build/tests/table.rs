@@ -215,7 +215,7 @@ fn fmi2_indices_are_one_based_positions() {
     let ft = t.variable("tendonForce").unwrap();
     assert_eq!(t.fmi2_dependencies(ft).as_deref(), Some("2 3 4"));
     assert_eq!(t.fmi3_dependencies(ft).as_deref(), Some("1 2 3"));
-    let xml = t.fmi2_model_description("2024-01-01T00:00:00Z");
+    let xml = t.fmi2_model_description();
     assert!(
         xml.contains(r#"<Unknown index="5" dependencies="2 3 4"/>"#),
         "{xml}"
@@ -254,9 +254,8 @@ fn minimal_rust_constant_names() {
 fn output_is_deterministic() {
     let a = hill_muscle();
     let b = hill_muscle();
-    let d = "2024-01-01T00:00:00Z";
-    assert_eq!(a.fmi2_model_description(d), b.fmi2_model_description(d));
-    assert_eq!(a.fmi3_model_description(d), b.fmi3_model_description(d));
+    assert_eq!(a.fmi2_model_description(), b.fmi2_model_description());
+    assert_eq!(a.fmi3_model_description(), b.fmi3_model_description());
     assert_eq!(a.rust_source(), b.rust_source());
     assert_eq!(
         a.documentation_html("<p>x</p>"),
@@ -319,7 +318,7 @@ fn names(els: &[(String, Vec<(String, String)>)]) -> Vec<&str> {
 #[test]
 fn fmi2_xml_structure() {
     let t = hill_muscle();
-    let xml = t.fmi2_model_description("2024-01-01T00:00:00Z");
+    let xml = t.fmi2_model_description();
     let els = elements(&xml);
     let root = &els[0];
     assert_eq!(root.0, "fmiModelDescription");
@@ -387,7 +386,7 @@ fn fmi2_xml_structure() {
 #[test]
 fn fmi3_xml_structure() {
     let t = hill_muscle();
-    let xml = t.fmi3_model_description("2024-01-01T00:00:00Z");
+    let xml = t.fmi3_model_description();
     let els = elements(&xml);
     let root = &els[0];
     assert_eq!(attr(root, "fmiVersion"), Some("3.0"));

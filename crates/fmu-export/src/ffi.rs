@@ -94,10 +94,13 @@ pub(crate) unsafe fn call<M: Model>(
         inst.log.error(Status::Error, &msg);
         return Status::Error;
     }
-    if inst.log.enabled("logCalls") {
-        inst.log.log(Status::Ok, "logCalls", func);
+    inst.call_logged = false;
+    let result = catch_unwind(AssertUnwindSafe(|| body(inst)));
+    // Calls with arguments log them themselves (Instance::log_call); the rest by name.
+    if !inst.call_logged && inst.log.enabled_name("logCalls") {
+        inst.log.log_name(Status::Ok, "logCalls", func);
     }
-    match catch_unwind(AssertUnwindSafe(|| body(inst))) {
+    match result {
         Ok(Ok(())) => Status::Ok,
         Ok(Err(refusal)) => {
             inst.log.error(refusal.status, &refusal.message);

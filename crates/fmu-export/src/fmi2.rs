@@ -8,7 +8,7 @@ use crate::ffi::{c_str, call, guard, slice, slice_mut};
 use crate::instance::{FmiVersion, Instance, Phase, Refusal};
 use crate::log::{Callback, Fmi2Logger, Log};
 use crate::state_abi;
-use crate::{Experiment, Model, Status};
+use crate::{Experiment, Model, Status, VarType};
 
 pub type Fmi2Component = *mut c_void;
 pub type Fmi2FmuState = *mut c_void;
@@ -206,7 +206,7 @@ pub unsafe fn fmi2SetReal<M: Model>(
     }))
 }
 
-/// FMI 2 enumerations travel as `fmi2Integer`.
+/// FMI 2 `Integer` and `Enumeration` variables both travel as `fmi2Integer`.
 pub unsafe fn fmi2GetInteger<M: Model>(
     c: Fmi2Component,
     vr: *const Fmi2Vr,
@@ -218,7 +218,12 @@ pub unsafe fn fmi2GetInteger<M: Model>(
         let (vrs, out) = unsafe { (slice(vr, n, "vr")?, slice_mut(value, n, "value")?) };
         for (v, o) in vrs.iter().zip(out.iter_mut()) {
             let mut x = [0i64];
-            inst.get_enum("fmi2GetInteger", std::slice::from_ref(v), &mut x)?;
+            inst.get_int(
+                "fmi2GetInteger",
+                &[VarType::Int32, VarType::Enumeration],
+                std::slice::from_ref(v),
+                &mut x,
+            )?;
             *o = x[0] as c_int;
         }
         Ok(())
@@ -235,7 +240,7 @@ pub unsafe fn fmi2SetInteger<M: Model>(
         // SAFETY: as fmi2SetReal.
         let (vrs, vals) = unsafe { (slice(vr, n, "vr")?, slice(value, n, "value")?) };
         let wide: Vec<i64> = vals.iter().map(|v| i64::from(*v)).collect();
-        inst.set_enum("fmi2SetInteger", vrs, &wide)
+        inst.set_int("fmi2SetInteger", vrs, &wide)
     }))
 }
 
@@ -250,12 +255,17 @@ pub unsafe fn fmi2GetBoolean<M: Model>(
     c: Fmi2Component,
     vr: *const Fmi2Vr,
     n: usize,
-    _v: *mut Fmi2Boolean,
+    value: *mut Fmi2Boolean,
 ) -> Fmi2Status {
     st(call::<M>(c, "fmi2GetBoolean", |inst| {
-        // SAFETY: importer passes n value references.
-        let vrs = unsafe { slice(vr, n, "vr") }?;
-        inst.no_variables_of_type("fmi2GetBoolean", vrs, ACCESS_PHASES)
+        // SAFETY: as fmi2GetReal.
+        let (vrs, out) = unsafe { (slice(vr, n, "vr")?, slice_mut(value, n, "value")?) };
+        for (v, o) in vrs.iter().zip(out.iter_mut()) {
+            let mut x = [false];
+            inst.get_bool("fmi2GetBoolean", std::slice::from_ref(v), &mut x)?;
+            *o = Fmi2Boolean::from(x[0]);
+        }
+        Ok(())
     }))
 }
 
@@ -263,12 +273,13 @@ pub unsafe fn fmi2SetBoolean<M: Model>(
     c: Fmi2Component,
     vr: *const Fmi2Vr,
     n: usize,
-    _v: *const Fmi2Boolean,
+    value: *const Fmi2Boolean,
 ) -> Fmi2Status {
     st(call::<M>(c, "fmi2SetBoolean", |inst| {
-        // SAFETY: importer passes n value references.
-        let vrs = unsafe { slice(vr, n, "vr") }?;
-        inst.no_variables_of_type("fmi2SetBoolean", vrs, ACCESS_PHASES)
+        // SAFETY: as fmi2SetReal.
+        let (vrs, vals) = unsafe { (slice(vr, n, "vr")?, slice(value, n, "value")?) };
+        let bools: Vec<bool> = vals.iter().map(|v| *v != 0).collect();
+        inst.set_bool("fmi2SetBoolean", vrs, &bools)
     }))
 }
 

@@ -8,7 +8,7 @@ use crate::ffi::{c_str, call, guard, slice, slice_mut};
 use crate::instance::{CallResult, FmiVersion, Instance, Phase, Refusal};
 use crate::log::{Callback, Fmi3Logger, Log};
 use crate::state_abi;
-use crate::{Experiment, Model, Status};
+use crate::{Experiment, Model, Status, VarType};
 
 pub type Fmi3Instance = *mut c_void;
 pub type Fmi3FmuState = *mut c_void;
@@ -262,7 +262,7 @@ pub unsafe fn fmi3GetInt64<M: Model>(
                 slice_mut(values, n, "values")?,
             )
         };
-        inst.get_enum("fmi3GetInt64", vrs, out)
+        inst.get_int("fmi3GetInt64", &[VarType::Enumeration], vrs, out)
     }))
 }
 
@@ -282,7 +282,98 @@ pub unsafe fn fmi3SetInt64<M: Model>(
                 slice(values, n, "values")?,
             )
         };
-        inst.set_enum("fmi3SetInt64", vrs, vals)
+        inst.set_int_of("fmi3SetInt64", &[VarType::Enumeration], vrs, vals)
+    }))
+}
+
+pub unsafe fn fmi3GetInt32<M: Model>(
+    c: Fmi3Instance,
+    vr: *const Fmi3Vr,
+    nvr: usize,
+    values: *mut i32,
+    n: usize,
+) -> Fmi3Status {
+    st(call::<M>(c, "fmi3GetInt32", |inst| {
+        check_counts("fmi3GetInt32", nvr, n)?;
+        // SAFETY: as fmi3GetFloat64.
+        let (vrs, out) = unsafe {
+            (
+                slice(vr, nvr, "valueReferences")?,
+                slice_mut(values, n, "values")?,
+            )
+        };
+        for (v, o) in vrs.iter().zip(out.iter_mut()) {
+            let mut x = [0i64];
+            inst.get_int(
+                "fmi3GetInt32",
+                &[VarType::Int32],
+                std::slice::from_ref(v),
+                &mut x,
+            )?;
+            *o = x[0] as i32;
+        }
+        Ok(())
+    }))
+}
+
+pub unsafe fn fmi3SetInt32<M: Model>(
+    c: Fmi3Instance,
+    vr: *const Fmi3Vr,
+    nvr: usize,
+    values: *const i32,
+    n: usize,
+) -> Fmi3Status {
+    st(call::<M>(c, "fmi3SetInt32", |inst| {
+        check_counts("fmi3SetInt32", nvr, n)?;
+        // SAFETY: as fmi3SetFloat64.
+        let (vrs, vals) = unsafe {
+            (
+                slice(vr, nvr, "valueReferences")?,
+                slice(values, n, "values")?,
+            )
+        };
+        let wide: Vec<i64> = vals.iter().map(|v| i64::from(*v)).collect();
+        inst.set_int_of("fmi3SetInt32", &[VarType::Int32], vrs, &wide)
+    }))
+}
+
+pub unsafe fn fmi3GetBoolean<M: Model>(
+    c: Fmi3Instance,
+    vr: *const Fmi3Vr,
+    nvr: usize,
+    values: *mut bool,
+    n: usize,
+) -> Fmi3Status {
+    st(call::<M>(c, "fmi3GetBoolean", |inst| {
+        check_counts("fmi3GetBoolean", nvr, n)?;
+        // SAFETY: as fmi3GetFloat64.
+        let (vrs, out) = unsafe {
+            (
+                slice(vr, nvr, "valueReferences")?,
+                slice_mut(values, n, "values")?,
+            )
+        };
+        inst.get_bool("fmi3GetBoolean", vrs, out)
+    }))
+}
+
+pub unsafe fn fmi3SetBoolean<M: Model>(
+    c: Fmi3Instance,
+    vr: *const Fmi3Vr,
+    nvr: usize,
+    values: *const bool,
+    n: usize,
+) -> Fmi3Status {
+    st(call::<M>(c, "fmi3SetBoolean", |inst| {
+        check_counts("fmi3SetBoolean", nvr, n)?;
+        // SAFETY: as fmi3SetFloat64; the importer passes fmi3Boolean (C bool) values.
+        let (vrs, vals) = unsafe {
+            (
+                slice(vr, nvr, "valueReferences")?,
+                slice(values, n, "values")?,
+            )
+        };
+        inst.set_bool("fmi3SetBoolean", vrs, vals)
     }))
 }
 

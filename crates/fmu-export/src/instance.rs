@@ -134,6 +134,22 @@ pub struct Instance<M: Model> {
     pub(crate) phase: Phase,
     pub(crate) time: f64,
     pub(crate) model: M,
+    /// The model's outputs must be recomputed before the next get.
+    stale: bool,
+    /// The current call logged itself with its arguments (`logCalls`).
+    pub(crate) call_logged: bool,
+}
+
+/// A new model with every start value applied (and announced through `after_set`).
+fn fresh<M: Model>() -> M {
+    let mut m = M::default();
+    m.apply_starts();
+    for var in M::info().variables {
+        if var.causality == Causality::Parameter {
+            m.after_set(var);
+        }
+    }
+    m
 }
 
 impl<M: Model> Instance<M> {
@@ -157,7 +173,25 @@ impl<M: Model> Instance<M> {
             },
             phase: Phase::Instantiated,
             time: 0.0,
-            model: M::new(),
+            model: fresh(),
+            stale: true,
+            call_logged: false,
+        }
+    }
+
+    /// `logCalls` with the call's arguments (formatted only when enabled).
+    fn log_call(&mut self, func: &str, args: impl FnOnce() -> String) {
+        self.call_logged = true;
+        if self.log.enabled_name("logCalls") {
+            let msg = format!("{func}({})", args());
+            self.log.log_name(Status::Ok, "logCalls", &msg);
+        }
+    }
+
+    fn fresh_outputs(&mut self) {
+        if self.stale {
+            self.model.update_outputs();
+            self.stale = false;
         }
     }
 
@@ -182,14 +216,20 @@ impl<M: Model> Instance<M> {
         }
     }
 
-    fn variable(vr: u32, expected: VarType, func: &str) -> CallResult<&'static VariableInfo> {
+    fn variable(vr: u32, expected: &[VarType], func: &str) -> CallResult<&'static VariableInfo> {
         let var = M::info()
             .variable(vr)
             .ok_or_else(|| Refusal::error(format!("{func}: unknown value reference {vr}")))?;
-        if var.var_type != expected {
+        if !expected.contains(&var.var_type) {
             return Err(Refusal::error(format!(
-                "{func}: variable '{}' (vr {vr}) is of type {:?}, not {expected:?}",
-                var.name, var.var_type
+                "{func}: variable '{}' (vr {vr}) is of type {:?}, not {}",
+                var.name,
+                var.var_type,
+                expected
+                    .iter()
+                    .map(|t| format!("{t:?}"))
+                    .collect::<Vec<_>>()
+                    .join(" or ")
             )));
         }
         Ok(var)
@@ -228,16 +268,7 @@ impl<M: Model> Instance<M> {
     }
 
     fn check_range(var: &VariableInfo, value: f64, func: &str) -> CallResult {
-        let reason = if !value.is_finite() {
-            Some("is not finite".to_string())
-        } else if var.min.is_some_and(|m| value < m) {
-            Some(format!("is below min {}", var.min.unwrap_or_default()))
-        } else if var.max.is_some_and(|m| value > m) {
-            Some(format!("is above max {}", var.max.unwrap_or_default()))
-        } else {
-            None
-        };
-        match reason {
+        match crate::kit::range_problem(var, value) {
             None => Ok(()),
             Some(r) => Err(Refusal::error(format!(
                 "{func}: variable '{}' (vr {}): value {value} {r}; value refused, instance unchanged",
@@ -263,19 +294,23 @@ impl<M: Model> Instance<M> {
     pub(crate) fn get_f64(&mut self, func: &str, vrs: &[u32], out: &mut [f64]) -> CallResult {
         self.require(func, Self::GET_PHASES)?;
         for vr in vrs {
-            Self::variable(*vr, VarType::Float64, func)?;
+            Self::variable(*vr, &[VarType::Float64], func)?;
         }
+        self.fresh_outputs();
         for (vr, o) in vrs.iter().zip(out.iter_mut()) {
-            *o = if *vr == 0
-                && M::info()
-                    .variable(0)
-                    .is_some_and(|v| v.causality == Causality::Independent)
+            *o = if M::info()
+                .variable(*vr)
+                .is_some_and(|v| v.causality == Causality::Independent)
             {
                 self.time
             } else {
-                self.model.get_f64(*vr)
+                match self.model.bound_get_f64(*vr) {
+                    Some(x) => x,
+                    None => self.model.get_f64(*vr),
+                }
             };
         }
+        self.log_call(func, || format!("vr = {vrs:?} -> {out:?}"));
         // An OK status never carries a non-finite value (possible only with parameters
         // that ExitInitializationMode would refuse, read in Initialization Mode).
         Self::check_finite(func, vrs, out)
@@ -294,9 +329,10 @@ impl<M: Model> Instance<M> {
     }
 
     pub(crate) fn set_f64(&mut self, func: &str, vrs: &[u32], values: &[f64]) -> CallResult {
+        self.log_call(func, || format!("vr = {vrs:?}, value = {values:?}"));
         // Check every value before applying any, so a refused call changes nothing.
         for (vr, v) in vrs.iter().zip(values) {
-            let var = Self::variable(*vr, VarType::Float64, func)?;
+            let var = Self::variable(*vr, &[VarType::Float64], func)?;
             self.check_settable(var, func)?;
             Self::check_range(var, *v, func)?;
             self.model
@@ -304,34 +340,90 @@ impl<M: Model> Instance<M> {
                 .map_err(|r| Self::model_refusal(var, v, r, func))?;
         }
         for (vr, v) in vrs.iter().zip(values) {
-            self.model.set_f64(*vr, *v);
+            if !self.model.bound_set_f64(*vr, *v) {
+                self.model.set_f64(*vr, *v);
+            }
+            if let Some(var) = M::info().variable(*vr) {
+                self.model.after_set(var);
+            }
         }
+        self.stale = true;
         Ok(())
     }
 
-    pub(crate) fn get_enum(&mut self, func: &str, vrs: &[u32], out: &mut [i64]) -> CallResult {
+    /// Int32 and Enumeration variables (FMI 2 `fmi2*Integer` carries both).
+    pub(crate) fn get_int(
+        &mut self,
+        func: &str,
+        types: &[VarType],
+        vrs: &[u32],
+        out: &mut [i64],
+    ) -> CallResult {
         self.require(func, Self::GET_PHASES)?;
         for vr in vrs {
-            Self::variable(*vr, VarType::Enumeration, func)?;
+            Self::variable(*vr, types, func)?;
         }
+        self.fresh_outputs();
         for (vr, o) in vrs.iter().zip(out.iter_mut()) {
-            *o = self.model.get_enum(*vr);
+            *o = self.model.bound_get_int(*vr).unwrap_or(0);
         }
+        self.log_call(func, || format!("vr = {vrs:?} -> {out:?}"));
         Ok(())
     }
 
-    pub(crate) fn set_enum(&mut self, func: &str, vrs: &[u32], values: &[i64]) -> CallResult {
+    pub(crate) fn set_int(&mut self, func: &str, vrs: &[u32], values: &[i64]) -> CallResult {
+        self.set_int_of(func, &[VarType::Int32, VarType::Enumeration], vrs, values)
+    }
+
+    pub(crate) fn set_int_of(
+        &mut self,
+        func: &str,
+        types: &[VarType],
+        vrs: &[u32],
+        values: &[i64],
+    ) -> CallResult {
+        self.log_call(func, || format!("vr = {vrs:?}, value = {values:?}"));
         for (vr, v) in vrs.iter().zip(values) {
-            let var = Self::variable(*vr, VarType::Enumeration, func)?;
+            let var = Self::variable(*vr, types, func)?;
             self.check_settable(var, func)?;
             Self::check_range(var, *v as f64, func)?;
-            self.model
-                .check_enum(var, *v)
-                .map_err(|r| Self::model_refusal(var, v, r, func))?;
         }
         for (vr, v) in vrs.iter().zip(values) {
-            self.model.set_enum(*vr, *v);
+            self.model.bound_set_int(*vr, *v);
+            if let Some(var) = M::info().variable(*vr) {
+                self.model.after_set(var);
+            }
         }
+        self.stale = true;
+        Ok(())
+    }
+
+    pub(crate) fn get_bool(&mut self, func: &str, vrs: &[u32], out: &mut [bool]) -> CallResult {
+        self.require(func, Self::GET_PHASES)?;
+        for vr in vrs {
+            Self::variable(*vr, &[VarType::Boolean], func)?;
+        }
+        self.fresh_outputs();
+        for (vr, o) in vrs.iter().zip(out.iter_mut()) {
+            *o = self.model.bound_get_bool(*vr).unwrap_or(false);
+        }
+        self.log_call(func, || format!("vr = {vrs:?} -> {out:?}"));
+        Ok(())
+    }
+
+    pub(crate) fn set_bool(&mut self, func: &str, vrs: &[u32], values: &[bool]) -> CallResult {
+        self.log_call(func, || format!("vr = {vrs:?}, value = {values:?}"));
+        for vr in vrs {
+            let var = Self::variable(*vr, &[VarType::Boolean], func)?;
+            self.check_settable(var, func)?;
+        }
+        for (vr, v) in vrs.iter().zip(values) {
+            self.model.bound_set_bool(*vr, *v);
+            if let Some(var) = M::info().variable(*vr) {
+                self.model.after_set(var);
+            }
+        }
+        self.stale = true;
         Ok(())
     }
 
@@ -384,8 +476,13 @@ impl<M: Model> Instance<M> {
                 )));
             }
         }
+        self.log_call(func, || format!("{experiment:?}"));
+        if let Some(t) = self.model.tolerance_mut() {
+            t.set_master(experiment.tolerance);
+        }
         self.model.setup_experiment(&experiment);
         self.time = experiment.start_time;
+        self.stale = true;
         Ok(())
     }
 
@@ -405,6 +502,7 @@ impl<M: Model> Instance<M> {
             .map_err(Refusal::from)?;
         self.model = trial;
         self.phase = Phase::Step;
+        self.stale = true;
         Ok(())
     }
 
@@ -434,7 +532,15 @@ impl<M: Model> Instance<M> {
                 self.time
             )));
         }
-        self.model.do_step(t, h, &self.log).map_err(Refusal::from)?;
+        self.log_call(func, || format!("t = {t}, h = {h}"));
+        // The layer, not each model, keeps the instance unchanged by a failed step:
+        // a plain-data copy on the stack (no allocation).
+        let before = self.model.clone();
+        self.stale = true;
+        if let Err(e) = self.model.do_step(t, h, &self.log) {
+            self.model = before;
+            return Err(Refusal::from(e));
+        }
         self.time = t + h;
         Ok(())
     }
@@ -450,9 +556,10 @@ impl<M: Model> Instance<M> {
 
     /// Back to the state right after instantiation, with every start value.
     pub(crate) fn reset(&mut self) {
-        self.model = M::new();
+        self.model = fresh();
         self.time = 0.0;
         self.phase = Phase::Instantiated;
+        self.stale = true;
     }
 
     pub(crate) fn set_debug_logging(
@@ -513,6 +620,7 @@ impl<M: Model> Instance<M> {
         self.phase = snap.phase;
         self.time = snap.time;
         self.model.clone_from(&snap.model);
+        self.stale = true;
         Ok(())
     }
 
@@ -521,7 +629,8 @@ impl<M: Model> Instance<M> {
         w.u8(snap.phase.code());
         w.f64(snap.time);
         w.u32(M::STATE_VERSION);
-        snap.model.save(&mut w);
+        snap.model.save_bound(&mut w);
+        snap.model.save_state(&mut w);
         state::seal(M::info().instantiation_token, &w.into_payload())
     }
 
@@ -542,8 +651,9 @@ impl<M: Model> Instance<M> {
             }
             .into());
         }
-        let mut model = M::new();
-        model.load(&mut r)?;
+        let mut model: M = fresh();
+        model.load_bound(&mut r)?;
+        model.load_state(&mut r)?;
         r.finish()?;
         Ok(Snapshot {
             magic: SNAPSHOT_MAGIC,
@@ -564,8 +674,11 @@ impl<M: Model> Instance<M> {
             func,
             &[Phase::Instantiated, Phase::Initialization, Phase::Step],
         )?;
+        self.log_call(func, || {
+            format!("vr = {vrs:?}, order = {orders:?}, value = {values:?}")
+        });
         for ((vr, order), v) in vrs.iter().zip(orders).zip(values) {
-            let var = Self::variable(*vr, VarType::Float64, func)?;
+            let var = Self::variable(*vr, &[VarType::Float64], func)?;
             if var.causality != Causality::Input {
                 return Err(Refusal::error(format!(
                     "{func}: variable '{}' (vr {vr}) is not an input",
@@ -582,15 +695,18 @@ impl<M: Model> Instance<M> {
         // Apply on a copy: all or nothing.
         let mut trial = self.model.clone();
         for ((vr, order), v) in vrs.iter().zip(orders).zip(values) {
-            let var = Self::variable(*vr, VarType::Float64, func)?;
-            trial.set_input_derivative(var, *order, *v).map_err(|r| {
-                Refusal::error(format!(
-                    "{func}: '{}' (vr {vr}) order {order}: {r}",
-                    var.name
-                ))
-            })?;
+            let var = Self::variable(*vr, &[VarType::Float64], func)?;
+            trial
+                .dispatch_input_derivative(var, *order, *v)
+                .map_err(|r| {
+                    Refusal::error(format!(
+                        "{func}: '{}' (vr {vr}) order {order}: {r}",
+                        var.name
+                    ))
+                })?;
         }
         self.model = trial;
+        self.stale = true;
         Ok(())
     }
 
@@ -602,20 +718,24 @@ impl<M: Model> Instance<M> {
         out: &mut [f64],
     ) -> CallResult {
         self.require(func, &[Phase::Step, Phase::Terminated])?;
+        self.fresh_outputs();
         for ((vr, order), o) in vrs.iter().zip(orders).zip(out.iter_mut()) {
-            let var = Self::variable(*vr, VarType::Float64, func)?;
+            let var = Self::variable(*vr, &[VarType::Float64], func)?;
             if var.causality != Causality::Output {
                 return Err(Refusal::error(format!(
                     "{func}: variable '{}' (vr {vr}) is not an output",
                     var.name
                 )));
             }
-            *o = self.model.get_output_derivative(var, *order).map_err(|r| {
-                Refusal::error(format!(
-                    "{func}: '{}' (vr {vr}) order {order}: {r}",
-                    var.name
-                ))
-            })?;
+            *o = self
+                .model
+                .dispatch_output_derivative(var, *order)
+                .map_err(|r| {
+                    Refusal::error(format!(
+                        "{func}: '{}' (vr {vr}) order {order}: {r}",
+                        var.name
+                    ))
+                })?;
         }
         Self::check_finite(func, vrs, out)
     }

@@ -11,6 +11,7 @@ pub(crate) mod ffi;
 pub mod fmi2;
 pub mod fmi3;
 pub mod instance;
+pub mod kit;
 pub mod log;
 pub mod model;
 pub mod state;
@@ -18,8 +19,12 @@ mod state_abi;
 pub mod tolerance;
 pub mod variables;
 
-pub use log::Log;
-pub use model::{ErrorStatus, Experiment, Model, ModelError};
+pub use kit::{check_loaded_f64, check_loaded_int, Direct, Integration, Persist};
+pub use log::{Category, Log};
+pub use model::{
+    Binding, Capabilities, ErrorStatus, Experiment, InputDerivatives, Model, ModelError,
+    OutputDerivatives,
+};
 pub use state::{StateError, StateReader, StateWriter};
 pub use tolerance::Tolerance;
 pub use variables::{Causality, ModelInfo, VarType, Variability, VariableInfo};
@@ -481,26 +486,62 @@ macro_rules! export_fmu {
             ) -> i32 {
                 unsafe { f3::fmi3SetInt64::<M>(c, vr, nvr, v, n) }
             }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi3GetInt32(
+                c: I3,
+                vr: Vr3,
+                nvr: usize,
+                v: *mut i32,
+                n: usize,
+            ) -> i32 {
+                unsafe { f3::fmi3GetInt32::<M>(c, vr, nvr, v, n) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi3SetInt32(
+                c: I3,
+                vr: Vr3,
+                nvr: usize,
+                v: *const i32,
+                n: usize,
+            ) -> i32 {
+                unsafe { f3::fmi3SetInt32::<M>(c, vr, nvr, v, n) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi3GetBoolean(
+                c: I3,
+                vr: Vr3,
+                nvr: usize,
+                v: *mut bool,
+                n: usize,
+            ) -> i32 {
+                unsafe { f3::fmi3GetBoolean::<M>(c, vr, nvr, v, n) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi3SetBoolean(
+                c: I3,
+                vr: Vr3,
+                nvr: usize,
+                v: *const bool,
+                n: usize,
+            ) -> i32 {
+                unsafe { f3::fmi3SetBoolean::<M>(c, vr, nvr, v, n) }
+            }
             $crate::__fmi3_no_variables!(
                 fmi3GetFloat32,
                 fmi3GetInt8,
                 fmi3GetUInt8,
                 fmi3GetInt16,
                 fmi3GetUInt16,
-                fmi3GetInt32,
                 fmi3GetUInt32,
                 fmi3GetUInt64,
-                fmi3GetBoolean,
                 fmi3GetString,
                 fmi3SetFloat32,
                 fmi3SetInt8,
                 fmi3SetUInt8,
                 fmi3SetInt16,
                 fmi3SetUInt16,
-                fmi3SetInt32,
                 fmi3SetUInt32,
                 fmi3SetUInt64,
-                fmi3SetBoolean,
                 fmi3SetString
             );
             #[no_mangle]

@@ -24,6 +24,20 @@ pub(crate) enum Callback {
     },
 }
 
+/// A declared log category: its position in the table's `[[log_category]]` list and
+/// its name. Generated per model (`category::LOG_SOLVER`), never typed as a string.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Category {
+    pub index: u8,
+    pub name: &'static str,
+}
+
+impl Category {
+    pub const fn new(index: u8, name: &'static str) -> Self {
+        Self { index, name }
+    }
+}
+
 /// A view of an instance's logger handed to the model.
 pub struct Log {
     pub(crate) callback: Callback,
@@ -55,27 +69,48 @@ impl Log {
         self.categories.iter().position(|c| *c == name)
     }
 
-    /// Whether messages of `category` reach the importer (check before formatting
-    /// anything expensive).
-    pub fn enabled(&self, category: &str) -> bool {
+    fn index_enabled(&self, index: Option<usize>) -> bool {
         if !self.logging_on || matches!(self.callback, Callback::None) {
             return false;
         }
-        match self.category_index(category) {
+        match index {
             Some(i) if i < 64 => self.enabled & (1 << i) != 0,
             _ => false,
         }
     }
 
+    /// Whether messages of `category` reach the importer (check before formatting
+    /// anything expensive).
+    pub fn enabled(&self, category: Category) -> bool {
+        self.index_enabled(Some(usize::from(category.index)))
+    }
+
     /// Sends `message` in `category` if that category is enabled.
-    pub fn log(&self, status: Status, category: &str, message: &str) {
+    pub fn log(&self, status: Status, category: Category, message: &str) {
         if self.enabled(category) {
-            self.emit(status, category, message);
+            self.emit(status, category.name, message);
         }
     }
 
+    /// The export layer's own categories (`logStatusWarning`, `logCalls`), by name:
+    /// a model that does not declare one simply never enables it.
+    pub(crate) fn enabled_name(&self, name: &str) -> bool {
+        self.index_enabled(self.category_index(name))
+    }
+
+    pub(crate) fn log_name(&self, status: Status, name: &str, message: &str) {
+        if self.enabled_name(name) {
+            self.emit(status, name, message);
+        }
+    }
+
+    /// Whether warnings (`logStatusWarning`) reach the importer.
+    pub fn warnings_enabled(&self) -> bool {
+        self.enabled_name("logStatusWarning")
+    }
+
     pub fn warning(&self, message: &str) {
-        self.log(Status::Warning, "logStatusWarning", message);
+        self.log_name(Status::Warning, "logStatusWarning", message);
     }
 
     /// Errors are always reported when a logger exists: the FMI standards ask for the

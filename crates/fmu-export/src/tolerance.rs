@@ -13,6 +13,13 @@ pub struct Tolerance {
     master: Option<f64>,
 }
 
+impl Default for Tolerance {
+    /// 1e-6 until the table's start value is applied.
+    fn default() -> Self {
+        Self::new(1e-6)
+    }
+}
+
 impl Tolerance {
     pub const fn new(start: f64) -> Self {
         Self {

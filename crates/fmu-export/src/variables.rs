@@ -8,6 +8,10 @@
 pub enum VarType {
     /// FMI 2 `Real` / FMI 3 `Float64`.
     Float64,
+    /// FMI 2 `Integer` / FMI 3 `Int32`.
+    Int32,
+    /// FMI 2 `Boolean` / FMI 3 `Boolean`.
+    Boolean,
     /// FMI 2 `Enumeration` (get/set through `fmi2*Integer`) / FMI 3 `Enumeration`
     /// (get/set through `fmi3*Int64`).
     Enumeration,
@@ -45,6 +49,8 @@ pub struct VariableInfo {
     pub min: Option<f64>,
     pub max: Option<f64>,
     pub unit: Option<&'static str>,
+    /// Enumerations: the item values (a set must be one of them); empty otherwise.
+    pub enum_values: &'static [i64],
 }
 
 /// Everything the export layer needs to know about a model, generated once.

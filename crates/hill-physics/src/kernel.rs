@@ -51,6 +51,13 @@ pub struct Kernel {
     dc: f64,
 }
 
+impl Default for Kernel {
+    /// The kernel of the default parameters.
+    fn default() -> Self {
+        Kernel::new(&Params::default())
+    }
+}
+
 impl Kernel {
     /// Precomputes the constants of `p` (valid parameters).
     pub fn new(p: &Params) -> Self {

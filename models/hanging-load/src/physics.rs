@@ -8,25 +8,11 @@
 
 use stiff_ode::{integrate, OdeSystem, Options, SolverState, Stats};
 
-/// `support` parameter.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum SupportMode {
-    None = 1,
-    Rigid = 2,
-}
-
-impl SupportMode {
-    pub fn from_i64(v: i64) -> Option<Self> {
-        match v {
-            1 => Some(SupportMode::None),
-            2 => Some(SupportMode::Rigid),
-            _ => None,
-        }
-    }
-}
+/// `support` parameter: the enumeration `Support` generated from the variable table.
+pub use crate::Support as SupportMode;
 
 /// Parameters (SI units).
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct LoadParams {
     pub support: SupportMode,
     pub weight: f64,
@@ -38,7 +24,7 @@ pub struct LoadParams {
 }
 
 /// The state of the weight.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Motion {
     pub x: f64,
     pub v: f64,

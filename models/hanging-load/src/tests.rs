@@ -2,25 +2,27 @@
 
 use super::*;
 
+/// The model driven through the export layer's checks, as an importer drives it.
+type HangingLoad = fmu_export::Direct<super::HangingLoad>;
+use physics::SupportMode;
+
 const XS: f64 = 0.14145;
 
 fn load_with(set: &[(u32, f64)], support: SupportMode) -> HangingLoad {
     let mut m = HangingLoad::new();
-    m.set_enum(vr::SUPPORT, support as i64);
+    m.set_int(vr::SUPPORT, support as i64).unwrap();
     for &(r, v) in set {
-        let var = MODEL_INFO.variable(r).unwrap();
-        m.check_f64(var, v).unwrap();
-        m.set_f64(r, v);
+        m.set_f64(r, v).unwrap();
     }
-    m.set_f64(vr::RELATIVE_TOLERANCE, 1e-10);
-    m.exit_initialization(&Log::silent()).unwrap();
+    m.set_f64(vr::RELATIVE_TOLERANCE, 1e-10).unwrap();
+    m.exit_initialization().unwrap();
     m
 }
 
 fn run(m: &mut HangingLoad, t0: f64, t1: f64, n: usize) {
     let h = (t1 - t0) / n as f64;
     for k in 0..n {
-        m.do_step(t0 + k as f64 * h, h, &Log::silent()).unwrap();
+        m.do_step(t0 + k as f64 * h, h).unwrap();
     }
 }
 
@@ -29,7 +31,7 @@ fn defaults() {
     let mut m = HangingLoad::new();
     assert_eq!(m.get_f64(vr::TOTAL_LENGTH), XS);
     assert!((m.get_f64(vr::MASS) - 100.0 / 9.81).abs() < 1e-14);
-    assert_eq!(m.get_enum(vr::SUPPORT), 2);
+    assert_eq!(m.get_int(vr::SUPPORT), 2);
     assert_eq!(m.get_f64(vr::ON_SUPPORT), 1.0);
     assert_eq!(m.get_f64(vr::SUPPORT_FORCE), 100.0);
 }
@@ -55,7 +57,7 @@ fn free_fall_without_tendon_force() {
 #[test]
 fn damped_fall_reaches_terminal_velocity() {
     let mut m = load_with(&[(vr::DAMPING, 200.0)], SupportMode::None);
-    m.set_f64(vr::TENDON_FORCE, 60.0);
+    m.set_f64(vr::TENDON_FORCE, 60.0).unwrap();
     run(&mut m, 0.0, 2.0, 40);
     assert!((m.get_f64(vr::TOTAL_LENGTH_RATE) - 40.0 / 200.0).abs() < 1e-8);
 }
@@ -63,7 +65,7 @@ fn damped_fall_reaches_terminal_velocity() {
 #[test]
 fn static_equilibrium_when_tendon_carries_the_weight() {
     let mut m = load_with(&[(vr::INITIAL_LENGTH, 0.13)], SupportMode::None);
-    m.set_f64(vr::TENDON_FORCE, 100.0);
+    m.set_f64(vr::TENDON_FORCE, 100.0).unwrap();
     run(&mut m, 0.0, 1.0, 10);
     assert_eq!(m.get_f64(vr::TOTAL_LENGTH), 0.13);
     assert_eq!(m.get_f64(vr::TOTAL_LENGTH_RATE), 0.0);
@@ -73,8 +75,8 @@ fn static_equilibrium_when_tendon_carries_the_weight() {
 fn rests_on_support_until_tendon_force_exceeds_weight() {
     let mut m = load_with(&[], SupportMode::Rigid);
     for ft in [0.0, 50.0, 100.0] {
-        m.set_f64(vr::TENDON_FORCE, ft);
-        let t = m.time;
+        m.set_f64(vr::TENDON_FORCE, ft).unwrap();
+        let t = m.time();
         run(&mut m, t, t + 0.5, 5);
         assert_eq!(m.get_f64(vr::TOTAL_LENGTH), XS);
         assert_eq!(m.get_f64(vr::TOTAL_LENGTH_RATE), 0.0);
@@ -82,10 +84,10 @@ fn rests_on_support_until_tendon_force_exceeds_weight() {
         assert_eq!(m.get_f64(vr::ACCELERATION), 0.0);
     }
     // FT = 150 N lifts it with (W - FT) / m = -50 / m.
-    m.set_f64(vr::TENDON_FORCE, 150.0);
+    m.set_f64(vr::TENDON_FORCE, 150.0).unwrap();
     let a = -50.0 / m.get_f64(vr::MASS);
     assert!((m.get_f64(vr::ACCELERATION) - a).abs() < 1e-14);
-    let t0 = m.time;
+    let t0 = m.time();
     run(&mut m, t0, t0 + 0.1, 10);
     assert_eq!(m.get_f64(vr::ON_SUPPORT), 0.0);
     assert!((m.get_f64(vr::TOTAL_LENGTH) - (XS + 0.5 * a * 0.01)).abs() < 1e-12);
@@ -98,11 +100,11 @@ fn landing_is_located_inside_the_step_and_inelastic() {
     // twice the height in sqrt(2) 0.1 s), and stays there (FT < W).
     let mut m = load_with(&[], SupportMode::Rigid);
     let mass = m.get_f64(vr::MASS);
-    m.set_f64(vr::TENDON_FORCE, 150.0);
+    m.set_f64(vr::TENDON_FORCE, 150.0).unwrap();
     run(&mut m, 0.0, 0.1, 1);
-    m.set_f64(vr::TENDON_FORCE, 50.0);
+    m.set_f64(vr::TENDON_FORCE, 50.0).unwrap();
     let mut mid = m.clone();
-    mid.do_step(0.1, 0.15, &Log::silent()).unwrap();
+    mid.do_step(0.1, 0.15).unwrap();
     // At t = 0.25 s: still in the air, mirror image of t = 0.15 s about the
     // turning point at 0.2 s: x = xs - a (0.1^2 / 2 + 0.1 * 0.05 - 0.05^2 / 2).
     let a: f64 = 50.0 / mass;
@@ -110,7 +112,7 @@ fn landing_is_located_inside_the_step_and_inelastic() {
     assert!((mid.get_f64(vr::TOTAL_LENGTH) - x_025).abs() < 1e-12);
     assert!((mid.get_f64(vr::TOTAL_LENGTH_RATE) - a * 0.05).abs() < 1e-10);
     // One big step across the landing.
-    m.do_step(0.1, 0.4, &Log::silent()).unwrap();
+    m.do_step(0.1, 0.4).unwrap();
     assert_eq!(m.get_f64(vr::TOTAL_LENGTH), XS);
     assert_eq!(m.get_f64(vr::TOTAL_LENGTH_RATE), 0.0);
     assert_eq!(m.get_f64(vr::ON_SUPPORT), 1.0);
@@ -118,12 +120,10 @@ fn landing_is_located_inside_the_step_and_inelastic() {
     // The landing time itself: step to just before and just after it.
     let t_land = 0.2 + 0.1 * 2f64.sqrt();
     let mut a1 = mid.clone();
-    a1.do_step(0.25, t_land - 0.25 - 1e-6, &Log::silent())
-        .unwrap();
+    a1.do_step(0.25, t_land - 0.25 - 1e-6).unwrap();
     assert_eq!(a1.get_f64(vr::ON_SUPPORT), 0.0);
     let mut a2 = mid;
-    a2.do_step(0.25, t_land - 0.25 + 1e-6, &Log::silent())
-        .unwrap();
+    a2.do_step(0.25, t_land - 0.25 + 1e-6).unwrap();
     assert_eq!(a2.get_f64(vr::ON_SUPPORT), 1.0);
 }
 
@@ -131,11 +131,11 @@ fn landing_is_located_inside_the_step_and_inelastic() {
 fn lift_off_time_from_a_ramped_force_is_exact() {
     // FT(t) = 1000 t: lift-off at 0.1 s, then x = xs - 1000 (t - 0.1)^3 / (6 m).
     let mut m = load_with(&[], SupportMode::Rigid);
-    let var = MODEL_INFO.variable(vr::TENDON_FORCE).unwrap();
+    let var = vr::TENDON_FORCE;
     m.set_input_derivative(var, 1, 1000.0).unwrap();
-    m.do_step(0.0, 0.09, &Log::silent()).unwrap();
+    m.do_step(0.0, 0.09).unwrap();
     assert_eq!(m.get_f64(vr::TOTAL_LENGTH), XS);
-    m.do_step(0.09, 0.11, &Log::silent()).unwrap();
+    m.do_step(0.09, 0.11).unwrap();
     let mass = m.get_f64(vr::MASS);
     let tau: f64 = 0.1;
     let x = XS - 1000.0 * tau.powi(3) / (6.0 * mass);
@@ -158,42 +158,32 @@ fn hanging_below_support_falls_onto_it() {
 #[test]
 fn state_save_load_round_trip_is_bit_identical() {
     let mut a = load_with(&[(vr::DAMPING, 5.0)], SupportMode::Rigid);
-    a.set_f64(vr::TENDON_FORCE, 130.0);
+    a.set_f64(vr::TENDON_FORCE, 130.0).unwrap();
     run(&mut a, 0.0, 0.2, 20);
-    a.set_f64(vr::TENDON_FORCE, 90.0);
-    let mut w = StateWriter::new();
-    a.save(&mut w);
-    let buf = w.into_payload();
-    let mut b = HangingLoad::new();
-    let mut r = StateReader::new(&buf);
-    b.load(&mut r).unwrap();
-    r.finish().unwrap();
+    a.set_f64(vr::TENDON_FORCE, 90.0).unwrap();
+    let buf = a.serialize();
+    let mut b = HangingLoad::deserialize(&buf).unwrap();
     for m in [&mut a, &mut b] {
         run(m, 0.2, 1.0, 40);
     }
     for v in MODEL_INFO.variables {
-        if v.var_type == VarType::Float64 {
+        if v.var_type == fmu_export::VarType::Float64 {
             let (x, y) = (a.get_f64(v.value_reference), b.get_f64(v.value_reference));
             assert_eq!(x.to_bits(), y.to_bits(), "{}", v.name);
         }
     }
-    let mut c = HangingLoad::new();
-    assert!(c
-        .load(&mut StateReader::new(&buf[..buf.len() - 1]))
-        .is_err());
+    assert!(HangingLoad::deserialize(&buf[..buf.len() - 1]).is_err());
 }
 
 #[test]
 fn invalid_start_is_refused() {
     let mut m = HangingLoad::new();
-    m.set_f64(vr::INITIAL_LENGTH, 0.15);
-    let e = m.exit_initialization(&Log::silent()).unwrap_err();
-    assert!(e.message.contains("supportLength"), "{}", e.message);
+    m.set_f64(vr::INITIAL_LENGTH, 0.15).unwrap();
+    let e = m.exit_initialization().unwrap_err();
+    assert!(e.contains("supportLength"), "{}", e);
     let mut m = HangingLoad::new();
-    m.set_f64(vr::INITIAL_VELOCITY, 0.1);
-    assert!(m.exit_initialization(&Log::silent()).is_err());
+    m.set_f64(vr::INITIAL_VELOCITY, 0.1).unwrap();
+    assert!(m.exit_initialization().is_err());
     let m = HangingLoad::new();
-    assert!(m
-        .check_f64(MODEL_INFO.variable(vr::WEIGHT).unwrap(), 0.0)
-        .is_err());
+    assert!(m.check_f64(vr::WEIGHT, 0.0).is_err());
 }

@@ -8,7 +8,7 @@
 //! `tau_g = -(m_f r_f + m_L r_L) g sin(theta + shoulder_angle)`.
 
 /// Parameters of the limb (SI units, angles in rad).
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct LimbParams {
     pub forearm_mass: f64,
     pub forearm_com: f64,

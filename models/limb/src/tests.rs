@@ -2,22 +2,23 @@
 
 use super::*;
 
+/// The model driven through the export layer's checks, as an importer drives it.
+type Limb = fmu_export::Direct<super::Limb>;
+
 fn limb_with(set: &[(u32, f64)], mode: MotionMode) -> Limb {
     let mut m = Limb::new();
-    m.set_enum(vr::MOTION_MODE, mode as i64);
+    m.set_int(vr::MOTION_MODE, mode as i64).unwrap();
     for &(r, v) in set {
-        let var = MODEL_INFO.variable(r).unwrap();
-        m.check_f64(var, v).unwrap();
-        m.set_f64(r, v);
+        m.set_f64(r, v).unwrap();
     }
-    m.exit_initialization(&Log::silent()).unwrap();
+    m.exit_initialization().unwrap();
     m
 }
 
 fn run(m: &mut Limb, t0: f64, t1: f64, n: usize) {
     let h = (t1 - t0) / n as f64;
     for k in 0..n {
-        m.do_step(t0 + k as f64 * h, h, &Log::silent()).unwrap();
+        m.do_step(t0 + k as f64 * h, h).unwrap();
     }
 }
 
@@ -29,7 +30,7 @@ fn defaults_give_hillmuscle_start_length() {
     let i = m.get_f64(vr::MOMENT_OF_INERTIA);
     assert!((i - (0.0236 + 1.65 * 0.174 * 0.174)).abs() < 1e-15);
     // Hanging at full extension with no muscle force is an equilibrium.
-    m.exit_initialization(&Log::silent()).unwrap();
+    m.exit_initialization().unwrap();
     run(&mut m, 0.0, 1.0, 100);
     assert_eq!(m.get_f64(vr::ELBOW_ANGLE), 0.0);
     assert_eq!(m.get_f64(vr::TOTAL_LENGTH), 0.14145);
@@ -48,11 +49,11 @@ fn pendulum_conserves_energy_without_damping() {
         ],
         MotionMode::Dynamic,
     );
-    let p = *m.params();
+    let p = *m.model().params();
     let e0 = p.energy(1.0, 0.0);
     let mut min_theta = f64::INFINITY;
     for k in 0..400 {
-        m.do_step(k as f64 * 0.005, 0.005, &Log::silent()).unwrap();
+        m.do_step(k as f64 * 0.005, 0.005).unwrap();
         let (th, om) = (
             m.get_f64(vr::ELBOW_ANGLE),
             m.get_f64(vr::ELBOW_ANGULAR_VELOCITY),
@@ -78,10 +79,10 @@ fn damping_dissipates_energy() {
         ],
         MotionMode::Dynamic,
     );
-    let p = *m.params();
+    let p = *m.model().params();
     let mut e_prev = p.energy(1.0, 0.0);
     for k in 0..200 {
-        m.do_step(k as f64 * 0.01, 0.01, &Log::silent()).unwrap();
+        m.do_step(k as f64 * 0.01, 0.01).unwrap();
         let e = p.energy(
             m.get_f64(vr::ELBOW_ANGLE),
             m.get_f64(vr::ELBOW_ANGULAR_VELOCITY),
@@ -94,10 +95,10 @@ fn damping_dissipates_energy() {
 #[test]
 fn static_equilibrium_torque_balance() {
     let theta: f64 = 0.8;
-    let p = *Limb::new().params();
+    let p = *Limb::new().model().params();
     let ft = p.mass_moment() * p.gravity * theta.sin() / p.moment_arm;
     let mut m = limb_with(&[(vr::INITIAL_ANGLE, theta)], MotionMode::Dynamic);
-    m.set_f64(vr::TENDON_FORCE, ft);
+    m.set_f64(vr::TENDON_FORCE, ft).unwrap();
     assert!(m.get_f64(vr::ELBOW_ANGULAR_ACCELERATION).abs() < 1e-12);
     assert!((m.get_f64(vr::MUSCLE_TORQUE) + m.get_f64(vr::GRAVITY_TORQUE)).abs() < 1e-12);
     assert!((m.get_f64(vr::REQUIRED_TENDON_FORCE) - ft).abs() < 1e-9);
@@ -105,12 +106,12 @@ fn static_equilibrium_torque_balance() {
     assert!((m.get_f64(vr::ELBOW_ANGLE) - theta).abs() < 1e-9);
     // A slightly larger force flexes the elbow, a smaller one lets it extend.
     let mut up = m.clone();
-    up.set_f64(vr::TENDON_FORCE, ft * 1.05);
+    up.set_f64(vr::TENDON_FORCE, ft * 1.05).unwrap();
     run(&mut up, 2.0, 2.1, 10);
     assert!(up.get_f64(vr::ELBOW_ANGLE) > theta + 1e-4);
     assert!(up.get_f64(vr::TOTAL_LENGTH_RATE) < 0.0);
     let mut down = m.clone();
-    down.set_f64(vr::TENDON_FORCE, ft * 0.95);
+    down.set_f64(vr::TENDON_FORCE, ft * 0.95).unwrap();
     run(&mut down, 2.0, 2.1, 10);
     assert!(down.get_f64(vr::ELBOW_ANGLE) < theta - 1e-4);
 }
@@ -122,7 +123,7 @@ fn extension_limit_stops_the_forearm() {
     let mut m = limb_with(&[(vr::INITIAL_ANGLE, 1.0)], MotionMode::Dynamic);
     let mut min_theta = f64::INFINITY;
     for k in 0..300 {
-        m.do_step(k as f64 * 0.01, 0.01, &Log::silent()).unwrap();
+        m.do_step(k as f64 * 0.01, 0.01).unwrap();
         min_theta = min_theta.min(m.get_f64(vr::ELBOW_ANGLE));
     }
     assert!(min_theta > -0.1, "{min_theta}");
@@ -132,12 +133,12 @@ fn extension_limit_stops_the_forearm() {
 
 #[test]
 fn input_derivative_ramps_the_force() {
-    let p = *Limb::new().params();
+    let p = *Limb::new().model().params();
     let mut a = limb_with(&[], MotionMode::Dynamic);
-    let var = MODEL_INFO.variable(vr::TENDON_FORCE).unwrap();
+    let var = vr::TENDON_FORCE;
     a.set_input_derivative(var, 1, 100.0).unwrap();
     assert!(a.set_input_derivative(var, 2, 1.0).is_err());
-    a.do_step(0.0, 0.1, &Log::silent()).unwrap();
+    a.do_step(0.0, 0.1).unwrap();
     assert!((a.get_f64(vr::TENDON_FORCE) - 10.0).abs() < 1e-12);
     // Small-angle check: the ramp torque r FT(t) = r 100 t acting on the hanging
     // forearm flexes it.
@@ -159,9 +160,9 @@ fn prescribed_profile_endpoints_and_smoothness() {
         ],
         MotionMode::Prescribed,
     );
-    let p = *m.params();
+    let p = *m.model().params();
     // Before the start: at rest at the start angle, whatever the tendon force.
-    m.set_f64(vr::TENDON_FORCE, 250.0);
+    m.set_f64(vr::TENDON_FORCE, 250.0).unwrap();
     assert_eq!(m.get_f64(vr::ELBOW_ANGLE), theta_s);
     assert_eq!(m.get_f64(vr::TOTAL_LENGTH), p.length(theta_s));
     assert_eq!(m.get_f64(vr::TOTAL_LENGTH_RATE), 0.0);
@@ -197,7 +198,7 @@ fn prescribed_profile_endpoints_and_smoothness() {
     assert!((m.get_f64(vr::ELBOW_ANGLE) - th).abs() < 1e-15);
     assert!((m.get_f64(vr::TOTAL_LENGTH) - p.length(th)).abs() < 1e-15);
     assert!((m.get_f64(vr::TOTAL_LENGTH_RATE) + p.moment_arm * om).abs() < 1e-15);
-    let var = MODEL_INFO.variable(vr::TOTAL_LENGTH_RATE).unwrap();
+    let var = vr::TOTAL_LENGTH_RATE;
     assert!((m.get_output_derivative(var, 1).unwrap() + p.moment_arm * al).abs() < 1e-15);
     run(&mut m, 0.75, 2.0, 10);
     assert_eq!(m.get_f64(vr::ELBOW_ANGLE), theta_e);
@@ -220,46 +221,37 @@ fn state_save_load_round_trip_is_bit_identical() {
         &[(vr::INITIAL_ANGLE, 0.5), (vr::HAND_LOAD_MASS, 1.0)],
         MotionMode::Dynamic,
     );
-    a.set_f64(vr::TENDON_FORCE, 150.0);
+    a.set_f64(vr::TENDON_FORCE, 150.0).unwrap();
     run(&mut a, 0.0, 0.2, 20);
-    let mut w = StateWriter::new();
-    a.save(&mut w);
-    let buf = w.into_payload();
-    let mut b = Limb::new();
-    let mut r = StateReader::new(&buf);
-    b.load(&mut r).unwrap();
-    r.finish().unwrap();
+    let buf = a.serialize();
+    let mut b = Limb::deserialize(&buf).unwrap();
     for m in [&mut a, &mut b] {
         run(m, 0.2, 0.5, 30);
     }
     for v in MODEL_INFO.variables {
-        if v.var_type == VarType::Float64 {
+        if v.var_type == fmu_export::VarType::Float64 {
             let (x, y) = (a.get_f64(v.value_reference), b.get_f64(v.value_reference));
             assert_eq!(x.to_bits(), y.to_bits(), "{}", v.name);
         }
     }
-    assert_eq!(a.solver, b.solver);
+    assert_eq!(a.model().integration, b.model().integration);
     // A truncated state is refused.
-    let mut c = Limb::new();
-    assert!(c
-        .load(&mut StateReader::new(&buf[..buf.len() - 3]))
-        .is_err());
+    assert!(Limb::deserialize(&buf[..buf.len() - 3]).is_err());
 }
 
 #[test]
 fn invalid_parameters_are_refused() {
     let m = Limb::new();
-    let var = MODEL_INFO.variable(vr::MOMENT_ARM).unwrap();
-    assert!(m.check_f64(var, 0.0).is_err());
+    assert!(m.check_f64(vr::MOMENT_ARM, 0.0).is_err());
     let mut m = Limb::new();
-    m.set_f64(vr::MIN_ANGLE, 1.0);
-    m.set_f64(vr::MAX_ANGLE, 0.5);
-    let e = m.exit_initialization(&Log::silent()).unwrap_err();
-    assert!(e.message.contains("minAngle"), "{}", e.message);
+    m.set_f64(vr::MIN_ANGLE, 1.0).unwrap();
+    m.set_f64(vr::MAX_ANGLE, 0.5).unwrap();
+    let e = m.exit_initialization().unwrap_err();
+    assert!(e.contains("minAngle"), "{}", e);
     let mut m = Limb::new();
-    m.set_f64(vr::MOMENT_ARM, 0.1);
-    let e = m.exit_initialization(&Log::silent()).unwrap_err();
-    assert!(e.message.contains("musculotendon length"), "{}", e.message);
+    m.set_f64(vr::MOMENT_ARM, 0.1).unwrap();
+    let e = m.exit_initialization().unwrap_err();
+    assert!(e.contains("musculotendon length"), "{}", e);
 }
 
 /// Fuzz finding (docs/robustness.md): forearmComDistance = 1e300 was accepted and the
@@ -267,7 +259,6 @@ fn invalid_parameters_are_refused() {
 #[test]
 fn parameters_and_inputs_have_magnitude_limits() {
     let m = Limb::new();
-    let var = |r: u32| MODEL_INFO.variable(r).unwrap();
     for (r, v) in [
         (vr::FOREARM_COM_DISTANCE, 1e300),
         (vr::FOREARM_COM_DISTANCE, 1.1e6),
@@ -276,7 +267,7 @@ fn parameters_and_inputs_have_magnitude_limits() {
         (vr::FOREARM_MASS, 1e-300),
         (vr::MOMENT_ARM, 1e-9),
     ] {
-        assert!(m.check_f64(var(r), v).is_err(), "vr {r} = {v:e} accepted");
+        assert!(m.check_f64(r, v).is_err(), "vr {r} = {v:e} accepted");
     }
     // at the limits every output stays finite
     for (r, v) in [
@@ -298,15 +289,22 @@ fn parameters_and_inputs_have_magnitude_limits() {
 
 #[test]
 fn a_state_with_a_parameter_beyond_the_limits_is_refused() {
-    // The first saved word is the first physical parameter; 1e300 passes the finite
-    // check but not the magnitude limits a set call applies.
+    // The first payload value after the layer's header (phase u8, time f64, model
+    // version u32) is the first physical parameter, forearmMass; 1e300 passes the
+    // finite check but not the magnitude limits a set call applies.
+    const ENVELOPE: usize = 4 + 4 + 8 + 8;
+    const LAYER: usize = 1 + 8 + 4;
     let m = Limb::new();
-    let mut w = StateWriter::new();
-    m.save(&mut w);
-    let mut bytes = w.into_payload();
-    let mut fresh = Limb::new();
-    assert!(fresh.load(&mut StateReader::new(&bytes)).is_ok());
-    bytes[..8].copy_from_slice(&1e300f64.to_bits().to_le_bytes());
-    let mut fresh = Limb::new();
-    assert!(fresh.load(&mut StateReader::new(&bytes)).is_err());
+    let mut bytes = m.serialize();
+    assert!(Limb::deserialize(&bytes).is_ok());
+    let at = ENVELOPE + LAYER;
+    bytes[at..at + 8].copy_from_slice(&1e300f64.to_bits().to_le_bytes());
+    let n = bytes.len() - 4;
+    let crc = fmu_export::state::crc32(&bytes[..n]);
+    bytes[n..].copy_from_slice(&crc.to_le_bytes());
+    let e = Limb::deserialize(&bytes).err().unwrap_or_default();
+    assert!(
+        e.contains("forearmMass") && e.contains("must be <= 1e6"),
+        "{e}"
+    );
 }

@@ -1,0 +1,329 @@
+//! What every model of this project needs besides its physics, written once: the
+//! [`Persist`] trait for the pieces of an FMU state (with the solver's state and
+//! counters among them), the integrator record [`Integration`], the checks a loaded
+//! value goes through (the same as a set call), and [`Direct`], a model driven
+//! through the export layer's checks without the C ABI (benchmarks, unit tests).
+
+use stiff_ode::{SolverState, Stats};
+
+use crate::instance::{FmiVersion, Instance};
+use crate::log::{Callback, Category, Log};
+use crate::model::Model;
+use crate::state::{StateError, StateReader, StateWriter};
+use crate::tolerance::Tolerance;
+use crate::variables::VariableInfo;
+use crate::Status;
+
+/// A value that is part of a serialised FMU state.
+pub trait Persist: Sized {
+    fn save(&self, w: &mut StateWriter);
+    /// `field` names the value in a refusal.
+    fn load(r: &mut StateReader, field: &'static str) -> Result<Self, StateError>;
+}
+
+impl Persist for f64 {
+    fn save(&self, w: &mut StateWriter) {
+        w.f64(*self);
+    }
+    /// Every f64 of a state is finite: NaN or infinity means a corrupted state.
+    fn load(r: &mut StateReader, field: &'static str) -> Result<Self, StateError> {
+        r.finite_f64(field)
+    }
+}
+
+impl Persist for bool {
+    fn save(&self, w: &mut StateWriter) {
+        w.bool(*self);
+    }
+    fn load(r: &mut StateReader, field: &'static str) -> Result<Self, StateError> {
+        r.bool(field)
+    }
+}
+
+impl Persist for u64 {
+    fn save(&self, w: &mut StateWriter) {
+        w.u64(*self);
+    }
+    fn load(r: &mut StateReader, field: &'static str) -> Result<Self, StateError> {
+        r.u64(field)
+    }
+}
+
+impl Persist for Tolerance {
+    fn save(&self, w: &mut StateWriter) {
+        Tolerance::save(self, w);
+    }
+    fn load(r: &mut StateReader, _field: &'static str) -> Result<Self, StateError> {
+        Tolerance::load(r)
+    }
+}
+
+impl Persist for SolverState {
+    fn save(&self, w: &mut StateWriter) {
+        for x in self.to_words() {
+            w.f64(x);
+        }
+    }
+    fn load(r: &mut StateReader, field: &'static str) -> Result<Self, StateError> {
+        let mut words = [0.0; SolverState::WORDS];
+        for x in &mut words {
+            *x = r.finite_f64(field)?;
+        }
+        Ok(SolverState::from_words(words))
+    }
+}
+
+impl Persist for Stats {
+    fn save(&self, w: &mut StateWriter) {
+        for x in self.to_words() {
+            w.u64(x);
+        }
+    }
+    fn load(r: &mut StateReader, field: &'static str) -> Result<Self, StateError> {
+        let mut words = [0u64; Stats::WORDS];
+        for x in &mut words {
+            *x = r.u64(field)?;
+        }
+        Ok(Stats::from_words(words))
+    }
+}
+
+impl StateWriter {
+    pub fn put<T: Persist>(&mut self, value: &T) {
+        value.save(self);
+    }
+}
+
+impl StateReader<'_> {
+    pub fn get<T: Persist>(&mut self, field: &'static str) -> Result<T, StateError> {
+        T::load(self, field)
+    }
+}
+
+/// The integrator of a model that integrates inside `doStep`: its state and its
+/// work counters (of the last step and in total), saved as one piece.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Integration {
+    pub solver: SolverState,
+    pub last: Stats,
+    pub total: Stats,
+}
+
+impl Integration {
+    /// Records a completed step.
+    pub fn record(&mut self, solver: SolverState, stats: Stats) {
+        self.solver = solver;
+        self.last = stats;
+        self.total.add(&stats);
+    }
+
+    /// The `logSolver` line of a step, sent only when `category` is enabled.
+    pub fn log_step(&self, log: &Log, category: Category, t: f64, h: f64) {
+        if log.enabled(category) {
+            let s = self.last;
+            log.log(
+                Status::Ok,
+                category,
+                &format!(
+                    "t = {t}, h = {h}: {} steps, {} rejected, {} RHS, {} Jacobians, next h = {:.3e}",
+                    s.steps, s.rejected, s.rhs_evals, s.jac_evals, self.solver.h_next
+                ),
+            );
+        }
+    }
+}
+
+impl Persist for Integration {
+    fn save(&self, w: &mut StateWriter) {
+        w.put(&self.solver);
+        w.put(&self.last);
+        w.put(&self.total);
+    }
+    fn load(r: &mut StateReader, _field: &'static str) -> Result<Self, StateError> {
+        Ok(Self {
+            solver: r.get("solver state")?,
+            last: r.get("solver stats")?,
+            total: r.get("solver stats")?,
+        })
+    }
+}
+
+/// The checks of a set call (finite, declared min/max), as the reason of a refusal.
+pub(crate) fn range_problem(var: &VariableInfo, value: f64) -> Option<String> {
+    if !value.is_finite() {
+        Some("is not finite".to_string())
+    } else if var.min.is_some_and(|m| value < m) {
+        Some(format!("is below min {}", var.min.unwrap_or_default()))
+    } else if var.max.is_some_and(|m| value > m) {
+        Some(format!("is above max {}", var.max.unwrap_or_default()))
+    } else if !var.enum_values.is_empty() && !var.enum_values.contains(&(value as i64)) {
+        Some(format!(
+            "is not an item value (items: {:?})",
+            var.enum_values
+        ))
+    } else {
+        None
+    }
+}
+
+fn var_of<M: Model>(vr: u32) -> Result<&'static VariableInfo, StateError> {
+    M::info().variable(vr).ok_or(StateError::Invalid {
+        field: "value reference",
+        reason: format!("{vr} is not a variable of {}", M::info().model_name),
+    })
+}
+
+/// For the generated [`Binding::load_bound`]: a loaded Float64 passes the checks of a
+/// set call, or the state is refused naming the variable.
+pub fn check_loaded_f64<M: Model>(model: &M, vr: u32, value: f64) -> Result<f64, StateError> {
+    let var = var_of::<M>(vr)?;
+    let reason = range_problem(var, value).or_else(|| model.check_f64(var, value).err());
+    match reason {
+        None => Ok(value),
+        Some(reason) => Err(StateError::Invalid {
+            field: var.name,
+            reason: format!("{} = {value} {reason}", var.name),
+        }),
+    }
+}
+
+/// As [`check_loaded_f64`] for Int32 and Enumeration values.
+pub fn check_loaded_int<M: Model>(vr: u32, value: i64) -> Result<i64, StateError> {
+    let var = var_of::<M>(vr)?;
+    match range_problem(var, value as f64) {
+        None => Ok(value),
+        Some(reason) => Err(StateError::Invalid {
+            field: var.name,
+            reason: format!("{} = {value} {reason}", var.name),
+        }),
+    }
+}
+
+/// A model instance driven in-process through the export layer's checks (the same
+/// code as the C functions, without the C ABI and with a silent logger): for
+/// benchmarks, examples and the models' unit tests. It starts in Initialization
+/// Mode, so parameters and inputs can be set and read at once.
+pub struct Direct<M: Model> {
+    inst: Instance<M>,
+}
+
+impl<M: Model> Default for Direct<M> {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+impl<M: Model> Clone for Direct<M> {
+    /// A second instance in the same state (through an FMU state snapshot).
+    fn clone(&self) -> Self {
+        let mut d = Self::new();
+        if let Ok(snap) = self.inst.snapshot("getFMUState") {
+            let _ = d.inst.restore("setFMUState", &snap);
+        }
+        d
+    }
+}
+
+impl<M: Model> Direct<M> {
+    pub fn new() -> Self {
+        let name = std::ffi::CString::new("direct").unwrap_or_default();
+        let mut inst = Instance::new(FmiVersion::Fmi3, name, Callback::None, false);
+        // Instantiated -> Initialization Mode cannot be refused.
+        let _ = inst.enter_initialization("enterInitializationMode");
+        Self { inst }
+    }
+    /// The experiment's start time and tolerance (before `exit_initialization`).
+    pub fn setup_experiment(&mut self, start: f64, tolerance: Option<f64>) -> Result<(), String> {
+        let e = crate::model::Experiment {
+            start_time: start,
+            tolerance,
+            stop_time: None,
+        };
+        self.inst
+            .setup_experiment(e, "setupExperiment")
+            .map_err(|r| r.message)
+    }
+    pub fn exit_initialization(&mut self) -> Result<(), String> {
+        self.inst
+            .exit_initialization("exitInitializationMode")
+            .map_err(|r| r.message)
+    }
+    pub fn set_f64(&mut self, vr: u32, value: f64) -> Result<(), String> {
+        self.inst
+            .set_f64("set", &[vr], &[value])
+            .map_err(|r| r.message)
+    }
+    pub fn set_int(&mut self, vr: u32, value: i64) -> Result<(), String> {
+        self.inst
+            .set_int("set", &[vr], &[value])
+            .map_err(|r| r.message)
+    }
+    /// The value, or the refusal's message.
+    pub fn try_get_f64(&mut self, vr: u32) -> Result<f64, String> {
+        let mut out = [0.0];
+        self.inst
+            .get_f64("get", &[vr], &mut out)
+            .map_err(|r| r.message)?;
+        Ok(out[0])
+    }
+    /// The value; NaN where a get is refused (e.g. a non-finite output).
+    pub fn get_f64(&mut self, vr: u32) -> f64 {
+        self.try_get_f64(vr).unwrap_or(f64::NAN)
+    }
+    /// An Int32 or Enumeration value; 0 where a get is refused.
+    pub fn get_int(&mut self, vr: u32) -> i64 {
+        let mut out = [0];
+        let types = [crate::VarType::Int32, crate::VarType::Enumeration];
+        match self.inst.get_int("get", &types, &[vr], &mut out) {
+            Ok(()) => out[0],
+            Err(_) => 0,
+        }
+    }
+    /// Whether a set of `value` would be accepted (the checks only; nothing changes).
+    pub fn check_f64(&self, vr: u32, value: f64) -> Result<(), String> {
+        let var = var_of::<M>(vr).map_err(|e| e.to_string())?;
+        match range_problem(var, value).or_else(|| self.inst.model.check_f64(var, value).err()) {
+            None => Ok(()),
+            Some(r) => Err(format!("{} = {value}: {r}", var.name)),
+        }
+    }
+    pub fn set_input_derivative(&mut self, vr: u32, order: i32, value: f64) -> Result<(), String> {
+        self.inst
+            .set_input_derivatives("setInputDerivatives", &[vr], &[order], &[value])
+            .map_err(|r| r.message)
+    }
+    pub fn get_output_derivative(&mut self, vr: u32, order: i32) -> Result<f64, String> {
+        let mut out = [0.0];
+        self.inst
+            .get_output_derivatives("getOutputDerivatives", &[vr], &[order], &mut out)
+            .map_err(|r| r.message)?;
+        Ok(out[0])
+    }
+    pub fn do_step(&mut self, t: f64, h: f64) -> Result<(), String> {
+        self.inst.do_step("doStep", t, h).map_err(|r| r.message)
+    }
+    /// The serialised FMU state (as `fmi*SerializeFMUState` writes it).
+    pub fn serialize(&self) -> Vec<u8> {
+        match self.inst.snapshot("getFMUState") {
+            Ok(snap) => Instance::<M>::serialize(&snap),
+            Err(_) => Vec::new(),
+        }
+    }
+    /// An instance restored from a serialised state.
+    pub fn deserialize(bytes: &[u8]) -> Result<Self, String> {
+        let snap = Instance::<M>::deserialize(bytes).map_err(|r| r.message)?;
+        let mut d = Self::new();
+        d.inst
+            .restore("setFMUState", &snap)
+            .map_err(|r| r.message)?;
+        Ok(d)
+    }
+    /// The model itself (read-only: everything that changes it goes through the checks).
+    pub fn model(&self) -> &M {
+        &self.inst.model
+    }
+    /// The time of the instance.
+    pub fn time(&self) -> f64 {
+        self.inst.time
+    }
+}
