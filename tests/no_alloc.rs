@@ -6,7 +6,7 @@ use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 use std::sync::atomic::{AtomicU64, Ordering};
 
-use fmu_export::{Log, Model};
+use fmu_export::Direct;
 use HillMuscle::{vr, HillMuscle as Muscle};
 
 struct Counting;
@@ -47,12 +47,11 @@ const OUTPUTS: [u32; 8] = [
 ];
 
 fn run(tendon_model: i64, rtol: f64) -> (u64, f64) {
-    let log = Log::silent();
-    let mut m = Muscle::new();
+    let mut m = Direct::<Muscle>::new();
     let l0 = m.get_f64(vr::TOTAL_LENGTH);
-    m.set_enum(vr::TENDON_MODEL, tendon_model);
-    m.set_f64(vr::RELATIVE_TOLERANCE, rtol);
-    m.exit_initialization(&log).expect("initialisation");
+    m.set_int(vr::TENDON_MODEL, tendon_model).expect("set");
+    m.set_f64(vr::RELATIVE_TOLERANCE, rtol).expect("set");
+    m.exit_initialization().expect("initialisation");
     let h = 1e-3;
     let w = 2.0 * std::f64::consts::PI;
     let mut checksum = 0.0;
@@ -60,10 +59,10 @@ fn run(tendon_model: i64, rtol: f64) -> (u64, f64) {
     MEASURING.with(|m| m.set(true));
     for k in 0..1000 {
         let t = k as f64 * h;
-        m.set_f64(vr::TOTAL_LENGTH, l0 + 0.006 * (w * t).sin());
-        m.set_f64(vr::TOTAL_LENGTH_RATE, 0.006 * w * (w * t).cos());
-        m.set_f64(vr::ACTIVATION, if k % 200 < 100 { 1.0 } else { 0.2 });
-        m.do_step(t, h, &log).expect("step");
+        m.set_f64(vr::TOTAL_LENGTH, l0 + 0.006 * (w * t).sin()).expect("set");
+        m.set_f64(vr::TOTAL_LENGTH_RATE, 0.006 * w * (w * t).cos()).expect("set");
+        m.set_f64(vr::ACTIVATION, if k % 200 < 100 { 1.0 } else { 0.2 }).expect("set");
+        m.do_step(t, h).expect("step");
         for o in OUTPUTS {
             checksum += m.get_f64(o);
         }

@@ -27,7 +27,7 @@ use std::ffi::{c_char, c_int, c_void, CString};
 use std::hint::black_box;
 
 use criterion::Criterion;
-use fmu_export::Model;
+
 use HillMuscle::vr;
 
 use common::{Fmi2Api, Fmi2CallbackFunctions, Sink};
@@ -155,7 +155,7 @@ impl<'a> Driver<'a> {
         });
         env.callbacks.component_environment = &env.sink as *const Sink as *mut c_void;
         let guid =
-            CString::new(<HillMuscle::HillMuscle as Model>::info().instantiation_token).unwrap();
+            CString::new(<HillMuscle::HillMuscle as fmu_export::Binding>::info().instantiation_token).unwrap();
         // SAFETY: valid strings and callbacks that outlive the instance.
         let c = unsafe {
             (api.instantiate)(

@@ -18,7 +18,7 @@ use std::f64::consts::PI;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
-use fmu_export::{Log, Model};
+use fmu_export::Direct;
 use harness::import::{Fmu, Instance};
 use HillMuscle::{vr, HillMuscle as Muscle};
 
@@ -278,14 +278,13 @@ fn contenders(root: &Path, out: &Path, quick: bool) {
 
 /// In-process run through the Model trait: (FT at every communication point, work totals).
 fn run_model(sc: Scenario, h: f64, rtol: f64) -> (Vec<f64>, [u64; 4]) {
-    let log = Log::silent();
-    let mut m = Muscle::new();
+    let mut m = Direct::<Muscle>::new();
     let (l, ld) = sc.length(0.0);
-    m.set_f64(vr::RELATIVE_TOLERANCE, rtol);
-    m.set_f64(vr::ACTIVATION, sc.activation());
-    m.set_f64(vr::TOTAL_LENGTH, l);
-    m.set_f64(vr::TOTAL_LENGTH_RATE, ld);
-    m.exit_initialization(&log).expect("init");
+    m.set_f64(vr::RELATIVE_TOLERANCE, rtol).expect("set");
+    m.set_f64(vr::ACTIVATION, sc.activation()).expect("set");
+    m.set_f64(vr::TOTAL_LENGTH, l).expect("set");
+    m.set_f64(vr::TOTAL_LENGTH_RATE, ld).expect("set");
+    m.exit_initialization().expect("init");
     let n = (T_END / h).round() as usize;
     let mut ft = Vec::with_capacity(n + 1);
     ft.push(m.get_f64(vr::TENDON_FORCE));
@@ -293,10 +292,10 @@ fn run_model(sc: Scenario, h: f64, rtol: f64) -> (Vec<f64>, [u64; 4]) {
     for k in 0..n {
         let t = k as f64 * h;
         let (l, ld) = sc.length(t);
-        m.set_f64(vr::TOTAL_LENGTH, l);
-        m.set_f64(vr::TOTAL_LENGTH_RATE, ld);
-        m.do_step(t, h, &log).expect("step");
-        let s = m.last_stats();
+        m.set_f64(vr::TOTAL_LENGTH, l).expect("set");
+        m.set_f64(vr::TOTAL_LENGTH_RATE, ld).expect("set");
+        m.do_step(t, h).expect("step");
+        let s = m.model().last_stats();
         w[0] += s.rhs_evals;
         w[1] += s.jac_evals;
         w[2] += s.rejected;

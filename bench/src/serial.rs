@@ -3,7 +3,7 @@
 
 use std::ffi::{c_char, c_int, c_void, CString};
 
-use fmu_export::Model;
+use fmu_export::Binding;
 
 type Logger = extern "C" fn(*mut c_void, *const c_char, c_int, *const c_char, *const c_char);
 
@@ -63,7 +63,7 @@ pub fn serialized_state_size() -> usize {
         step_finished: None,
         component_environment: std::ptr::null_mut(),
     };
-    let guid = CString::new(<HillMuscle::HillMuscle as Model>::info().instantiation_token).unwrap();
+    let guid = CString::new(<HillMuscle::HillMuscle as Binding>::info().instantiation_token).unwrap();
     // SAFETY: valid strings and callbacks that outlive the instance; the component is
     // used only while alive and freed once.
     unsafe {

@@ -1,0 +1,72 @@
+<?xml version="1.0" encoding="UTF-8"?>
+<fmiModelDescription fmiVersion="3.0" modelName="HillMuscle" description="Hill-type musculotendon unit with an elastic tendon governed by an evolution law for the muscle length (Linkoping 2019 thesis); defaults: brachialis" instantiationToken="{8c4e2b1a-5f3d-4e6a-9b7c-1d2e3f4a5b6c}" author="HillMuscle developers" version="0.1.0" generationTool="HillMuscle fmu-build" variableNamingConvention="flat">
+  <CoSimulation modelIdentifier="HillMuscle" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="false" providesAdjointDerivatives="false" maxOutputDerivativeOrder="1" providesIntermediateUpdate="false" canHandleVariableCommunicationStepSize="true" hasEventMode="false"/>
+  <UnitDefinitions>
+    <Unit name="m">
+      <BaseUnit m="1"/>
+    </Unit>
+    <Unit name="m/s">
+      <BaseUnit m="1" s="-1"/>
+    </Unit>
+    <Unit name="N">
+      <BaseUnit kg="1" m="1" s="-2"/>
+    </Unit>
+    <Unit name="J">
+      <BaseUnit kg="1" m="2" s="-2"/>
+    </Unit>
+    <Unit name="s">
+      <BaseUnit s="1"/>
+    </Unit>
+    <Unit name="1">
+      <BaseUnit/>
+    </Unit>
+  </UnitDefinitions>
+  <TypeDefinitions>
+    <EnumerationType name="TendonModel" description="How the tendon length is obtained">
+      <Item name="elastic" value="1" description="Elastic tendon: LM follows the evolution law (3.38)"/>
+      <Item name="rigid" value="2" description="Rigid tendon: LT = LTs, dLT/dt = 0 (the classical assumption)"/>
+    </EnumerationType>
+  </TypeDefinitions>
+  <LogCategories>
+    <Category name="logStatusError" description="Errors: refused calls, illegal values, illegal call sequences"/>
+    <Category name="logStatusWarning" description="Warnings: regularised regions entered (slack tendon, compressive net force, rigid-mode pole)"/>
+    <Category name="logSolver" description="Verbose: integrator statistics per communication step (steps, rejections, RHS and Jacobian evaluations)"/>
+    <Category name="logCalls" description="Verbose: every FMI call with its arguments"/>
+  </LogCategories>
+  <DefaultExperiment startTime="0" stopTime="0.3" tolerance="1e-6" stepSize="0.001"/>
+  <ModelVariables>
+    <Float64 name="time" valueReference="0" description="Simulation time" causality="independent" variability="continuous" unit="s"/>
+    <Float64 name="totalLength" valueReference="1" description="Musculotendon length L = LM + LT at the start of the communication step" causality="input" variability="continuous" unit="m" min="0" nominal="0.1" start="0.14145"/>
+    <Float64 name="totalLengthRate" valueReference="2" description="dL/dt; within a step L(t) = totalLength + totalLengthRate (t - t_k)" causality="input" variability="continuous" unit="m/s" nominal="0.1" start="0"/>
+    <Float64 name="activation" valueReference="3" description="Muscle activation a in [0, 1]" causality="input" variability="continuous" unit="1" min="0" max="1" start="0"/>
+    <Float64 name="tendonForce" valueReference="10" description="Tendon force FT (4.6); in rigid mode FT = max(0, FPE + tau)" causality="output" variability="continuous" initial="calculated" unit="N" nominal="100"/>
+    <Float64 name="muscleLength" valueReference="11" description="Muscle (fibre) length LM" causality="output" variability="continuous" initial="calculated" unit="m" nominal="0.1"/>
+    <Float64 name="tendonLength" valueReference="12" description="Tendon length LT = L - LM" causality="output" variability="continuous" initial="calculated" unit="m" nominal="0.01"/>
+    <Float64 name="muscleVelocity" valueReference="20" description="dLM/dt (3.38)" causality="local" variability="continuous" initial="calculated" unit="m/s"/>
+    <Float64 name="tendonVelocity" valueReference="21" description="dLT/dt = dL/dt - dLM/dt" causality="local" variability="continuous" initial="calculated" unit="m/s"/>
+    <Float64 name="activeForce" valueReference="22" description="Clutch force FM (3.26)" causality="local" variability="continuous" initial="calculated" unit="N"/>
+    <Float64 name="passiveForce" valueReference="23" description="Parallel elastic force FPE (4.9)" causality="local" variability="continuous" initial="calculated" unit="N"/>
+    <Float64 name="dampingForce" valueReference="24" description="Damper force FD = FT - FPE - FM" causality="local" variability="continuous" initial="calculated" unit="N"/>
+    <Enumeration name="tendonModel" valueReference="100" description="1 = elastic tendon (evolution law), 2 = rigid tendon" causality="parameter" variability="fixed" initial="exact" declaredType="TendonModel" min="1" max="2" start="1"/>
+    <Float64 name="relativeTolerance" valueReference="101" description="Integrator tolerance: local error of LM &lt;= relativeTolerance * (LT0 - LTs), i.e. relative to the tendon force; if not set, the master&apos;s experiment tolerance is used when given" causality="parameter" variability="fixed" initial="exact" unit="1" min="1e-14" max="0.1" start="1e-6"/>
+    <Float64 name="maxIsometricForce" valueReference="110" description="F0: maximum isometric force (&gt; 0)" causality="parameter" variability="fixed" initial="exact" unit="N" min="0.001" max="10000000" start="289"/>
+    <Float64 name="optimalMuscleLength" valueReference="111" description="LMopt: optimal muscle fibre length (&gt; 0)" causality="parameter" variability="fixed" initial="exact" unit="m" min="0.0001" max="10" start="0.123"/>
+    <Float64 name="tendonSlackLength" valueReference="112" description="LTs: tendon slack length (&gt; 0)" causality="parameter" variability="fixed" initial="exact" unit="m" min="0.0001" max="10" start="0.01845"/>
+    <Float64 name="tendonStrainAtMaxForce" valueReference="113" description="eps0: tendon strain at F0, LT0 = LTs (1 + eps0) (&gt; 0)" causality="parameter" variability="fixed" initial="exact" unit="1" min="0.0001" max="10" start="0.053"/>
+    <Float64 name="tendonShapeFactor" valueReference="114" description="JT: tendon shape factor (&gt; 0)" causality="parameter" variability="fixed" initial="exact" unit="1" min="0.001" max="10000" start="3"/>
+    <Float64 name="maxContractionVelocity" valueReference="115" description="vmax: maximum contraction velocity (&gt; 0)" causality="parameter" variability="fixed" initial="exact" unit="m/s" min="0.0001" max="1000" start="1.23"/>
+    <Float64 name="hillCurvature" valueReference="116" description="k: Hill curvature, alpha = k F0, beta = k vmax (&gt; 0)" causality="parameter" variability="fixed" initial="exact" unit="1" min="0.001" max="100" start="0.25"/>
+    <Float64 name="forceLengthCenter" valueReference="117" description="mu: centre of the Gaussian force-length curve (&gt; 0)" causality="parameter" variability="fixed" initial="exact" unit="m" min="0.0001" max="10" start="0.123"/>
+    <Float64 name="forceLengthWidth" valueReference="118" description="sigma: width of the Gaussian force-length curve (&gt; 0)" causality="parameter" variability="fixed" initial="exact" unit="m" min="1e-5" max="10" start="0.025125"/>
+    <Float64 name="passiveC1" valueReference="119" description="C1: Holzapfel parallel-element energy scale (&gt;= 0), FPE = 2 C1 lambda/LMopt (lambda^2-1) exp(C2 (lambda^2-1)^2)" causality="parameter" variability="fixed" initial="exact" unit="J" min="0" max="10000" start="2.01937"/>
+    <Float64 name="passiveC2" valueReference="120" description="C2: Holzapfel parallel-element exponent (&gt;= 0)" causality="parameter" variability="fixed" initial="exact" unit="1" min="0" max="10000" start="0.531673"/>
+  </ModelVariables>
+  <ModelStructure>
+    <Output valueReference="10" dependencies="1 2 3"/>
+    <Output valueReference="11" dependencies="1"/>
+    <Output valueReference="12" dependencies="1"/>
+    <InitialUnknown valueReference="10"/>
+    <InitialUnknown valueReference="11"/>
+    <InitialUnknown valueReference="12"/>
+  </ModelStructure>
+</fmiModelDescription>

@@ -1,0 +1,122 @@
+<?xml version="1.0" encoding="UTF-8"?>
+<fmiModelDescription fmiVersion="2.0" modelName="HangingLoad" guid="{db07a001-a52e-47e2-992a-e01b4e97af60}" description="A weight W hanging on the tendon of the HillMuscle FMU (isotonic experiment): m x&apos;&apos; = W - FT - c x&apos;, x = musculotendon length; optionally resting on a support until the tendon lifts it" author="HillMuscle developers" version="0.1.0" generationTool="HillMuscle fmu-build" variableNamingConvention="flat" numberOfEventIndicators="0">
+  <CoSimulation modelIdentifier="HangingLoad" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="true" maxOutputDerivativeOrder="1" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
+  <UnitDefinitions>
+    <Unit name="m">
+      <BaseUnit m="1"/>
+    </Unit>
+    <Unit name="m/s">
+      <BaseUnit m="1" s="-1"/>
+    </Unit>
+    <Unit name="m/s2">
+      <BaseUnit m="1" s="-2"/>
+    </Unit>
+    <Unit name="N">
+      <BaseUnit kg="1" m="1" s="-2"/>
+    </Unit>
+    <Unit name="N.s/m">
+      <BaseUnit kg="1" s="-1"/>
+    </Unit>
+    <Unit name="kg">
+      <BaseUnit kg="1"/>
+    </Unit>
+    <Unit name="s">
+      <BaseUnit s="1"/>
+    </Unit>
+    <Unit name="1">
+      <BaseUnit/>
+    </Unit>
+  </UnitDefinitions>
+  <TypeDefinitions>
+    <SimpleType name="Support" description="Whether a support under the weight limits the musculotendon length">
+      <Enumeration>
+        <Item name="none" value="1" description="The weight hangs freely on the tendon"/>
+        <Item name="rigid" value="2" description="A rigid support at supportLength: x &lt;= supportLength; the weight rests on it (inelastic contact) until the tendon force exceeds W"/>
+      </Enumeration>
+    </SimpleType>
+  </TypeDefinitions>
+  <LogCategories>
+    <Category name="logStatusError" description="Errors: refused calls, illegal values, illegal call sequences"/>
+    <Category name="logStatusWarning" description="Warnings: unusual conditions"/>
+    <Category name="logEvents" description="Verbose: lift-off from and landing on the support"/>
+    <Category name="logSolver" description="Verbose: integrator statistics per communication step"/>
+    <Category name="logCalls" description="Verbose: every FMI call with its arguments"/>
+  </LogCategories>
+  <DefaultExperiment startTime="0" stopTime="4" tolerance="1e-6" stepSize="0.001"/>
+  <ModelVariables>
+    <!-- index 1 -->
+    <ScalarVariable name="time" valueReference="0" description="Simulation time" causality="independent" variability="continuous">
+      <Real unit="s"/>
+    </ScalarVariable>
+    <!-- index 2 -->
+    <ScalarVariable name="tendonForce" valueReference="1" description="Tendon force FT pulling the weight up (from HillMuscle). Held over a step (or ramped by an FMI 2 input derivative)" causality="input" variability="continuous">
+      <Real unit="N" nominal="100" start="0"/>
+    </ScalarVariable>
+    <!-- index 3 -->
+    <ScalarVariable name="totalLength" valueReference="10" description="Musculotendon length L = x, the position of the weight (positive downwards)" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m" nominal="0.1"/>
+    </ScalarVariable>
+    <!-- index 4 -->
+    <ScalarVariable name="totalLengthRate" valueReference="11" description="dL/dt = x&apos; (positive = the weight moves down, lengthening the muscle)" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m/s" nominal="0.1"/>
+    </ScalarVariable>
+    <!-- index 5 -->
+    <ScalarVariable name="acceleration" valueReference="20" description="x&apos;&apos; = (W - FT - c x&apos; - supportForce) / m with the current tendonForce" causality="local" variability="continuous" initial="calculated">
+      <Real unit="m/s2"/>
+    </ScalarVariable>
+    <!-- index 6 -->
+    <ScalarVariable name="supportForce" valueReference="21" description="Force of the support on the weight (upwards), W - FT while resting, else 0" causality="local" variability="continuous" initial="calculated">
+      <Real unit="N"/>
+    </ScalarVariable>
+    <!-- index 7 -->
+    <ScalarVariable name="onSupport" valueReference="22" description="1 while the weight rests on the support, else 0" causality="local" variability="discrete" initial="calculated">
+      <Real unit="1"/>
+    </ScalarVariable>
+    <!-- index 8 -->
+    <ScalarVariable name="mass" valueReference="23" description="m = weight / gravity" causality="local" variability="fixed" initial="calculated">
+      <Real unit="kg"/>
+    </ScalarVariable>
+    <!-- index 9 -->
+    <ScalarVariable name="support" valueReference="100" description="1 = none (free hanging), 2 = rigid support at supportLength (default: the muscle is not overstretched before activation)" causality="parameter" variability="fixed" initial="exact">
+      <Enumeration declaredType="Support" min="1" max="2" start="2"/>
+    </ScalarVariable>
+    <!-- index 10 -->
+    <ScalarVariable name="relativeTolerance" valueReference="101" description="Relative tolerance of the internal integrator (absolute: relativeTolerance * 0.1 m and * 0.1 m/s)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1" min="1e-14" max="0.1" start="1e-6"/>
+    </ScalarVariable>
+    <!-- index 11 -->
+    <ScalarVariable name="weight" valueReference="110" description="W: weight of the hanging load (&gt; 0); the thesis&apos; isotonic experiment uses 100 N" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="N" min="0" start="100"/>
+    </ScalarVariable>
+    <!-- index 12 -->
+    <ScalarVariable name="gravity" valueReference="111" description="g (&gt; 0); the mass is W / g" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m/s2" min="0" start="9.81"/>
+    </ScalarVariable>
+    <!-- index 13 -->
+    <ScalarVariable name="damping" valueReference="112" description="Optional viscous damping c of the weight&apos;s motion, force -c x&apos;" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="N.s/m" min="0" start="0"/>
+    </ScalarVariable>
+    <!-- index 14 -->
+    <ScalarVariable name="initialLength" valueReference="113" description="x at the start (default: HillMuscle&apos;s totalLength start LMopt + LTs); must not exceed supportLength with the support on" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m" min="0" start="0.14145"/>
+    </ScalarVariable>
+    <!-- index 15 -->
+    <ScalarVariable name="initialVelocity" valueReference="114" description="x&apos; at the start (must not be &gt; 0 when starting on the support)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m/s" start="0"/>
+    </ScalarVariable>
+    <!-- index 16 -->
+    <ScalarVariable name="supportLength" valueReference="115" description="Position of the support (support = rigid): x cannot exceed it" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m" min="0" start="0.14145"/>
+    </ScalarVariable>
+  </ModelVariables>
+  <ModelStructure>
+    <Outputs>
+      <Unknown index="3" dependencies=""/>
+      <Unknown index="4" dependencies=""/>
+    </Outputs>
+    <InitialUnknowns>
+      <Unknown index="3"/>
+      <Unknown index="4"/>
+    </InitialUnknowns>
+  </ModelStructure>
+</fmiModelDescription>
