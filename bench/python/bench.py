@@ -2,7 +2,7 @@
 
 Contenders measured here, on the same work as the Rust half (1 s, outputs at 1 kHz):
   - HillMuscle through fmpy's low-level FMU2Slave / FMU3Slave loop;
-  - scipy solve_ivp (Radau, LSODA) of MODEL.md (tests/python/reference.py's Muscle);
+  - scipy solve_ivp (Radau, LSODA) of docs/model.md (tests/python/reference.py's Muscle);
   - OpenSim Millard2012EquilibriumMuscle (fiber_damping 0.1 and 0) and Thelen2003Muscle
     on the same prescribed path length (unless --no-opensim or opensim is missing).
 Then reads OUT/{contenders,work,scale}.json of the Rust half, computes every error
@@ -62,7 +62,7 @@ def length(sc: str, t):
 
 def schedule(sc: str) -> R.Schedule:
     """What a co-simulation master gives the FMU: L and dL/dt at t_k, held as a
-    first-order hold over [t_k, t_k + h] (MODEL.md section 3)."""
+    first-order hold over [t_k, t_k + h] (docs/model.md section 3)."""
     L, Ld = length(sc, TIMES[:-1])
     return R.Schedule(TIMES, L, Ld, np.full(N, activation(sc)))
 

@@ -24,7 +24,7 @@ use HillMuscle::{vr, HillMuscle as Muscle};
 
 mod serial;
 
-/// Default brachialis (MODEL.md section 2).
+/// Default brachialis (docs/model.md section 2).
 const LM_OPT: f64 = 0.123;
 const LTS: f64 = 0.01845;
 const L0: f64 = LM_OPT + LTS;

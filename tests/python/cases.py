@@ -8,7 +8,7 @@ from typing import Dict, Tuple
 import reference as R
 import hillfmu
 
-TWITCH_OVERRIDES = {"tendonSlackLength": 0.0615}  # LTs = 0.5 LMopt (MODEL.md section 4)
+TWITCH_OVERRIDES = {"tendonSlackLength": 0.0615}  # LTs = 0.5 LMopt (docs/model.md section 4)
 
 
 def base_params(path: str) -> R.Params:

@@ -1,12 +1,12 @@
 """Independent numpy/scipy reference of the HillMuscle model.
 
-Written from ../../shared/MODEL.md only (the contract), not from the Rust code.
+Written from docs/model.md only (the contract), not from the Rust code.
 See docs/reference.md for what it is, its tolerance and where it refuses to go.
 
 Units are SI throughout.  A run is described by a *schedule*: communication
 points t_0 < t_1 < ... < t_N and, for every step k (t_k -> t_{k+1}), the inputs
 the master sets at t_k: totalLength L_k, totalLengthRate Ldot_k and activation a_k.
-Within the step L(t) = L_k + Ldot_k (t - t_k) and a = a_k (MODEL.md section 3).
+Within the step L(t) = L_k + Ldot_k (t - t_k) and a = a_k (docs/model.md section 3).
 The outputs reported for t_{k+1} are those at the end of step k, with L
 extrapolated and the inputs of step k still held (what a master reads right after
 doStep, before it sets new inputs).
@@ -54,7 +54,7 @@ class SingularRegion(RuntimeError):
 
 
 class NonUniqueEquilibrium(RuntimeError):
-    """Static equilibrium is not unique and MODEL.md gives no convention."""
+    """Static equilibrium is not unique where docs/model.md §3 fixes only the FMU's choice (not copied here)."""
 
 
 @dataclass(frozen=True)
@@ -96,7 +96,7 @@ class Params:
 
 
 class Muscle:
-    """The constitutive laws and the evolution law of MODEL.md section 1."""
+    """The constitutive laws and the evolution law of docs/model.md section 1."""
 
     def __init__(self, p: Params):
         self.p = p
@@ -154,7 +154,7 @@ class Muscle:
                     tendonVelocity=Ldot - v, activeForce=FM, passiveForce=FPE, dampingForce=FD)
 
     def outputs_rigid(self, L, Ldot, a) -> Dict[str, float]:
-        """Rigid-tendon closed form (MODEL.md section 1): LT = LTs, dLM/dt = dL/dt."""
+        """Rigid-tendon closed form (docs/model.md section 1): LT = LTs, dLM/dt = dL/dt."""
         p = self.p
         LM = L - p.LTs
         v = Ldot
@@ -173,7 +173,7 @@ class Muscle:
 
     # --- static equilibrium ---------------------------------------------------------
     def equilibrium(self, L, a) -> float:
-        """LM with dLM/dt = 0 for total length L and activation a (MODEL.md section 3).
+        """LM with dLM/dt = 0 for total length L and activation a (docs/model.md section 3).
 
         Inactive and L - LTs <= LMopt: not unique (slack tendon, unstretched muscle);
         the convention is the tendon just taut, LM = L - LTs."""
@@ -291,7 +291,7 @@ def grid(t_stop: float, h: float) -> np.ndarray:
 
 
 def twitch(p: Params, h: float = 1e-3, t_stop: float = 0.3) -> Schedule:
-    """MODEL.md section 4: L = LMopt + LTs constant, a = 1 for 0.1 <= t < 0.13."""
+    """docs/model.md section 4: L = LMopt + LTs constant, a = 1 for 0.1 <= t < 0.13."""
     t = grid(t_stop, h)
     tk = t[:-1]
     L = np.full(len(tk), p.LMopt + p.LTs)

@@ -1,4 +1,4 @@
-"""muscleLength after exitInitializationMode is the static equilibrium (MODEL.md section 3)."""
+"""muscleLength after exitInitializationMode is the static equilibrium (docs/model.md section 3)."""
 
 import pytest
 

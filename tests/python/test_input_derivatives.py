@@ -35,7 +35,7 @@ def _run_with_rate(inst, sched):
 def test_fmi2_input_derivative_equals_rate_input(fmi2_path, tendon_model):
     md = hillfmu.model_description(fmi2_path)
     assert md.coSimulation.canInterpolateInputs, \
-        "FMI 2 FMU does not declare canInterpolateInputs (MODEL.md: rigid mode takes dL/dt " \
+        "FMI 2 FMU does not declare canInterpolateInputs (docs/model.md: rigid mode takes dL/dt " \
         "from input derivatives where a master gives only totalLength)"
     p, sched, _, _ = cases.reference_for("sine_foh_a1", fmi2_path)
     n = 200

@@ -1,4 +1,4 @@
-"""Checks of the reference itself against MODEL.md (no FMU needed)."""
+"""Checks of the reference itself against docs/model.md (no FMU needed)."""
 
 import math
 

@@ -75,7 +75,7 @@ def test_invariants_every_step(fmu_path, name, figures):
                                      f"{sched.times[int(bal.argmax())]}"
     assert geo.max() <= 1e-13 * Lend.max() + 1e-16, f"L - LM - LT = {geo.max():g} m at t = " \
                                                     f"{sched.times[int(geo.argmax())]}"
-    # constitutive laws at the FMU's own state, step by step (MODEL.md section 1)
+    # constitutive laws at the FMU's own state, step by step (docs/model.md section 1)
     worst = dict(FT=0.0, FPE=0.0, v=0.0, vT=0.0, FM=0.0)
     for i in range(N + 1):
         LM = out["muscleLength"][i]

@@ -12,7 +12,7 @@ import hillfmu
 
 BIN = Path(sys.executable).parent
 
-# MODEL.md section 3: the fixed names masters and scripts rely on
+# docs/model.md section 3: the fixed names masters and scripts rely on
 INTERFACE = {
     "totalLength": "input", "totalLengthRate": "input", "activation": "input",
     "tendonForce": "output", "muscleLength": "output", "tendonLength": "output",
@@ -61,7 +61,7 @@ def test_interface(fmu_path):
         assert by_name[name].causality == causality, (name, by_name[name].causality)
     assert md.coSimulation.canGetAndSetFMUstate
     assert md.coSimulation.canSerializeFMUstate
-    # tendonForce depends directly on totalLength (MODEL.md section 3)
+    # tendonForce depends directly on totalLength (docs/model.md section 3)
     outputs = {u.variable.name: u for u in md.outputs}
     assert set(outputs) == {"tendonForce", "muscleLength", "tendonLength"}
     deps = outputs["tendonForce"].dependencies
@@ -70,7 +70,7 @@ def test_interface(fmu_path):
 
 
 def test_start_values_match_contract(fmu_path):
-    """MODEL.md section 2 defaults (C1, C2 are the project's choice)."""
+    """docs/model.md section 2 defaults (C1, C2 are the project's choice)."""
     md = hillfmu.model_description(fmu_path)
     by_name = {v.name: v for v in md.modelVariables}
     expected = dict(maxIsometricForce=289.0, optimalMuscleLength=0.123, tendonSlackLength=0.01845,

@@ -10,7 +10,7 @@
 //! Behaviour (docs/regularisation.md, "Equilibrium"):
 //! * h(L - LTs) = -FPE - tau0 <= 0 always. If it is 0 (inactive, or fL underflowed,
 //!   and LM = L - LTs <= LMopt or C1 = 0), the equilibrium is not unique and the
-//!   convention of MODEL.md section 3 is returned: tendon just taut, LM = L - LTs.
+//!   convention of docs/model.md section 3 is returned: tendon just taut, LM = L - LTs.
 //! * Otherwise a root lies in [lo, L - LTs], lo = min(L - LTs - 2 (LT0 - LTs), LMopt),
 //!   where FT(L - lo) > F0 >= tau0, FPE(lo) = 0, so h(lo) > 0. The bracket is scanned downwards from
 //!   L - LTs in 64 equal steps for the first sign change and the root refined by a

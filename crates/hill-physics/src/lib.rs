@@ -1,6 +1,6 @@
 //! Pure constitutive laws of the HillMuscle musculotendon model: the Hill-type
 //! model with an elastic tendon governed by an evolution law for the muscle
-//! length (2019 Linköping master's thesis; contract: MODEL.md). No FMI, no unsafe,
+//! length (2019 Linköping master's thesis; contract: docs/model.md). No FMI, no unsafe,
 //! no dependencies.
 //!
 //! One module per constitutive law, each with its thesis equation numbers:

@@ -1,4 +1,4 @@
-//! Model parameters (MODEL.md section 2, thesis Table 4.1) and their validation.
+//! Model parameters (docs/model.md section 2, thesis Table 4.1) and their validation.
 
 use std::fmt;
 
@@ -41,7 +41,7 @@ pub const DEFAULT_C1: f64 = 2.01937;
 pub const DEFAULT_C2: f64 = 0.531673;
 
 impl Default for Params {
-    /// The brachialis of the thesis (MODEL.md section 2); provenance of every
+    /// The brachialis of the thesis (docs/model.md section 2); provenance of every
     /// value in `docs/parameters.md`.
     fn default() -> Self {
         Params {

@@ -1,4 +1,4 @@
-//! Rigid-tendon mode (MODEL.md "Rigid-tendon mode"): the classical assumption
+//! Rigid-tendon mode (docs/model.md §1 "Rigid-tendon mode"): the classical assumption
 //! dLT/dt = 0 the thesis examines, with the evolution law (3.38) solved for tau.
 //!
 //! ```text

@@ -1,4 +1,4 @@
-//! `cosim experiment NAME`: the thesis' experiments (MODEL.md section 4, issue 3), each
+//! `cosim experiment NAME`: the thesis' experiments (docs/model.md section 4, issue 3), each
 //! from a scenario file under `scenarios/` (a system file as `cosim run` reads it), each
 //! writing CSV + PNG (and a `summary.txt`) into `OUT_DIR/NAME/` and printing a summary.
 //! See docs/experiments.md.

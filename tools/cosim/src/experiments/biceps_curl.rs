@@ -1,4 +1,4 @@
-//! The biceps curl (MODEL.md section 4, thesis section 4.4): one prescribed L(t), an
+//! The biceps curl (docs/model.md section 4, thesis section 4.4): one prescribed L(t), an
 //! elastic and a rigid tendon muscle side by side, compared with the thesis' measures
 //! (sections 4.4.1-4.4.3): modified R^2, muscle work, tendon-speed share.
 

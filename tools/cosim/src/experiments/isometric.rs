@@ -1,4 +1,4 @@
-//! Isometric twitch (MODEL.md section 4, thesis section 4.3.1, Fig. 5.1 and 5.2).
+//! Isometric twitch (docs/model.md section 4, thesis section 4.3.1, Fig. 5.1 and 5.2).
 
 use super::{argmax, argmin, at, col, figure, over_time, panel, run_system, Context};
 use harness::Result;

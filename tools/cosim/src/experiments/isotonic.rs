@@ -1,4 +1,4 @@
-//! Isotonic contraction against a hanging weight (MODEL.md section 4, thesis section
+//! Isotonic contraction against a hanging weight (docs/model.md section 4, thesis section
 //! 4.3.2, Fig. 5.3 and 5.4), plus the coupling study: schemes, orders, steps, with and
 //! without the rate connection.
 
