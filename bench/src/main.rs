@@ -120,7 +120,7 @@ impl Scenario {
                 (L0 + amp * (w * t).sin(), amp * w * (w * t).cos())
             }
             Scenario::Curl => {
-                // limb/src/physics.rs LimbParams::prescribed with theta 0 -> pi/2, T = 1 s
+                // models/limb/src/physics.rs LimbParams::prescribed with theta 0 -> pi/2, T = 1 s
                 let (d, big_t) = (PI / 2.0, 1.0);
                 let s = (t / big_t).clamp(0.0, 1.0);
                 let s2 = s * s;

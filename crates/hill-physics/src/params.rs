@@ -35,7 +35,7 @@ pub struct Params {
 }
 
 /// Default C1 \[J\]: least-squares fit of (4.9) to Thelen (2003), see
-/// `docs/parameters.md` and `examples/fit_passive.rs`.
+/// `docs/parameters.md` and `crates/hill-physics/examples/fit_passive.rs`.
 pub const DEFAULT_C1: f64 = 2.01937;
 /// Default C2 \[1\]: as [`DEFAULT_C1`].
 pub const DEFAULT_C2: f64 = 0.531673;
