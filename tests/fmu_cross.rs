@@ -3,7 +3,7 @@
 mod common;
 
 use common::scenarios::{Case, TWITCH_STEPS};
-use common::{Slave2, Slave3, Version};
+use common::{DescExt, Slave2, Slave3, Version};
 
 #[test]
 fn fmi2_and_fmi3_are_bit_identical() {

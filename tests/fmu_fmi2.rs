@@ -6,7 +6,7 @@ mod common;
 use std::ffi::{c_int, CStr};
 
 use common::scenarios::{self, expect_error, Case};
-use common::{Fmu, Slave, Slave2, Version, ERROR, H, OK};
+use common::{DescExt, Fmu, Slave, Slave2, Version, ERROR, H, OK};
 
 fn fmu() -> Option<&'static Fmu> {
     common::load(Version::Fmi2)
@@ -74,9 +74,12 @@ fn exports_every_fmi2_function() {
     // SAFETY: static strings of the FMU.
     unsafe {
         let api = fmu.f2();
-        assert_eq!(CStr::from_ptr((api.get_version)()).to_str(), Ok("2.0"));
         assert_eq!(
-            CStr::from_ptr((api.get_types_platform)()).to_str(),
+            CStr::from_ptr((api.get_version.unwrap())()).to_str(),
+            Ok("2.0")
+        );
+        assert_eq!(
+            CStr::from_ptr((api.get_types_platform.unwrap())()).to_str(),
             Ok("default")
         );
     }
@@ -95,7 +98,14 @@ fn model_description_value_references() {
         ("tendonModel", 100, "parameter"),
     ] {
         let v = fmu.desc.var(name);
-        assert_eq!((v.vr, v.causality.as_str()), (vr, causality), "{name}");
+        assert_eq!(
+            (
+                v.value_reference,
+                format!("{:?}", v.causality).to_lowercase()
+            ),
+            (vr, causality.to_string()),
+            "{name}"
+        );
     }
 }
 
@@ -153,7 +163,7 @@ fn output_derivatives() {
     scenarios::output_derivatives::<Slave2>(fmu, |s, vr, order, out| {
         let o: c_int = order;
         // SAFETY: one entry in each array.
-        unsafe { (s.api().get_real_output_derivatives)(s.c, &vr, 1, &o, out) }
+        unsafe { (s.api().get_real_output_derivatives.unwrap())(s.c, &vr, 1, &o, out) }
     });
 }
 
@@ -182,7 +192,8 @@ fn input_derivative_equals_rate_input() {
             assert_eq!(b.set_real(&[l], &[lv]), OK);
             let order: c_int = 1;
             // SAFETY: one entry in each array.
-            let st = unsafe { (b.api().set_real_input_derivatives)(b.c, &l, 1, &order, &rv) };
+            let st =
+                unsafe { (b.api().set_real_input_derivatives.unwrap())(b.c, &l, 1, &order, &rv) };
             assert_eq!(st, OK, "{:?}", b.logs());
             let t = k as f64 * H;
             assert_eq!(a.do_step(t, H), OK);
@@ -202,7 +213,7 @@ fn input_derivative_equals_rate_input() {
         ] {
             let o: c_int = order;
             // SAFETY: one entry in each array.
-            let st = unsafe { (b.api().set_real_input_derivatives)(b.c, &vr, 1, &o, &v) };
+            let st = unsafe { (b.api().set_real_input_derivatives.unwrap())(b.c, &vr, 1, &o, &v) };
             expect_error(&b, st, &[needle], "refused input derivative");
         }
         assert_eq!(before, b.signal_bits());
@@ -240,12 +251,12 @@ fn null_pointers_and_refused_instantiation() {
             ERROR
         );
         (api.free_instance)(std::ptr::null_mut());
-        let st = (api.get_fmu_state)(s.c, std::ptr::null_mut());
+        let st = (api.get_fmu_state.unwrap())(s.c, std::ptr::null_mut());
         expect_error(&s, st, &["NULL"], "fmi2GetFMUstate with NULL slot");
-        let st = (api.set_fmu_state)(s.c, std::ptr::null_mut());
+        let st = (api.set_fmu_state.unwrap())(s.c, std::ptr::null_mut());
         expect_error(&s, st, &["NULL"], "fmi2SetFMUstate(NULL)");
         let mut last = f64::NAN;
-        assert_eq!((api.get_real_status)(s.c, 2, &mut last), OK);
+        assert_eq!((api.get_real_status.unwrap())(s.c, 2, &mut last), OK);
         assert_eq!(last, 0.0);
     }
     // The instance is fine afterwards.
@@ -260,7 +271,7 @@ fn null_pointers_and_refused_instantiation() {
         "no message for the wrong GUID: {msgs:?}"
     );
     // Model Exchange is not offered.
-    let (inst, msgs) = Slave2::try_instantiate(fmu, "me", 0, &fmu.desc.token, false);
+    let (inst, msgs) = Slave2::try_instantiate(fmu, "me", 0, &fmu.desc.guid, false);
     assert!(inst.is_none(), "fmi2Instantiate accepted fmi2ModelExchange");
     assert!(
         msgs.iter()
@@ -268,12 +279,12 @@ fn null_pointers_and_refused_instantiation() {
         "no message for fmuType ModelExchange: {msgs:?}"
     );
     // Empty instance name.
-    let (inst, msgs) = Slave2::try_instantiate(fmu, "", 1, &fmu.desc.token, false);
+    let (inst, msgs) = Slave2::try_instantiate(fmu, "", 1, &fmu.desc.guid, false);
     assert!(inst.is_none(), "fmi2Instantiate accepted an empty name");
     assert!(!msgs.is_empty());
     // NULL callbacks: no logger to report to, but no crash either.
     let name = c"noCallbacks";
-    let guid = std::ffi::CString::new(fmu.desc.token.clone()).unwrap();
+    let guid = std::ffi::CString::new(fmu.desc.guid.clone()).unwrap();
     // SAFETY: valid strings, NULL callbacks.
     unsafe {
         let c = (api.instantiate)(

@@ -6,7 +6,7 @@ mod common;
 use std::ffi::{CStr, CString};
 
 use common::scenarios::{self, expect_error, Case};
-use common::{Fmu, Slave, Slave3, Version, ERROR, H, OK};
+use common::{DescExt, Fmu, Slave, Slave3, Version, ERROR, H, OK};
 
 fn fmu() -> Option<&'static Fmu> {
     common::load(Version::Fmi3)
@@ -112,7 +112,7 @@ fn exports_every_fmi3_function() {
         .collect();
     assert!(missing.is_empty(), "not exported: {missing:?}");
     // SAFETY: static string of the FMU.
-    let v = unsafe { CStr::from_ptr((fmu.f3().get_version)()) };
+    let v = unsafe { CStr::from_ptr((fmu.f3().get_version.unwrap())()) };
     assert_eq!(v.to_str(), Ok("3.0"));
 }
 
@@ -130,8 +130,12 @@ fn model_description_value_references() {
     ] {
         let v = fmu.desc.var(name);
         assert_eq!(
-            (v.vr, v.causality.as_str(), v.ty.as_str()),
-            (vr, causality, ty),
+            (
+                v.value_reference,
+                format!("{:?}", v.causality).to_lowercase(),
+                format!("{:?}", v.var_type)
+            ),
+            (vr, causality.to_string(), ty.to_string()),
             "{name}"
         );
     }
@@ -190,7 +194,7 @@ fn output_derivatives() {
     let Some(fmu) = fmu() else { return };
     scenarios::output_derivatives::<Slave3>(fmu, |s, vr, order, out| {
         // SAFETY: one entry in each array.
-        unsafe { (s.api().get_output_derivatives)(s.c, &vr, 1, &order, out, 1) }
+        unsafe { (s.api().get_output_derivatives.unwrap())(s.c, &vr, 1, &order, out, 1) }
     });
 }
 
@@ -203,15 +207,15 @@ fn null_pointers_and_refused_instantiation() {
     let vr = [fmu.vr("tendonForce")];
     // SAFETY: deliberately NULL arrays with n > 0: the FMU must refuse, not crash.
     unsafe {
-        let st = (api.get_float64)(s.c, vr.as_ptr(), 1, std::ptr::null_mut(), 1);
+        let st = (api.acc.f64.0)(s.c, vr.as_ptr(), 1, std::ptr::null_mut(), 1);
         expect_error(&s, st, &["NULL"], "fmi3GetFloat64 with NULL values");
-        let st = (api.get_float64)(s.c, std::ptr::null(), 1, [0.0].as_mut_ptr(), 1);
+        let st = (api.acc.f64.0)(s.c, std::ptr::null(), 1, [0.0].as_mut_ptr(), 1);
         expect_error(&s, st, &["NULL"], "fmi3GetFloat64 with NULL vr");
-        let st = (api.set_float64)(s.c, [3].as_ptr(), 1, std::ptr::null(), 1);
+        let st = (api.acc.f64.1)(s.c, [3].as_ptr(), 1, std::ptr::null(), 1);
         expect_error(&s, st, &["NULL"], "fmi3SetFloat64 with NULL values");
         // nValues != nValueReferences for scalar variables.
         let mut out = [0.0; 2];
-        let st = (api.get_float64)(s.c, vr.as_ptr(), 1, out.as_mut_ptr(), 2);
+        let st = (api.acc.f64.0)(s.c, vr.as_ptr(), 1, out.as_mut_ptr(), 2);
         expect_error(
             &s,
             st,
@@ -219,7 +223,7 @@ fn null_pointers_and_refused_instantiation() {
             "fmi3GetFloat64 with nValues 2 for 1 scalar",
         );
         assert_eq!(
-            (api.get_float64)(s.c, std::ptr::null(), 0, std::ptr::null_mut(), 0),
+            (api.acc.f64.0)(s.c, std::ptr::null(), 0, std::ptr::null_mut(), 0),
             OK
         );
         let st = (api.do_step)(
@@ -258,22 +262,26 @@ fn null_pointers_and_refused_instantiation() {
         "no message for the wrong token: {msgs:?}"
     );
     // eventModeUsed = true, but hasEventMode = false.
-    let (inst, msgs) = Slave3::try_instantiate(fmu, "eventMode", &fmu.desc.token, false, true);
+    let (inst, msgs) = Slave3::try_instantiate(fmu, "eventMode", &fmu.desc.guid, false, true);
     assert!(inst.is_none(), "accepted eventModeUsed = true");
     assert!(!msgs.is_empty());
     // Model Exchange is not offered.
-    let sink = common::Sink::default();
+    let sink = std::sync::Arc::new(common::Sink::new());
+    let log = common::LogContext::Capture {
+        instance: "me".into(),
+        sink: sink.clone(),
+    };
     let name = CString::new("me").unwrap();
-    let token = CString::new(fmu.desc.token.clone()).unwrap();
+    let token = CString::new(fmu.desc.guid.clone()).unwrap();
     // SAFETY: valid strings; the sink outlives the call.
     let c = unsafe {
-        (api.instantiate_model_exchange)(
+        (api.instantiate_model_exchange.unwrap())(
             name.as_ptr(),
             token.as_ptr(),
             std::ptr::null(),
             false,
             false,
-            &sink as *const common::Sink as *mut std::ffi::c_void,
+            log.as_env(),
             Some(common::fmi3_log_callback()),
         )
     };

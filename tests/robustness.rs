@@ -4,7 +4,7 @@
 
 mod common;
 
-use common::{Slave, Slave2, Slave3, StatePtr, Version, DISCARD, F0, OK, WARNING};
+use common::{DescExt, Slave, Slave2, Slave3, StatePtr, Version, DISCARD, F0, OK, WARNING};
 
 /// Runs a scenario generic in the slave on the FMI 2 and the FMI 3 FMU (skipped when
 /// they are not built).

@@ -10,58 +10,14 @@
 
 mod common;
 
-use std::path::PathBuf;
 use std::sync::OnceLock;
 
-use common::{
-    parse_model_description, Fmi2Api, Fmi3Api, Fmu, Slave, Slave2, Slave3, StatePtr, Version, OK,
-};
+use common::{Causality, Fmu, Slave, Slave2, Slave3, StatePtr, Version, OK};
 
 const MODELS: [&str; 3] = ["HillMuscle", "Limb", "HangingLoad"];
 
 fn open(v: Version, id: &str) -> Option<Fmu> {
-    let (dir, platform) = match v {
-        Version::Fmi2 => ("fmi2", "linux64"),
-        Version::Fmi3 => ("fmi3", "x86_64-linux"),
-    };
-    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("target/fmu")
-        .join(dir)
-        .join(format!("{id}.fmu"));
-    if !path.exists() {
-        if std::env::var_os("HILLMUSCLE_REQUIRE_FMU").is_some() {
-            panic!("{} not found", path.display());
-        }
-        eprintln!(
-            "SKIPPED: {} not found: run `cargo run --release -p package`",
-            path.display()
-        );
-        return None;
-    }
-    let tmp = tempfile::tempdir().unwrap();
-    let mut zip = zip::ZipArchive::new(std::fs::File::open(&path).unwrap()).unwrap();
-    zip.extract(tmp.path()).unwrap();
-    let xml = std::fs::read_to_string(tmp.path().join("modelDescription.xml")).unwrap();
-    let desc = parse_model_description(&xml);
-    assert_eq!(desc.model_identifier, id);
-    let so = tmp
-        .path()
-        .join("binaries")
-        .join(platform)
-        .join(format!("{id}.so"));
-    // SAFETY: the FMU's own binary.
-    let lib = unsafe { libloading::Library::new(&so) }.expect("dlopen");
-    let (fmi2, fmi3) = match v {
-        Version::Fmi2 => (Some(Fmi2Api::load(&lib)), None),
-        Version::Fmi3 => (None, Some(Fmi3Api::load(&lib))),
-    };
-    Some(Fmu {
-        version: v,
-        desc,
-        lib,
-        fmi2,
-        fmi3,
-    })
+    Some(Fmu::open(v, id))
 }
 
 /// Every FMU, loaded once (kept reachable until exit).
@@ -90,13 +46,18 @@ fn input_value(name: &str, start: f64, k: usize) -> f64 {
 
 fn set_inputs<S: Slave>(s: &mut S, k: usize) {
     let fmu = s.fmu();
-    for v in fmu.desc.vars.iter().filter(|v| v.causality == "input") {
+    for v in fmu
+        .desc
+        .variables
+        .iter()
+        .filter(|v| v.causality == Causality::Input)
+    {
         let start = v
             .start
             .as_deref()
             .and_then(|x| x.parse().ok())
             .unwrap_or(0.0);
-        let st = s.set_real(&[v.vr], &[input_value(&v.name, start, k)]);
+        let st = s.set_real(&[v.value_reference], &[input_value(&v.name, start, k)]);
         assert_eq!(st, OK, "set {}: {:?}", v.name, s.logs());
     }
 }
@@ -113,7 +74,7 @@ fn run_steps<S: Slave>(s: &mut S, t0: f64, n: usize) -> f64 {
 }
 
 fn lifecycle<S: Slave>(fmu: &'static Fmu) {
-    let id = fmu.desc.model_identifier.clone();
+    let id = fmu.desc.co_simulation.model_identifier.clone();
     let mut s = S::new(fmu, &format!("memcheck-{id}"));
     let cats: Vec<&str> = vec![
         "logStatusError",

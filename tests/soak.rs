@@ -14,7 +14,7 @@
 
 mod common;
 
-use common::{Slave, Slave3, Version, OK};
+use common::{DescExt, Slave, Slave3, Version, OK};
 
 const H: f64 = 1e-3;
 const PERIOD: usize = 1000;
@@ -132,9 +132,9 @@ fn soak(steps: usize) {
         .iter()
         .map(|vr| {
             fmu.desc
-                .vars
+                .variables
                 .iter()
-                .find(|v| v.vr == *vr)
+                .find(|v| v.value_reference == *vr)
                 .unwrap()
                 .name
                 .as_str()

@@ -1,5 +1,5 @@
-//! FMI 2.0 Co-Simulation binding: the function table resolved from the shared library and
-//! the [`Slave`] implementation over it.
+//! FMI 2.0 Co-Simulation binding: the function table (resolved from a shared library or
+//! linked into the binary) and the [`Slave`] implementation over it.
 
 use std::ffi::{c_char, c_int, c_void, CString};
 use std::sync::Arc;
@@ -9,108 +9,246 @@ use libloading::Library;
 use super::logger::{fmi2_logger, LogContext};
 use super::{check, same_len, sym, sym_opt, Slave, StepResult};
 use crate::error::{Error, Result, Status};
-use crate::import::md::{FmiVersion, VarType};
-
-type Component = *mut c_void;
-type VariadicLogger =
-    unsafe extern "C" fn(*mut c_void, *const c_char, c_int, *const c_char, *const c_char, ...);
-type FixedLogger = extern "C" fn(*mut c_void, *const c_char, c_int, *const c_char, *const c_char);
-
-/// `fmi2CallbackFunctions`.
-#[repr(C)]
-struct Callbacks {
-    logger: Option<VariadicLogger>,
-    allocate_memory: Option<unsafe extern "C" fn(usize, usize) -> *mut c_void>,
-    free_memory: Option<unsafe extern "C" fn(*mut c_void)>,
-    step_finished: Option<unsafe extern "C" fn(*mut c_void, c_int)>,
-    component_environment: *mut c_void,
-}
+use crate::md::{FmiVersion, VarType};
+use crate::types::*;
 
 extern "C" {
     fn calloc(nmemb: usize, size: usize) -> *mut c_void;
     fn free(ptr: *mut c_void);
 }
 
-type Instantiate = unsafe extern "C" fn(
-    *const c_char,
-    c_int,
-    *const c_char,
-    *const c_char,
-    *const Callbacks,
-    c_int,
-    c_int,
-) -> Component;
-type FreeInstance = unsafe extern "C" fn(Component);
-type SetupExperiment = unsafe extern "C" fn(Component, c_int, f64, f64, c_int, f64) -> c_int;
-type Plain = unsafe extern "C" fn(Component) -> c_int;
-type GetReal = unsafe extern "C" fn(Component, *const u32, usize, *mut f64) -> c_int;
-type SetReal = unsafe extern "C" fn(Component, *const u32, usize, *const f64) -> c_int;
-type GetInt = unsafe extern "C" fn(Component, *const u32, usize, *mut c_int) -> c_int;
-type SetInt = unsafe extern "C" fn(Component, *const u32, usize, *const c_int) -> c_int;
-type GetString = unsafe extern "C" fn(Component, *const u32, usize, *mut *const c_char) -> c_int;
-type SetString = unsafe extern "C" fn(Component, *const u32, usize, *const *const c_char) -> c_int;
-type DoStep = unsafe extern "C" fn(Component, f64, f64, c_int) -> c_int;
-type GetState = unsafe extern "C" fn(Component, *mut *mut c_void) -> c_int;
-type SetState = unsafe extern "C" fn(Component, *mut c_void) -> c_int;
-type GetBooleanStatus = unsafe extern "C" fn(Component, c_int, *mut c_int) -> c_int;
-type GetRealStatus = unsafe extern "C" fn(Component, c_int, *mut f64) -> c_int;
-type InputDerivatives =
-    unsafe extern "C" fn(Component, *const u32, usize, *const c_int, *const f64) -> c_int;
+/// The FMI 2 functions (fmi2Functions.h). Those a Co-Simulation master cannot do without
+/// are required; the others are `None` when the FMU does not export them.
+#[derive(Clone, Copy)]
+pub struct Functions {
+    pub get_types_platform: Option<Fmi2GetStaticString>,
+    pub get_version: Option<Fmi2GetStaticString>,
+    pub set_debug_logging: Option<Fmi2SetDebugLogging>,
+    pub instantiate: Fmi2Instantiate,
+    pub free_instance: Fmi2FreeInstance,
+    pub setup_experiment: Fmi2SetupExperiment,
+    pub enter_initialization_mode: Fmi2ComponentCall,
+    pub exit_initialization_mode: Fmi2ComponentCall,
+    pub terminate: Fmi2ComponentCall,
+    pub reset: Option<Fmi2ComponentCall>,
+    pub get_real: Fmi2GetReal,
+    pub set_real: Fmi2SetReal,
+    pub get_integer: Fmi2GetInteger,
+    pub set_integer: Fmi2SetInteger,
+    pub get_boolean: Fmi2GetInteger,
+    pub set_boolean: Fmi2SetInteger,
+    pub get_string: Option<Fmi2GetString>,
+    pub set_string: Option<Fmi2SetString>,
+    pub get_fmu_state: Option<Fmi2GetFmuState>,
+    pub set_fmu_state: Option<Fmi2SetFmuState>,
+    pub free_fmu_state: Option<Fmi2GetFmuState>,
+    pub serialized_fmu_state_size: Option<Fmi2SerializedFmuStateSize>,
+    pub serialize_fmu_state: Option<Fmi2SerializeFmuState>,
+    pub de_serialize_fmu_state: Option<Fmi2DeSerializeFmuState>,
+    pub set_real_input_derivatives: Option<Fmi2SetRealInputDerivatives>,
+    pub get_real_output_derivatives: Option<Fmi2GetRealOutputDerivatives>,
+    pub do_step: Fmi2DoStep,
+    pub get_real_status: Option<Fmi2GetRealStatus>,
+    pub get_boolean_status: Option<Fmi2GetIntegerStatus>,
+}
 
-/// The FMI 2 functions the harness calls.
-pub(crate) struct Api {
-    _lib: Arc<Library>,
-    instantiate: Instantiate,
-    free_instance: FreeInstance,
-    setup_experiment: SetupExperiment,
-    enter_initialization_mode: Plain,
-    exit_initialization_mode: Plain,
-    terminate: Plain,
-    get_real: GetReal,
-    set_real: SetReal,
-    get_integer: GetInt,
-    set_integer: SetInt,
-    get_boolean: GetInt,
-    set_boolean: SetInt,
-    get_string: Option<GetString>,
-    set_string: Option<SetString>,
-    do_step: DoStep,
-    get_state: Option<GetState>,
-    set_state: Option<SetState>,
-    free_state: Option<GetState>,
-    set_input_derivatives: Option<InputDerivatives>,
-    get_boolean_status: Option<GetBooleanStatus>,
-    get_real_status: Option<GetRealStatus>,
+/// The FMI 2 function table of an FMU linked into this binary (its `#[no_mangle]`
+/// `fmi2*` symbols), e.g. a model crate's rlib: `fmi_import::fmi2_linked_functions!()`.
+#[macro_export]
+macro_rules! fmi2_linked_functions {
+    () => {{
+        use $crate::types::*;
+        extern "C" {
+            fn fmi2GetTypesPlatform() -> Fmi2String;
+            fn fmi2GetVersion() -> Fmi2String;
+            fn fmi2SetDebugLogging(
+                c: Fmi2Component,
+                on: Fmi2Boolean,
+                n: usize,
+                cat: *const Fmi2String,
+            ) -> Fmi2Status;
+            fn fmi2Instantiate(
+                name: Fmi2String,
+                ty: Fmi2Type,
+                guid: Fmi2String,
+                res: Fmi2String,
+                f: *const Fmi2CallbackFunctions,
+                vis: Fmi2Boolean,
+                log: Fmi2Boolean,
+            ) -> Fmi2Component;
+            fn fmi2FreeInstance(c: Fmi2Component);
+            fn fmi2SetupExperiment(
+                c: Fmi2Component,
+                td: Fmi2Boolean,
+                tol: f64,
+                t0: f64,
+                sd: Fmi2Boolean,
+                t1: f64,
+            ) -> Fmi2Status;
+            fn fmi2EnterInitializationMode(c: Fmi2Component) -> Fmi2Status;
+            fn fmi2ExitInitializationMode(c: Fmi2Component) -> Fmi2Status;
+            fn fmi2Terminate(c: Fmi2Component) -> Fmi2Status;
+            fn fmi2Reset(c: Fmi2Component) -> Fmi2Status;
+            fn fmi2GetReal(c: Fmi2Component, vr: *const u32, n: usize, v: *mut f64) -> Fmi2Status;
+            fn fmi2SetReal(c: Fmi2Component, vr: *const u32, n: usize, v: *const f64)
+                -> Fmi2Status;
+            fn fmi2GetInteger(
+                c: Fmi2Component,
+                vr: *const u32,
+                n: usize,
+                v: *mut Fmi2Integer,
+            ) -> Fmi2Status;
+            fn fmi2SetInteger(
+                c: Fmi2Component,
+                vr: *const u32,
+                n: usize,
+                v: *const Fmi2Integer,
+            ) -> Fmi2Status;
+            fn fmi2GetBoolean(
+                c: Fmi2Component,
+                vr: *const u32,
+                n: usize,
+                v: *mut Fmi2Boolean,
+            ) -> Fmi2Status;
+            fn fmi2SetBoolean(
+                c: Fmi2Component,
+                vr: *const u32,
+                n: usize,
+                v: *const Fmi2Boolean,
+            ) -> Fmi2Status;
+            fn fmi2GetString(
+                c: Fmi2Component,
+                vr: *const u32,
+                n: usize,
+                v: *mut Fmi2String,
+            ) -> Fmi2Status;
+            fn fmi2SetString(
+                c: Fmi2Component,
+                vr: *const u32,
+                n: usize,
+                v: *const Fmi2String,
+            ) -> Fmi2Status;
+            fn fmi2GetFMUstate(c: Fmi2Component, s: *mut Fmi2FmuState) -> Fmi2Status;
+            fn fmi2SetFMUstate(c: Fmi2Component, s: Fmi2FmuState) -> Fmi2Status;
+            fn fmi2FreeFMUstate(c: Fmi2Component, s: *mut Fmi2FmuState) -> Fmi2Status;
+            fn fmi2SerializedFMUstateSize(
+                c: Fmi2Component,
+                s: Fmi2FmuState,
+                size: *mut usize,
+            ) -> Fmi2Status;
+            fn fmi2SerializeFMUstate(
+                c: Fmi2Component,
+                s: Fmi2FmuState,
+                b: *mut Fmi2Byte,
+                n: usize,
+            ) -> Fmi2Status;
+            fn fmi2DeSerializeFMUstate(
+                c: Fmi2Component,
+                b: *const Fmi2Byte,
+                n: usize,
+                s: *mut Fmi2FmuState,
+            ) -> Fmi2Status;
+            fn fmi2SetRealInputDerivatives(
+                c: Fmi2Component,
+                vr: *const u32,
+                n: usize,
+                o: *const Fmi2Integer,
+                v: *const f64,
+            ) -> Fmi2Status;
+            fn fmi2GetRealOutputDerivatives(
+                c: Fmi2Component,
+                vr: *const u32,
+                n: usize,
+                o: *const Fmi2Integer,
+                v: *mut f64,
+            ) -> Fmi2Status;
+            fn fmi2DoStep(c: Fmi2Component, t: f64, h: f64, np: Fmi2Boolean) -> Fmi2Status;
+            fn fmi2GetRealStatus(c: Fmi2Component, k: Fmi2StatusKind, v: *mut f64) -> Fmi2Status;
+            fn fmi2GetBooleanStatus(
+                c: Fmi2Component,
+                k: Fmi2StatusKind,
+                v: *mut Fmi2Boolean,
+            ) -> Fmi2Status;
+        }
+        $crate::fmi2::Functions {
+            get_types_platform: Some(fmi2GetTypesPlatform),
+            get_version: Some(fmi2GetVersion),
+            set_debug_logging: Some(fmi2SetDebugLogging),
+            instantiate: fmi2Instantiate,
+            free_instance: fmi2FreeInstance,
+            setup_experiment: fmi2SetupExperiment,
+            enter_initialization_mode: fmi2EnterInitializationMode,
+            exit_initialization_mode: fmi2ExitInitializationMode,
+            terminate: fmi2Terminate,
+            reset: Some(fmi2Reset),
+            get_real: fmi2GetReal,
+            set_real: fmi2SetReal,
+            get_integer: fmi2GetInteger,
+            set_integer: fmi2SetInteger,
+            get_boolean: fmi2GetBoolean,
+            set_boolean: fmi2SetBoolean,
+            get_string: Some(fmi2GetString),
+            set_string: Some(fmi2SetString),
+            get_fmu_state: Some(fmi2GetFMUstate),
+            set_fmu_state: Some(fmi2SetFMUstate),
+            free_fmu_state: Some(fmi2FreeFMUstate),
+            serialized_fmu_state_size: Some(fmi2SerializedFMUstateSize),
+            serialize_fmu_state: Some(fmi2SerializeFMUstate),
+            de_serialize_fmu_state: Some(fmi2DeSerializeFMUstate),
+            set_real_input_derivatives: Some(fmi2SetRealInputDerivatives),
+            get_real_output_derivatives: Some(fmi2GetRealOutputDerivatives),
+            do_step: fmi2DoStep,
+            get_real_status: Some(fmi2GetRealStatus),
+            get_boolean_status: Some(fmi2GetBooleanStatus),
+        }
+    }};
+}
+
+/// An FMI 2 function table and what keeps it valid (the shared library, if loaded).
+pub struct Api {
+    /// The functions.
+    pub f: Functions,
+    _lib: Option<Arc<Library>>,
 }
 
 impl Api {
+    /// A table of functions linked into this binary ([`fmi2_linked_functions!`]).
+    pub fn linked(f: Functions) -> Api {
+        Api { f, _lib: None }
+    }
+
     /// Resolves the functions; `with_state`: the FMU declares canGetAndSetFMUstate, so
     /// the three state functions are required.
-    pub(crate) fn load(lib: Arc<Library>, fmu: &str, with_state: bool) -> Result<Api> {
+    pub fn load(lib: Arc<Library>, fmu: &str, with_state: bool) -> Result<Api> {
         let l = &lib;
-        // SAFETY: each symbol is cast to its prototype from fmi2FunctionTypes.h.
+        // SAFETY: each symbol is cast to its prototype from fmi2FunctionTypes.h (the
+        // types module), and the library stays loaded as long as the table (`_lib`).
         unsafe {
-            let state = |name: &str| -> Result<Option<GetState>> {
+            let state = |name: &str| -> Result<Option<Fmi2GetFmuState>> {
                 if with_state {
                     sym(l, fmu, name).map(Some)
                 } else {
                     Ok(sym_opt(l, name))
                 }
             };
-            let get_state = state("fmi2GetFMUstate")?;
-            let free_state = state("fmi2FreeFMUstate")?;
-            let set_state = if with_state {
+            let get_fmu_state = state("fmi2GetFMUstate")?;
+            let free_fmu_state = state("fmi2FreeFMUstate")?;
+            let set_fmu_state = if with_state {
                 Some(sym(l, fmu, "fmi2SetFMUstate")?)
             } else {
                 sym_opt(l, "fmi2SetFMUstate")
             };
-            Ok(Api {
+            let f = Functions {
+                get_types_platform: sym_opt(l, "fmi2GetTypesPlatform"),
+                get_version: sym_opt(l, "fmi2GetVersion"),
+                set_debug_logging: sym_opt(l, "fmi2SetDebugLogging"),
                 instantiate: sym(l, fmu, "fmi2Instantiate")?,
                 free_instance: sym(l, fmu, "fmi2FreeInstance")?,
                 setup_experiment: sym(l, fmu, "fmi2SetupExperiment")?,
                 enter_initialization_mode: sym(l, fmu, "fmi2EnterInitializationMode")?,
                 exit_initialization_mode: sym(l, fmu, "fmi2ExitInitializationMode")?,
                 terminate: sym(l, fmu, "fmi2Terminate")?,
+                reset: sym_opt(l, "fmi2Reset"),
                 get_real: sym(l, fmu, "fmi2GetReal")?,
                 set_real: sym(l, fmu, "fmi2SetReal")?,
                 get_integer: sym(l, fmu, "fmi2GetInteger")?,
@@ -119,72 +257,91 @@ impl Api {
                 set_boolean: sym(l, fmu, "fmi2SetBoolean")?,
                 get_string: sym_opt(l, "fmi2GetString"),
                 set_string: sym_opt(l, "fmi2SetString"),
+                get_fmu_state,
+                set_fmu_state,
+                free_fmu_state,
+                serialized_fmu_state_size: sym_opt(l, "fmi2SerializedFMUstateSize"),
+                serialize_fmu_state: sym_opt(l, "fmi2SerializeFMUstate"),
+                de_serialize_fmu_state: sym_opt(l, "fmi2DeSerializeFMUstate"),
+                set_real_input_derivatives: sym_opt(l, "fmi2SetRealInputDerivatives"),
+                get_real_output_derivatives: sym_opt(l, "fmi2GetRealOutputDerivatives"),
                 do_step: sym(l, fmu, "fmi2DoStep")?,
-                get_state,
-                set_state,
-                free_state,
-                set_input_derivatives: sym_opt(l, "fmi2SetRealInputDerivatives"),
-                get_boolean_status: sym_opt(l, "fmi2GetBooleanStatus"),
                 get_real_status: sym_opt(l, "fmi2GetRealStatus"),
-                _lib: lib.clone(),
+                get_boolean_status: sym_opt(l, "fmi2GetBooleanStatus"),
+            };
+            Ok(Api {
+                f,
+                _lib: Some(lib.clone()),
             })
         }
     }
 }
 
+/// How to instantiate: the arguments of fmi2Instantiate besides the function table.
+pub struct Instantiate<'a> {
+    /// instanceName
+    pub name: &'a str,
+    /// fmuType (FMI2_CO_SIMULATION; anything else is for testing refusals)
+    pub fmu_type: Fmi2Type,
+    /// fmuGUID
+    pub guid: &'a str,
+    /// fmuResourceLocation (a file:// URI), or NULL
+    pub resource_location: Option<&'a str>,
+    /// loggingOn
+    pub logging_on: bool,
+    /// Where the FMU's messages go.
+    pub log: LogContext,
+}
+
 /// An FMI 2 Co-Simulation instance.
 pub struct Fmi2Slave {
     api: Arc<Api>,
-    c: Component,
+    c: Fmi2Component,
     name: String,
     // Kept alive for the instance's lifetime: the FMU may keep pointers to both.
-    _callbacks: Box<Callbacks>,
+    _callbacks: Box<Fmi2CallbackFunctions>,
     _log: Box<LogContext>,
     saved_state: *mut c_void,
     stop_time: Option<f64>,
-    _dir: Arc<tempfile::TempDir>,
+    _dir: Option<Arc<tempfile::TempDir>>,
 }
 
 impl Fmi2Slave {
-    pub(crate) fn new(
+    /// fmi2Instantiate. `dir`: the unpacked FMU, kept until the instance is dropped.
+    pub fn instantiate(
         api: Arc<Api>,
-        dir: Arc<tempfile::TempDir>,
-        name: &str,
-        guid: &str,
-        resource_uri: &str,
-        logging: bool,
+        dir: Option<Arc<tempfile::TempDir>>,
+        args: Instantiate<'_>,
     ) -> Result<Fmi2Slave> {
         let cstr = |s: &str, what: &str| {
             CString::new(s).map_err(|_| Error::Config(format!("{what} contains a NUL byte")))
         };
+        let name = args.name;
         let c_name = cstr(name, "instance name")?;
-        let c_guid = cstr(guid, "guid")?;
-        let c_res = cstr(resource_uri, "resource location")?;
-        let mut log = Box::new(LogContext {
-            instance: name.to_string(),
-            verbose: logging,
-        });
-        // SAFETY: see logger.rs: on x86_64 SysV the fixed arguments of a variadic call are
-        // passed as for a non-variadic one.
-        let logger: VariadicLogger =
-            unsafe { std::mem::transmute::<FixedLogger, VariadicLogger>(fmi2_logger) };
-        let callbacks = Box::new(Callbacks {
-            logger: Some(logger),
+        let c_guid = cstr(args.guid, "guid")?;
+        let c_res = args
+            .resource_location
+            .map(|r| cstr(r, "resource location"))
+            .transpose()?;
+        let log = Box::new(args.log);
+        let callbacks = Box::new(Fmi2CallbackFunctions {
+            logger: Some(fmi2_logger()),
             allocate_memory: Some(calloc),
             free_memory: Some(free),
             step_finished: None,
-            component_environment: (&mut *log as *mut LogContext).cast(),
+            component_environment: log.as_env(),
         });
-        // SAFETY: valid C strings and a callbacks struct that outlives the instance.
+        // SAFETY: valid C strings (or NULL for the resource location) and a callbacks
+        // struct and log context that outlive the instance (both are owned by it).
         let c = unsafe {
-            (api.instantiate)(
+            (api.f.instantiate)(
                 c_name.as_ptr(),
-                1, // fmi2CoSimulation
+                args.fmu_type,
                 c_guid.as_ptr(),
-                c_res.as_ptr(),
+                c_res.as_ref().map_or(std::ptr::null(), |r| r.as_ptr()),
                 &*callbacks,
                 0,
-                c_int::from(logging),
+                c_int::from(args.logging_on),
             )
         };
         if c.is_null() {
@@ -204,6 +361,17 @@ impl Fmi2Slave {
             stop_time: None,
             _dir: dir,
         })
+    }
+
+    /// The component pointer, for calling [`Functions`] directly (e.g. to test how an
+    /// FMU handles calls a master would not make).
+    pub fn raw(&self) -> Fmi2Component {
+        self.c
+    }
+
+    /// The function table.
+    pub fn functions(&self) -> &Functions {
+        &self.api.f
     }
 
     fn check(&self, function: &'static str, status: c_int) -> Result<()> {
@@ -233,7 +401,7 @@ impl Slave for Fmi2Slave {
         self.stop_time = stop_time;
         // SAFETY: valid instance.
         let s = unsafe {
-            (self.api.setup_experiment)(
+            (self.api.f.setup_experiment)(
                 self.c,
                 c_int::from(tolerance.is_some()),
                 tolerance.unwrap_or(0.0),
@@ -244,27 +412,28 @@ impl Slave for Fmi2Slave {
         };
         self.check("fmi2SetupExperiment", s)?;
         // SAFETY: valid instance.
-        let s = unsafe { (self.api.enter_initialization_mode)(self.c) };
+        let s = unsafe { (self.api.f.enter_initialization_mode)(self.c) };
         self.check("fmi2EnterInitializationMode", s)
     }
 
     fn exit_initialization_mode(&mut self) -> Result<()> {
         // SAFETY: valid instance.
-        let s = unsafe { (self.api.exit_initialization_mode)(self.c) };
+        let s = unsafe { (self.api.f.exit_initialization_mode)(self.c) };
         self.check("fmi2ExitInitializationMode", s)
     }
 
     fn get_real(&mut self, vr: &[u32], values: &mut [f64]) -> Result<()> {
         same_len(&self.name, vr.len(), values.len())?;
         // SAFETY: arrays of length vr.len().
-        let s = unsafe { (self.api.get_real)(self.c, vr.as_ptr(), vr.len(), values.as_mut_ptr()) };
+        let s =
+            unsafe { (self.api.f.get_real)(self.c, vr.as_ptr(), vr.len(), values.as_mut_ptr()) };
         self.check("fmi2GetReal", s)
     }
 
     fn set_real(&mut self, vr: &[u32], values: &[f64]) -> Result<()> {
         same_len(&self.name, vr.len(), values.len())?;
         // SAFETY: arrays of length vr.len().
-        let s = unsafe { (self.api.set_real)(self.c, vr.as_ptr(), vr.len(), values.as_ptr()) };
+        let s = unsafe { (self.api.f.set_real)(self.c, vr.as_ptr(), vr.len(), values.as_ptr()) };
         self.check("fmi2SetReal", s)
     }
 
@@ -275,9 +444,9 @@ impl Slave for Fmi2Slave {
             VarType::Int32 | VarType::Enumeration | VarType::Boolean => {
                 let mut buf = vec![0 as c_int; vr.len()];
                 let (f, name) = if t == VarType::Boolean {
-                    (self.api.get_boolean, "fmi2GetBoolean")
+                    (self.api.f.get_boolean, "fmi2GetBoolean")
                 } else {
-                    (self.api.get_integer, "fmi2GetInteger")
+                    (self.api.f.get_integer, "fmi2GetInteger")
                 };
                 // SAFETY: arrays of length vr.len().
                 let s = unsafe { f(self.c, vr.as_ptr(), vr.len(), buf.as_mut_ptr()) };
@@ -309,9 +478,9 @@ impl Slave for Fmi2Slave {
                     to_int(values)
                 };
                 let (f, name) = if t == VarType::Boolean {
-                    (self.api.set_boolean, "fmi2SetBoolean")
+                    (self.api.f.set_boolean, "fmi2SetBoolean")
                 } else {
-                    (self.api.set_integer, "fmi2SetInteger")
+                    (self.api.f.set_integer, "fmi2SetInteger")
                 };
                 // SAFETY: arrays of length vr.len().
                 let s = unsafe { f(self.c, vr.as_ptr(), vr.len(), buf.as_ptr()) };
@@ -325,7 +494,7 @@ impl Slave for Fmi2Slave {
     }
 
     fn set_string(&mut self, vr: &[u32], values: &[&str]) -> Result<()> {
-        let f = self.api.set_string.ok_or_else(|| Error::MissingSymbol {
+        let f = self.api.f.set_string.ok_or_else(|| Error::MissingSymbol {
             fmu: self.name.clone(),
             function: "fmi2SetString".into(),
         })?;
@@ -340,7 +509,7 @@ impl Slave for Fmi2Slave {
     }
 
     fn get_string(&mut self, vr: &[u32]) -> Result<Vec<String>> {
-        let f = self.api.get_string.ok_or_else(|| Error::MissingSymbol {
+        let f = self.api.f.get_string.ok_or_else(|| Error::MissingSymbol {
             fmu: self.name.clone(),
             function: "fmi2GetString".into(),
         })?;
@@ -365,7 +534,7 @@ impl Slave for Fmi2Slave {
 
     fn do_step(&mut self, t: f64, h: f64, no_set_state_prior: bool) -> Result<StepResult> {
         // SAFETY: valid instance.
-        let s = unsafe { (self.api.do_step)(self.c, t, h, c_int::from(no_set_state_prior)) };
+        let s = unsafe { (self.api.f.do_step)(self.c, t, h, c_int::from(no_set_state_prior)) };
         match Status::from_raw(s) {
             Status::Ok | Status::Warning => Ok(StepResult::default()),
             Status::Discard => {
@@ -375,12 +544,12 @@ impl Slave for Fmi2Slave {
                 let mut last = t + h;
                 // SAFETY: valid instance; both queries are allowed after a Discard.
                 unsafe {
-                    if let Some(f) = self.api.get_boolean_status {
+                    if let Some(f) = self.api.f.get_boolean_status {
                         if f(self.c, 3, &mut terminated) != 0 {
                             terminated = 0;
                         }
                     }
-                    if let Some(f) = self.api.get_real_status {
+                    if let Some(f) = self.api.f.get_real_status {
                         if f(self.c, 2, &mut last) != 0 {
                             last = t + h;
                         }
@@ -401,24 +570,32 @@ impl Slave for Fmi2Slave {
     }
 
     fn can_save_state(&self) -> bool {
-        self.api.get_state.is_some() && self.api.set_state.is_some()
+        self.api.f.get_fmu_state.is_some() && self.api.f.set_fmu_state.is_some()
     }
 
     fn save_state(&mut self) -> Result<()> {
-        let f = self.api.get_state.ok_or_else(|| Error::MissingSymbol {
-            fmu: self.name.clone(),
-            function: "fmi2GetFMUstate".into(),
-        })?;
+        let f = self
+            .api
+            .f
+            .get_fmu_state
+            .ok_or_else(|| Error::MissingSymbol {
+                fmu: self.name.clone(),
+                function: "fmi2GetFMUstate".into(),
+            })?;
         // SAFETY: null or a state previously returned by this instance (updated in place).
         let s = unsafe { f(self.c, &mut self.saved_state) };
         self.check("fmi2GetFMUstate", s)
     }
 
     fn restore_state(&mut self) -> Result<()> {
-        let f = self.api.set_state.ok_or_else(|| Error::MissingSymbol {
-            fmu: self.name.clone(),
-            function: "fmi2SetFMUstate".into(),
-        })?;
+        let f = self
+            .api
+            .f
+            .set_fmu_state
+            .ok_or_else(|| Error::MissingSymbol {
+                fmu: self.name.clone(),
+                function: "fmi2SetFMUstate".into(),
+            })?;
         if self.saved_state.is_null() {
             return Err(Error::Config(format!(
                 "instance '{}': no saved FMU state to restore",
@@ -434,7 +611,8 @@ impl Slave for Fmi2Slave {
         same_len(&self.name, vr.len(), values.len())?;
         let f = self
             .api
-            .set_input_derivatives
+            .f
+            .set_real_input_derivatives
             .ok_or_else(|| Error::MissingSymbol {
                 fmu: self.name.clone(),
                 function: "fmi2SetRealInputDerivatives".into(),
@@ -455,7 +633,7 @@ impl Slave for Fmi2Slave {
 
     fn terminate(&mut self) -> Result<()> {
         // SAFETY: valid instance.
-        let s = unsafe { (self.api.terminate)(self.c) };
+        let s = unsafe { (self.api.f.terminate)(self.c) };
         self.check("fmi2Terminate", s)
     }
 }
@@ -465,11 +643,11 @@ impl Drop for Fmi2Slave {
         // SAFETY: the instance and its saved state are valid and freed exactly once.
         unsafe {
             if !self.saved_state.is_null() {
-                if let Some(f) = self.api.free_state {
+                if let Some(f) = self.api.f.free_fmu_state {
                     let _ = f(self.c, &mut self.saved_state);
                 }
             }
-            (self.api.free_instance)(self.c);
+            (self.api.f.free_instance)(self.c);
         }
     }
 }

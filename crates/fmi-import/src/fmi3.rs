@@ -1,4 +1,4 @@
-//! FMI 3.0 Co-Simulation binding.
+//! FMI 3.0 Co-Simulation binding: the function table and the [`Slave`] implementation.
 
 use std::ffi::{c_char, c_int, c_void, CString};
 use std::sync::Arc;
@@ -8,78 +8,67 @@ use libloading::Library;
 use super::logger::{fmi3_logger, LogContext};
 use super::{check, same_len, sym, sym_opt, Slave, StepResult};
 use crate::error::{Error, Result, Status};
-use crate::import::md::{FmiVersion, VarType};
+use crate::md::{FmiVersion, VarType};
+use crate::types::*;
 
-type Instance = *mut c_void;
-type LogMessage = extern "C" fn(*mut c_void, c_int, *const c_char, *const c_char);
+type Get<T> = Fmi3Get<T>;
+type Set<T> = Fmi3Set<T>;
 
-type InstantiateCs = unsafe extern "C" fn(
-    *const c_char, // instanceName
-    *const c_char, // instantiationToken
-    *const c_char, // resourcePath
-    bool,          // visible
-    bool,          // loggingOn
-    bool,          // eventModeUsed
-    bool,          // earlyReturnAllowed
-    *const u32,    // requiredIntermediateVariables
-    usize,         // nRequiredIntermediateVariables
-    *mut c_void,   // instanceEnvironment
-    Option<LogMessage>,
-    *const c_void, // intermediateUpdate (none)
-) -> Instance;
-type FreeInstance = unsafe extern "C" fn(Instance);
-type EnterInit = unsafe extern "C" fn(Instance, bool, f64, f64, bool, f64) -> c_int;
-type Plain = unsafe extern "C" fn(Instance) -> c_int;
-type Get<T> = unsafe extern "C" fn(Instance, *const u32, usize, *mut T, usize) -> c_int;
-type Set<T> = unsafe extern "C" fn(Instance, *const u32, usize, *const T, usize) -> c_int;
-type DoStep = unsafe extern "C" fn(
-    Instance,
-    f64,
-    f64,
-    bool,
-    *mut bool, // eventHandlingNeeded
-    *mut bool, // terminateSimulation
-    *mut bool, // earlyReturn
-    *mut f64,  // lastSuccessfulTime
-) -> c_int;
-type GetState = unsafe extern "C" fn(Instance, *mut *mut c_void) -> c_int;
-type SetState = unsafe extern "C" fn(Instance, *mut c_void) -> c_int;
-
-/// Typed get/set pairs, resolved lazily-optional: only the Float64 pair is required.
-struct Accessors {
-    f64: (Get<f64>, Set<f64>),
-    f32: Option<(Get<f32>, Set<f32>)>,
-    i8: Option<(Get<i8>, Set<i8>)>,
-    u8: Option<(Get<u8>, Set<u8>)>,
-    i16: Option<(Get<i16>, Set<i16>)>,
-    u16: Option<(Get<u16>, Set<u16>)>,
-    i32: Option<(Get<i32>, Set<i32>)>,
-    u32: Option<(Get<u32>, Set<u32>)>,
-    i64: Option<(Get<i64>, Set<i64>)>,
-    u64: Option<(Get<u64>, Set<u64>)>,
-    boolean: Option<(Get<bool>, Set<bool>)>,
-    string: Option<(Get<*const c_char>, Set<*const c_char>)>,
+/// Typed get/set pairs: only the Float64 pair is required.
+#[derive(Clone, Copy)]
+pub struct Accessors {
+    pub f64: (Get<f64>, Set<f64>),
+    pub f32: Option<(Get<f32>, Set<f32>)>,
+    pub i8: Option<(Get<i8>, Set<i8>)>,
+    pub u8: Option<(Get<u8>, Set<u8>)>,
+    pub i16: Option<(Get<i16>, Set<i16>)>,
+    pub u16: Option<(Get<u16>, Set<u16>)>,
+    pub i32: Option<(Get<i32>, Set<i32>)>,
+    pub u32: Option<(Get<u32>, Set<u32>)>,
+    pub i64: Option<(Get<i64>, Set<i64>)>,
+    pub u64: Option<(Get<u64>, Set<u64>)>,
+    pub boolean: Option<(Get<bool>, Set<bool>)>,
+    pub string: Option<(Get<*const c_char>, Set<*const c_char>)>,
 }
 
-/// The FMI 3 functions the harness calls.
-pub(crate) struct Api {
+/// The FMI 3 functions (fmi3Functions.h) a Co-Simulation importer calls; optional ones
+/// are `None` when the FMU does not export them.
+#[derive(Clone, Copy)]
+pub struct Functions {
+    pub get_version: Option<Fmi3GetVersion>,
+    pub set_debug_logging: Option<Fmi3SetDebugLogging>,
+    pub instantiate_model_exchange: Option<Fmi3InstantiateModelExchange>,
+    pub instantiate_co_simulation: Fmi3InstantiateCoSimulation,
+    pub free_instance: Fmi3FreeInstance,
+    pub enter_initialization_mode: Fmi3EnterInitializationMode,
+    pub exit_initialization_mode: Fmi3InstanceCall,
+    pub terminate: Fmi3InstanceCall,
+    pub reset: Option<Fmi3InstanceCall>,
+    pub do_step: Fmi3DoStep,
+    pub acc: Accessors,
+    pub get_fmu_state: Option<Fmi3GetFmuState>,
+    pub set_fmu_state: Option<Fmi3SetFmuState>,
+    pub free_fmu_state: Option<Fmi3GetFmuState>,
+    pub serialized_fmu_state_size: Option<Fmi3SerializedFmuStateSize>,
+    pub serialize_fmu_state: Option<Fmi3SerializeFmuState>,
+    pub deserialize_fmu_state: Option<Fmi3DeserializeFmuState>,
+    pub get_output_derivatives: Option<Fmi3GetOutputDerivatives>,
+}
+
+/// An FMI 3 function table and the shared library it came from.
+pub struct Api {
+    /// The functions.
+    pub f: Functions,
     _lib: Arc<Library>,
-    instantiate: InstantiateCs,
-    free_instance: FreeInstance,
-    enter_initialization_mode: EnterInit,
-    exit_initialization_mode: Plain,
-    terminate: Plain,
-    do_step: DoStep,
-    acc: Accessors,
-    get_state: Option<GetState>,
-    set_state: Option<SetState>,
-    free_state: Option<GetState>,
 }
 
 impl Api {
-    pub(crate) fn load(lib: Arc<Library>, fmu: &str, with_state: bool) -> Result<Api> {
+    /// Resolves the functions; `with_state`: the FMU declares canGetAndSetFMUState, so
+    /// the three state functions are required.
+    pub fn load(lib: Arc<Library>, fmu: &str, with_state: bool) -> Result<Api> {
         let l = &lib;
-        // SAFETY: each symbol is cast to its prototype from fmi3FunctionTypes.h.
+        // SAFETY: each symbol is cast to its prototype from fmi3FunctionTypes.h (the
+        // types module); the library stays loaded as long as the table (`_lib`).
         unsafe {
             macro_rules! pair {
                 ($t:ty, $g:literal, $s:literal) => {
@@ -106,7 +95,7 @@ impl Api {
                 boolean: pair!(bool, "fmi3GetBoolean", "fmi3SetBoolean"),
                 string: pair!(*const c_char, "fmi3GetString", "fmi3SetString"),
             };
-            let (get_state, set_state, free_state) = if with_state {
+            let (get_fmu_state, set_fmu_state, free_fmu_state) = if with_state {
                 (
                     Some(sym(l, fmu, "fmi3GetFMUState")?),
                     Some(sym(l, fmu, "fmi3SetFMUState")?),
@@ -119,67 +108,95 @@ impl Api {
                     sym_opt(l, "fmi3FreeFMUState"),
                 )
             };
-            Ok(Api {
-                instantiate: sym(l, fmu, "fmi3InstantiateCoSimulation")?,
+            let f = Functions {
+                get_version: sym_opt(l, "fmi3GetVersion"),
+                set_debug_logging: sym_opt(l, "fmi3SetDebugLogging"),
+                instantiate_model_exchange: sym_opt(l, "fmi3InstantiateModelExchange"),
+                instantiate_co_simulation: sym(l, fmu, "fmi3InstantiateCoSimulation")?,
                 free_instance: sym(l, fmu, "fmi3FreeInstance")?,
                 enter_initialization_mode: sym(l, fmu, "fmi3EnterInitializationMode")?,
                 exit_initialization_mode: sym(l, fmu, "fmi3ExitInitializationMode")?,
                 terminate: sym(l, fmu, "fmi3Terminate")?,
+                reset: sym_opt(l, "fmi3Reset"),
                 do_step: sym(l, fmu, "fmi3DoStep")?,
                 acc,
-                get_state,
-                set_state,
-                free_state,
+                get_fmu_state,
+                set_fmu_state,
+                free_fmu_state,
+                serialized_fmu_state_size: sym_opt(l, "fmi3SerializedFMUStateSize"),
+                serialize_fmu_state: sym_opt(l, "fmi3SerializeFMUState"),
+                deserialize_fmu_state: sym_opt(l, "fmi3DeserializeFMUState"),
+                get_output_derivatives: sym_opt(l, "fmi3GetOutputDerivatives"),
+            };
+            Ok(Api {
+                f,
                 _lib: lib.clone(),
             })
         }
     }
 }
 
+/// How to instantiate: the arguments of fmi3InstantiateCoSimulation that matter here.
+pub struct Instantiate<'a> {
+    /// instanceName
+    pub name: &'a str,
+    /// instantiationToken
+    pub token: &'a str,
+    /// resourcePath (a directory path ending in '/'), or NULL
+    pub resource_path: Option<&'a str>,
+    /// loggingOn
+    pub logging_on: bool,
+    /// eventModeUsed (the master here never uses event mode; true tests a refusal)
+    pub event_mode_used: bool,
+    /// Where the FMU's messages go.
+    pub log: LogContext,
+}
+
 /// An FMI 3 Co-Simulation instance.
 pub struct Fmi3Slave {
     api: Arc<Api>,
-    i: Instance,
+    i: Fmi3Instance,
     name: String,
     _log: Box<LogContext>,
     saved_state: *mut c_void,
-    _dir: Arc<tempfile::TempDir>,
+    _dir: Option<Arc<tempfile::TempDir>>,
 }
 
 impl Fmi3Slave {
-    pub(crate) fn new(
+    /// fmi3InstantiateCoSimulation. `dir`: the unpacked FMU, kept until the instance is
+    /// dropped.
+    pub fn instantiate(
         api: Arc<Api>,
-        dir: Arc<tempfile::TempDir>,
-        name: &str,
-        token: &str,
-        resource_path: &str,
-        logging: bool,
+        dir: Option<Arc<tempfile::TempDir>>,
+        args: Instantiate<'_>,
     ) -> Result<Fmi3Slave> {
         let cstr = |s: &str, what: &str| {
             CString::new(s).map_err(|_| Error::Config(format!("{what} contains a NUL byte")))
         };
+        let name = args.name;
         let c_name = cstr(name, "instance name")?;
-        let c_token = cstr(token, "instantiation token")?;
-        let c_res = cstr(resource_path, "resource path")?;
-        let mut log = Box::new(LogContext {
-            instance: name.to_string(),
-            verbose: logging,
-        });
-        // SAFETY: valid C strings; the log context outlives the instance.
+        let c_token = cstr(args.token, "instantiation token")?;
+        let c_res = args
+            .resource_path
+            .map(|r| cstr(r, "resource path"))
+            .transpose()?;
+        let log = Box::new(args.log);
+        // SAFETY: valid C strings (or NULL for the resource path); the log context is
+        // owned by the instance and outlives it.
         let i = unsafe {
-            (api.instantiate)(
+            (api.f.instantiate_co_simulation)(
                 c_name.as_ptr(),
                 c_token.as_ptr(),
-                c_res.as_ptr(),
+                c_res.as_ref().map_or(std::ptr::null(), |r| r.as_ptr()),
                 false,
-                logging,
-                false,
+                args.logging_on,
+                args.event_mode_used,
                 false,
                 std::ptr::null(),
                 0,
-                (&mut *log as *mut LogContext).cast(),
-                Some(fmi3_logger),
-                std::ptr::null(),
+                log.as_env(),
+                Some(fmi3_logger()),
+                None,
             )
         };
         if i.is_null() {
@@ -199,6 +216,17 @@ impl Fmi3Slave {
         })
     }
 
+    /// The instance pointer, for calling [`Functions`] directly (e.g. to test how an FMU
+    /// handles calls a master would not make).
+    pub fn raw(&self) -> Fmi3Instance {
+        self.i
+    }
+
+    /// The function table.
+    pub fn functions(&self) -> &Functions {
+        &self.api.f
+    }
+
     fn check(&self, function: &'static str, status: c_int) -> Result<()> {
         check(&self.name, function, status)
     }
@@ -213,7 +241,7 @@ impl Fmi3Slave {
 
 macro_rules! get_as_f64 {
     ($self:ident, $field:ident, $t:ty, $name:literal, $vr:ident, $values:ident, $conv:expr) => {{
-        let (g, _) = $self.api.acc.$field.ok_or_else(|| $self.missing($name))?;
+        let (g, _) = $self.api.f.acc.$field.ok_or_else(|| $self.missing($name))?;
         let mut buf: Vec<$t> = vec![Default::default(); $vr.len()];
         // SAFETY: arrays of length vr.len() (scalar variables).
         let s = unsafe {
@@ -235,7 +263,7 @@ macro_rules! get_as_f64 {
 
 macro_rules! set_from_f64 {
     ($self:ident, $field:ident, $t:ty, $name:literal, $vr:ident, $values:ident, $conv:expr) => {{
-        let (_, s) = $self.api.acc.$field.ok_or_else(|| $self.missing($name))?;
+        let (_, s) = $self.api.f.acc.$field.ok_or_else(|| $self.missing($name))?;
         let buf: Vec<$t> = $values.iter().map(|v| $conv(*v)).collect();
         // SAFETY: arrays of length vr.len() (scalar variables).
         let st = unsafe { s($self.i, $vr.as_ptr(), $vr.len(), buf.as_ptr(), buf.len()) };
@@ -260,7 +288,7 @@ impl Slave for Fmi3Slave {
     ) -> Result<()> {
         // SAFETY: valid instance.
         let s = unsafe {
-            (self.api.enter_initialization_mode)(
+            (self.api.f.enter_initialization_mode)(
                 self.i,
                 tolerance.is_some(),
                 tolerance.unwrap_or(0.0),
@@ -274,13 +302,13 @@ impl Slave for Fmi3Slave {
 
     fn exit_initialization_mode(&mut self) -> Result<()> {
         // SAFETY: valid instance. Without event mode the FMU is in Step Mode afterwards.
-        let s = unsafe { (self.api.exit_initialization_mode)(self.i) };
+        let s = unsafe { (self.api.f.exit_initialization_mode)(self.i) };
         self.check("fmi3ExitInitializationMode", s)
     }
 
     fn get_real(&mut self, vr: &[u32], values: &mut [f64]) -> Result<()> {
         same_len(&self.name, vr.len(), values.len())?;
-        let g = self.api.acc.f64.0;
+        let g = self.api.f.acc.f64.0;
         // SAFETY: arrays of length vr.len().
         let s = unsafe {
             g(
@@ -296,7 +324,7 @@ impl Slave for Fmi3Slave {
 
     fn set_real(&mut self, vr: &[u32], values: &[f64]) -> Result<()> {
         same_len(&self.name, vr.len(), values.len())?;
-        let f = self.api.acc.f64.1;
+        let f = self.api.f.acc.f64.1;
         // SAFETY: arrays of length vr.len().
         let s = unsafe { f(self.i, vr.as_ptr(), vr.len(), values.as_ptr(), values.len()) };
         self.check("fmi3SetFloat64", s)
@@ -428,6 +456,7 @@ impl Slave for Fmi3Slave {
     fn set_string(&mut self, vr: &[u32], values: &[&str]) -> Result<()> {
         let (_, f) = self
             .api
+            .f
             .acc
             .string
             .ok_or_else(|| self.missing("fmi3SetString"))?;
@@ -444,6 +473,7 @@ impl Slave for Fmi3Slave {
     fn get_string(&mut self, vr: &[u32]) -> Result<Vec<String>> {
         let (g, _) = self
             .api
+            .f
             .acc
             .string
             .ok_or_else(|| self.missing("fmi3GetString"))?;
@@ -473,7 +503,7 @@ impl Slave for Fmi3Slave {
         let mut last = t;
         // SAFETY: valid instance and out-pointers.
         let s = unsafe {
-            (self.api.do_step)(
+            (self.api.f.do_step)(
                 self.i,
                 t,
                 h,
@@ -504,13 +534,14 @@ impl Slave for Fmi3Slave {
     }
 
     fn can_save_state(&self) -> bool {
-        self.api.get_state.is_some() && self.api.set_state.is_some()
+        self.api.f.get_fmu_state.is_some() && self.api.f.set_fmu_state.is_some()
     }
 
     fn save_state(&mut self) -> Result<()> {
         let f = self
             .api
-            .get_state
+            .f
+            .get_fmu_state
             .ok_or_else(|| self.missing("fmi3GetFMUState"))?;
         // SAFETY: null or a state previously returned by this instance (updated in place).
         let s = unsafe { f(self.i, &mut self.saved_state) };
@@ -520,7 +551,8 @@ impl Slave for Fmi3Slave {
     fn restore_state(&mut self) -> Result<()> {
         let f = self
             .api
-            .set_state
+            .f
+            .set_fmu_state
             .ok_or_else(|| self.missing("fmi3SetFMUState"))?;
         if self.saved_state.is_null() {
             return Err(Error::Config(format!(
@@ -543,7 +575,7 @@ impl Slave for Fmi3Slave {
 
     fn terminate(&mut self) -> Result<()> {
         // SAFETY: valid instance.
-        let s = unsafe { (self.api.terminate)(self.i) };
+        let s = unsafe { (self.api.f.terminate)(self.i) };
         self.check("fmi3Terminate", s)
     }
 }
@@ -553,11 +585,11 @@ impl Drop for Fmi3Slave {
         // SAFETY: the instance and its saved state are valid and freed exactly once.
         unsafe {
             if !self.saved_state.is_null() {
-                if let Some(f) = self.api.free_state {
+                if let Some(f) = self.api.f.free_fmu_state {
                     let _ = f(self.i, &mut self.saved_state);
                 }
             }
-            (self.api.free_instance)(self.i);
+            (self.api.f.free_instance)(self.i);
         }
     }
 }

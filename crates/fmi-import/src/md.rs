@@ -4,6 +4,13 @@
 //! CoSimulation capabilities, the scalar variables and the default experiment.
 //! Array variables of FMI 3 (with `<Dimension>`) are recorded but flagged so that the
 //! master refuses to use them by name.
+//!
+//! FMI 3 aliases (`<Alias name=".." description=".." displayUnit=".."/>` children of a
+//! variable) are listed in [`Variable::aliases`] of their variable and, as fmpy does,
+//! appended to [`ModelDescription::variables`] after all declared variables (in document
+//! order) as copies of their variable with the alias's name, description and display
+//! unit and [`Variable::alias_of`] set: they can be read and recorded by name, and the
+//! default outputs of a simulation include them after the declared outputs.
 
 use quick_xml::events::{BytesStart, Event};
 use quick_xml::Reader;
@@ -142,6 +149,23 @@ pub struct Variable {
     pub unit: Option<String>,
     /// FMI 3 array variable (has `<Dimension>` children): not usable by name in the master.
     pub is_array: bool,
+    /// Display unit (FMI 2: on the `<Real>` element; FMI 3: on the variable or alias).
+    pub display_unit: Option<String>,
+    /// FMI 3 `<Alias>` children of this variable.
+    pub aliases: Vec<Alias>,
+    /// For an alias entry: the name of the variable it is an alias of.
+    pub alias_of: Option<String>,
+}
+
+/// An FMI 3 `<Alias>` element.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Alias {
+    /// name
+    pub name: String,
+    /// description
+    pub description: Option<String>,
+    /// displayUnit
+    pub display_unit: Option<String>,
 }
 
 /// The CoSimulation element.
@@ -273,6 +297,7 @@ struct Pending {
     type_attrs: Vec<(String, String)>,
     start_child: Option<String>,
     is_array: bool,
+    aliases: Vec<Alias>,
 }
 
 impl Pending {
@@ -300,11 +325,14 @@ impl Pending {
             initial: get(&self.attrs, "initial").map(str::to_string),
             description: get(&self.attrs, "description").map(str::to_string),
             unit: get(typed, "unit").map(str::to_string),
+            display_unit: get(typed, "displayUnit").map(str::to_string),
             start,
             name,
             value_reference,
             var_type,
             is_array: self.is_array,
+            aliases: self.aliases,
+            alias_of: None,
         })
     }
 }
@@ -411,6 +439,7 @@ pub fn parse(xml: &str) -> Result<ModelDescription, String> {
                         type_attrs: Vec::new(),
                         start_child: None,
                         is_array: false,
+                        aliases: Vec::new(),
                     });
                 }
                 FmiVersion::Fmi3 => {
@@ -426,6 +455,7 @@ pub fn parse(xml: &str) -> Result<ModelDescription, String> {
                         type_attrs: Vec::new(),
                         start_child: None,
                         is_array: false,
+                        aliases: Vec::new(),
                     });
                 }
                 _ => {}
@@ -443,6 +473,16 @@ pub fn parse(xml: &str) -> Result<ModelDescription, String> {
                             b"Dimension" => p.is_array = true,
                             b"Start" if p.start_child.is_none() => {
                                 p.start_child = get(&a, "value").map(str::to_string);
+                            }
+                            b"Alias" => {
+                                let name = get(&a, "name")
+                                    .ok_or("an <Alias> without a name")?
+                                    .to_string();
+                                p.aliases.push(Alias {
+                                    name,
+                                    description: get(&a, "description").map(str::to_string),
+                                    display_unit: get(&a, "displayUnit").map(str::to_string),
+                                });
                             }
                             _ => {}
                         },
@@ -471,6 +511,26 @@ pub fn parse(xml: &str) -> Result<ModelDescription, String> {
     let guid = get(&root, guid_key)
         .ok_or_else(|| format!("no {guid_key} attribute"))?
         .to_string();
+    // FMI 3 aliases after the declared variables, as fmpy lists them.
+    let aliases: Vec<Variable> = variables
+        .iter()
+        .flat_map(|v| {
+            v.aliases.iter().map(move |a| Variable {
+                name: a.name.clone(),
+                description: a.description.clone().or_else(|| v.description.clone()),
+                display_unit: a.display_unit.clone().or_else(|| v.display_unit.clone()),
+                aliases: Vec::new(),
+                alias_of: Some(v.name.clone()),
+                ..v.clone()
+            })
+        })
+        .collect();
+    for a in &aliases {
+        if variables.iter().any(|v| v.name == a.name) {
+            return Err(format!("alias {} has the name of a variable", a.name));
+        }
+    }
+    variables.extend(aliases);
     Ok(ModelDescription {
         fmi_version: version,
         fmi_version_string: get(&root, "fmiVersion").unwrap_or_default().to_string(),
@@ -538,6 +598,50 @@ mod tests {
         assert_eq!(md.variable("i").unwrap().start.as_deref(), Some("-4"));
         assert!(md.variable("a").unwrap().is_array);
         assert!(!md.variable("f").unwrap().is_array);
+    }
+
+    #[test]
+    fn fmi3_aliases_follow_the_declared_variables() {
+        // As in the FMI 3 Reference FMU BouncingBall: h has the alias h_ft in feet.
+        let xml = r#"<fmiModelDescription fmiVersion="3.0" modelName="BouncingBall" instantiationToken="{t}">
+  <UnitDefinitions><Unit name="m"><DisplayUnit name="ft" factor="3.28084"/></Unit></UnitDefinitions>
+  <CoSimulation modelIdentifier="BouncingBall"/>
+  <ModelVariables>
+    <Float64 name="time" valueReference="0" causality="independent" variability="continuous"/>
+    <Float64 name="h" valueReference="1" causality="output" variability="continuous" initial="exact" declaredType="Position" start="1" description="Position of the ball">
+      <Alias name="h_ft" description="Position of the ball in feet" displayUnit="ft"/>
+    </Float64>
+    <Float64 name="der(h)" valueReference="2" causality="local" variability="continuous" derivative="1"/>
+    <Float64 name="v" valueReference="3" causality="output" variability="continuous" initial="exact" start="0"/>
+    <Float64 name="g" valueReference="5" causality="parameter" variability="fixed" start="-9.81"><Alias name="gravity"/></Float64>
+  </ModelVariables>
+  <ModelStructure><Output valueReference="1"/><Output valueReference="3"/></ModelStructure>
+</fmiModelDescription>"#;
+        let md = parse(xml).unwrap();
+        let names: Vec<&str> = md.variables.iter().map(|v| v.name.as_str()).collect();
+        assert_eq!(names, ["time", "h", "der(h)", "v", "g", "h_ft", "gravity"]);
+        let h = md.variable("h").unwrap();
+        assert_eq!(h.aliases.len(), 1);
+        assert_eq!(h.aliases[0].name, "h_ft");
+        assert_eq!(h.aliases[0].display_unit.as_deref(), Some("ft"));
+        assert_eq!(h.alias_of, None);
+        let ft = md.variable("h_ft").unwrap();
+        assert_eq!(ft.alias_of.as_deref(), Some("h"));
+        assert_eq!(ft.value_reference, 1);
+        assert_eq!(ft.causality, Causality::Output);
+        assert_eq!(
+            ft.description.as_deref(),
+            Some("Position of the ball in feet")
+        );
+        assert_eq!(ft.display_unit.as_deref(), Some("ft"));
+        // fmpy's default outputs of BouncingBall: h, v, h_ft (columns time,h,v,h_ft).
+        let outs: Vec<&str> = md.outputs().map(|v| v.name.as_str()).collect();
+        assert_eq!(outs, ["h", "v", "h_ft"]);
+        let g = md.variable("gravity").unwrap();
+        assert_eq!((g.value_reference, g.description.as_deref()), (5, None));
+        assert!(parse(&xml.replace("gravity", "v"))
+            .unwrap_err()
+            .contains("alias v"));
     }
 
     #[test]

@@ -5,8 +5,12 @@
 //! The harness links no model crate: it loads FMUs from their .fmu files like any other
 //! master. See docs/harness.md for the design, coupling schemes and limitations.
 
-pub mod error;
-pub mod import;
+/// The error type: the importer's ([`fmi_import::error`]).
+pub mod error {
+    pub use fmi_import::error::*;
+}
+/// The FMU importer: the `fmi-import` crate.
+pub use fmi_import as import;
 
 pub use error::{Error, Result, Status};
 pub mod master;
