@@ -1,92 +1,36 @@
 //! The size of a serialized FMU state, through the FMI 2 C functions of the HillMuscle
-//! rlib linked into this binary (the harness importer has no serialisation call).
+//! rlib linked into this binary (fmi-import's linked function table).
 
-use std::ffi::{c_char, c_int, c_void, CString};
+use std::sync::Arc;
 
+use fmi_import::fmi2::{Api, Fmi2Slave, Instantiate};
+use fmi_import::logger::LogContext;
+use fmi_import::Slave;
 use fmu_export::Model;
-
-type Logger = extern "C" fn(*mut c_void, *const c_char, c_int, *const c_char, *const c_char);
-
-/// `fmi2CallbackFunctions`; the logger is declared with its fixed parameters only (the
-/// FMU's messages are not read here; see docs/harness.md on the variadic ABI).
-#[repr(C)]
-struct Callbacks {
-    logger: Option<Logger>,
-    allocate_memory: Option<unsafe extern "C" fn(usize, usize) -> *mut c_void>,
-    free_memory: Option<unsafe extern "C" fn(*mut c_void)>,
-    step_finished: Option<unsafe extern "C" fn(*mut c_void, c_int)>,
-    component_environment: *mut c_void,
-}
-
-extern "C" fn quiet(
-    _: *mut c_void,
-    _: *const c_char,
-    _: c_int,
-    _: *const c_char,
-    _: *const c_char,
-) {
-}
-
-extern "C" {
-    fn fmi2Instantiate(
-        name: *const c_char,
-        ty: c_int,
-        guid: *const c_char,
-        res: *const c_char,
-        f: *const Callbacks,
-        vis: c_int,
-        log: c_int,
-    ) -> *mut c_void;
-    fn fmi2FreeInstance(c: *mut c_void);
-    fn fmi2SetupExperiment(
-        c: *mut c_void,
-        td: c_int,
-        tol: f64,
-        t0: f64,
-        sd: c_int,
-        t1: f64,
-    ) -> c_int;
-    fn fmi2EnterInitializationMode(c: *mut c_void) -> c_int;
-    fn fmi2ExitInitializationMode(c: *mut c_void) -> c_int;
-    fn fmi2DoStep(c: *mut c_void, t: f64, h: f64, np: c_int) -> c_int;
-    fn fmi2GetFMUstate(c: *mut c_void, s: *mut *mut c_void) -> c_int;
-    fn fmi2FreeFMUstate(c: *mut c_void, s: *mut *mut c_void) -> c_int;
-    fn fmi2SerializedFMUstateSize(c: *mut c_void, s: *mut c_void, size: *mut usize) -> c_int;
-}
 
 /// Bytes of `fmi2SerializeFMUstate` for an initialised instance after one step.
 pub fn serialized_state_size() -> usize {
-    let callbacks = Callbacks {
-        logger: Some(quiet),
-        allocate_memory: None,
-        free_memory: None,
-        step_finished: None,
-        component_environment: std::ptr::null_mut(),
-    };
-    let guid = CString::new(<HillMuscle::HillMuscle as Model>::info().instantiation_token).unwrap();
-    // SAFETY: valid strings and callbacks that outlive the instance; the component is
-    // used only while alive and freed once.
-    unsafe {
-        let c = fmi2Instantiate(
-            c"size".as_ptr(),
-            1,
-            guid.as_ptr(),
-            std::ptr::null(),
-            &callbacks,
-            0,
-            0,
-        );
-        assert!(!c.is_null(), "fmi2Instantiate");
-        assert_eq!(fmi2SetupExperiment(c, 0, 0.0, 0.0, 0, 0.0), 0);
-        assert_eq!(fmi2EnterInitializationMode(c), 0);
-        assert_eq!(fmi2ExitInitializationMode(c), 0);
-        assert_eq!(fmi2DoStep(c, 0.0, 1e-3, 1), 0);
-        let mut s: *mut c_void = std::ptr::null_mut();
-        assert_eq!(fmi2GetFMUstate(c, &mut s), 0);
-        let mut size = 0usize;
-        assert_eq!(fmi2SerializedFMUstateSize(c, s, &mut size), 0);
-        assert_eq!(fmi2FreeFMUstate(c, &mut s), 0);
-        fmi2FreeInstance(c);
-        size
-    }
+    let api = Arc::new(Api::linked(fmi_import::fmi2_linked_functions!()));
+    let guid = <HillMuscle::HillMuscle as Model>::info().instantiation_token;
+    let mut s = Fmi2Slave::instantiate(
+        api,
+        None,
+        Instantiate {
+            name: "size",
+            fmu_type: fmi_import::types::FMI2_CO_SIMULATION,
+            guid,
+            resource_location: None,
+            logging_on: false,
+            log: LogContext::Stderr {
+                instance: "size".into(),
+                verbose: false,
+            },
+        },
+    )
+    .expect("fmi2Instantiate");
+    s.enter_initialization_mode(None, 0.0, None)
+        .expect("initialization");
+    s.exit_initialization_mode().expect("initialization");
+    s.do_step(0.0, 1e-3, true).expect("fmi2DoStep");
+    s.serialize_state().expect("serialize the FMU state").len()
 }

@@ -374,6 +374,65 @@ impl Fmi2Slave {
         &self.api.f
     }
 
+    /// fmi2SetDebugLogging for the given categories (all of the FMU's with none).
+    pub fn set_debug_logging(&mut self, on: bool, categories: &[&str]) -> Result<()> {
+        let f = self
+            .api
+            .f
+            .set_debug_logging
+            .ok_or_else(|| Error::MissingSymbol {
+                fmu: self.name.clone(),
+                function: "fmi2SetDebugLogging".into(),
+            })?;
+        let owned: Vec<CString> = categories
+            .iter()
+            .map(|s| CString::new(*s).map_err(|_| Error::Config("category with a NUL byte".into())))
+            .collect::<Result<_>>()?;
+        let ptrs: Vec<*const c_char> = owned.iter().map(|s| s.as_ptr()).collect();
+        // SAFETY: ptrs holds ptrs.len() valid strings, alive during the call.
+        let s = unsafe { f(self.c, c_int::from(on), ptrs.len(), ptrs.as_ptr()) };
+        self.check("fmi2SetDebugLogging", s)
+    }
+
+    /// The current FMU state serialised (fmi2GetFMUstate, fmi2SerializedFMUstateSize,
+    /// fmi2SerializeFMUstate, fmi2FreeFMUstate).
+    pub fn serialize_state(&mut self) -> Result<Vec<u8>> {
+        let missing = |function: &str| Error::MissingSymbol {
+            fmu: self.name.clone(),
+            function: function.into(),
+        };
+        let f = &self.api.f;
+        let get = f.get_fmu_state.ok_or_else(|| missing("fmi2GetFMUstate"))?;
+        let free_state = f
+            .free_fmu_state
+            .ok_or_else(|| missing("fmi2FreeFMUstate"))?;
+        let size_of = f
+            .serialized_fmu_state_size
+            .ok_or_else(|| missing("fmi2SerializedFMUstateSize"))?;
+        let serialize = f
+            .serialize_fmu_state
+            .ok_or_else(|| missing("fmi2SerializeFMUstate"))?;
+        let mut state: Fmi2FmuState = std::ptr::null_mut();
+        // SAFETY: a NULL slot asks the FMU for a new state.
+        self.check("fmi2GetFMUstate", unsafe { get(self.c, &mut state) })?;
+        let mut size = 0usize;
+        // SAFETY: a state of this instance and a valid out-parameter.
+        let r = self.check("fmi2SerializedFMUstateSize", unsafe {
+            size_of(self.c, state, &mut size)
+        });
+        let mut bytes = vec![0u8; size];
+        let r = r.and_then(|()| {
+            // SAFETY: a buffer of `size` writable bytes.
+            let s = unsafe { serialize(self.c, state, bytes.as_mut_ptr().cast(), size) };
+            self.check("fmi2SerializeFMUstate", s)
+        });
+        // SAFETY: the state was returned by this instance and is freed once.
+        let freed = self.check("fmi2FreeFMUstate", unsafe {
+            free_state(self.c, &mut state)
+        });
+        r.and(freed).map(|()| bytes)
+    }
+
     fn check(&self, function: &'static str, status: c_int) -> Result<()> {
         check(&self.name, function, status)
     }

@@ -1,7 +1,6 @@
 //! `cosim experiment NAME` end to end: each experiment runs into a temporary directory
 //! through the `cosim` binary (the packaged FMUs, loaded through the C API), and its CSV
-//! is checked against physical facts. Skipped with a message when the FMUs are not built
-//! (fails instead with HILLMUSCLE_REQUIRE_FMU set).
+//! is checked against physical facts. Missing FMUs are packaged first.
 
 mod common;
 
@@ -10,24 +9,11 @@ use std::process::Command;
 
 use harness::Table;
 
+/// Packages the FMUs the experiments use when they are missing; always true.
 fn fmus_present() -> bool {
-    if common::hill_muscle_fmu(2).is_none() || common::hill_muscle_fmu(3).is_none() {
-        return false;
-    }
-    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../target/fmu");
-    for v in ["fmi2", "fmi3"] {
-        for m in ["Limb", "HangingLoad"] {
-            let p = dir.join(v).join(format!("{m}.fmu"));
-            if !p.is_file() {
-                if std::env::var_os("HILLMUSCLE_REQUIRE_FMU").is_some() {
-                    panic!(
-                        "{} is missing: run `cargo run --release -p package`",
-                        p.display()
-                    );
-                }
-                eprintln!("SKIP: {} not built", p.display());
-                return false;
-            }
+    for v in [2, 3] {
+        for m in ["HillMuscle", "Limb", "HangingLoad"] {
+            harness::import::packaged::fmu(v, m);
         }
     }
     true

@@ -3,28 +3,11 @@
 
 use std::path::PathBuf;
 
-/// The packaged HillMuscle FMU for FMI `version` (2 or 3), or `None` (with a message) when
-/// it has not been built; panics instead when HILLMUSCLE_REQUIRE_FMU is set.
+/// The packaged HillMuscle FMU for FMI `version` (2 or 3), packaged first when it has
+/// not been built (`cargo run --release -p package`, once per process). Always `Some`:
+/// the `Option` keeps the tests' `let Some(..) else`.
 pub fn hill_muscle_fmu(version: u32) -> Option<PathBuf> {
-    let p = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("../..")
-        .join("target/fmu")
-        .join(format!("fmi{version}"))
-        .join("HillMuscle.fmu");
-    if p.is_file() {
-        return Some(p);
-    }
-    if std::env::var_os("HILLMUSCLE_REQUIRE_FMU").is_some() {
-        panic!(
-            "{} is missing and HILLMUSCLE_REQUIRE_FMU is set: run `cargo run --release -p package`",
-            p.display()
-        );
-    }
-    eprintln!(
-        "SKIP: {} not built (run `cargo run --release -p package`)",
-        p.display()
-    );
-    None
+    Some(harness::import::packaged::fmu(version, "HillMuscle"))
 }
 
 /// Writes an .fmu (zip) with the given entries into `dir`.
