@@ -23,7 +23,7 @@
 #![allow(clippy::missing_safety_doc)]
 
 use std::cell::RefCell;
-use std::ffi::{c_char, c_int, c_void, CStr, CString};
+use std::ffi::{c_char, c_int, c_void, CString};
 
 use fmu_export::fmi2 as f2;
 use fmu_export::fmi3 as f3;
@@ -60,44 +60,17 @@ thread_local! {
     static LOG: RefCell<Vec<(i32, String, String)>> = const { RefCell::new(Vec::new()) };
 }
 
-fn cstr(p: *const c_char) -> String {
-    if p.is_null() {
-        String::new()
-    } else {
-        // SAFETY: NUL-terminated string from the FMU, valid during the callback.
-        unsafe { CStr::from_ptr(p) }.to_string_lossy().into_owned()
-    }
+/// Where fmi-import's loggers deliver (the FMI 2 one is a C shim that formats the
+/// printf-style arguments): into the thread-local log.
+fn capture(m: &fmi_import::logger::LogMessage) {
+    LOG.with(|l| {
+        l.borrow_mut()
+            .push((m.status, m.category.clone(), m.message.clone()))
+    });
 }
 
-/// FMI 2 logger with the fixed arguments only (the FMU passes the message as the
-/// format, with no conversions; see tests/common/mod.rs for the ABI argument).
-unsafe extern "C" fn fmi2_logger_fixed(
-    _env: *mut c_void,
-    _name: *const c_char,
-    status: c_int,
-    category: *const c_char,
-    message: *const c_char,
-) {
-    let m = cstr(message).replace("%%", "%");
-    LOG.with(|l| l.borrow_mut().push((status, cstr(category), m)));
-}
-
-fn fmi2_logger() -> fmu_export::log::Fmi2Logger {
-    type Fixed =
-        unsafe extern "C" fn(*mut c_void, *const c_char, c_int, *const c_char, *const c_char);
-    let f: Fixed = fmi2_logger_fixed;
-    // SAFETY: same fixed arguments; no variadic argument is ever read.
-    unsafe { std::mem::transmute::<Fixed, fmu_export::log::Fmi2Logger>(f) }
-}
-
-unsafe extern "C" fn fmi3_logger(
-    _env: *mut c_void,
-    status: c_int,
-    category: *const c_char,
-    message: *const c_char,
-) {
-    LOG.with(|l| l.borrow_mut().push((status, cstr(category), cstr(message))));
-}
+static LOG_CONTEXT: fmi_import::logger::LogContext =
+    fmi_import::logger::LogContext::Function(capture);
 
 /// Drains the captured log; a message about a panic is a finding.
 fn check_log() {
@@ -268,12 +241,12 @@ impl<M: Model> Driver<M> {
                     logger: if flags & 8 != 0 && bad {
                         None
                     } else {
-                        Some(fmi2_logger())
+                        Some(fmi_import::logger::fmi2_logger())
                     },
                     allocate_memory: None,
                     free_memory: None,
                     step_finished: None,
-                    component_environment: std::ptr::null_mut(),
+                    component_environment: LOG_CONTEXT.as_env(),
                 };
                 let ty = if bad && flags & 16 != 0 { 0 } else { 1 };
                 // SAFETY: valid strings and callbacks for the call.
@@ -303,8 +276,8 @@ impl<M: Model> Driver<M> {
                         false,
                         std::ptr::null(),
                         0,
-                        std::ptr::null_mut(),
-                        Some(fmi3_logger as fmu_export::log::Fmi3Logger),
+                        LOG_CONTEXT.as_env(),
+                        Some(fmi_import::logger::fmi3_logger()),
                         std::ptr::null_mut(),
                     )
                 }
