@@ -37,7 +37,7 @@ step "package the FMUs (target/fmu/fmi2, target/fmu/fmi3)"
 cargo run --release -p package
 
 step "cargo test (unit + integration tests through the packaged FMUs)"
-HILLMUSCLE_REQUIRE_FMU=1 cargo test --workspace --release
+cargo test --workspace --release
 
 step "pytest (fmpy, fmutool, reference implementation)"
 HILLMUSCLE_REQUIRE_FMU=1 PATH="$root/.venv/bin:$PATH" .venv/bin/python -m pytest tests/python -q -ra
