@@ -313,15 +313,12 @@ impl Fmi2Slave {
         dir: Option<Arc<tempfile::TempDir>>,
         args: Instantiate<'_>,
     ) -> Result<Fmi2Slave> {
-        let cstr = |s: &str, what: &str| {
-            CString::new(s).map_err(|_| Error::Config(format!("{what} contains a NUL byte")))
-        };
         let name = args.name;
-        let c_name = cstr(name, "instance name")?;
-        let c_guid = cstr(args.guid, "guid")?;
+        let c_name = super::c_string(name, "instance name")?;
+        let c_guid = super::c_string(args.guid, "guid")?;
         let c_res = args
             .resource_location
-            .map(|r| cstr(r, "resource location"))
+            .map(|r| super::c_string(r, "resource location"))
             .transpose()?;
         let log = Box::new(args.log);
         let callbacks = Box::new(Fmi2CallbackFunctions {

@@ -170,15 +170,12 @@ impl Fmi3Slave {
         dir: Option<Arc<tempfile::TempDir>>,
         args: Instantiate<'_>,
     ) -> Result<Fmi3Slave> {
-        let cstr = |s: &str, what: &str| {
-            CString::new(s).map_err(|_| Error::Config(format!("{what} contains a NUL byte")))
-        };
         let name = args.name;
-        let c_name = cstr(name, "instance name")?;
-        let c_token = cstr(args.token, "instantiation token")?;
+        let c_name = super::c_string(name, "instance name")?;
+        let c_token = super::c_string(args.token, "instantiation token")?;
         let c_res = args
             .resource_path
-            .map(|r| cstr(r, "resource path"))
+            .map(|r| super::c_string(r, "resource path"))
             .transpose()?;
         let log = Box::new(args.log);
         // SAFETY: valid C strings (or NULL for the resource path); the log context is

@@ -153,6 +153,11 @@ mod load {
         }
     }
 
+    /// A C string for an FMI call; `what` names the argument in the error.
+    pub(crate) fn c_string(s: &str, what: &str) -> Result<std::ffi::CString> {
+        std::ffi::CString::new(s).map_err(|_| Error::Config(format!("{what} contains a NUL byte")))
+    }
+
     pub(crate) fn same_len(instance: &str, a: usize, b: usize) -> Result<()> {
         if a == b {
             Ok(())
