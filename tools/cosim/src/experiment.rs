@@ -1,6 +1,6 @@
 //! `cosim experiment NAME`: the thesis' experiments (docs/model.md section 4, issue 3), each
 //! from a scenario file under `scenarios/` (a system file as `cosim run` reads it), each
-//! writing CSV + PNG (and a `summary.txt`) into `OUT_DIR/NAME/` and printing a summary.
+//! writing CSV + PNG + SVG (and a `summary.txt`) into `OUT_DIR/NAME/` and printing a summary.
 //! See docs/experiments.md.
 //!
 //! The experiments only use the library API (`System`, `Master`, `Table`,
@@ -61,7 +61,7 @@ impl Name {
 pub struct ExperimentArgs {
     /// The experiment.
     pub name: Name,
-    /// Results go to OUT_DIR/NAME/ (CSV, PNG, summary.txt; report.md/.csv for biceps-curl).
+    /// Results go to OUT_DIR/NAME/ (CSV, PNG + SVG, summary.txt; report.md/.csv for biceps-curl).
     #[arg(long, default_value = "results")]
     pub out_dir: PathBuf,
     /// FMI version of the FMUs: 2 or 3 (the scenario's `fmi2` path component is replaced).
@@ -129,11 +129,11 @@ impl Context {
         Ok(())
     }
 
-    /// Saves a figure into the result directory.
+    /// Saves a figure into the result directory: `file` (PNG) and the SVG beside it.
     pub fn save(&mut self, fig: &Figure, file: &str) -> Result<()> {
         let p = self.path(file);
-        fig.save_png(&p)?;
-        eprintln!("wrote {}", p.display());
+        let svg = fig.save(&p)?;
+        eprintln!("wrote {} and {}", p.display(), svg.display());
         Ok(())
     }
 

@@ -102,7 +102,7 @@ struct SimulateArgs {
     /// Result CSV (header "time","var",... as fmpy writes it); default: <model>_out.csv.
     #[arg(long)]
     output: Option<PathBuf>,
-    /// Also plot the recorded variables over time into this PNG.
+    /// Also plot the recorded variables over time into this PNG (and an SVG beside it).
     #[arg(long)]
     plot: Option<PathBuf>,
     /// Comma-separated variables to record (default: every output).
@@ -119,7 +119,7 @@ struct RunArgs {
     /// Result CSV (overrides the file's [output] file; default: <system>_out.csv).
     #[arg(long)]
     output: Option<PathBuf>,
-    /// Plot PNG (overrides the file's [output] plot).
+    /// Plot PNG, with an SVG beside it (overrides the file's [output] plot).
     #[arg(long)]
     plot: Option<PathBuf>,
     /// Stop time in s (overrides the file's stop_time).
@@ -204,7 +204,11 @@ fn write_outputs(table: &Table, csv: &Path, plot: Option<&Path>, title: &str) ->
     );
     if let Some(p) = plot {
         harness::plot::plot_table(table, title, p)?;
-        eprintln!("wrote {}", p.display());
+        eprintln!(
+            "wrote {} and {}",
+            p.display(),
+            harness::plot::svg_path(p).display()
+        );
     }
     Ok(())
 }

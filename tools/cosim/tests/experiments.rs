@@ -37,17 +37,23 @@ fn experiment(name: &str, out: &Path, fmi: u32) -> String {
     );
     let dir = out.join(name);
     assert!(dir.join("summary.txt").is_file());
-    let pngs = std::fs::read_dir(&dir)
+    let pngs: Vec<PathBuf> = std::fs::read_dir(&dir)
         .unwrap()
-        .filter(|e| {
-            e.as_ref()
-                .unwrap()
-                .path()
-                .extension()
-                .is_some_and(|x| x == "png")
-        })
-        .count();
-    assert!(pngs >= 1, "no PNG in {}", dir.display());
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|x| x == "png"))
+        .collect();
+    assert!(!pngs.is_empty(), "no PNG in {}", dir.display());
+    // Every plot decodes, and has its SVG beside it.
+    for p in &pngs {
+        let img = image::open(p).unwrap_or_else(|e| panic!("{}: {e}", p.display()));
+        assert!(img.width() >= 600 && img.height() >= 300, "{}", p.display());
+        let svg = std::fs::read_to_string(p.with_extension("svg")).unwrap();
+        assert!(
+            svg.starts_with("<svg") && svg.contains("time [s]"),
+            "{}",
+            p.display()
+        );
+    }
     stdout
 }
 

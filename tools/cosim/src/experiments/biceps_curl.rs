@@ -127,25 +127,25 @@ pub fn run(cx: &mut Context) -> Result<()> {
             panel(
                 "muscle length LM",
                 "time [s]",
-                "m",
+                "LM [m]",
                 both("elastic.muscleLength", "rigid.muscleLength")?,
             ),
             panel(
                 "muscle velocity dLM/dt",
                 "time [s]",
-                "m/s",
+                "dLM/dt [m/s]",
                 both("elastic.muscleVelocity", "rigid.muscleVelocity")?,
             ),
             panel(
                 "muscle (clutch) force FM",
                 "time [s]",
-                "N",
+                "FM [N]",
                 both("elastic.activeForce", "rigid.activeForce")?,
             ),
             panel(
                 "FM over LM",
                 "LM [m]",
-                "N",
+                "FM [N]",
                 vec![
                     xy(
                         "elastic.muscleLength",

@@ -20,19 +20,19 @@ pub fn run(cx: &mut Context) -> Result<()> {
             panel(
                 "elbow flexion angle",
                 "time [s]",
-                "deg",
+                "elbow angle [deg]",
                 vec![deg("limb.elbowAngle", "theta")?],
             ),
             panel(
                 "tendon force",
                 "time [s]",
-                "N",
+                "FT [N]",
                 vec![over_time(&t, "muscle.tendonForce", "FT")?],
             ),
             panel(
                 "activation",
                 "time [s]",
-                "1",
+                "a [1]",
                 vec![over_time(&t, "muscle.activation", "a")?],
             ),
         ],

@@ -14,7 +14,7 @@ pub fn run(cx: &mut Context) -> Result<()> {
             panel(
                 "muscle and tendon length (thesis Fig. 5.1)",
                 "time [s]",
-                "m",
+                "LM, LT [m]",
                 vec![
                     over_time(&t, "muscle.muscleLength", "LM")?,
                     over_time(&t, "muscle.tendonLength", "LT")?,
@@ -23,13 +23,13 @@ pub fn run(cx: &mut Context) -> Result<()> {
             panel(
                 "tendon force (thesis Fig. 5.2)",
                 "time [s]",
-                "N",
+                "FT [N]",
                 vec![over_time(&t, "muscle.tendonForce", "FT")?],
             ),
             panel(
                 "activation",
                 "time [s]",
-                "1",
+                "a [1]",
                 vec![over_time(&t, "muscle.activation", "a")?],
             ),
         ],

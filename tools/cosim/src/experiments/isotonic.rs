@@ -194,7 +194,7 @@ pub fn run(cx: &mut Context) -> Result<()> {
             panel(
                 "muscle length and total length (thesis Fig. 5.3)",
                 "time [s]",
-                "m",
+                "LM, L [m]",
                 vec![
                     over_time(&t, "muscle.muscleLength", "LM")?,
                     over_time(&t, "load.totalLength", "L")?,
@@ -203,7 +203,7 @@ pub fn run(cx: &mut Context) -> Result<()> {
             panel(
                 "muscle force and parallel element force (thesis Fig. 5.4), tendon force",
                 "time [s]",
-                "N",
+                "FM, FPE, FT [N]",
                 vec![
                     over_time(&t, "muscle.activeForce", "FM")?,
                     over_time(&t, "muscle.passiveForce", "FPE")?,
@@ -213,7 +213,7 @@ pub fn run(cx: &mut Context) -> Result<()> {
             panel(
                 "activation, weight on the support",
                 "time [s]",
-                "1",
+                "a, onSupport [1]",
                 vec![
                     over_time(&t, "muscle.activation", "a")?,
                     over_time(&t, "load.onSupport", "onSupport")?,
@@ -395,8 +395,13 @@ pub fn run(cx: &mut Context) -> Result<()> {
         "isotonic coupling study: lift-off (t = 0.98 .. 1.3 s)",
         1,
         vec![
-            panel("tendon force", "time [s]", "N", ft_series),
-            panel("total length (weight position)", "time [s]", "m", l_series),
+            panel("tendon force", "time [s]", "FT [N]", ft_series),
+            panel(
+                "total length (weight position)",
+                "time [s]",
+                "L [m]",
+                l_series,
+            ),
         ],
     );
     cx.save(&fig, "coupling.png")?;

@@ -35,21 +35,31 @@ pub fn run(cx: &mut Context) -> Result<()> {
         "sinusoidal stretch L = L0 + 0.05 LMopt sin(2 pi t), L0 = LMopt + LTs, a = 0 / 0.5 / 1",
         2,
         vec![
-            panel("tendon force FT", "time [s]", "N", series("tendonForce")?),
-            panel("muscle length LM", "time [s]", "m", series("muscleLength")?),
+            panel(
+                "tendon force FT",
+                "time [s]",
+                "FT [N]",
+                series("tendonForce")?,
+            ),
+            panel(
+                "muscle length LM",
+                "time [s]",
+                "LM [m]",
+                series("muscleLength")?,
+            ),
             panel(
                 &format!(
                     "work loop FT over L, last cycle ({:.0} .. {stop:.0} s)",
                     stop - 1.0
                 ),
                 "L [m]",
-                "N",
+                "FT [N]",
                 loops,
             ),
             panel(
                 "total length L (input)",
                 "time [s]",
-                "m",
+                "L [m]",
                 vec![over_time(&t, "a0.totalLength", "L")?],
             ),
         ],
