@@ -59,9 +59,12 @@ fn run(tendon_model: i64, rtol: f64) -> (u64, f64) {
     MEASURING.with(|m| m.set(true));
     for k in 0..1000 {
         let t = k as f64 * h;
-        m.set_f64(vr::TOTAL_LENGTH, l0 + 0.006 * (w * t).sin()).expect("set");
-        m.set_f64(vr::TOTAL_LENGTH_RATE, 0.006 * w * (w * t).cos()).expect("set");
-        m.set_f64(vr::ACTIVATION, if k % 200 < 100 { 1.0 } else { 0.2 }).expect("set");
+        m.set_f64(vr::TOTAL_LENGTH, l0 + 0.006 * (w * t).sin())
+            .expect("set");
+        m.set_f64(vr::TOTAL_LENGTH_RATE, 0.006 * w * (w * t).cos())
+            .expect("set");
+        m.set_f64(vr::ACTIVATION, if k % 200 < 100 { 1.0 } else { 0.2 })
+            .expect("set");
         m.do_step(t, h).expect("step");
         for o in OUTPUTS {
             checksum += m.get_f64(o);

@@ -22,8 +22,10 @@ fn main() {
             for k in 0..n {
                 let t = k as f64 * h;
                 let w = 2.0 * std::f64::consts::PI;
-                m.set_f64(vr::TOTAL_LENGTH, l0 + 0.05 * 0.123 * (w * t).sin()).expect("set");
-                m.set_f64(vr::TOTAL_LENGTH_RATE, 0.05 * 0.123 * w * (w * t).cos()).expect("set");
+                m.set_f64(vr::TOTAL_LENGTH, l0 + 0.05 * 0.123 * (w * t).sin())
+                    .expect("set");
+                m.set_f64(vr::TOTAL_LENGTH_RATE, 0.05 * 0.123 * w * (w * t).cos())
+                    .expect("set");
                 m.do_step(t, h).expect("step");
                 let s = m.model().last_stats();
                 rhs += s.rhs_evals;

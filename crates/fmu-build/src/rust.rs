@@ -285,7 +285,7 @@ impl ModelTable {
         let ty = self.model.rust_type.clone().unwrap_or_default();
         let c = &self.capabilities;
         let is_tol = |v: &Variable| v.role == Some(Role::Tolerance);
-        let _ = writeln!(o, "\nimpl ::fmu_export::Binding for {ty} {{");
+        let _ = writeln!(o, "\n// Generated: match arms per variable, even where a type has one or none.\n#[allow(clippy::all)]\nimpl ::fmu_export::Binding for {ty} {{");
         let _ = writeln!(
             o,
             "    fn info() -> &'static ::fmu_export::ModelInfo {{\n        &MODEL_INFO\n    }}"

@@ -6,7 +6,7 @@ use std::ffi::{c_char, c_int, c_uint, c_void, CString};
 
 use crate::ffi::{c_str, call, guard, slice, slice_mut};
 use crate::instance::{FmiVersion, Instance, Phase, Refusal};
-use crate::log::{Callback, Fmi2Logger, Log};
+use crate::log::{Callback, Log};
 use crate::state_abi;
 use crate::{Experiment, Model, Status, VarType};
 
@@ -23,15 +23,8 @@ const FMI2_DO_STEP_STATUS: c_int = 0;
 const FMI2_LAST_SUCCESSFUL_TIME: c_int = 2;
 const FMI2_TERMINATED: c_int = 3;
 
-/// `fmi2CallbackFunctions`.
-#[repr(C)]
-pub struct Fmi2CallbackFunctions {
-    pub logger: Option<Fmi2Logger>,
-    pub allocate_memory: Option<unsafe extern "C" fn(usize, usize) -> *mut c_void>,
-    pub free_memory: Option<unsafe extern "C" fn(*mut c_void)>,
-    pub step_finished: Option<unsafe extern "C" fn(*mut c_void, Fmi2Status)>,
-    pub component_environment: *mut c_void,
-}
+/// `fmi2CallbackFunctions`: the one definition of the FMI C types is fmi-import's.
+pub use fmi_import::types::Fmi2CallbackFunctions;
 
 fn st(s: Status) -> Fmi2Status {
     s as Fmi2Status

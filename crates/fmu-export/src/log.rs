@@ -1,15 +1,15 @@
 //! Logging through the importer's callback (FMI 2 variadic logger or FMI 3
 //! `logMessage`), filtered by the categories the importer enabled.
 
-use std::ffi::{c_char, c_int, c_void, CString};
+use std::ffi::{c_int, c_void, CString};
 
 use crate::Status;
 
-/// FMI 2 `fmi2CallbackLogger` (variadic: we always pass the message through "%s").
-pub type Fmi2Logger =
-    unsafe extern "C" fn(*mut c_void, *const c_char, c_int, *const c_char, *const c_char, ...);
-/// FMI 3 `fmi3LogMessageCallback`.
-pub type Fmi3Logger = unsafe extern "C" fn(*mut c_void, c_int, *const c_char, *const c_char);
+/// FMI 2 `fmi2CallbackLogger` (variadic) and FMI 3 `fmi3LogMessageCallback`, from the
+/// one set of FMI C types (fmi-import's).
+pub use fmi_import::types::{
+    Fmi2CallbackLogger as Fmi2Logger, Fmi3LogMessageCallback as Fmi3Logger,
+};
 
 #[derive(Clone, Copy)]
 pub(crate) enum Callback {

@@ -1,4 +1,4 @@
-//! Model parameters (MODEL.md section 2, thesis Table 4.1) and their validation.
+//! Model parameters (docs/model.md section 2, thesis Table 4.1) and their validation.
 
 use std::fmt;
 
@@ -35,13 +35,13 @@ pub struct Params {
 }
 
 /// Default C1 \[J\]: least-squares fit of (4.9) to Thelen (2003), see
-/// `docs/parameters.md` and `examples/fit_passive.rs`.
+/// `docs/parameters.md` and `crates/hill-physics/examples/fit_passive.rs`.
 pub const DEFAULT_C1: f64 = 2.01937;
 /// Default C2 \[1\]: as [`DEFAULT_C1`].
 pub const DEFAULT_C2: f64 = 0.531673;
 
 impl Default for Params {
-    /// The brachialis of the thesis (MODEL.md section 2); provenance of every
+    /// The brachialis of the thesis (docs/model.md section 2); provenance of every
     /// value in `docs/parameters.md`.
     fn default() -> Self {
         Params {

@@ -1,7 +1,6 @@
 //! `cosim experiment NAME` end to end: each experiment runs into a temporary directory
 //! through the `cosim` binary (the packaged FMUs, loaded through the C API), and its CSV
-//! is checked against physical facts. Skipped with a message when the FMUs are not built
-//! (fails instead with HILLMUSCLE_REQUIRE_FMU set).
+//! is checked against physical facts. Missing FMUs are packaged first.
 
 mod common;
 
@@ -10,24 +9,11 @@ use std::process::Command;
 
 use harness::Table;
 
+/// Packages the FMUs the experiments use when they are missing; always true.
 fn fmus_present() -> bool {
-    if common::hill_muscle_fmu(2).is_none() || common::hill_muscle_fmu(3).is_none() {
-        return false;
-    }
-    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../target/fmu");
-    for v in ["fmi2", "fmi3"] {
-        for m in ["Limb", "HangingLoad"] {
-            let p = dir.join(v).join(format!("{m}.fmu"));
-            if !p.is_file() {
-                if std::env::var_os("HILLMUSCLE_REQUIRE_FMU").is_some() {
-                    panic!(
-                        "{} is missing: run `cargo run --release -p package`",
-                        p.display()
-                    );
-                }
-                eprintln!("SKIP: {} not built", p.display());
-                return false;
-            }
+    for v in [2, 3] {
+        for m in ["HillMuscle", "Limb", "HangingLoad"] {
+            harness::import::packaged::fmu(v, m);
         }
     }
     true
@@ -51,17 +37,23 @@ fn experiment(name: &str, out: &Path, fmi: u32) -> String {
     );
     let dir = out.join(name);
     assert!(dir.join("summary.txt").is_file());
-    let pngs = std::fs::read_dir(&dir)
+    let pngs: Vec<PathBuf> = std::fs::read_dir(&dir)
         .unwrap()
-        .filter(|e| {
-            e.as_ref()
-                .unwrap()
-                .path()
-                .extension()
-                .is_some_and(|x| x == "png")
-        })
-        .count();
-    assert!(pngs >= 1, "no PNG in {}", dir.display());
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|x| x == "png"))
+        .collect();
+    assert!(!pngs.is_empty(), "no PNG in {}", dir.display());
+    // Every plot decodes, and has its SVG beside it.
+    for p in &pngs {
+        let img = image::open(p).unwrap_or_else(|e| panic!("{}: {e}", p.display()));
+        assert!(img.width() >= 600 && img.height() >= 300, "{}", p.display());
+        let svg = std::fs::read_to_string(p.with_extension("svg")).unwrap();
+        assert!(
+            svg.starts_with("<svg") && svg.contains("time [s]"),
+            "{}",
+            p.display()
+        );
+    }
     stdout
 }
 

@@ -1,4 +1,4 @@
-//! The biceps curl (MODEL.md section 4, thesis section 4.4): one prescribed L(t), an
+//! The biceps curl (docs/model.md section 4, thesis section 4.4): one prescribed L(t), an
 //! elastic and a rigid tendon muscle side by side, compared with the thesis' measures
 //! (sections 4.4.1-4.4.3): modified R^2, muscle work, tendon-speed share.
 
@@ -127,25 +127,25 @@ pub fn run(cx: &mut Context) -> Result<()> {
             panel(
                 "muscle length LM",
                 "time [s]",
-                "m",
+                "LM [m]",
                 both("elastic.muscleLength", "rigid.muscleLength")?,
             ),
             panel(
                 "muscle velocity dLM/dt",
                 "time [s]",
-                "m/s",
+                "dLM/dt [m/s]",
                 both("elastic.muscleVelocity", "rigid.muscleVelocity")?,
             ),
             panel(
                 "muscle (clutch) force FM",
                 "time [s]",
-                "N",
+                "FM [N]",
                 both("elastic.activeForce", "rigid.activeForce")?,
             ),
             panel(
                 "FM over LM",
                 "LM [m]",
-                "N",
+                "FM [N]",
                 vec![
                     xy(
                         "elastic.muscleLength",

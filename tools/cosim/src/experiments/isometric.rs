@@ -1,4 +1,4 @@
-//! Isometric twitch (MODEL.md section 4, thesis section 4.3.1, Fig. 5.1 and 5.2).
+//! Isometric twitch (docs/model.md section 4, thesis section 4.3.1, Fig. 5.1 and 5.2).
 
 use super::{argmax, argmin, at, col, figure, over_time, panel, run_system, Context};
 use harness::Result;
@@ -14,7 +14,7 @@ pub fn run(cx: &mut Context) -> Result<()> {
             panel(
                 "muscle and tendon length (thesis Fig. 5.1)",
                 "time [s]",
-                "m",
+                "LM, LT [m]",
                 vec![
                     over_time(&t, "muscle.muscleLength", "LM")?,
                     over_time(&t, "muscle.tendonLength", "LT")?,
@@ -23,13 +23,13 @@ pub fn run(cx: &mut Context) -> Result<()> {
             panel(
                 "tendon force (thesis Fig. 5.2)",
                 "time [s]",
-                "N",
+                "FT [N]",
                 vec![over_time(&t, "muscle.tendonForce", "FT")?],
             ),
             panel(
                 "activation",
                 "time [s]",
-                "1",
+                "a [1]",
                 vec![over_time(&t, "muscle.activation", "a")?],
             ),
         ],
