@@ -1,6 +1,7 @@
 //! The progress bar on stderr (`indicatif`): shown only when enabled, stderr is a
-//! terminal and the run has lasted longer than a second; redrawn at most ten times a
-//! second; cleared when the run ends. Quiet (no output at all) otherwise.
+//! terminal and the run has lasted longer than a second; as wide as the terminal,
+//! redrawn at most ten times a second, cleared when the run ends. Quiet (no output at
+//! all) otherwise.
 
 use std::io::IsTerminal;
 use std::time::{Duration, Instant};
@@ -15,6 +16,7 @@ pub struct Progress {
     started: Instant,
     enabled: bool,
     bar: Option<ProgressBar>,
+    last_update: Option<Instant>,
 }
 
 impl Progress {
@@ -24,6 +26,7 @@ impl Progress {
             started: Instant::now(),
             enabled: enabled && std::io::stderr().is_terminal(),
             bar: None,
+            last_update: None,
         }
     }
 
@@ -37,20 +40,40 @@ impl Progress {
         if !self.enabled {
             return;
         }
-        if self.bar.is_none() {
-            if self.started.elapsed() < Duration::from_secs(1) {
-                return;
-            }
-            self.bar = Some(new_bar(self.started));
+        if self.bar.is_none() && self.started.elapsed() < Duration::from_secs(1) {
+            return;
         }
-        let Some(bar) = &self.bar else { return };
+        // The bar redraws at most ten times a second; the message need not change more
+        // often than that either.
+        if self
+            .last_update
+            .is_some_and(|u| u.elapsed() < Duration::from_millis(50))
+        {
+            return;
+        }
+        self.last_update = Some(Instant::now());
         let frac = if stop > start {
             ((t - start) / (stop - start)).clamp(0.0, 1.0)
         } else {
             1.0
         };
-        bar.set_position((frac * STEPS as f64).round() as u64);
-        bar.set_message(format!("t = {t:.4} s"));
+        // The remaining time from the mean rate so far (indicatif's own estimate needs
+        // a while to settle and shows 0 s meanwhile).
+        let elapsed = self.started.elapsed().as_secs_f64();
+        let eta = if frac > 0.0 {
+            elapsed * (1.0 - frac) / frac
+        } else {
+            0.0
+        };
+        let msg = format!("t = {t:.4} s  eta {eta:.1} s");
+        let pos = (frac * STEPS as f64).round() as u64;
+        match &self.bar {
+            Some(bar) => {
+                bar.set_position(pos);
+                bar.set_message(msg);
+            }
+            None => self.bar = Some(new_bar(self.started, pos, msg)),
+        }
     }
 
     /// Clears the bar line.
@@ -67,15 +90,16 @@ impl Drop for Progress {
     }
 }
 
-fn new_bar(started: Instant) -> ProgressBar {
-    let style = ProgressStyle::with_template(
-        "[{bar:40}] {percent:>3}%  {msg}  elapsed {elapsed}  eta {eta}",
-    )
-    .expect("valid progress template")
-    .progress_chars("#>-");
+fn new_bar(started: Instant, pos: u64, msg: String) -> ProgressBar {
+    let style =
+        ProgressStyle::with_template("[{wide_bar}] {percent:>3}%  {msg}  elapsed {elapsed}")
+            .expect("valid progress template")
+            .progress_chars("#>-");
     let bar = ProgressBar::with_draw_target(Some(STEPS), ProgressDrawTarget::stderr_with_hz(10))
         .with_style(style)
-        .with_elapsed(started.elapsed());
+        .with_elapsed(started.elapsed())
+        .with_position(pos)
+        .with_message(msg);
     bar.tick();
     bar
 }
