@@ -45,8 +45,16 @@ fn heap_bytes() -> usize {
     m.uordblks + m.hblkhd
 }
 
+/// VmRSS of /proc/self/status, read into a stack buffer: a heap buffer freed again
+/// stays in glibc's thread cache, which mallinfo2 counts as in use, so the
+/// measurement itself showed up as 2 KiB of "heap growth" (seen in CI).
 fn rss_kib() -> usize {
-    std::fs::read_to_string("/proc/self/status")
+    use std::io::Read;
+    let mut buf = [0u8; 8192];
+    let n = std::fs::File::open("/proc/self/status")
+        .and_then(|mut f| f.read(&mut buf))
+        .unwrap_or(0);
+    std::str::from_utf8(&buf[..n])
         .ok()
         .and_then(|s| {
             s.lines()
