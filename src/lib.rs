@@ -12,28 +12,16 @@
 #![allow(non_snake_case)]
 
 use fmu_export::{
-    Causality, InputDerivatives, Integration, Log, Model, ModelError, OutputDerivatives,
-    StateError, StateReader, StateWriter, Tolerance, VariableInfo,
+    Causality, Integration, Log, Model, ModelError, OutputDerivatives, StateError, Tolerance,
+    VariableInfo,
 };
 use hill_physics::{
     equilibrium_muscle_length, rigid_regions, rigid_state, tendon_stiffness, Kernel, MuscleState,
-    Params, Regions, LENGTH_LIMIT, VELOCITY_LIMIT,
+    Params, Regions, LENGTH_LIMIT,
 };
 use stiff_ode::{integrate, OdeSystem, Options, Stats};
 
 include!(concat!(env!("OUT_DIR"), "/model_info.rs"));
-
-/// Where dL/dt comes from (rigid mode needs it; docs/model.md §1 "Rigid-tendon mode").
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-enum RateSource {
-    /// `totalLengthRate` or an FMI 2 input derivative was set: use it.
-    Given,
-    /// The master only ever set `totalLength`: rigid mode takes the backward
-    /// difference of `totalLength` between communication points; elastic mode
-    /// holds L constant within a step (zero-order hold).
-    #[default]
-    Difference,
-}
 
 /// The musculotendon ODE of one communication step: dLM/dt = f(t, LM) by (3.38),
 /// with L(t) = l0 + l_dot (t - t0) and `a` held.
@@ -87,9 +75,14 @@ pub struct HillMuscle {
     l: f64,
     l_dot: f64,
     a: f64,
-    rate_source: RateSource,
+    /// Where dL/dt comes from (rigid mode needs it; docs/model.md §1 "Rigid-tendon
+    /// mode"): `totalLengthRate` or an FMI 2 input derivative was set (true), or the
+    /// master only ever set `totalLength` (false): then rigid mode takes the backward
+    /// difference of `totalLength` between communication points and elastic mode
+    /// holds L constant within a step (zero-order hold).
+    rate_given: bool,
     /// L at the start of the last step and that step's length (for the backward
-    /// difference of RateSource::Difference); h_last = 0 before the first step.
+    /// difference when `rate_given` is false); h_last = 0 before the first step.
     l_step_start: f64,
     h_last: f64,
     /// Muscle length state (elastic mode).
@@ -117,12 +110,12 @@ impl HillMuscle {
 
     /// dL/dt used by the rigid-mode force law.
     fn rigid_rate(&self) -> f64 {
-        match self.rate_source {
-            RateSource::Given => self.l_dot,
-            RateSource::Difference if self.h_last > 0.0 => {
-                (self.l - self.l_step_start) / self.h_last
-            }
-            RateSource::Difference => 0.0,
+        if self.rate_given {
+            self.l_dot
+        } else if self.h_last > 0.0 {
+            (self.l - self.l_step_start) / self.h_last
+        } else {
+            0.0
         }
     }
 
@@ -170,23 +163,9 @@ impl HillMuscle {
 }
 
 impl Model for HillMuscle {
-    fn check_f64(&self, var: &VariableInfo, value: f64) -> Result<(), String> {
-        // Beyond the physics clamps the outputs would use the clamped value, so
-        // L = LM + LT would no longer hold for the value read back: refuse instead.
-        match var.value_reference {
-            vr::TOTAL_LENGTH if value.abs() > LENGTH_LIMIT => {
-                Err(format!("|totalLength| must be <= {LENGTH_LIMIT:e} m"))
-            }
-            vr::TOTAL_LENGTH_RATE if value.abs() > VELOCITY_LIMIT => Err(format!(
-                "|totalLengthRate| must be <= {VELOCITY_LIMIT:e} m/s"
-            )),
-            _ => Ok(()),
-        }
-    }
-
     fn after_set(&mut self, var: &VariableInfo) {
         match var.value_reference {
-            vr::TOTAL_LENGTH_RATE => self.rate_source = RateSource::Given,
+            vr::TOTAL_LENGTH_RATE => self.rate_given = true,
             _ if var.causality == Causality::Parameter => self.kernel = Kernel::new(&self.params),
             _ => {}
         }
@@ -229,10 +208,7 @@ impl Model for HillMuscle {
 
     fn do_step(&mut self, t: f64, h: f64, log: &Log) -> Result<(), ModelError> {
         let l_start = self.l;
-        let l_dot = match self.rate_source {
-            RateSource::Given => self.l_dot,
-            RateSource::Difference => 0.0,
-        };
+        let l_dot = if self.rate_given { self.l_dot } else { 0.0 };
         let l_end = l_start + l_dot * h;
         if !l_end.is_finite() || l_end.abs() > LENGTH_LIMIT {
             return Err(ModelError::discard(format!(
@@ -251,11 +227,8 @@ impl Model for HillMuscle {
             };
             let mut y = [self.lm];
             let mut solver = self.integration.solver;
-            let stats = integrate(&mut sys, &mut solver, &opts, t, t + h, &mut y).map_err(|e| {
-                ModelError::discard(format!(
-                    "fmiDoStep: integration of muscleLength from t = {t} over h = {h} failed ({e}); instance unchanged, retry with a smaller step"
-                ))
-            })?;
+            let stats = integrate(&mut sys, &mut solver, &opts, t, t + h, &mut y)
+                .map_err(|e| ModelError::step_failed("muscleLength", t, h, e))?;
             self.lm = y[0];
             self.integration.record(solver, stats);
             self.integration.log_step(log, category::LOG_SOLVER, t, h);
@@ -267,72 +240,26 @@ impl Model for HillMuscle {
         Ok(())
     }
 
-    const STATE_VERSION: u32 = 1;
-
-    fn save_state(&self, w: &mut StateWriter) {
-        w.put(&(self.rate_source == RateSource::Given));
-        w.put(&self.l_step_start);
-        w.put(&self.h_last);
-        w.put(&self.lm);
-        w.put(&self.initialized);
-        w.put(&self.integration);
-        w.put(&self.warned);
-    }
-
-    fn load_state(&mut self, r: &mut StateReader) -> Result<(), StateError> {
+    /// Each parameter was checked as a set call checks it; the set as a whole only for
+    /// an initialised instance: before ExitInitializationMode a state may hold
+    /// parameters that are valid one by one but not yet together.
+    fn validate_loaded(&mut self) -> Result<(), StateError> {
         self.kernel = Kernel::new(&self.params);
-        self.rate_source = if r.get("rate given")? {
-            RateSource::Given
-        } else {
-            RateSource::Difference
-        };
-        self.l_step_start = r.get("L at step start")?;
-        self.h_last = r.get("last step size")?;
-        self.lm = r.get("muscleLength")?;
-        self.initialized = r.get("initialized")?;
-        // Each parameter was checked as a set call checks it; the set as a whole only
-        // for an initialised instance: before ExitInitializationMode a state may hold
-        // parameters that are valid one by one but not yet together.
         if self.initialized {
             self.params.validate().map_err(|e| StateError::Invalid {
                 field: e.name,
                 reason: format!("{} = {}: {}", e.name, e.value, e.reason),
             })?;
         }
-        self.integration = r.get("solver")?;
-        self.warned = r.get("warned")?;
         Ok(())
     }
 }
 
-impl InputDerivatives for HillMuscle {
-    fn set_input_derivative(
-        &mut self,
-        var: &VariableInfo,
-        order: i32,
-        value: f64,
-    ) -> Result<(), String> {
-        match (var.value_reference, order) {
-            (vr::TOTAL_LENGTH, 1) if value.abs() > VELOCITY_LIMIT => Err(format!(
-                "|dL/dt| must be <= {VELOCITY_LIMIT:e} m/s"
-            )),
-            (vr::TOTAL_LENGTH, 1) => {
-                self.l_dot = value;
-                self.rate_source = RateSource::Given;
-                Ok(())
-            }
-            (vr::TOTAL_LENGTH, _) => Err("only order 1 is supported (canInterpolateInputs: first-order hold)".into()),
-            _ => Err("input derivatives are accepted for 'totalLength' only (activation is held constant)".into()),
-        }
-    }
-}
-
+/// dFT/dt (muscleLength's and tendonLength's derivatives are bound in the table).
 impl OutputDerivatives for HillMuscle {
     fn get_output_derivative(&mut self, var: &VariableInfo, _order: i32) -> Result<f64, String> {
         let s = self.out;
         match var.value_reference {
-            vr::MUSCLE_LENGTH => Ok(s.lm_dot),
-            vr::TENDON_LENGTH => Ok(s.lt_dot),
             vr::TENDON_FORCE => Ok(match self.tendon {
                 // dFT/dt = dFT/dLT * dLT/dt (4.6); zero while slack.
                 TendonModel::Elastic => tendon_stiffness(&self.params, s.lt) * s.lt_dot,
@@ -353,23 +280,4 @@ impl OutputDerivatives for HillMuscle {
 fmu_export::export_fmu!(HillMuscle);
 
 #[cfg(test)]
-mod tests {
-    use super::*;
-
-    /// The declared min/max of modelDescription.xml (from the variable table) are the
-    /// physics' supported ranges, so the generic range check and `check_param` agree.
-    #[test]
-    fn table_ranges_equal_the_physics_parameter_ranges() {
-        for (name, (lo, hi)) in hill_physics::PARAM_NAMES
-            .iter()
-            .zip(hill_physics::PARAM_RANGES)
-        {
-            let var = MODEL_INFO
-                .variables
-                .iter()
-                .find(|v| v.name == *name)
-                .unwrap_or_else(|| panic!("parameter {name} missing from the variable table"));
-            assert_eq!((var.min, var.max), (Some(lo), Some(hi)), "{name}");
-        }
-    }
-}
+mod tests;

@@ -43,11 +43,11 @@
     </ScalarVariable>
     <!-- index 2 -->
     <ScalarVariable name="totalLength" valueReference="1" description="Musculotendon length L = LM + LT at the start of the communication step" causality="input" variability="continuous">
-      <Real unit="m" min="0" nominal="0.1" start="0.14145"/>
+      <Real unit="m" min="0" max="1e30" nominal="0.1" start="0.14145"/>
     </ScalarVariable>
     <!-- index 3 -->
     <ScalarVariable name="totalLengthRate" valueReference="2" description="dL/dt; within a step L(t) = totalLength + totalLengthRate (t - t_k)" causality="input" variability="continuous">
-      <Real unit="m/s" nominal="0.1" start="0"/>
+      <Real unit="m/s" min="-1e30" max="1e30" nominal="0.1" start="0"/>
     </ScalarVariable>
     <!-- index 4 -->
     <ScalarVariable name="activation" valueReference="3" description="Muscle activation a in [0, 1]" causality="input" variability="continuous">

@@ -36,8 +36,8 @@
   <DefaultExperiment startTime="0" stopTime="0.3" tolerance="1e-6" stepSize="0.001"/>
   <ModelVariables>
     <Float64 name="time" valueReference="0" description="Simulation time" causality="independent" variability="continuous" unit="s"/>
-    <Float64 name="totalLength" valueReference="1" description="Musculotendon length L = LM + LT at the start of the communication step" causality="input" variability="continuous" unit="m" min="0" nominal="0.1" start="0.14145"/>
-    <Float64 name="totalLengthRate" valueReference="2" description="dL/dt; within a step L(t) = totalLength + totalLengthRate (t - t_k)" causality="input" variability="continuous" unit="m/s" nominal="0.1" start="0"/>
+    <Float64 name="totalLength" valueReference="1" description="Musculotendon length L = LM + LT at the start of the communication step" causality="input" variability="continuous" unit="m" min="0" max="1e30" nominal="0.1" start="0.14145"/>
+    <Float64 name="totalLengthRate" valueReference="2" description="dL/dt; within a step L(t) = totalLength + totalLengthRate (t - t_k)" causality="input" variability="continuous" unit="m/s" min="-1e30" max="1e30" nominal="0.1" start="0"/>
     <Float64 name="activation" valueReference="3" description="Muscle activation a in [0, 1]" causality="input" variability="continuous" unit="1" min="0" max="1" start="0"/>
     <Float64 name="tendonForce" valueReference="10" description="Tendon force FT (4.6); in rigid mode FT = max(0, FPE + tau)" causality="output" variability="continuous" initial="calculated" unit="N" nominal="100"/>
     <Float64 name="muscleLength" valueReference="11" description="Muscle (fibre) length LM" causality="output" variability="continuous" initial="calculated" unit="m" nominal="0.1"/>

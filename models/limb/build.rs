@@ -1,14 +1,6 @@
-//! Turns the variable table into OUT_DIR/model_info.rs (value-reference
-//! constants and MODEL_INFO), included by src/lib.rs.
-
-use std::path::Path;
+//! Turns the variable table into OUT_DIR/model_info.rs (the generated binding),
+//! included by src/lib.rs.
 
 fn main() {
-    let table = Path::new("modelDescription/Limb.toml");
-    if let Err(e) = fmu_build::generate_for_build(table) {
-        panic!(
-            "cannot generate model_info.rs from {}:\n{e}",
-            table.display()
-        );
-    }
+    fmu_build::build_script("modelDescription/Limb.toml");
 }

@@ -30,6 +30,18 @@ pub fn generate_for_build(table: &Path) -> Result<(), Error> {
     write_if_changed(&out, &t.rust_source())
 }
 
+/// The whole build.rs of a model crate: generate from `table`, or fail the build with
+/// every problem of the table listed.
+pub fn build_script(table: &str) {
+    let table = Path::new(table);
+    if let Err(e) = generate_for_build(table) {
+        panic!(
+            "cannot generate model_info.rs from {}:\n{e}",
+            table.display()
+        );
+    }
+}
+
 /// Write `contents` to `path` unless it already holds exactly that (keeps
 /// mtimes stable, so nothing downstream rebuilds needlessly).
 pub fn write_if_changed(path: &Path, contents: &str) -> Result<(), Error> {

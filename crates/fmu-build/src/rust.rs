@@ -437,17 +437,62 @@ impl ModelTable {
         }
         let _ = writeln!(o, "        Ok(())\n    }}");
 
-        // capability dispatch
-        let _ = writeln!(o, "    fn dispatch_input_derivative(&mut self, var: &::fmu_export::VariableInfo, order: i32, value: f64) -> Result<(), String> {{");
-        if c.can_interpolate_inputs {
-            let _ = writeln!(o, "        <Self as ::fmu_export::InputDerivatives>::set_input_derivative(self, var, order, value)");
-        } else {
-            let _ = writeln!(o, "        let _ = (order, value);\n        Err(format!(\"input derivatives are not supported for '{{}}' (canInterpolateInputs = false)\", var.name))");
+        // the model's own state
+        let _ = writeln!(
+            o,
+            "    const STATE_VERSION: u32 = {};",
+            self.model.state_version.unwrap_or(1)
+        );
+        let _ = writeln!(
+            o,
+            "    fn save_fields(&self, w: &mut ::fmu_export::StateWriter) {{"
+        );
+        for path in &self.model.state {
+            let _ = writeln!(o, "        w.put(&self.{path});");
         }
         let _ = writeln!(o, "    }}");
+        let _ = writeln!(
+            o,
+            "    fn load_fields(&mut self, r: &mut ::fmu_export::StateReader) -> Result<(), ::fmu_export::StateError> {{"
+        );
+        for path in &self.model.state {
+            let _ = writeln!(o, "        self.{path} = r.get({path:?})?;");
+        }
+        let _ = writeln!(o, "        Ok(())\n    }}");
+
+        // capability dispatch
+        let _ = writeln!(o, "    fn input_derivative(&mut self, var: &::fmu_export::VariableInfo, order: i32, value: f64) -> Result<Option<u32>, String> {{");
+        let _ = writeln!(o, "        match var.value_reference {{");
+        for v in self
+            .variables
+            .iter()
+            .filter(|v| v.causality == Causality::Input)
+        {
+            let k = format!("vr::{}", v.const_name());
+            let ord = "if order != 1 {\n                    return Err(\"only order 1 is supported (canInterpolateInputs: first-order hold)\".into());\n                }";
+            if let Some(d) = &v.derivative {
+                let dk = self
+                    .variable(d)
+                    .map(|dv| format!("vr::{}", dv.const_name()))
+                    .unwrap_or_default();
+                let _ = writeln!(o, "            {k} => {{\n                {ord}\n                let _ = value;\n                Ok(Some({dk}))\n            }}");
+            } else if let Some(b) = &v.derivative_bind {
+                let _ = writeln!(o, "            {k} => {{\n                {ord}\n                self.{b} = value;\n                Ok(None)\n            }}");
+            }
+        }
+        let _ = writeln!(o, "            _ => {{\n                let _ = (order, value);\n                Err(format!(\"input derivatives are not accepted for '{{}}'\", var.name))\n            }}\n        }}\n    }}");
         let _ = writeln!(o, "    fn dispatch_output_derivative(&mut self, var: &::fmu_export::VariableInfo, order: i32) -> Result<f64, String> {{");
         if c.max_output_derivative_order > 0 {
             let _ = writeln!(o, "        if order < 1 || order > {} {{\n            return Err(format!(\"order {{order}} is not provided (maxOutputDerivativeOrder = {})\"));\n        }}", c.max_output_derivative_order, c.max_output_derivative_order);
+            for v in self
+                .variables
+                .iter()
+                .filter(|v| v.causality == Causality::Output)
+            {
+                if let Some(b) = &v.derivative_bind {
+                    let _ = writeln!(o, "        if order == 1 && var.value_reference == vr::{} {{\n            return Ok(self.{b});\n        }}", v.const_name());
+                }
+            }
             let _ = writeln!(o, "        <Self as ::fmu_export::OutputDerivatives>::get_output_derivative(self, var, order)");
         } else {
             let _ = writeln!(o, "        let _ = order;\n        Err(format!(\"output derivatives are not available for '{{}}' (maxOutputDerivativeOrder = 0)\", var.name))");

@@ -82,9 +82,10 @@ pub enum Role {
     Tolerance,
 }
 
-/// The `<CoSimulation>` capability flags, declared per model. The generated binding
-/// checks at build time that the model implements what a flag promises (e.g.
-/// `can_interpolate_inputs` needs `fmu_export::InputDerivatives`).
+/// The `<CoSimulation>` capability flags, declared per model and checked against the
+/// model at build time: `can_interpolate_inputs` needs an input with `derivative` or
+/// `derivative_bind` (checked here), `max_output_derivative_order >= 1` needs
+/// `impl fmu_export::OutputDerivatives` (checked by the compiler).
 #[derive(Debug, Clone, Copy, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Capabilities {
@@ -195,6 +196,12 @@ pub struct ModelSection {
     /// The model's Rust type: with it the generated code binds variables (`bind`)
     /// to its fields and implements `fmu_export::Binding` for it.
     pub rust_type: Option<String>,
+    /// The model's own FMU state after the bound variables: field paths (relative to
+    /// `self`) of types implementing `fmu_export::Persist`, saved and loaded in order.
+    #[serde(default)]
+    pub state: Vec<String>,
+    /// Version of that layout inside a serialised FMU state (default 1).
+    pub state_version: Option<u32>,
 }
 
 #[derive(Debug, Clone, Default, Deserialize)]
@@ -301,6 +308,12 @@ pub struct Variable {
     /// the generated binding reads, writes, starts and saves it.
     pub bind: Option<String>,
     pub role: Option<Role>,
+    /// Inputs: the first time derivative (FMI 2 input derivative of order 1) is set as
+    /// this Float64 input variable is set, through all of its checks.
+    pub derivative: Option<String>,
+    /// Inputs: the field the first time derivative is stored in; outputs: the field
+    /// that holds the output's first time derivative.
+    pub derivative_bind: Option<String>,
 }
 
 impl Variable {
@@ -669,6 +682,34 @@ impl ModelTable {
                     bad("the independent variable is answered by the export layer; it cannot be bound".into());
                 }
             }
+            if (v.derivative.is_some() || v.derivative_bind.is_some()) && v.bind.is_none() {
+                bad("derivative and derivative_bind need the variable itself bound".into());
+            }
+            if v.derivative.is_some() && v.derivative_bind.is_some() {
+                bad("give derivative or derivative_bind, not both".into());
+            }
+            if let Some(d) = &v.derivative {
+                match self.variable(d) {
+                    Some(dv) if dv.causality == C::Input && dv.var_type == VarType::Float64 => {}
+                    _ => bad(format!(
+                        "derivative names {d:?}, which is not a Float64 input"
+                    )),
+                }
+            }
+            if (v.derivative.is_some() || v.derivative_bind.is_some())
+                && !matches!(v.causality, C::Input | C::Output)
+            {
+                bad("derivatives are declared for inputs and outputs only".into());
+            }
+            if v.derivative.is_some() && v.causality != C::Input {
+                bad("derivative (a variable) is for inputs; outputs use derivative_bind".into());
+            }
+            if v.causality == C::Input
+                && (v.derivative.is_some() || v.derivative_bind.is_some())
+                && !self.capabilities.can_interpolate_inputs
+            {
+                bad("an input derivative is declared but capabilities.can_interpolate_inputs is false".into());
+            }
             if v.role == Some(Role::Tolerance)
                 && (v.var_type != VarType::Float64
                     || v.causality != C::Parameter
@@ -766,6 +807,25 @@ impl ModelTable {
                         Some(_) => {}
                     }
                 }
+            }
+        }
+        if self.capabilities.can_interpolate_inputs
+            && !self.variables.iter().any(|v| {
+                v.causality == Causality::Input
+                    && (v.derivative.is_some() || v.derivative_bind.is_some())
+            })
+        {
+            p.push("capabilities.can_interpolate_inputs is true but no input declares derivative or derivative_bind".into());
+        }
+        for path in &self.model.state {
+            if path.is_empty()
+                || !path
+                    .chars()
+                    .all(|ch| ch.is_ascii_alphanumeric() || ch == '_' || ch == '.')
+            {
+                p.push(format!(
+                    "model.state: {path:?} must be a field path like `integration`"
+                ));
             }
         }
         if independents > 1 {

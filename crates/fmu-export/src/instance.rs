@@ -630,7 +630,7 @@ impl<M: Model> Instance<M> {
         w.f64(snap.time);
         w.u32(M::STATE_VERSION);
         snap.model.save_bound(&mut w);
-        snap.model.save_state(&mut w);
+        snap.model.save_fields(&mut w);
         state::seal(M::info().instantiation_token, &w.into_payload())
     }
 
@@ -653,7 +653,8 @@ impl<M: Model> Instance<M> {
         }
         let mut model: M = fresh();
         model.load_bound(&mut r)?;
-        model.load_state(&mut r)?;
+        model.load_fields(&mut r)?;
+        model.validate_loaded()?;
         r.finish()?;
         Ok(Snapshot {
             magic: SNAPSHOT_MAGIC,
@@ -696,14 +697,25 @@ impl<M: Model> Instance<M> {
         let mut trial = self.model.clone();
         for ((vr, order), v) in vrs.iter().zip(orders).zip(values) {
             let var = Self::variable(*vr, &[VarType::Float64], func)?;
-            trial
-                .dispatch_input_derivative(var, *order, *v)
-                .map_err(|r| {
-                    Refusal::error(format!(
-                        "{func}: '{}' (vr {vr}) order {order}: {r}",
-                        var.name
-                    ))
-                })?;
+            let refuse = |r: String| {
+                Refusal::error(format!(
+                    "{func}: '{}' (vr {vr}) order {order}: {r}",
+                    var.name
+                ))
+            };
+            if let Some(target) = trial.input_derivative(var, *order, *v).map_err(refuse)? {
+                // The derivative is that variable: set it with all of its checks.
+                let tv = Self::variable(target, &[VarType::Float64], func)?;
+                let reason =
+                    crate::kit::range_problem(tv, *v).or_else(|| trial.check_f64(tv, *v).err());
+                if let Some(r) = reason {
+                    return Err(refuse(format!("as '{}' = {v}: {r}", tv.name)));
+                }
+                if !trial.bound_set_f64(target, *v) {
+                    trial.set_f64(target, *v);
+                }
+                trial.after_set(tv);
+            }
         }
         self.model = trial;
         self.stale = true;

@@ -22,8 +22,7 @@ pub mod variables;
 pub use kit::{check_loaded_f64, check_loaded_int, Direct, Integration, Persist};
 pub use log::{Category, Log};
 pub use model::{
-    Binding, Capabilities, ErrorStatus, Experiment, InputDerivatives, Model, ModelError,
-    OutputDerivatives,
+    Binding, Capabilities, ErrorStatus, Experiment, Model, ModelError, OutputDerivatives,
 };
 pub use state::{StateError, StateReader, StateWriter};
 pub use tolerance::Tolerance;

@@ -47,6 +47,13 @@ impl ModelError {
             message: message.into(),
         }
     }
+    /// The integration of `what` inside a doStep failed: Discard (the layer keeps the
+    /// instance unchanged; the master may retry with a smaller step).
+    pub fn step_failed(what: &str, t: f64, h: f64, reason: impl std::fmt::Display) -> Self {
+        Self::discard(format!(
+            "fmiDoStep: integration of {what} from t = {t} over h = {h} failed ({reason}); instance unchanged, retry with a smaller step"
+        ))
+    }
 }
 
 /// Experiment settings handed over by `fmi2SetupExperiment` /
@@ -95,14 +102,23 @@ pub trait Binding: Sized {
     /// Reads what [`Binding::save_bound`] wrote, each value through the checks of a
     /// set call (finite, declared min/max, enumeration item, [`Model::check_f64`]).
     fn load_bound(&mut self, r: &mut StateReader) -> Result<(), StateError>;
-    /// `fmi2SetRealInputDerivatives`: forwards to [`InputDerivatives`] when the table
-    /// declares `can_interpolate_inputs`, refuses otherwise.
-    fn dispatch_input_derivative(
+    /// `fmi2SetRealInputDerivatives` of `var`: stores the value in its
+    /// `derivative_bind` field (`Ok(None)`), or names the variable it is to be set as
+    /// (`derivative`, `Ok(Some(vr))`: the layer sets it with all of that variable's
+    /// checks), or refuses.
+    fn input_derivative(
         &mut self,
         var: &VariableInfo,
         order: i32,
         value: f64,
-    ) -> Result<(), String>;
+    ) -> Result<Option<u32>, String>;
+    /// Version of the layout of [`Binding::save_fields`] (`[model] state_version`).
+    const STATE_VERSION: u32;
+    /// Writes the model's own state (`[model] state`: field paths, in order) after the
+    /// bound variables.
+    fn save_fields(&self, w: &mut StateWriter);
+    /// Reads what [`Binding::save_fields`] wrote.
+    fn load_fields(&mut self, r: &mut StateReader) -> Result<(), StateError>;
     /// Output derivatives: forwards to [`OutputDerivatives`] up to the declared
     /// `max_output_derivative_order`, refuses otherwise.
     fn dispatch_output_derivative(&mut self, var: &VariableInfo, order: i32)
@@ -155,24 +171,11 @@ pub trait Model: Binding + Default + Clone + Send + 'static {
     /// layer restores the instance as it was before the call.
     fn do_step(&mut self, t: f64, h: f64, log: &Log) -> Result<(), ModelError>;
 
-    /// Version of the model's payload layout inside a serialised FMU state.
-    const STATE_VERSION: u32;
-    /// Writes the model's own state after the bound variables (which the layer
-    /// writes), everything needed to continue bit-identically.
-    fn save_state(&self, w: &mut StateWriter);
-    /// Reads what [`Model::save_state`] wrote; must validate what it reads. The
-    /// bound variables are already loaded and checked.
-    fn load_state(&mut self, r: &mut StateReader) -> Result<(), StateError>;
-}
-
-/// FMI 2 input derivatives (`can_interpolate_inputs = true` in the table).
-pub trait InputDerivatives {
-    fn set_input_derivative(
-        &mut self,
-        var: &VariableInfo,
-        order: i32,
-        value: f64,
-    ) -> Result<(), String>;
+    /// After a serialised state was loaded (every bound value already passed the
+    /// checks of a set call): refresh derived data, check what only holds together.
+    fn validate_loaded(&mut self) -> Result<(), StateError> {
+        Ok(())
+    }
 }
 
 /// Output derivatives (`max_output_derivative_order >= 1` in the table).

@@ -15,8 +15,8 @@
 pub mod physics;
 
 use fmu_export::{
-    Experiment, InputDerivatives, Integration, Log, Model, ModelError, OutputDerivatives,
-    StateError, StateReader, StateWriter, Status, Tolerance, VariableInfo,
+    Experiment, Integration, Log, Model, ModelError, OutputDerivatives, StateError, Status,
+    Tolerance, VariableInfo,
 };
 use physics::{LoadParams, Motion};
 use stiff_ode::Stats;
@@ -114,11 +114,7 @@ impl Model for HangingLoad {
                 self.ft,
                 self.ft_dot,
             )
-            .map_err(|e| {
-                ModelError::discard(format!(
-                    "fmiDoStep: integration of the load from t = {t} over h = {h} failed ({e}); instance unchanged, retry with a smaller step"
-                ))
-            })?;
+            .map_err(|e| ModelError::step_failed("the load", t, h, e))?;
         self.integration.record(solver, out.stats);
         if log.enabled(category::LOG_EVENTS) {
             for (what, when) in [("lift-off", out.lift_off), ("landing", out.landing)] {
@@ -140,25 +136,7 @@ impl Model for HangingLoad {
         Ok(())
     }
 
-    const STATE_VERSION: u32 = 1;
-
-    fn save_state(&self, w: &mut StateWriter) {
-        w.put(&self.ft_dot);
-        w.put(&self.time);
-        w.put(&self.motion.x);
-        w.put(&self.motion.v);
-        w.put(&self.motion.resting);
-        w.put(&self.initialized);
-        w.put(&self.integration);
-    }
-
-    fn load_state(&mut self, r: &mut StateReader) -> Result<(), StateError> {
-        self.ft_dot = r.get("tendonForce derivative")?;
-        self.time = r.get("time")?;
-        self.motion.x = r.get("totalLength")?;
-        self.motion.v = r.get("totalLengthRate")?;
-        self.motion.resting = r.get("onSupport")?;
-        self.initialized = r.get("initialized")?;
+    fn validate_loaded(&mut self) -> Result<(), StateError> {
         if self.initialized {
             self.params
                 .validate()
@@ -167,34 +145,15 @@ impl Model for HangingLoad {
                     reason,
                 })?;
         }
-        self.integration = r.get("solver")?;
         Ok(())
     }
 }
 
-impl InputDerivatives for HangingLoad {
-    fn set_input_derivative(
-        &mut self,
-        var: &VariableInfo,
-        order: i32,
-        value: f64,
-    ) -> Result<(), String> {
-        match (var.value_reference, order) {
-            (vr::TENDON_FORCE, 1) => {
-                self.ft_dot = value;
-                Ok(())
-            }
-            (vr::TENDON_FORCE, _) => Err("only order 1 is supported (first-order hold)".into()),
-            _ => Err("input derivatives are accepted for 'tendonForce' only".into()),
-        }
-    }
-}
-
+/// d/dt of totalLengthRate (totalLength's is bound in the table).
 impl OutputDerivatives for HangingLoad {
     fn get_output_derivative(&mut self, var: &VariableInfo, _order: i32) -> Result<f64, String> {
         let s = self.out;
         match var.value_reference {
-            vr::TOTAL_LENGTH => Ok(s.v),
             vr::TOTAL_LENGTH_RATE => Ok(self.params.acceleration(&s, self.ft)),
             _ => Err("not an output".into()),
         }

@@ -15,8 +15,8 @@
 pub mod physics;
 
 use fmu_export::{
-    Experiment, InputDerivatives, Integration, Log, Model, ModelError, OutputDerivatives,
-    StateError, StateReader, StateWriter, Tolerance, VariableInfo,
+    Experiment, Integration, Log, Model, ModelError, OutputDerivatives, StateError, Tolerance,
+    VariableInfo,
 };
 use physics::LimbParams;
 use stiff_ode::{integrate, OdeSystem, Options, Stats};
@@ -133,26 +133,6 @@ impl Limb {
 }
 
 impl Model for Limb {
-    fn check_f64(&self, var: &VariableInfo, value: f64) -> Result<(), String> {
-        // Magnitude limits (docs/robustness.md): beyond them products such as
-        // m d^2 or F r / I overflow and the outputs would not be finite.
-        const MAX: f64 = 1e6;
-        const MIN_POSITIVE: f64 = 1e-6;
-        match var.value_reference {
-            vr::RELATIVE_TOLERANCE => Ok(()),
-            _ if value.abs() > MAX => Err(format!("|value| must be <= {MAX:e}")),
-            vr::FOREARM_MASS
-            | vr::MOMENT_ARM
-            | vr::MOTION_DURATION
-            | vr::LENGTH_AT_REFERENCE_ANGLE
-                if value < MIN_POSITIVE =>
-            {
-                Err(format!("must be >= {MIN_POSITIVE:e}"))
-            }
-            _ => Ok(()),
-        }
-    }
-
     fn update_outputs(&mut self) {
         self.k = self.kinematics();
     }
@@ -211,11 +191,8 @@ impl Model for Limb {
             };
             let mut y = [self.theta, self.omega];
             let mut solver = self.integration.solver;
-            let stats = integrate(&mut sys, &mut solver, &opts, t, t + h, &mut y).map_err(|e| {
-                ModelError::discard(format!(
-                    "fmiDoStep: integration of the elbow from t = {t} over h = {h} failed ({e}); instance unchanged, retry with a smaller step"
-                ))
-            })?;
+            let stats = integrate(&mut sys, &mut solver, &opts, t, t + h, &mut y)
+                .map_err(|e| ModelError::step_failed("the elbow", t, h, e))?;
             self.theta = y[0];
             self.omega = y[1];
             self.integration.record(solver, stats);
@@ -227,24 +204,7 @@ impl Model for Limb {
         Ok(())
     }
 
-    const STATE_VERSION: u32 = 1;
-
-    fn save_state(&self, w: &mut StateWriter) {
-        w.put(&self.ft_dot);
-        w.put(&self.time);
-        w.put(&self.theta);
-        w.put(&self.omega);
-        w.put(&self.initialized);
-        w.put(&self.integration);
-        w.put(&self.warned);
-    }
-
-    fn load_state(&mut self, r: &mut StateReader) -> Result<(), StateError> {
-        self.ft_dot = r.get("tendonForce derivative")?;
-        self.time = r.get("time")?;
-        self.theta = r.get("elbowAngle")?;
-        self.omega = r.get("elbowAngularVelocity")?;
-        self.initialized = r.get("initialized")?;
+    fn validate_loaded(&mut self) -> Result<(), StateError> {
         if self.initialized {
             self.params
                 .validate(self.mode == MotionMode::Prescribed)
@@ -253,30 +213,11 @@ impl Model for Limb {
                     reason,
                 })?;
         }
-        self.integration = r.get("solver")?;
-        self.warned = r.get("warned")?;
         Ok(())
     }
 }
 
-impl InputDerivatives for Limb {
-    fn set_input_derivative(
-        &mut self,
-        var: &VariableInfo,
-        order: i32,
-        value: f64,
-    ) -> Result<(), String> {
-        match (var.value_reference, order) {
-            (vr::TENDON_FORCE, 1) => {
-                self.ft_dot = value;
-                Ok(())
-            }
-            (vr::TENDON_FORCE, _) => Err("only order 1 is supported (first-order hold)".into()),
-            _ => Err("input derivatives are accepted for 'tendonForce' only".into()),
-        }
-    }
-}
-
+/// d/dt of the musculotendon length and rate (the angle's are bound in the table).
 impl OutputDerivatives for Limb {
     fn get_output_derivative(&mut self, var: &VariableInfo, _order: i32) -> Result<f64, String> {
         let k = self.k;
@@ -284,8 +225,6 @@ impl OutputDerivatives for Limb {
         match var.value_reference {
             vr::TOTAL_LENGTH => Ok(-r * k.omega),
             vr::TOTAL_LENGTH_RATE => Ok(-r * k.alpha),
-            vr::ELBOW_ANGLE => Ok(k.omega),
-            vr::ELBOW_ANGULAR_VELOCITY => Ok(k.alpha),
             _ => Err("not an output".into()),
         }
     }

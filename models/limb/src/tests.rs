@@ -304,7 +304,7 @@ fn a_state_with_a_parameter_beyond_the_limits_is_refused() {
     bytes[n..].copy_from_slice(&crc.to_le_bytes());
     let e = Limb::deserialize(&bytes).err().unwrap_or_default();
     assert!(
-        e.contains("forearmMass") && e.contains("must be <= 1e6"),
+        e.contains("forearmMass") && e.contains("is above max 1000000"),
         "{e}"
     );
 }

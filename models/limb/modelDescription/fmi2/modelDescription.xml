@@ -67,7 +67,7 @@
     </ScalarVariable>
     <!-- index 2 -->
     <ScalarVariable name="tendonForce" valueReference="1" description="Flexor tendon force FT (from HillMuscle); flexion torque momentArm * FT. Held over a step (or ramped by an FMI 2 input derivative)" causality="input" variability="continuous">
-      <Real unit="N" nominal="100" start="0"/>
+      <Real unit="N" min="-1000000" max="1000000" nominal="100" start="0"/>
     </ScalarVariable>
     <!-- index 3 -->
     <ScalarVariable name="totalLength" valueReference="10" description="Musculotendon length L = lengthAtReferenceAngle - momentArm (theta - referenceAngle)" causality="output" variability="continuous" initial="calculated">
@@ -119,35 +119,35 @@
     </ScalarVariable>
     <!-- index 15 -->
     <ScalarVariable name="forearmMass" valueReference="110" description="Forearm + hand mass (&gt; 0): 0.022 x 75 kg body mass (Winter 2009, Table 4.1, Dempster 1955 data)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="kg" min="0" start="1.65"/>
+      <Real unit="kg" min="1e-6" max="1000000" start="1.65"/>
     </ScalarVariable>
     <!-- index 16 -->
     <ScalarVariable name="forearmComDistance" valueReference="111" description="Elbow to forearm+hand centre of mass: 0.682 x 0.2555 m segment length (0.146 x 1.75 m height) (Winter 2009)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="m" min="0" start="0.174"/>
+      <Real unit="m" min="0" max="1000000" start="0.174"/>
     </ScalarVariable>
     <!-- index 17 -->
     <ScalarVariable name="forearmInertia" valueReference="112" description="Forearm + hand moment of inertia about its centre of mass: m (0.468 x 0.2555 m)^2 (Winter 2009 radius of gyration)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="kg.m2" min="0" start="0.0236"/>
+      <Real unit="kg.m2" min="0" max="1000000" start="0.0236"/>
     </ScalarVariable>
     <!-- index 18 -->
     <ScalarVariable name="handLoadMass" valueReference="113" description="Optional point mass held in the hand (e.g. a dumbbell)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="kg" min="0" start="0"/>
+      <Real unit="kg" min="0" max="1000000" start="0"/>
     </ScalarVariable>
     <!-- index 19 -->
     <ScalarVariable name="handLoadDistance" valueReference="114" description="Elbow to the hand load: forearm length 0.2555 m + 0.506 x 0.189 m hand centre of mass (Winter 2009)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="m" min="0" start="0.35"/>
+      <Real unit="m" min="0" max="1000000" start="0.35"/>
     </ScalarVariable>
     <!-- index 20 -->
     <ScalarVariable name="jointDamping" valueReference="115" description="Viscous joint damping c, torque -c omega (chosen; order of passive elbow viscosity, see docs/partners.md)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="N.m.s/rad" min="0" start="0.1"/>
+      <Real unit="N.m.s/rad" min="0" max="1000000" start="0.1"/>
     </ScalarVariable>
     <!-- index 21 -->
     <ScalarVariable name="momentArm" valueReference="116" description="Constant flexor moment arm r_m (&gt; 0): brachialis ~0.016 m at extension to ~0.028 m at 90 deg (Ettema et al. 1998, Murray et al. 2000)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="m" min="0" start="0.025"/>
+      <Real unit="m" min="1e-6" max="1000000" start="0.025"/>
     </ScalarVariable>
     <!-- index 22 -->
     <ScalarVariable name="gravity" valueReference="117" description="Gravitational acceleration g" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="m/s2" min="0" start="9.81"/>
+      <Real unit="m/s2" min="0" max="1000000" start="9.81"/>
     </ScalarVariable>
     <!-- index 23 -->
     <ScalarVariable name="shoulderAngle" valueReference="118" description="Upper-arm angle from the downward vertical, in the flexion plane (0: arm hanging along the trunk)" causality="parameter" variability="fixed" initial="exact">
@@ -155,47 +155,47 @@
     </ScalarVariable>
     <!-- index 24 -->
     <ScalarVariable name="referenceAngle" valueReference="119" description="theta0: angle at which the musculotendon length is lengthAtReferenceAngle" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="rad" start="0"/>
+      <Real unit="rad" min="-1000000" max="1000000" start="0"/>
     </ScalarVariable>
     <!-- index 25 -->
     <ScalarVariable name="lengthAtReferenceAngle" valueReference="120" description="L0 = L(theta0) (&gt; 0); default = HillMuscle&apos;s totalLength start LMopt + LTs, so L(initialAngle) = 0.14145 m" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="m" min="0" start="0.14145"/>
+      <Real unit="m" min="1e-6" max="1000000" start="0.14145"/>
     </ScalarVariable>
     <!-- index 26 -->
     <ScalarVariable name="initialAngle" valueReference="121" description="theta at the start (dynamic mode) and start angle of the prescribed flexion" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="rad" start="0"/>
+      <Real unit="rad" min="-1000000" max="1000000" start="0"/>
     </ScalarVariable>
     <!-- index 27 -->
     <ScalarVariable name="initialAngularVelocity" valueReference="122" description="omega at the start (dynamic mode)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="rad/s" start="0"/>
+      <Real unit="rad/s" min="-1000000" max="1000000" start="0"/>
     </ScalarVariable>
     <!-- index 28 -->
     <ScalarVariable name="minAngle" valueReference="123" description="Extension limit (full extension, dynamic mode): penalty torque below it" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="rad" start="0"/>
+      <Real unit="rad" min="-1000000" max="1000000" start="0"/>
     </ScalarVariable>
     <!-- index 29 -->
     <ScalarVariable name="maxAngle" valueReference="124" description="Flexion limit (&gt; minAngle, dynamic mode): ~143 deg, the active elbow flexion range of motion (Boone and Azen 1979: ~140-145 deg)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="rad" start="2.5"/>
+      <Real unit="rad" min="-1000000" max="1000000" start="2.5"/>
     </ScalarVariable>
     <!-- index 30 -->
     <ScalarVariable name="limitStiffness" valueReference="125" description="Stiffness of the joint-limit penalty torque (0 disables the limits)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="N.m/rad" min="0" start="1000"/>
+      <Real unit="N.m/rad" min="0" max="1000000" start="1000"/>
     </ScalarVariable>
     <!-- index 31 -->
     <ScalarVariable name="limitDamping" valueReference="126" description="Damping of the joint-limit penalty torque (the limit torque only pushes back, never pulls)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="N.m.s/rad" min="0" start="10"/>
+      <Real unit="N.m.s/rad" min="0" max="1000000" start="10"/>
     </ScalarVariable>
     <!-- index 32 -->
     <ScalarVariable name="finalAngle" valueReference="130" description="Prescribed mode: angle at the end of the flexion (default 90 deg)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="rad" start="1.5707963267948966"/>
+      <Real unit="rad" min="-1000000" max="1000000" start="1.5707963267948966"/>
     </ScalarVariable>
     <!-- index 33 -->
     <ScalarVariable name="motionStartTime" valueReference="131" description="Prescribed mode: time at which the flexion starts (theta = initialAngle before)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="s" start="0"/>
+      <Real unit="s" min="-1000000" max="1000000" start="0"/>
     </ScalarVariable>
     <!-- index 34 -->
     <ScalarVariable name="motionDuration" valueReference="132" description="Prescribed mode: duration T of the minimum-jerk flexion (&gt; 0); theta = finalAngle after" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="s" min="0" start="1"/>
+      <Real unit="s" min="1e-6" max="1000000" start="1"/>
     </ScalarVariable>
   </ModelVariables>
   <ModelStructure>
