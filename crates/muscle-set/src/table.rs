@@ -1,0 +1,273 @@
+//! The TOML muscle table, for users without OpenSim: one `[[muscle]]` table per
+//! muscle with the HillMuscle parameter names of `modelDescription/HillMuscle.toml`
+//! plus `activationTimeConstant`, `deactivationTimeConstant` (and the optional
+//! `pennationAngleAtOptimal`, `sourceClass`). Unknown keys are refused by name.
+//!
+//! ```toml
+//! name = "arm"                      # optional, default: the file stem
+//!
+//! [[muscle]]
+//! name = "brachialis"
+//! maxIsometricForce = 289.0         # required [N]
+//! optimalMuscleLength = 0.123       # required [m]
+//! tendonSlackLength = 0.01845       # required [m]
+//! tendonStrainAtMaxForce = 0.053    # optional, the other keys too (defaults:
+//! activationTimeConstant = 0.010    #   docs/muscle-set.md, "TOML muscle table")
+//! ```
+
+use serde::{Deserialize, Serialize};
+use toml::Spanned;
+
+use crate::error::line_of;
+use crate::{
+    scaled_params, Error, ErrorKind, MuscleSet, MuscleSpec, DEFAULT_ACTIVATION_TIME_CONSTANT,
+    DEFAULT_DEACTIVATION_TIME_CONSTANT, DEFAULT_VMAX_PER_LMOPT,
+};
+
+/// `sourceClass` of a muscle read from a table without that key.
+pub const TABLE_CLASS: &str = "table";
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct TableIn {
+    name: Option<String>,
+    #[serde(default)]
+    muscle: Vec<Spanned<MuscleIn>>,
+}
+
+type Num = Option<Spanned<f64>>;
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields, rename_all = "camelCase")]
+struct MuscleIn {
+    name: Spanned<String>,
+    max_isometric_force: Num,
+    optimal_muscle_length: Num,
+    tendon_slack_length: Num,
+    tendon_strain_at_max_force: Num,
+    tendon_shape_factor: Num,
+    max_contraction_velocity: Num,
+    hill_curvature: Num,
+    force_length_center: Num,
+    force_length_width: Num,
+    #[serde(rename = "passiveC1")]
+    passive_c1: Num,
+    #[serde(rename = "passiveC2")]
+    passive_c2: Num,
+    activation_time_constant: Num,
+    deactivation_time_constant: Num,
+    pennation_angle_at_optimal: Num,
+    source_class: Option<String>,
+}
+
+#[derive(Serialize)]
+struct TableOut<'a> {
+    name: &'a str,
+    muscle: Vec<MuscleOut<'a>>,
+}
+
+#[derive(Serialize)]
+#[serde(rename_all = "camelCase")]
+struct MuscleOut<'a> {
+    name: &'a str,
+    max_isometric_force: f64,
+    optimal_muscle_length: f64,
+    tendon_slack_length: f64,
+    tendon_strain_at_max_force: f64,
+    tendon_shape_factor: f64,
+    max_contraction_velocity: f64,
+    hill_curvature: f64,
+    force_length_center: f64,
+    force_length_width: f64,
+    #[serde(rename = "passiveC1")]
+    passive_c1: f64,
+    #[serde(rename = "passiveC2")]
+    passive_c2: f64,
+    activation_time_constant: f64,
+    deactivation_time_constant: f64,
+    pennation_angle_at_optimal: f64,
+    source_class: &'a str,
+}
+
+/// Parses a TOML muscle table. `source` names the file in errors; the set's name is
+/// the top-level `name`, else `default_name`.
+///
+/// Required per muscle: `name`, `maxIsometricForce`, `optimalMuscleLength`,
+/// `tendonSlackLength`. Every other key defaults as for an OpenSim muscle
+/// ([`scaled_params`]), with `tendonStrainAtMaxForce` = 0.053 (HillMuscle's default),
+/// `maxContractionVelocity` = 10 LMopt/s, time constants 0.010 s / 0.040 s, no
+/// pennation.
+pub fn parse(text: &str, source: &str, default_name: &str) -> Result<MuscleSet, Error> {
+    let table: TableIn = toml::from_str(text).map_err(|e| {
+        let msg = e.message().to_string();
+        let kind = match msg
+            .strip_prefix("unknown field `")
+            .and_then(|r| r.split('`').next())
+        {
+            Some(key) => ErrorKind::UnknownKey(key.into()),
+            None => ErrorKind::Toml(msg.into()),
+        };
+        let err = Error::new(source, kind);
+        match e.span() {
+            Some(span) => err.at_line(line_of(text, span.start)),
+            None => err,
+        }
+    })?;
+    let mut muscles: Vec<MuscleSpec> = Vec::new();
+    for entry in &table.muscle {
+        let m = entry.get_ref();
+        let name = m.name.get_ref().clone();
+        let class = m.source_class.clone().unwrap_or_else(|| TABLE_CLASS.into());
+        let line = line_of(text, m.name.span().start);
+        let fail = |kind: ErrorKind, line: usize| {
+            Error::new(source, kind)
+                .at_line(line)
+                .with_muscle(&name, &class)
+        };
+        if muscles.iter().any(|o| o.name == name) {
+            return Err(fail(ErrorKind::DuplicateName, line));
+        }
+        // The value of `key`, or `default` (None: required), checked finite and
+        // > 0 (>= 0 where `nonneg`).
+        let value = |v: &Num, key: &str, default: Option<f64>, nonneg: bool| match v {
+            None => default.ok_or_else(|| fail(ErrorKind::Missing(key.into()), line)),
+            Some(s) => {
+                let x = *s.get_ref();
+                let ok = x.is_finite() && (x > 0.0 || (nonneg && x == 0.0));
+                if ok {
+                    Ok(x)
+                } else if nonneg {
+                    Err(fail(
+                        ErrorKind::Invalid(format!("{key} = {x} must be finite and >= 0").into()),
+                        line_of(text, s.span().start),
+                    ))
+                } else {
+                    Err(fail(
+                        ErrorKind::NotPositive {
+                            property: key.into(),
+                            value: x,
+                        },
+                        line_of(text, s.span().start),
+                    ))
+                }
+            }
+        };
+        let f0 = value(&m.max_isometric_force, "maxIsometricForce", None, false)?;
+        let lm_opt = value(&m.optimal_muscle_length, "optimalMuscleLength", None, false)?;
+        let lts = value(&m.tendon_slack_length, "tendonSlackLength", None, false)?;
+        let d = scaled_params(
+            f0,
+            lm_opt,
+            lts,
+            hill_physics::Params::default().eps0,
+            DEFAULT_VMAX_PER_LMOPT * lm_opt,
+        );
+        let mut p = d;
+        p.eps0 = value(
+            &m.tendon_strain_at_max_force,
+            "tendonStrainAtMaxForce",
+            Some(d.eps0),
+            false,
+        )?;
+        p.jt = value(
+            &m.tendon_shape_factor,
+            "tendonShapeFactor",
+            Some(d.jt),
+            false,
+        )?;
+        p.vmax = value(
+            &m.max_contraction_velocity,
+            "maxContractionVelocity",
+            Some(d.vmax),
+            false,
+        )?;
+        p.k = value(&m.hill_curvature, "hillCurvature", Some(d.k), false)?;
+        p.mu = value(
+            &m.force_length_center,
+            "forceLengthCenter",
+            Some(d.mu),
+            false,
+        )?;
+        p.sigma = value(
+            &m.force_length_width,
+            "forceLengthWidth",
+            Some(d.sigma),
+            false,
+        )?;
+        p.c1 = value(&m.passive_c1, "passiveC1", Some(d.c1), true)?;
+        p.c2 = value(&m.passive_c2, "passiveC2", Some(d.c2), true)?;
+        let spec = MuscleSpec {
+            name: name.clone(),
+            params: p,
+            activation_time_constant: value(
+                &m.activation_time_constant,
+                "activationTimeConstant",
+                Some(DEFAULT_ACTIVATION_TIME_CONSTANT),
+                false,
+            )?,
+            deactivation_time_constant: value(
+                &m.deactivation_time_constant,
+                "deactivationTimeConstant",
+                Some(DEFAULT_DEACTIVATION_TIME_CONSTANT),
+                false,
+            )?,
+            pennation_angle_at_optimal: value(
+                &m.pennation_angle_at_optimal,
+                "pennationAngleAtOptimal",
+                Some(0.0),
+                true,
+            )?,
+            source_class: class.clone(),
+        };
+        spec.validate().map_err(|k| fail(k, line))?;
+        muscles.push(spec);
+    }
+    if muscles.is_empty() {
+        return Err(Error::new(source, ErrorKind::NoMuscles));
+    }
+    let name = table
+        .name
+        .filter(|n| !n.trim().is_empty())
+        .unwrap_or_else(|| default_name.to_string());
+    Ok(MuscleSet { name, muscles })
+}
+
+/// Writes `set` as a TOML muscle table with every key, so that [`parse`] gives the
+/// same set back (floats are written in the shortest form that reads back exactly).
+pub fn to_string(set: &MuscleSet) -> String {
+    let out = TableOut {
+        name: &set.name,
+        muscle: set
+            .muscles
+            .iter()
+            .map(|m| {
+                let p = &m.params;
+                MuscleOut {
+                    name: &m.name,
+                    max_isometric_force: p.f0,
+                    optimal_muscle_length: p.lm_opt,
+                    tendon_slack_length: p.lts,
+                    tendon_strain_at_max_force: p.eps0,
+                    tendon_shape_factor: p.jt,
+                    max_contraction_velocity: p.vmax,
+                    hill_curvature: p.k,
+                    force_length_center: p.mu,
+                    force_length_width: p.sigma,
+                    passive_c1: p.c1,
+                    passive_c2: p.c2,
+                    activation_time_constant: m.activation_time_constant,
+                    deactivation_time_constant: m.deactivation_time_constant,
+                    pennation_angle_at_optimal: m.pennation_angle_at_optimal,
+                    source_class: &m.source_class,
+                }
+            })
+            .collect(),
+    };
+    let body = toml::to_string(&out).expect("a muscle table always serialises");
+    format!("# HillMuscle muscle table (docs/muscle-set.md). Units: N, m, m/s, J, s, rad.\n{body}")
+}
+
+/// Writes `set` to `path` as a TOML muscle table ([`to_string`]).
+pub fn write_file(set: &MuscleSet, path: impl AsRef<std::path::Path>) -> std::io::Result<()> {
+    std::fs::write(path, to_string(set))
+}

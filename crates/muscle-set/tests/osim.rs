@@ -1,0 +1,368 @@
+//! The OpenSim reader on the committed Gait10dof18musc model and on small inline
+//! models for every error path.
+
+// The literals are copied digit for digit from subject01.osim, which writes 17
+// significant digits (e.g. 0.25144401436465003).
+#![allow(clippy::excessive_precision)]
+
+use muscle_set::{osim, ErrorKind, MuscleSet};
+
+const SUBJECT01: &str = concat!(
+    env!("CARGO_MANIFEST_DIR"),
+    "/../../data/opensim/Gait10dof18musc/subject01.osim"
+);
+
+fn subject01() -> MuscleSet {
+    muscle_set::read_file(SUBJECT01).unwrap_or_else(|e| panic!("{e}"))
+}
+
+#[test]
+fn subject01_has_the_18_muscles_in_file_order() {
+    let set = subject01();
+    // The `name` attributes of the 18 Millard2012EquilibriumMuscle elements of
+    // <ForceSet><objects>, in file order (lines 1502 ... 3209).
+    let expected = [
+        "hamstrings_r",
+        "bifemsh_r",
+        "glut_max_r",
+        "iliopsoas_r",
+        "rect_fem_r",
+        "vasti_r",
+        "gastroc_r",
+        "soleus_r",
+        "tib_ant_r",
+        "hamstrings_l",
+        "bifemsh_l",
+        "glut_max_l",
+        "iliopsoas_l",
+        "rect_fem_l",
+        "vasti_l",
+        "gastroc_l",
+        "soleus_l",
+        "tib_ant_l",
+    ];
+    let names: Vec<&str> = set.muscles.iter().map(|m| m.name.as_str()).collect();
+    assert_eq!(names, expected);
+    assert_eq!(set.name, "walk_subject01");
+    assert!(set
+        .muscles
+        .iter()
+        .all(|m| m.source_class == "Millard2012EquilibriumMuscle"));
+    set.validate().unwrap();
+}
+
+#[test]
+fn subject01_soleus_r_has_the_file_values() {
+    let set = subject01();
+    let m = set.get("soleus_r").unwrap();
+    let p = &m.params;
+    // subject01.osim lines 2268-2282 (read by hand):
+    //   <max_isometric_force>5137</max_isometric_force>
+    //   <optimal_fiber_length>0.05028880287293</optimal_fiber_length>
+    //   <tendon_slack_length>0.25144401436465003</tendon_slack_length>
+    //   <pennation_angle_at_optimal>0.43633231</pennation_angle_at_optimal>
+    //   <max_contraction_velocity>10</max_contraction_velocity>
+    //   <activation_time_constant>0.01</activation_time_constant>
+    //   <deactivation_time_constant>0.040000000000000001</deactivation_time_constant>
+    // and an empty TendonForceLengthCurve (strain_at_one_norm_force: default 0.049).
+    assert_eq!(p.f0, 5137.0);
+    assert_eq!(p.lm_opt, 0.05028880287293);
+    assert_eq!(p.lts, 0.25144401436465003);
+    assert_eq!(m.pennation_angle_at_optimal, 0.43633231);
+    assert_eq!(p.vmax, 10.0 * 0.05028880287293);
+    assert_eq!(m.activation_time_constant, 0.01);
+    assert_eq!(m.deactivation_time_constant, 0.04);
+    assert_eq!(p.eps0, 0.049);
+    // The scaled brachialis defaults.
+    assert_eq!(p.mu, p.lm_opt);
+    assert!((p.sigma / p.lm_opt - 0.025125 / 0.123).abs() < 1e-15);
+    assert_eq!((p.k, p.jt, p.c2), (0.25, 3.0, 0.531673));
+    let c1 = 2.01937 * 5137.0 * 0.05028880287293 / (289.0 * 0.123);
+    assert!((p.c1 - c1).abs() < 1e-12 * c1);
+    // 25 degrees: 1 - cos = 0.0937, the largest of the model (soleus_r and _l).
+    assert!((m.pennation_force_error() - 0.09369).abs() < 1e-4);
+    let (worst, e) = set.max_pennation_force_error().unwrap();
+    assert_eq!(
+        (worst.name.as_str(), e),
+        ("soleus_r", m.pennation_force_error())
+    );
+}
+
+#[test]
+fn subject01_other_muscles_spot_checks() {
+    let set = subject01();
+    // hamstrings_r, lines 1545-1549: 2700, 0.12363108064316, 0.36975901183183701.
+    let h = &set.get("hamstrings_r").unwrap().params;
+    assert_eq!(
+        (h.f0, h.lm_opt, h.lts),
+        (2700.0, 0.12363108064316, 0.36975901183183701)
+    );
+    // vasti_l: 5000, 0.101374267400811, 0.15847011915529099.
+    let v = &set.get("vasti_l").unwrap().params;
+    assert_eq!(
+        (v.f0, v.lm_opt, v.lts),
+        (5000.0, 0.101374267400811, 0.15847011915529099)
+    );
+}
+
+/// A model with one muscle element `muscle` (the ForceSet starts on line 4).
+fn model(muscle: &str) -> String {
+    format!(
+        "<?xml version=\"1.0\" encoding=\"UTF-8\" ?>\n\
+         <OpenSimDocument Version=\"40000\">\n\
+         <Model name=\"tiny\">\n\
+         <ForceSet name=\"forceset\">\n\
+         <objects>\n\
+         {muscle}\n\
+         </objects>\n\
+         </ForceSet>\n\
+         </Model>\n\
+         </OpenSimDocument>\n"
+    )
+}
+
+fn parse(text: &str) -> Result<MuscleSet, muscle_set::Error> {
+    osim::parse(text, "tiny.osim", "tiny")
+}
+
+#[test]
+fn the_three_classes_and_their_defaults() {
+    let text = model(
+        "<Thelen2003Muscle name=\"t\">\n\
+           <max_isometric_force>100</max_isometric_force>\n\
+           <optimal_fiber_length>0.1</optimal_fiber_length>\n\
+           <tendon_slack_length>0.2</tendon_slack_length>\n\
+         </Thelen2003Muscle>\n\
+         <Thelen2003Muscle name=\"t2\">\n\
+           <max_isometric_force>100</max_isometric_force>\n\
+           <optimal_fiber_length>0.1</optimal_fiber_length>\n\
+           <tendon_slack_length>0.2</tendon_slack_length>\n\
+           <FmaxTendonStrain>0.033</FmaxTendonStrain>\n\
+           <max_contraction_velocity>5</max_contraction_velocity>\n\
+           <activation_time_constant>0.02</activation_time_constant>\n\
+           <deactivation_time_constant>0.07</deactivation_time_constant>\n\
+         </Thelen2003Muscle>\n\
+         <CoordinateLimitForce name=\"not_a_muscle\"><upper_stiffness>1</upper_stiffness></CoordinateLimitForce>\n\
+         <Millard2012EquilibriumMuscle name=\"m_old\">\n\
+           <max_isometric_force>200</max_isometric_force>\n\
+           <optimal_fiber_length>0.1</optimal_fiber_length>\n\
+           <tendon_slack_length>0.2</tendon_slack_length>\n\
+           <MuscleFirstOrderActivationDynamicModel name=\"a\">\n\
+             <activation_time_constant>0.012</activation_time_constant>\n\
+             <deactivation_time_constant>0.045</deactivation_time_constant>\n\
+           </MuscleFirstOrderActivationDynamicModel>\n\
+           <TendonForceLengthCurve name=\"c\"><strain_at_one_norm_force>0.06</strain_at_one_norm_force></TendonForceLengthCurve>\n\
+         </Millard2012EquilibriumMuscle>\n\
+         <Millard2012EquilibriumMuscle name=\"m\">\n\
+           <max_isometric_force>200</max_isometric_force>\n\
+           <optimal_fiber_length>0.1</optimal_fiber_length>\n\
+           <tendon_slack_length>0.2</tendon_slack_length>\n\
+         </Millard2012EquilibriumMuscle>\n\
+         <DeGrooteFregly2016Muscle name=\"d\">\n\
+           <max_isometric_force>300</max_isometric_force>\n\
+           <optimal_fiber_length>0.1</optimal_fiber_length>\n\
+           <tendon_slack_length>0.2</tendon_slack_length>\n\
+         </DeGrooteFregly2016Muscle>\n\
+         <DeGrooteFregly2016Muscle name=\"d2\">\n\
+           <max_isometric_force>300</max_isometric_force>\n\
+           <optimal_fiber_length>0.1</optimal_fiber_length>\n\
+           <tendon_slack_length>0.2</tendon_slack_length>\n\
+           <tendon_strain_at_one_norm_force>0.1</tendon_strain_at_one_norm_force>\n\
+           <activation_time_constant>0.03</activation_time_constant>\n\
+           <deactivation_time_constant>0.08</deactivation_time_constant>\n\
+           <pennation_angle_at_optimal>0.2</pennation_angle_at_optimal>\n\
+         </DeGrooteFregly2016Muscle>",
+    );
+    let set = parse(&text).unwrap_or_else(|e| panic!("{e}"));
+    let row = |n: &str| {
+        let m = set.get(n).unwrap();
+        (
+            m.params.eps0,
+            m.params.vmax,
+            m.activation_time_constant,
+            m.deactivation_time_constant,
+            m.pennation_angle_at_optimal,
+        )
+    };
+    assert_eq!(set.muscles.len(), 6, "the CoordinateLimitForce is skipped");
+    assert_eq!(row("t"), (0.04, 1.0, 0.015, 0.05, 0.0));
+    assert_eq!(row("t2"), (0.033, 0.5, 0.02, 0.07, 0.0));
+    assert_eq!(row("m_old"), (0.06, 1.0, 0.012, 0.045, 0.0));
+    assert_eq!(row("m"), (0.049, 1.0, 0.01, 0.04, 0.0));
+    assert_eq!(row("d"), (0.049, 1.0, 0.015, 0.06, 0.0));
+    assert_eq!(row("d2"), (0.1, 1.0, 0.03, 0.08, 0.2));
+    assert_eq!(
+        set.get("d").unwrap().source_class,
+        "DeGrooteFregly2016Muscle"
+    );
+}
+
+#[test]
+fn unsupported_class_is_refused_with_name_and_line() {
+    let text = model(
+        "<Thelen2003Muscle name=\"ok\">\n\
+           <max_isometric_force>100</max_isometric_force>\n\
+           <optimal_fiber_length>0.1</optimal_fiber_length>\n\
+           <tendon_slack_length>0.2</tendon_slack_length>\n\
+         </Thelen2003Muscle>\n\
+         <RigidTendonMuscle name=\"rt\">\n\
+           <max_isometric_force>100</max_isometric_force>\n\
+         </RigidTendonMuscle>",
+    );
+    let e = parse(&text).unwrap_err();
+    assert_eq!(
+        e.kind,
+        ErrorKind::UnsupportedClass("RigidTendonMuscle".into())
+    );
+    assert_eq!(e.line, Some(11));
+    assert_eq!(e.muscle.as_deref(), Some("rt"));
+    let msg = e.to_string();
+    assert!(
+        msg.starts_with("tiny.osim:11: RigidTendonMuscle \"rt\": unsupported muscle class"),
+        "{msg}"
+    );
+}
+
+#[test]
+fn missing_optimal_fiber_length_names_muscle_and_line() {
+    let text = model(
+        "<Millard2012EquilibriumMuscle name=\"soleus_r\">\n\
+           <max_isometric_force>5137</max_isometric_force>\n\
+           <tendon_slack_length>0.25</tendon_slack_length>\n\
+         </Millard2012EquilibriumMuscle>",
+    );
+    let e = parse(&text).unwrap_err();
+    assert_eq!(e.kind, ErrorKind::Missing("optimal_fiber_length".into()));
+    assert_eq!(e.line, Some(6), "the line of the muscle element");
+    assert_eq!(
+        e.to_string(),
+        "tiny.osim:6: Millard2012EquilibriumMuscle \"soleus_r\": \
+         missing required property <optimal_fiber_length>"
+    );
+}
+
+#[test]
+fn negative_force_names_muscle_property_and_line() {
+    let text = model(
+        "<DeGrooteFregly2016Muscle name=\"vasti_r\">\n\
+           <max_isometric_force>-5000</max_isometric_force>\n\
+           <optimal_fiber_length>0.1</optimal_fiber_length>\n\
+           <tendon_slack_length>0.15</tendon_slack_length>\n\
+         </DeGrooteFregly2016Muscle>",
+    );
+    let e = parse(&text).unwrap_err();
+    assert_eq!(
+        e.kind,
+        ErrorKind::NotPositive {
+            property: "<max_isometric_force>".into(),
+            value: -5000.0
+        }
+    );
+    assert_eq!(e.line, Some(7), "the line of the property");
+    assert_eq!(
+        e.to_string(),
+        "tiny.osim:7: DeGrooteFregly2016Muscle \"vasti_r\": \
+         <max_isometric_force> = -5000 must be finite and > 0"
+    );
+}
+
+#[test]
+fn other_bad_values_are_refused() {
+    let muscle = |extra: &str| {
+        model(&format!(
+            "<Thelen2003Muscle name=\"m\">\n\
+               <max_isometric_force>100</max_isometric_force>\n\
+               <optimal_fiber_length>0.1</optimal_fiber_length>\n\
+               <tendon_slack_length>0.2</tendon_slack_length>\n\
+               {extra}\n\
+             </Thelen2003Muscle>"
+        ))
+    };
+    // Not a number, line 10.
+    let e = parse(&muscle("<FmaxTendonStrain>abc</FmaxTendonStrain>")).unwrap_err();
+    assert_eq!(
+        (e.kind.clone(), e.line),
+        (
+            ErrorKind::NotANumber {
+                property: "FmaxTendonStrain".into(),
+                text: "abc".into()
+            },
+            Some(10)
+        )
+    );
+    // Zero time constant, NaN velocity, pennation of 90 degrees.
+    for extra in [
+        "<activation_time_constant>0</activation_time_constant>",
+        "<max_contraction_velocity>NaN</max_contraction_velocity>",
+        "<pennation_angle_at_optimal>-0.1</pennation_angle_at_optimal>",
+        "<pennation_angle_at_optimal>1.5707963267948966</pennation_angle_at_optimal>",
+    ] {
+        let e = parse(&muscle(extra)).unwrap_err();
+        assert_eq!(e.muscle.as_deref(), Some("m"), "{extra}");
+        assert!(e.line.is_some(), "{extra}");
+    }
+    // Outside HillMuscle's supported range (F0 <= 1e7 N).
+    let text = model(
+        "<Thelen2003Muscle name=\"huge\">\n\
+           <max_isometric_force>1e9</max_isometric_force>\n\
+           <optimal_fiber_length>0.1</optimal_fiber_length>\n\
+           <tendon_slack_length>0.2</tendon_slack_length>\n\
+         </Thelen2003Muscle>",
+    );
+    let e = parse(&text).unwrap_err();
+    assert!(matches!(e.kind, ErrorKind::Param(ref p) if p.name == "maxIsometricForce"));
+    assert_eq!((e.line, e.muscle.as_deref()), (Some(6), Some("huge")));
+}
+
+#[test]
+fn duplicate_names_and_empty_sets_are_refused() {
+    let one = "<Thelen2003Muscle name=\"m\">\n\
+                 <max_isometric_force>100</max_isometric_force>\n\
+                 <optimal_fiber_length>0.1</optimal_fiber_length>\n\
+                 <tendon_slack_length>0.2</tendon_slack_length>\n\
+               </Thelen2003Muscle>";
+    let e = parse(&model(&format!("{one}\n{one}"))).unwrap_err();
+    assert_eq!((e.kind, e.line), (ErrorKind::DuplicateName, Some(11)));
+
+    let e = parse(&model("")).unwrap_err();
+    assert_eq!((e.kind, e.line), (ErrorKind::NoMuscles, Some(5)));
+
+    let e = parse("<OpenSimDocument><Model name=\"x\"/></OpenSimDocument>").unwrap_err();
+    assert_eq!(e.kind, ErrorKind::MissingElement("ForceSet".into()));
+}
+
+#[test]
+fn malformed_xml_is_refused_with_line() {
+    // Mismatched end tag on line 9.
+    let text = model(
+        "<Thelen2003Muscle name=\"m\">\n\
+           <max_isometric_force>100</max_isometric_force>\n\
+           <optimal_fiber_length>0.1</optimal_fiber_length>\n\
+           <tendon_slack_length>0.2</tendon_slack_length>\n\
+         </Thelen2003Musle>",
+    );
+    let e = parse(&text).unwrap_err();
+    assert!(matches!(e.kind, ErrorKind::Xml(_)), "{e}");
+    assert_eq!(e.line, Some(10), "{e}");
+    assert!(
+        e.to_string().starts_with("tiny.osim:10: malformed XML"),
+        "{e}"
+    );
+
+    // Truncated file: the innermost open element is named.
+    let text = "<OpenSimDocument>\n<Model name=\"x\">\n<ForceSet>\n<objects>\n";
+    let e = parse(text).unwrap_err();
+    assert!(
+        matches!(e.kind, ErrorKind::Xml(ref m) if m.contains("<objects>")),
+        "{e}"
+    );
+    assert_eq!(e.line, Some(4));
+
+    // Not XML at all.
+    let e = parse("max_isometric_force = 3\n").unwrap_err();
+    assert!(matches!(e.kind, ErrorKind::Xml(_)), "{e}");
+
+    // Unreadable file.
+    let e = muscle_set::read_file("/nonexistent/x.osim").unwrap_err();
+    assert!(matches!(e.kind, ErrorKind::Io(_)), "{e}");
+}
