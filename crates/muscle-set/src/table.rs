@@ -105,7 +105,10 @@ pub fn parse(text: &str, source: &str, default_name: &str) -> Result<MuscleSet, 
             .and_then(|r| r.split('`').next())
         {
             Some(key) => ErrorKind::UnknownKey(key.into()),
-            None => ErrorKind::Toml(msg.into()),
+            None => match e.span().and_then(|span| key_at(text, span.start)) {
+                Some(key) => ErrorKind::Toml(format!("{msg} (key `{key}`)").into()),
+                None => ErrorKind::Toml(msg.into()),
+            },
         };
         let err = Error::new(source, kind);
         match e.span() {
@@ -230,6 +233,21 @@ pub fn parse(text: &str, source: &str, default_name: &str) -> Result<MuscleSet, 
         .filter(|n| !n.trim().is_empty())
         .unwrap_or_else(|| default_name.to_string());
     Ok(MuscleSet { name, muscles })
+}
+
+/// The bare key of the `key = value` line holding byte `pos`, if the line is one.
+fn key_at(text: &str, pos: usize) -> Option<&str> {
+    let pos = pos.min(text.len());
+    let start = text[..pos].rfind('\n').map_or(0, |i| i + 1);
+    let line = &text[start..];
+    let line = &line[..line.find('\n').unwrap_or(line.len())];
+    let (key, _) = line.split_once('=')?;
+    let key = key.trim();
+    let bare = !key.is_empty()
+        && key
+            .chars()
+            .all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-');
+    bare.then_some(key)
 }
 
 /// Writes `set` as a TOML muscle table with every key, so that [`parse`] gives the

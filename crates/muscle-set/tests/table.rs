@@ -1,0 +1,158 @@
+//! The TOML muscle table: round trip, defaults, refused keys and values.
+
+use muscle_set::{table, ErrorKind, MuscleSet};
+
+const SUBJECT01: &str = concat!(
+    env!("CARGO_MANIFEST_DIR"),
+    "/../../data/opensim/Gait10dof18musc/subject01.osim"
+);
+
+fn parse(text: &str) -> Result<MuscleSet, muscle_set::Error> {
+    table::parse(text, "arm.toml", "arm")
+}
+
+#[test]
+fn round_trip_of_the_gait_model_is_exact() {
+    let set = muscle_set::read_file(SUBJECT01).unwrap();
+    let text = table::to_string(&set);
+    let back = table::parse(&text, "gait.toml", "unused").unwrap_or_else(|e| panic!("{e}\n{text}"));
+    assert_eq!(back, set, "bit-identical parameters, names, classes");
+    // And through a file, with the table's own name taking precedence.
+    let dir = std::env::temp_dir().join(format!("muscle-set-test-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("gait.toml");
+    table::write_file(&set, &path).unwrap();
+    let back = muscle_set::read_file(&path).unwrap();
+    std::fs::remove_dir_all(&dir).unwrap();
+    assert_eq!(back, set);
+    assert_eq!(back.name, "walk_subject01");
+}
+
+#[test]
+fn round_trip_of_awkward_values() {
+    let mut set = parse(
+        "[[muscle]]\nname = \"a \\\"quoted\\\" name\"\nmaxIsometricForce = 1e-3\n\
+         optimalMuscleLength = 0.1\ntendonSlackLength = 9.999999999999998\n",
+    )
+    .unwrap();
+    set.muscles[0].params.c1 = 0.0;
+    set.muscles[0].params.sigma = 1e-5;
+    set.muscles[0].params.f0 = 1e7;
+    set.muscles[0].activation_time_constant = 0.1 + 0.2;
+    let back = parse(&table::to_string(&set)).unwrap();
+    assert_eq!(back, set);
+    assert_eq!(back.muscles[0].name, "a \"quoted\" name");
+}
+
+#[test]
+fn minimal_table_takes_the_documented_defaults() {
+    let set = parse(
+        "# the brachialis\n\
+         [[muscle]]\n\
+         name = \"brachialis\"\n\
+         maxIsometricForce = 289\n\
+         optimalMuscleLength = 0.123\n\
+         tendonSlackLength = 0.01845\n",
+    )
+    .unwrap();
+    assert_eq!(set.name, "arm", "the default name");
+    let m = &set.muscles[0];
+    let d = hill_physics::Params::default();
+    let p = &m.params;
+    assert_eq!(
+        (p.f0, p.lm_opt, p.lts, p.eps0, p.jt, p.k),
+        (d.f0, d.lm_opt, d.lts, d.eps0, d.jt, d.k)
+    );
+    assert!((p.vmax - d.vmax).abs() < 1e-15);
+    assert!((p.sigma - d.sigma).abs() < 1e-15);
+    assert!((p.c1 - d.c1).abs() < 1e-12);
+    assert_eq!((p.mu, p.c2), (d.mu, d.c2));
+    assert_eq!(
+        (m.activation_time_constant, m.deactivation_time_constant),
+        (0.010, 0.040)
+    );
+    assert_eq!(m.pennation_angle_at_optimal, 0.0);
+    assert_eq!(m.source_class, "table");
+}
+
+#[test]
+fn unknown_keys_are_refused_by_name_and_line() {
+    let e = parse(
+        "[[muscle]]\n\
+         name = \"m\"\n\
+         maxIsometricForce = 100\n\
+         optimalMuscleLength = 0.1\n\
+         tendonSlackLength = 0.2\n\
+         maxIsometricForse = 100\n",
+    )
+    .unwrap_err();
+    assert_eq!(e.kind, ErrorKind::UnknownKey("maxIsometricForse".into()));
+    assert_eq!(e.line, Some(6), "{e}");
+    assert!(
+        e.to_string()
+            .starts_with("arm.toml:6: unknown key `maxIsometricForse`"),
+        "{e}"
+    );
+
+    // At the top level too.
+    let e = parse("muscles = []\n").unwrap_err();
+    assert_eq!(e.kind, ErrorKind::UnknownKey("muscles".into()));
+}
+
+#[test]
+fn missing_and_bad_values_are_refused_with_muscle_and_line() {
+    let e = parse("[[muscle]]\nname = \"m\"\nmaxIsometricForce = 100\ntendonSlackLength = 0.2\n")
+        .unwrap_err();
+    assert_eq!(e.kind, ErrorKind::Missing("optimalMuscleLength".into()));
+    assert_eq!((e.line, e.muscle.as_deref()), (Some(2), Some("m")));
+    assert_eq!(
+        e.to_string(),
+        "arm.toml:2: table \"m\": missing required property <optimalMuscleLength>"
+    );
+
+    let e = parse(
+        "[[muscle]]\nname = \"m\"\nmaxIsometricForce = -100\n\
+         optimalMuscleLength = 0.1\ntendonSlackLength = 0.2\n",
+    )
+    .unwrap_err();
+    assert_eq!(
+        (e.kind.clone(), e.line),
+        (
+            ErrorKind::NotPositive {
+                property: "maxIsometricForce".into(),
+                value: -100.0
+            },
+            Some(3)
+        )
+    );
+
+    // Outside HillMuscle's range, a negative C1, a duplicate, a string for a number.
+    let base = "maxIsometricForce = 100\noptimalMuscleLength = 0.1\ntendonSlackLength = 0.2\n";
+    for (extra, want) in [
+        ("hillCurvature = 1000.0\n", "hillCurvature"),
+        ("passiveC1 = -1.0\n", "passiveC1"),
+        (
+            "tendonStrainAtMaxForce = \"0.05\"\n",
+            "tendonStrainAtMaxForce",
+        ),
+    ] {
+        let e = parse(&format!("[[muscle]]\nname = \"m\"\n{base}{extra}")).unwrap_err();
+        assert!(e.to_string().contains(want), "{e}");
+        assert!(e.line.is_some(), "{e}");
+    }
+    let e = parse(&format!(
+        "[[muscle]]\nname = \"m\"\n{base}\n[[muscle]]\nname = \"m\"\n{base}"
+    ))
+    .unwrap_err();
+    // Line 8: the `name` of the second [[muscle]] (line 7).
+    assert_eq!((e.kind, e.line), (ErrorKind::DuplicateName, Some(8)));
+
+    // Not TOML; no muscles.
+    let e = parse("[[muscle]\n").unwrap_err();
+    assert!(matches!(e.kind, ErrorKind::Toml(_)), "{e}");
+    assert_eq!(e.line, Some(1));
+    assert_eq!(
+        parse("name = \"x\"\n").unwrap_err().kind,
+        ErrorKind::NoMuscles
+    );
+}
