@@ -279,6 +279,11 @@ impl<M: Model> Direct<M> {
             Err(_) => 0,
         }
     }
+    /// A Boolean value; false where a get is refused.
+    pub fn get_bool(&mut self, vr: u32) -> bool {
+        let mut out = [false];
+        self.inst.get_bool("get", &[vr], &mut out).is_ok() && out[0]
+    }
     /// Whether a set of `value` would be accepted (the checks only; nothing changes).
     pub fn check_f64(&self, vr: u32, value: f64) -> Result<(), String> {
         let var = var_of::<M>(vr).map_err(|e| e.to_string())?;

@@ -80,7 +80,6 @@ impl Model for HangingLoad {
         match vr {
             vr::ACCELERATION => p.acceleration(&s, self.ft),
             vr::SUPPORT_FORCE => p.support_force(&s, self.ft),
-            vr::ON_SUPPORT => f64::from(u8::from(s.resting)),
             vr::MASS => p.mass(),
             _ => f64::NAN,
         }

@@ -32,7 +32,7 @@ fn defaults() {
     assert_eq!(m.get_f64(vr::TOTAL_LENGTH), XS);
     assert!((m.get_f64(vr::MASS) - 100.0 / 9.81).abs() < 1e-14);
     assert_eq!(m.get_int(vr::SUPPORT), 2);
-    assert_eq!(m.get_f64(vr::ON_SUPPORT), 1.0);
+    assert!(m.get_bool(vr::ON_SUPPORT));
     assert_eq!(m.get_f64(vr::SUPPORT_FORCE), 100.0);
 }
 
@@ -89,7 +89,7 @@ fn rests_on_support_until_tendon_force_exceeds_weight() {
     assert!((m.get_f64(vr::ACCELERATION) - a).abs() < 1e-14);
     let t0 = m.time();
     run(&mut m, t0, t0 + 0.1, 10);
-    assert_eq!(m.get_f64(vr::ON_SUPPORT), 0.0);
+    assert!(!m.get_bool(vr::ON_SUPPORT));
     assert!((m.get_f64(vr::TOTAL_LENGTH) - (XS + 0.5 * a * 0.01)).abs() < 1e-12);
 }
 
@@ -115,16 +115,16 @@ fn landing_is_located_inside_the_step_and_inelastic() {
     m.do_step(0.1, 0.4).unwrap();
     assert_eq!(m.get_f64(vr::TOTAL_LENGTH), XS);
     assert_eq!(m.get_f64(vr::TOTAL_LENGTH_RATE), 0.0);
-    assert_eq!(m.get_f64(vr::ON_SUPPORT), 1.0);
+    assert!(m.get_bool(vr::ON_SUPPORT));
     assert_eq!(m.get_f64(vr::SUPPORT_FORCE), 50.0);
     // The landing time itself: step to just before and just after it.
     let t_land = 0.2 + 0.1 * 2f64.sqrt();
     let mut a1 = mid.clone();
     a1.do_step(0.25, t_land - 0.25 - 1e-6).unwrap();
-    assert_eq!(a1.get_f64(vr::ON_SUPPORT), 0.0);
+    assert!(!a1.get_bool(vr::ON_SUPPORT));
     let mut a2 = mid;
     a2.do_step(0.25, t_land - 0.25 + 1e-6).unwrap();
-    assert_eq!(a2.get_f64(vr::ON_SUPPORT), 1.0);
+    assert!(a2.get_bool(vr::ON_SUPPORT));
 }
 
 #[test]
@@ -152,7 +152,7 @@ fn hanging_below_support_falls_onto_it() {
     let mut m = load_with(&[(vr::INITIAL_LENGTH, 0.13)], SupportMode::Rigid);
     run(&mut m, 0.0, 1.0, 10);
     assert_eq!(m.get_f64(vr::TOTAL_LENGTH), XS);
-    assert_eq!(m.get_f64(vr::ON_SUPPORT), 1.0);
+    assert!(m.get_bool(vr::ON_SUPPORT));
 }
 
 #[test]

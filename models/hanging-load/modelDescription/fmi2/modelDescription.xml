@@ -69,8 +69,8 @@
       <Real unit="N"/>
     </ScalarVariable>
     <!-- index 7 -->
-    <ScalarVariable name="onSupport" valueReference="22" description="1 while the weight rests on the support, else 0" causality="local" variability="discrete" initial="calculated">
-      <Real unit="1"/>
+    <ScalarVariable name="onSupport" valueReference="22" description="true while the weight rests on the support" causality="local" variability="discrete" initial="calculated">
+      <Boolean/>
     </ScalarVariable>
     <!-- index 8 -->
     <ScalarVariable name="mass" valueReference="23" description="m = weight / gravity" causality="local" variability="fixed" initial="calculated">

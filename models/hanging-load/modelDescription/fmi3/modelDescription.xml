@@ -48,7 +48,7 @@
     <Float64 name="totalLengthRate" valueReference="11" description="dL/dt = x&apos; (positive = the weight moves down, lengthening the muscle)" causality="output" variability="continuous" initial="calculated" unit="m/s" nominal="0.1"/>
     <Float64 name="acceleration" valueReference="20" description="x&apos;&apos; = (W - FT - c x&apos; - supportForce) / m with the current tendonForce" causality="local" variability="continuous" initial="calculated" unit="m/s2"/>
     <Float64 name="supportForce" valueReference="21" description="Force of the support on the weight (upwards), W - FT while resting, else 0" causality="local" variability="continuous" initial="calculated" unit="N"/>
-    <Float64 name="onSupport" valueReference="22" description="1 while the weight rests on the support, else 0" causality="local" variability="discrete" initial="calculated" unit="1"/>
+    <Boolean name="onSupport" valueReference="22" description="true while the weight rests on the support" causality="local" variability="discrete" initial="calculated"/>
     <Float64 name="mass" valueReference="23" description="m = weight / gravity" causality="local" variability="fixed" initial="calculated" unit="kg"/>
     <Enumeration name="support" valueReference="100" description="1 = none (free hanging), 2 = rigid support at supportLength (default: the muscle is not overstretched before activation)" causality="parameter" variability="fixed" initial="exact" declaredType="Support" min="1" max="2" start="2"/>
     <Float64 name="relativeTolerance" valueReference="101" description="Relative tolerance of the internal integrator (absolute: relativeTolerance * 0.1 m and * 0.1 m/s)" causality="parameter" variability="fixed" initial="exact" unit="1" min="1e-14" max="0.1" start="1e-6"/>
