@@ -6,7 +6,7 @@ use hill_physics::params::ParamError;
 
 /// A refused input, with where it was found. Displayed as
 /// `FILE:LINE: CLASS "MUSCLE": WHAT`, e.g.
-/// `subject01.osim:2240: Millard2012EquilibriumMuscle "soleus_r": missing required property <optimal_fiber_length>`.
+/// `tiny.osim:6: Millard2012EquilibriumMuscle "soleus_r": missing required property <optimal_fiber_length>`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Error {
     /// The file (path or label given to the parser); empty when not from a file.
