@@ -49,6 +49,19 @@ impl Persist for u64 {
     }
 }
 
+impl Persist for i32 {
+    fn save(&self, w: &mut StateWriter) {
+        w.i64(i64::from(*self));
+    }
+    fn load(r: &mut StateReader, field: &'static str) -> Result<Self, StateError> {
+        let v = r.i64(field)?;
+        i32::try_from(v).map_err(|_| StateError::Invalid {
+            field,
+            reason: format!("{v} is not an Int32"),
+        })
+    }
+}
+
 impl Persist for Tolerance {
     fn save(&self, w: &mut StateWriter) {
         Tolerance::save(self, w);
@@ -269,6 +282,11 @@ impl<M: Model> Direct<M> {
     /// The value; NaN where a get is refused (e.g. a non-finite output).
     pub fn get_f64(&mut self, vr: u32) -> f64 {
         self.try_get_f64(vr).unwrap_or(f64::NAN)
+    }
+    pub fn set_bool(&mut self, vr: u32, value: bool) -> Result<(), String> {
+        self.inst
+            .set_bool("set", &[vr], &[value])
+            .map_err(|r| r.message)
     }
     /// An Int32 or Enumeration value; 0 where a get is refused.
     pub fn get_int(&mut self, vr: u32) -> i64 {

@@ -1,0 +1,284 @@
+//! The export layer tested on its own test model (`tests/counter/Counter.toml`: exact
+//! exponential decay, one variable of every supported type), without HillMuscle: the
+//! state machine, all-or-nothing sets, the rollback of a failed step, the outputs-stale
+//! flag, the generated binding (starts, Int32, Boolean, Enumeration, derivatives), the
+//! FMU state with the checks of a set call, and `logCalls` with arguments.
+
+use std::ffi::{c_char, c_int, c_void, CStr, CString};
+use std::sync::Mutex;
+
+use fmu_export::{Direct, Log, Model, ModelError, OutputDerivatives, VariableInfo};
+
+include!(concat!(env!("OUT_DIR"), "/model_info.rs"));
+
+#[derive(Debug, Clone, Default)]
+pub struct Counter {
+    u: f64,
+    u_dot: f64,
+    fail: bool,
+    rate: f64,
+    x0: f64,
+    mode: Mode,
+    max_steps: i32,
+    x: f64,
+    steps: i32,
+    initialized: bool,
+    out_x: f64,
+    out_dx: f64,
+    /// How often the layer asked for the outputs (not part of the FMU state's meaning).
+    updates: u64,
+}
+
+impl Model for Counter {
+    fn update_outputs(&mut self) {
+        self.updates += 1;
+        self.out_x = if self.initialized { self.x } else { self.x0 };
+        self.out_dx = match self.mode {
+            Mode::Decay => -self.rate * self.out_x,
+            Mode::Hold => 0.0,
+        };
+    }
+
+    fn exit_initialization(&mut self, _log: &Log) -> Result<(), ModelError> {
+        self.x = self.x0;
+        self.initialized = true;
+        Ok(())
+    }
+
+    fn do_step(&mut self, t: f64, h: f64, _log: &Log) -> Result<(), ModelError> {
+        let x = self.x;
+        // Changes made before a failure must not survive it (the layer restores).
+        self.steps += 1;
+        self.x = f64::NAN;
+        if self.fail {
+            return Err(ModelError::step_failed("x", t, h, "failNextStep is set"));
+        }
+        if self.steps > self.max_steps {
+            return Err(ModelError::error("maxSteps exceeded"));
+        }
+        self.x = match self.mode {
+            Mode::Decay => x * (-self.rate * h).exp(),
+            Mode::Hold => x,
+        };
+        Ok(())
+    }
+}
+
+impl OutputDerivatives for Counter {
+    fn get_output_derivative(&mut self, var: &VariableInfo, _order: i32) -> Result<f64, String> {
+        Err(format!("'{}' has no derivative", var.name))
+    }
+}
+
+fmu_export::export_fmu!(Counter);
+
+#[test]
+fn steps_follow_the_exact_decay_and_max_steps_is_an_error() {
+    let mut m = Direct::<Counter>::new();
+    m.set_f64(vr::RATE, 2.0).unwrap();
+    m.set_int(vr::MAX_STEPS, 4).unwrap();
+    m.exit_initialization().unwrap();
+    for k in 0..4 {
+        m.do_step(k as f64 * 0.25, 0.25).unwrap();
+    }
+    // x0 e^{-rate t} at t = 1, up to the rounding of four products
+    assert!((m.get_f64(vr::X) - (-2.0f64).exp()).abs() < 1e-15);
+    assert_eq!(m.get_int(vr::STEP_COUNT), 4);
+    let e = m.do_step(1.0, 0.25).unwrap_err();
+    assert!(e.contains("maxSteps exceeded"), "{e}");
+}
+
+#[test]
+fn starts_come_from_the_table_and_every_type_reads_back() {
+    let mut m = Direct::<Counter>::new();
+    assert_eq!(m.get_f64(vr::RATE), 1.0);
+    assert_eq!(m.get_f64(vr::X0), 1.0);
+    assert_eq!(m.get_int(vr::MODE), 1);
+    assert_eq!(m.get_int(vr::MAX_STEPS), 1000);
+    assert!(!m.get_bool(vr::FAIL_NEXT_STEP));
+    assert_eq!(m.get_f64(vr::X), 1.0, "x = x0 before initialisation");
+    assert_eq!(start::MAX_STEPS, 1000);
+    assert_eq!(Mode::from_i64(2), Some(Mode::Hold));
+    assert_eq!(Mode::from_i64(3), None);
+    assert_eq!(category::LOG_CALLS.name, "logCalls");
+}
+
+#[test]
+fn a_refused_set_changes_nothing_and_names_the_variable() {
+    let mut m = Direct::<Counter>::new();
+    let e = m.set_f64(vr::RATE, -1.0).unwrap_err();
+    assert!(e.contains("'rate'") && e.contains("below min 0"), "{e}");
+    // an enumeration value that is not an item, an Int32 beyond max
+    assert!(m.set_int(vr::MODE, 3).unwrap_err().contains("'mode'"));
+    assert!(m
+        .set_int(vr::MAX_STEPS, 0)
+        .unwrap_err()
+        .contains("'maxSteps'"));
+    assert_eq!((m.get_f64(vr::RATE), m.get_int(vr::MODE)), (1.0, 1));
+    // all or nothing: a call with one bad value applies none
+    let before = m.serialize();
+    assert!(m.set_f64(vr::X0, f64::NAN).is_err());
+    assert_eq!(m.serialize(), before);
+}
+
+#[test]
+fn state_machine_refuses_illegal_sequences() {
+    let mut m = Direct::<Counter>::new();
+    let e = m.do_step(0.0, 0.1).unwrap_err();
+    assert!(e.contains("illegal call sequence"), "{e}");
+    m.exit_initialization().unwrap();
+    // fixed parameters only before Step Mode, tunable ones also in it
+    let e = m.set_f64(vr::RATE, 2.0).unwrap_err();
+    assert!(e.contains("cannot be set in Step Mode"), "{e}");
+    m.set_f64(vr::X0, 2.0).unwrap();
+    // outputs cannot be set at all
+    assert!(m.set_f64(vr::X, 1.0).unwrap_err().contains("cannot be set"));
+    // a step must start at the FMU's time
+    assert!(m
+        .do_step(0.5, 0.1)
+        .unwrap_err()
+        .contains("differs from the FMU's time"));
+    assert!(m.do_step(0.0, 0.0).is_err());
+}
+
+#[test]
+fn a_failed_step_leaves_the_instance_as_it_was() {
+    let mut m = Direct::<Counter>::new();
+    m.exit_initialization().unwrap();
+    m.do_step(0.0, 0.1).unwrap();
+    m.set_bool(vr::FAIL_NEXT_STEP, true).unwrap();
+    let before = m.serialize();
+    let e = m.do_step(0.1, 0.1).unwrap_err();
+    assert!(e.contains("failNextStep is set"), "{e}");
+    m.set_bool(vr::FAIL_NEXT_STEP, false).unwrap();
+    m.set_bool(vr::FAIL_NEXT_STEP, true).unwrap();
+    assert_eq!(
+        m.serialize(),
+        before,
+        "x, steps and time restored by the layer"
+    );
+    assert_eq!(m.get_int(vr::STEP_COUNT), 1);
+    assert!((m.time() - 0.1).abs() < 1e-15);
+}
+
+#[test]
+fn outputs_are_computed_once_per_change() {
+    let mut m = Direct::<Counter>::new();
+    m.exit_initialization().unwrap();
+    let n0 = m.model().updates;
+    for _ in 0..5 {
+        m.get_f64(vr::X);
+        m.get_int(vr::STEP_COUNT);
+    }
+    assert_eq!(m.model().updates, n0 + 1, "ten gets, one update");
+    m.set_f64(vr::INPUT, 1.0).unwrap();
+    m.get_f64(vr::X);
+    m.get_f64(vr::X);
+    assert_eq!(
+        m.model().updates,
+        n0 + 2,
+        "a set makes the outputs stale once"
+    );
+}
+
+#[test]
+fn derivatives_go_through_the_binding() {
+    let mut m = Direct::<Counter>::new();
+    m.set_input_derivative(vr::INPUT, 1, 0.5).unwrap();
+    assert_eq!(m.model().u_dot, 0.5);
+    let e = m.set_input_derivative(vr::INPUT, 2, 0.5).unwrap_err();
+    assert!(e.contains("only order 1"), "{e}");
+    let e = m
+        .set_input_derivative(vr::FAIL_NEXT_STEP, 1, 0.5)
+        .unwrap_err();
+    assert!(e.contains("not Float64") || e.contains("Boolean"), "{e}");
+    m.set_f64(vr::RATE, 2.0).unwrap();
+    m.set_f64(vr::X0, 3.0).unwrap();
+    m.exit_initialization().unwrap();
+    assert_eq!(m.get_output_derivative(vr::X, 1), Ok(-6.0));
+    assert!(m.get_output_derivative(vr::X, 2).is_err());
+}
+
+#[test]
+fn state_round_trip_and_loaded_values_pass_the_checks_of_a_set() {
+    let mut a = Direct::<Counter>::new();
+    a.set_int(vr::MODE, 2).unwrap();
+    a.set_int(vr::MAX_STEPS, 7).unwrap();
+    a.exit_initialization().unwrap();
+    a.do_step(0.0, 0.25).unwrap();
+    let bytes = a.serialize();
+    let mut b = Direct::<Counter>::deserialize(&bytes).unwrap();
+    assert_eq!(b.serialize(), bytes);
+    assert_eq!((b.get_int(vr::MODE), b.get_int(vr::MAX_STEPS)), (2, 7));
+    assert_eq!(b.get_int(vr::STEP_COUNT), 1);
+    // rate is the first Float64 parameter of the payload (after the layer's phase u8,
+    // time f64, version u32 and the envelope): 1e6 is finite but above max 1000.
+    const AT: usize = 4 + 4 + 8 + 8 + 1 + 8 + 4;
+    let mut bad = bytes.clone();
+    bad[AT..AT + 8].copy_from_slice(&1e6f64.to_bits().to_le_bytes());
+    let n = bad.len() - 4;
+    let crc = fmu_export::state::crc32(&bad[..n]);
+    bad[n..].copy_from_slice(&crc.to_le_bytes());
+    let e = Direct::<Counter>::deserialize(&bad)
+        .err()
+        .unwrap_or_default();
+    assert!(e.contains("'rate'") && e.contains("above max 1000"), "{e}");
+    // a truncated state is refused
+    assert!(Direct::<Counter>::deserialize(&bytes[..bytes.len() - 1]).is_err());
+}
+
+static LOGGED: Mutex<Vec<String>> = Mutex::new(Vec::new());
+
+unsafe extern "C" fn logger(
+    _env: *mut c_void,
+    _status: c_int,
+    cat: *const c_char,
+    msg: *const c_char,
+) {
+    // SAFETY: the export layer passes NUL-terminated strings valid for the call.
+    let (cat, msg) = unsafe { (CStr::from_ptr(cat), CStr::from_ptr(msg)) };
+    LOGGED.lock().unwrap().push(format!(
+        "{}: {}",
+        cat.to_string_lossy(),
+        msg.to_string_lossy()
+    ));
+}
+
+#[test]
+fn log_calls_carries_the_arguments() {
+    let name = CString::new("c").unwrap();
+    let token = CString::new(INSTANTIATION_TOKEN).unwrap();
+    // SAFETY: valid NUL-terminated strings and a logger with the FMI 3 signature; the
+    // instance is freed below and used only in between.
+    unsafe {
+        let c = fmu_export::fmi3::fmi3InstantiateCoSimulation::<Counter>(
+            name.as_ptr(),
+            token.as_ptr(),
+            std::ptr::null(),
+            false,
+            true,
+            false,
+            false,
+            std::ptr::null(),
+            0,
+            std::ptr::null_mut(),
+            Some(logger),
+            std::ptr::null_mut(),
+        );
+        assert!(!c.is_null());
+        let vrs = [vr::X0];
+        let vals = [2.5];
+        assert_eq!(
+            fmu_export::fmi3::fmi3SetFloat64::<Counter>(c, vrs.as_ptr(), 1, vals.as_ptr(), 1),
+            0
+        );
+        fmu_export::fmi3::fmi3FreeInstance::<Counter>(c);
+    }
+    let logged = LOGGED.lock().unwrap();
+    assert!(
+        logged
+            .iter()
+            .any(|l| l == "logCalls: fmi3SetFloat64(vr = [21], value = [2.5])"),
+        "{logged:?}"
+    );
+}
