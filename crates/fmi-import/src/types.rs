@@ -8,6 +8,186 @@
 use std::ffi::{c_char, c_int, c_void};
 
 // ---------------------------------------------------------------------------------------
+// The variable vocabulary of modelDescription.xml (both versions)
+// ---------------------------------------------------------------------------------------
+
+/// The data type of a variable; FMI 2 `Real`/`Integer` map to `Float64`/`Int32`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[cfg_attr(feature = "serde", derive(serde::Deserialize))]
+pub enum VarType {
+    /// FMI 2 Real, FMI 3 Float64
+    Float64,
+    /// FMI 3 Float32
+    Float32,
+    /// FMI 3 Int8
+    Int8,
+    /// FMI 3 UInt8
+    UInt8,
+    /// FMI 3 Int16
+    Int16,
+    /// FMI 3 UInt16
+    UInt16,
+    /// FMI 2 Integer, FMI 3 Int32
+    Int32,
+    /// FMI 3 UInt32
+    UInt32,
+    /// FMI 3 Int64
+    Int64,
+    /// FMI 3 UInt64
+    UInt64,
+    /// Boolean
+    Boolean,
+    /// Enumeration (FMI 2: get/set as Integer; FMI 3: as Int64)
+    Enumeration,
+    /// String
+    String,
+    /// FMI 3 Binary (not supported by the master)
+    Binary,
+    /// FMI 3 Clock (not supported by the master)
+    Clock,
+}
+
+impl VarType {
+    /// The type of a variable element (`Real`, `Float64`, `Integer`, ...).
+    pub fn from_element(name: &[u8]) -> Option<VarType> {
+        Some(match name {
+            b"Real" | b"Float64" => VarType::Float64,
+            b"Float32" => VarType::Float32,
+            b"Int8" => VarType::Int8,
+            b"UInt8" => VarType::UInt8,
+            b"Int16" => VarType::Int16,
+            b"UInt16" => VarType::UInt16,
+            b"Integer" | b"Int32" => VarType::Int32,
+            b"UInt32" => VarType::UInt32,
+            b"Int64" => VarType::Int64,
+            b"UInt64" => VarType::UInt64,
+            b"Boolean" => VarType::Boolean,
+            b"Enumeration" => VarType::Enumeration,
+            b"String" => VarType::String,
+            b"Binary" => VarType::Binary,
+            b"Clock" => VarType::Clock,
+            _ => return None,
+        })
+    }
+
+    /// Whether values of this type are carried as numbers (f64) by the master.
+    pub fn is_numeric(self) -> bool {
+        !matches!(self, VarType::String | VarType::Binary | VarType::Clock)
+    }
+
+    /// Float64 or Float32.
+    pub fn is_real(self) -> bool {
+        matches!(self, VarType::Float64 | VarType::Float32)
+    }
+
+    /// The FMI 3 element name (`Float64`, `Int32`, `Boolean`, ...).
+    pub fn fmi3_element(self) -> &'static str {
+        match self {
+            VarType::Float64 => "Float64",
+            VarType::Float32 => "Float32",
+            VarType::Int8 => "Int8",
+            VarType::UInt8 => "UInt8",
+            VarType::Int16 => "Int16",
+            VarType::UInt16 => "UInt16",
+            VarType::Int32 => "Int32",
+            VarType::UInt32 => "UInt32",
+            VarType::Int64 => "Int64",
+            VarType::UInt64 => "UInt64",
+            VarType::Boolean => "Boolean",
+            VarType::Enumeration => "Enumeration",
+            VarType::String => "String",
+            VarType::Binary => "Binary",
+            VarType::Clock => "Clock",
+        }
+    }
+
+    /// The FMI 2 element name (`Real`, `Integer`, `Boolean`, `Enumeration`, `String`),
+    /// `None` for the types FMI 2 does not have.
+    pub fn fmi2_element(self) -> Option<&'static str> {
+        Some(match self {
+            VarType::Float64 => "Real",
+            VarType::Int32 => "Integer",
+            VarType::Boolean => "Boolean",
+            VarType::Enumeration => "Enumeration",
+            VarType::String => "String",
+            _ => return None,
+        })
+    }
+}
+
+/// Causality of a variable.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Deserialize),
+    serde(rename_all = "camelCase")
+)]
+pub enum Causality {
+    /// parameter
+    Parameter,
+    /// calculatedParameter
+    CalculatedParameter,
+    /// structuralParameter (FMI 3)
+    StructuralParameter,
+    /// input
+    Input,
+    /// output
+    Output,
+    /// local (the default)
+    Local,
+    /// independent (time)
+    Independent,
+}
+
+/// Variability of a variable.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Deserialize),
+    serde(rename_all = "camelCase")
+)]
+pub enum Variability {
+    /// constant
+    Constant,
+    /// fixed
+    Fixed,
+    /// tunable
+    Tunable,
+    /// discrete
+    Discrete,
+    /// continuous
+    Continuous,
+}
+
+impl Causality {
+    /// The attribute value (`parameter`, `calculatedParameter`, ...).
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Causality::Parameter => "parameter",
+            Causality::CalculatedParameter => "calculatedParameter",
+            Causality::StructuralParameter => "structuralParameter",
+            Causality::Input => "input",
+            Causality::Output => "output",
+            Causality::Local => "local",
+            Causality::Independent => "independent",
+        }
+    }
+}
+
+impl Variability {
+    /// The attribute value (`constant`, `fixed`, ...).
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Variability::Constant => "constant",
+            Variability::Fixed => "fixed",
+            Variability::Tunable => "tunable",
+            Variability::Discrete => "discrete",
+            Variability::Continuous => "continuous",
+        }
+    }
+}
+
+// ---------------------------------------------------------------------------------------
 // FMI 2.0
 // ---------------------------------------------------------------------------------------
 

@@ -98,15 +98,13 @@ impl ModelTable {
                 o.map(|x| match v.var_type {
                     VarType::Float64 => fmt_real(x),
                     VarType::Boolean => (x != 0.0).to_string(),
-                    VarType::Int32 | VarType::Enumeration => fmt_int(x),
+                    _ => fmt_int(x),
                 })
                 .unwrap_or_default()
             };
             let ty = match v.var_type {
-                VarType::Float64 => "Float64".to_string(),
-                VarType::Int32 => "Int32".to_string(),
-                VarType::Boolean => "Boolean".to_string(),
                 VarType::Enumeration => v.declared_type.clone().unwrap_or_default(),
+                other => other.fmi3_element().to_string(),
             };
             x.start("tr", &[]);
             x.start("td", &[]);

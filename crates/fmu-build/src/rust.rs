@@ -92,10 +92,6 @@ impl ModelTable {
         for v in &self.variables {
             if let Some(s) = v.start {
                 match v.var_type {
-                    VarType::Float64 => {
-                        let _ =
-                            writeln!(o, "    pub const {}: f64 = {};", v.const_name(), f64_lit(s));
-                    }
                     VarType::Enumeration | VarType::Int32 => {
                         let _ =
                             writeln!(o, "    pub const {}: i64 = {};", v.const_name(), s as i64);
@@ -103,6 +99,10 @@ impl ModelTable {
                     VarType::Boolean => {
                         let _ =
                             writeln!(o, "    pub const {}: bool = {};", v.const_name(), s != 0.0);
+                    }
+                    _ => {
+                        let _ =
+                            writeln!(o, "    pub const {}: f64 = {};", v.const_name(), f64_lit(s));
                     }
                 }
             }
@@ -173,12 +173,7 @@ impl ModelTable {
         let _ = writeln!(o, "    ],");
         let _ = writeln!(o, "    variables: &[");
         for v in &self.variables {
-            let ty = match v.var_type {
-                VarType::Float64 => "Float64",
-                VarType::Int32 => "Int32",
-                VarType::Boolean => "Boolean",
-                VarType::Enumeration => "Enumeration",
-            };
+            let ty = v.var_type.fmi3_element();
             let items: Vec<String> = v
                 .declared_type
                 .as_deref()
@@ -193,15 +188,16 @@ impl ModelTable {
             let _ = writeln!(o, "            name: {:?},", v.name);
             let _ = writeln!(o, "            value_reference: {},", v.vr);
             let _ = writeln!(o, "            var_type: ::fmu_export::VarType::{ty},");
+            // The Debug form of the shared enums is the Rust variant name.
             let _ = writeln!(
                 o,
-                "            causality: ::fmu_export::Causality::{},",
-                v.causality.rust()
+                "            causality: ::fmu_export::Causality::{:?},",
+                v.causality
             );
             let _ = writeln!(
                 o,
-                "            variability: ::fmu_export::Variability::{},",
-                v.variability.rust()
+                "            variability: ::fmu_export::Variability::{:?},",
+                v.variability
             );
             let _ = writeln!(o, "            start: {},", opt_f64(v.start));
             let _ = writeln!(o, "            min: {},", opt_f64(v.min));
@@ -306,7 +302,6 @@ impl ModelTable {
             let s = v.start.unwrap_or_default();
             let rhs = match v.var_type {
                 _ if is_tol(v) => format!("::fmu_export::Tolerance::new({})", f64_lit(s)),
-                VarType::Float64 => f64_lit(s),
                 VarType::Int32 => format!("{}", s as i64),
                 VarType::Boolean => format!("{}", s != 0.0),
                 VarType::Enumeration => format!(
@@ -314,6 +309,8 @@ impl ModelTable {
                     v.declared_type.clone().unwrap_or_default(),
                     s as i64
                 ),
+                // Float64 (the table refuses the types the export layer lacks)
+                _ => f64_lit(s),
             };
             let _ = writeln!(o, "        {p} = {rhs};");
         }
@@ -404,10 +401,10 @@ impl ModelTable {
         for (v, p) in &order {
             let line = match v.var_type {
                 _ if is_tol(v) => format!("w.put(&{p});"),
-                VarType::Float64 => format!("w.f64({p});"),
                 VarType::Enumeration => format!("w.u8({p}.value() as u8);"),
                 VarType::Int32 => format!("w.i64(i64::from({p}));"),
                 VarType::Boolean => format!("w.bool({p});"),
+                _ => format!("w.f64({p});"),
             };
             let _ = writeln!(o, "        {line}");
         }
@@ -421,9 +418,6 @@ impl ModelTable {
             let n = &v.name;
             let line = match v.var_type {
                 _ if is_tol(v) => format!("{p} = r.get({n:?})?;"),
-                VarType::Float64 => format!(
-                    "{p} = ::fmu_export::check_loaded_f64(self, {k}, r.f64({n:?})?)?;"
-                ),
                 VarType::Enumeration => format!(
                     "{p} = {}::from_i64(::fmu_export::check_loaded_int::<Self>({k}, i64::from(r.u8({n:?})?))?).unwrap_or_default();",
                     v.declared_type.clone().unwrap_or_default()
@@ -432,6 +426,9 @@ impl ModelTable {
                     "{p} = ::fmu_export::check_loaded_int::<Self>({k}, r.i64({n:?})?)? as i32;"
                 ),
                 VarType::Boolean => format!("{p} = r.bool({n:?})?;"),
+                _ => format!(
+                    "{p} = ::fmu_export::check_loaded_f64(self, {k}, r.f64({n:?})?)?;"
+                ),
             };
             let _ = writeln!(o, "        {line}");
         }

@@ -64,14 +64,10 @@ impl std::error::Error for Error {
     }
 }
 
-/// Data type of a variable.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
-pub enum VarType {
-    Float64,
-    Int32,
-    Boolean,
-    Enumeration,
-}
+/// The FMI variable vocabulary (one definition for the workspace: fmi-import's). A
+/// table may use the types the export layer supports: Float64, Int32, Boolean and
+/// Enumeration, and the causalities independent, parameter, input, output, local.
+pub use fmi_import::types::{Causality, VarType, Variability};
 
 /// What a variable's `bind` target is, when it is not a plain field of its type.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
@@ -100,68 +96,6 @@ pub struct Capabilities {
     pub can_get_and_set_fmu_state: bool,
     #[serde(default)]
     pub can_serialize_fmu_state: bool,
-}
-
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
-#[serde(rename_all = "camelCase")]
-pub enum Causality {
-    Independent,
-    Parameter,
-    Input,
-    Output,
-    Local,
-}
-
-impl Causality {
-    pub fn as_str(self) -> &'static str {
-        match self {
-            Causality::Independent => "independent",
-            Causality::Parameter => "parameter",
-            Causality::Input => "input",
-            Causality::Output => "output",
-            Causality::Local => "local",
-        }
-    }
-    pub(crate) fn rust(self) -> &'static str {
-        match self {
-            Causality::Independent => "Independent",
-            Causality::Parameter => "Parameter",
-            Causality::Input => "Input",
-            Causality::Output => "Output",
-            Causality::Local => "Local",
-        }
-    }
-}
-
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
-#[serde(rename_all = "camelCase")]
-pub enum Variability {
-    Constant,
-    Fixed,
-    Tunable,
-    Discrete,
-    Continuous,
-}
-
-impl Variability {
-    pub fn as_str(self) -> &'static str {
-        match self {
-            Variability::Constant => "constant",
-            Variability::Fixed => "fixed",
-            Variability::Tunable => "tunable",
-            Variability::Discrete => "discrete",
-            Variability::Continuous => "continuous",
-        }
-    }
-    pub(crate) fn rust(self) -> &'static str {
-        match self {
-            Variability::Constant => "Constant",
-            Variability::Fixed => "Fixed",
-            Variability::Tunable => "Tunable",
-            Variability::Discrete => "Discrete",
-            Variability::Continuous => "Continuous",
-        }
-    }
 }
 
 /// FMI `initial` attribute, derived from causality, variability and start.
@@ -323,6 +257,10 @@ impl Variable {
         match self.causality {
             Causality::Independent | Causality::Input => None,
             Causality::Parameter => Some(Initial::Exact),
+            // refused by the table's rules; the FMI default
+            Causality::CalculatedParameter | Causality::StructuralParameter => {
+                Some(Initial::Calculated)
+            }
             Causality::Output | Causality::Local => Some(if self.start.is_some() {
                 Initial::Exact
             } else {
@@ -591,7 +529,17 @@ impl ModelTable {
             // causality / variability
             use Causality as C;
             use Variability as V;
+            if !matches!(
+                v.var_type,
+                VarType::Float64 | VarType::Int32 | VarType::Boolean | VarType::Enumeration
+            ) {
+                bad(format!(
+                    "type {:?} is not supported by the export layer (Float64, Int32, Boolean, Enumeration)",
+                    v.var_type
+                ));
+            }
             let legal = match v.causality {
+                C::CalculatedParameter | C::StructuralParameter => false,
                 C::Independent => v.variability == V::Continuous,
                 C::Parameter => matches!(v.variability, V::Fixed | V::Tunable),
                 C::Input => matches!(v.variability, V::Discrete | V::Continuous),
@@ -625,6 +573,7 @@ impl ModelTable {
                         bad(format!("{}s need a start value", v.causality.as_str()));
                     }
                 }
+                C::CalculatedParameter | C::StructuralParameter => {}
                 C::Output | C::Local => {
                     if v.variability == V::Constant {
                         if v.start.is_none() {
@@ -787,6 +736,8 @@ impl ModelTable {
                         },
                     }
                 }
+                // refused above (not supported by the export layer)
+                _ => {}
             }
 
             if let Some(deps) = &v.depends_on {

@@ -179,7 +179,7 @@ impl ModelTable {
         let num = |x: f64| match v.var_type {
             VarType::Float64 => fmt_real(x),
             VarType::Boolean => (x != 0.0).to_string(),
-            VarType::Int32 | VarType::Enumeration => fmt_int(x),
+            _ => fmt_int(x),
         };
         opt(a, "declaredType", v.declared_type.clone());
         opt(a, "unit", v.unit.clone());
@@ -257,12 +257,8 @@ impl ModelTable {
             x.start("ScalarVariable", &a);
             let mut ta = Vec::new();
             Self::value_attrs(v, &mut ta);
-            let elem = match v.var_type {
-                VarType::Float64 => "Real",
-                VarType::Int32 => "Integer",
-                VarType::Boolean => "Boolean",
-                VarType::Enumeration => "Enumeration",
-            };
+            // The table admits only types FMI 2 has (Float64, Int32, Boolean, Enumeration).
+            let elem = v.var_type.fmi2_element().unwrap_or("Real");
             x.empty(elem, &ta);
             x.end("ScalarVariable");
         }
@@ -393,12 +389,7 @@ impl ModelTable {
             a.push(("variability", v.variability.as_str().into()));
             opt(&mut a, "initial", v.initial().map(|i| i.as_str()));
             Self::value_attrs(v, &mut a);
-            let elem = match v.var_type {
-                VarType::Float64 => "Float64",
-                VarType::Int32 => "Int32",
-                VarType::Boolean => "Boolean",
-                VarType::Enumeration => "Enumeration",
-            };
+            let elem = v.var_type.fmi3_element();
             x.empty(elem, &a);
         }
         x.end("ModelVariables");

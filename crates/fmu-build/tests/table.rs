@@ -372,7 +372,7 @@ fn fmi2_xml_structure() {
     assert_eq!(attr(en, "declaredType"), Some("TendonModel"));
     assert_eq!(attr(en, "start"), Some("1"));
     assert!(
-        xml.contains(r#"<Real unit="m" min="0" nominal="0.1" start="0.14145"/>"#),
+        xml.contains(r#"<Real unit="m" min="0" max="1e30" nominal="0.1" start="0.14145"/>"#),
         "{xml}"
     );
     // InitialUnknowns lists exactly the outputs (all initial="calculated").

@@ -3,37 +3,10 @@
 //! to check every get/set (known value reference, right type, causality allowed in
 //! the current state, finite, within min/max) before the model sees the value.
 
-/// Data type of a variable as seen through the FMI API.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum VarType {
-    /// FMI 2 `Real` / FMI 3 `Float64`.
-    Float64,
-    /// FMI 2 `Integer` / FMI 3 `Int32`.
-    Int32,
-    /// FMI 2 `Boolean` / FMI 3 `Boolean`.
-    Boolean,
-    /// FMI 2 `Enumeration` (get/set through `fmi2*Integer`) / FMI 3 `Enumeration`
-    /// (get/set through `fmi3*Int64`).
-    Enumeration,
-}
-
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Causality {
-    Independent,
-    Parameter,
-    Input,
-    Output,
-    Local,
-}
-
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Variability {
-    Constant,
-    Fixed,
-    Tunable,
-    Discrete,
-    Continuous,
-}
+/// The FMI variable vocabulary: one definition for the workspace (fmi-import's).
+/// The export layer supports the types Float64, Int32, Boolean and Enumeration (the
+/// table generator refuses the others).
+pub use fmi_import::types::{Causality, VarType, Variability};
 
 /// One row of the variable table.
 #[derive(Debug, Clone, Copy)]
