@@ -26,6 +26,10 @@
       <Item name="elastic" value="1" description="Elastic tendon: LM follows the evolution law (3.38)"/>
       <Item name="rigid" value="2" description="Rigid tendon: LT = LTs, dLT/dt = 0 (the classical assumption)"/>
     </EnumerationType>
+    <EnumerationType name="ActivationDynamics" description="Where the activation comes from">
+      <Item name="none" value="1" description="The activation input is the activation"/>
+      <Item name="firstOrder" value="2" description="First-order activation dynamics from the excitation input (Thelen 2003, Winters 1995)"/>
+    </EnumerationType>
   </TypeDefinitions>
   <LogCategories>
     <Category name="logStatusError" description="Errors: refused calls, illegal values, illegal call sequences"/>
@@ -39,9 +43,11 @@
     <Float64 name="totalLength" valueReference="1" description="Musculotendon length L = LM + LT at the start of the communication step" causality="input" variability="continuous" unit="m" min="0" max="1e30" nominal="0.1" start="0.14145"/>
     <Float64 name="totalLengthRate" valueReference="2" description="dL/dt; within a step L(t) = totalLength + totalLengthRate (t - t_k)" causality="input" variability="continuous" unit="m/s" min="-1e30" max="1e30" nominal="0.1" start="0"/>
     <Float64 name="activation" valueReference="3" description="Muscle activation a in [0, 1]" causality="input" variability="continuous" unit="1" min="0" max="1" start="0"/>
+    <Float64 name="excitation" valueReference="4" description="Neural excitation u in [0, 1]: drives the activation when activationDynamics = firstOrder (held constant within a step); ignored otherwise" causality="input" variability="continuous" unit="1" min="0" max="1" start="0"/>
     <Float64 name="tendonForce" valueReference="10" description="Tendon force FT (4.6); in rigid mode FT = max(0, FPE + tau)" causality="output" variability="continuous" initial="calculated" unit="N" nominal="100"/>
     <Float64 name="muscleLength" valueReference="11" description="Muscle (fibre) length LM" causality="output" variability="continuous" initial="calculated" unit="m" nominal="0.1"/>
     <Float64 name="tendonLength" valueReference="12" description="Tendon length LT = L - LM" causality="output" variability="continuous" initial="calculated" unit="m" nominal="0.01"/>
+    <Float64 name="muscleActivation" valueReference="13" description="The activation in force: the activation input (activationDynamics = none) or the activation state a (firstOrder), da/dt = (u - a)/tau(a, u)" causality="output" variability="continuous" initial="calculated" unit="1"/>
     <Float64 name="muscleVelocity" valueReference="20" description="dLM/dt (3.38)" causality="local" variability="continuous" initial="calculated" unit="m/s"/>
     <Float64 name="tendonVelocity" valueReference="21" description="dLT/dt = dL/dt - dLM/dt" causality="local" variability="continuous" initial="calculated" unit="m/s"/>
     <Float64 name="activeForce" valueReference="22" description="Clutch force FM (3.26)" causality="local" variability="continuous" initial="calculated" unit="N"/>
@@ -49,6 +55,7 @@
     <Float64 name="dampingForce" valueReference="24" description="Damper force FD = FT - FPE - FM" causality="local" variability="continuous" initial="calculated" unit="N"/>
     <Enumeration name="tendonModel" valueReference="100" description="1 = elastic tendon (evolution law), 2 = rigid tendon" causality="parameter" variability="fixed" initial="exact" declaredType="TendonModel" min="1" max="2" start="1"/>
     <Float64 name="relativeTolerance" valueReference="101" description="Integrator tolerance: local error of LM &lt;= relativeTolerance * (LT0 - LTs), i.e. relative to the tendon force; if not set, the master&apos;s experiment tolerance is used when given" causality="parameter" variability="fixed" initial="exact" unit="1" min="1e-14" max="0.1" start="1e-6"/>
+    <Enumeration name="activationDynamics" valueReference="102" description="1 = none (the activation input is used), 2 = firstOrder (activation dynamics from the excitation)" causality="parameter" variability="fixed" initial="exact" declaredType="ActivationDynamics" min="1" max="2" start="1"/>
     <Float64 name="maxIsometricForce" valueReference="110" description="F0: maximum isometric force (&gt; 0)" causality="parameter" variability="fixed" initial="exact" unit="N" min="0.001" max="10000000" start="289"/>
     <Float64 name="optimalMuscleLength" valueReference="111" description="LMopt: optimal muscle fibre length (&gt; 0)" causality="parameter" variability="fixed" initial="exact" unit="m" min="0.0001" max="10" start="0.123"/>
     <Float64 name="tendonSlackLength" valueReference="112" description="LTs: tendon slack length (&gt; 0)" causality="parameter" variability="fixed" initial="exact" unit="m" min="0.0001" max="10" start="0.01845"/>
@@ -60,13 +67,17 @@
     <Float64 name="forceLengthWidth" valueReference="118" description="sigma: width of the Gaussian force-length curve (&gt; 0)" causality="parameter" variability="fixed" initial="exact" unit="m" min="1e-5" max="10" start="0.025125"/>
     <Float64 name="passiveC1" valueReference="119" description="C1: Holzapfel parallel-element energy scale (&gt;= 0), FPE = 2 C1 lambda/LMopt (lambda^2-1) exp(C2 (lambda^2-1)^2)" causality="parameter" variability="fixed" initial="exact" unit="J" min="0" max="10000" start="2.01937"/>
     <Float64 name="passiveC2" valueReference="120" description="C2: Holzapfel parallel-element exponent (&gt;= 0)" causality="parameter" variability="fixed" initial="exact" unit="1" min="0" max="10000" start="0.531673"/>
+    <Float64 name="activationTimeConstant" valueReference="121" description="tau_act: activation time constant, tau = tau_act (0.5 + 1.5 a) while u &gt; a (Thelen 2003; OpenSim&apos;s default)" causality="parameter" variability="fixed" initial="exact" unit="s" min="0.0001" max="10" start="0.01"/>
+    <Float64 name="deactivationTimeConstant" valueReference="122" description="tau_deact: deactivation time constant, tau = tau_deact / (0.5 + 1.5 a) while u &lt;= a (Thelen 2003; OpenSim&apos;s default)" causality="parameter" variability="fixed" initial="exact" unit="s" min="0.0001" max="10" start="0.04"/>
   </ModelVariables>
   <ModelStructure>
     <Output valueReference="10" dependencies="1 2 3"/>
     <Output valueReference="11" dependencies="1"/>
     <Output valueReference="12" dependencies="1"/>
+    <Output valueReference="13" dependencies="3"/>
     <InitialUnknown valueReference="10"/>
     <InitialUnknown valueReference="11"/>
     <InitialUnknown valueReference="12"/>
+    <InitialUnknown valueReference="13"/>
   </ModelStructure>
 </fmiModelDescription>

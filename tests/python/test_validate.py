@@ -15,7 +15,9 @@ BIN = Path(sys.executable).parent
 # docs/model.md section 3: the fixed names masters and scripts rely on
 INTERFACE = {
     "totalLength": "input", "totalLengthRate": "input", "activation": "input",
+    "excitation": "input",
     "tendonForce": "output", "muscleLength": "output", "tendonLength": "output",
+    "muscleActivation": "output",
     "muscleVelocity": "local", "tendonVelocity": "local", "activeForce": "local",
     "passiveForce": "local", "dampingForce": "local",
     "tendonModel": "parameter", "relativeTolerance": "parameter",
@@ -24,6 +26,8 @@ INTERFACE = {
     "tendonShapeFactor": "parameter", "maxContractionVelocity": "parameter",
     "hillCurvature": "parameter", "forceLengthCenter": "parameter",
     "forceLengthWidth": "parameter", "passiveC1": "parameter", "passiveC2": "parameter",
+    "activationDynamics": "parameter", "activationTimeConstant": "parameter",
+    "deactivationTimeConstant": "parameter",
 }
 
 
@@ -63,7 +67,7 @@ def test_interface(fmu_path):
     assert md.coSimulation.canSerializeFMUstate
     # tendonForce depends directly on totalLength (docs/model.md section 3)
     outputs = {u.variable.name: u for u in md.outputs}
-    assert set(outputs) == {"tendonForce", "muscleLength", "tendonLength"}
+    assert set(outputs) == {"tendonForce", "muscleLength", "tendonLength", "muscleActivation"}
     deps = outputs["tendonForce"].dependencies
     assert deps is not None, "tendonForce declares no dependencies"
     assert "totalLength" in {d.name for d in deps}, [d.name for d in deps]

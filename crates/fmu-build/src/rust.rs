@@ -135,7 +135,7 @@ impl ModelTable {
                 let _ = writeln!(o, "    }}");
             }
             let _ = writeln!(o, "}}\n");
-            for e in &self.enumerations {
+            for e in self.enumerations.iter().filter(|e| e.rust.is_none()) {
                 self.enum_type(&mut o, e);
             }
         }
@@ -258,6 +258,15 @@ impl ModelTable {
         );
     }
 
+    /// The Rust type of an Enumeration variable: the table's `rust` path or the
+    /// generated enum.
+    fn enum_rust(&self, v: &Variable) -> String {
+        let declared = v.declared_type.clone().unwrap_or_default();
+        self.enumeration(&declared)
+            .and_then(|e| e.rust.clone())
+            .unwrap_or(declared)
+    }
+
     /// The place expression of a bound variable, e.g. `self.params.f0`.
     fn place(v: &Variable) -> Option<String> {
         v.bind.as_ref().map(|b| format!("self.{b}"))
@@ -306,7 +315,7 @@ impl ModelTable {
                 VarType::Boolean => format!("{}", s != 0.0),
                 VarType::Enumeration => format!(
                     "{}::from_i64({}).unwrap_or_default()",
-                    v.declared_type.clone().unwrap_or_default(),
+                    self.enum_rust(v),
                     s as i64
                 ),
                 // Float64 (the table refuses the types the export layer lacks)
@@ -330,7 +339,7 @@ impl ModelTable {
                     (true, VarType::Enumeration) => format!("{k} => Some({p}.value()),"),
                     (false, VarType::Enumeration) => format!(
                         "{k} => match {}::from_i64(value) {{\n                Some(x) => {p} = x,\n                None => return false,\n            }},",
-                        v.declared_type.clone().unwrap_or_default()
+                        self.enum_rust(v)
                     ),
                     (true, VarType::Int32) => format!("{k} => Some(i64::from({p})),"),
                     (false, VarType::Int32) => format!(
@@ -420,7 +429,7 @@ impl ModelTable {
                 _ if is_tol(v) => format!("{p} = r.get({n:?})?;"),
                 VarType::Enumeration => format!(
                     "{p} = {}::from_i64(::fmu_export::check_loaded_int::<Self>({k}, i64::from(r.u8({n:?})?))?).unwrap_or_default();",
-                    v.declared_type.clone().unwrap_or_default()
+                    self.enum_rust(v)
                 ),
                 VarType::Int32 => format!(
                     "{p} = ::fmu_export::check_loaded_int::<Self>({k}, r.i64({n:?})?)? as i32;"

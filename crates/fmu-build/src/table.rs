@@ -217,6 +217,9 @@ pub struct Enumeration {
     pub name: String,
     pub description: Option<String>,
     pub items: Vec<EnumItem>,
+    /// A Rust enum the model already has (a path, e.g. `muscle_unit::Tendon`, with
+    /// `from_i64`/`value`) instead of a generated one.
+    pub rust: Option<String>,
 }
 
 #[derive(Debug, Clone, Deserialize)]

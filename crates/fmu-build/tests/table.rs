@@ -90,7 +90,7 @@ fn minimal_table_is_valid() {
 fn hill_muscle_table_is_valid() {
     let t = hill_muscle();
     assert_eq!(t.model_identifier(), "HillMuscle");
-    assert_eq!(t.variables.len(), 25);
+    assert_eq!(t.variables.len(), 30);
 }
 
 #[test]
@@ -212,19 +212,20 @@ fn fmi2_indices_are_one_based_positions() {
     assert_eq!(t.fmi2_index("time"), Some(1));
     assert_eq!(t.fmi2_index("totalLength"), Some(2));
     assert_eq!(t.fmi2_index("activation"), Some(4));
+    assert_eq!(t.fmi2_index("excitation"), Some(5));
     let ft = t.variable("tendonForce").unwrap();
     assert_eq!(t.fmi2_dependencies(ft).as_deref(), Some("2 3 4"));
     assert_eq!(t.fmi3_dependencies(ft).as_deref(), Some("1 2 3"));
     let xml = t.fmi2_model_description();
     assert!(
-        xml.contains(r#"<Unknown index="5" dependencies="2 3 4"/>"#),
+        xml.contains(r#"<Unknown index="6" dependencies="2 3 4"/>"#),
         "{xml}"
     );
     assert!(
-        xml.contains(r#"<Unknown index="6" dependencies="2"/>"#),
+        xml.contains(r#"<Unknown index="7" dependencies="2"/>"#),
         "{xml}"
     );
-    assert!(xml.contains(r#"<!-- index 5 -->"#));
+    assert!(xml.contains(r#"<!-- index 6 -->"#));
 }
 
 #[test]
@@ -377,10 +378,10 @@ fn fmi2_xml_structure() {
     );
     // InitialUnknowns lists exactly the outputs (all initial="calculated").
     let unknowns: Vec<_> = els.iter().filter(|e| e.0 == "Unknown").collect();
-    assert_eq!(unknowns.len(), 6);
+    assert_eq!(unknowns.len(), 8);
     let idx: Vec<_> = unknowns.iter().map(|e| attr(e, "index").unwrap()).collect();
-    assert_eq!(idx, ["5", "6", "7", "5", "6", "7"]);
-    assert_eq!(attr(unknowns[3], "dependencies"), None);
+    assert_eq!(idx, ["6", "7", "8", "9", "6", "7", "8", "9"]);
+    assert_eq!(attr(unknowns[4], "dependencies"), None);
 }
 
 #[test]
@@ -400,7 +401,7 @@ fn fmi3_xml_structure() {
     assert_eq!(attr(cs, "hasEventMode"), Some("false"));
     let et = els.iter().find(|e| e.0 == "EnumerationType").unwrap();
     assert_eq!(attr(et, "name"), Some("TendonModel"));
-    assert_eq!(els.iter().filter(|e| e.0 == "Item").count(), 2);
+    assert_eq!(els.iter().filter(|e| e.0 == "Item").count(), 4);
     let vars: Vec<_> = els
         .iter()
         .filter(|e| {
@@ -418,7 +419,7 @@ fn fmi3_xml_structure() {
         1
     );
     let outputs: Vec<_> = els.iter().filter(|e| e.0 == "Output").collect();
-    assert_eq!(outputs.len(), 3);
+    assert_eq!(outputs.len(), 4);
     assert_eq!(attr(outputs[0], "valueReference"), Some("10"));
     assert_eq!(attr(outputs[0], "dependencies"), Some("1 2 3"));
     assert_eq!(attr(outputs[1], "dependencies"), Some("1"));
@@ -427,7 +428,7 @@ fn fmi3_xml_structure() {
         .filter(|e| e.0 == "InitialUnknown")
         .map(|e| attr(e, "valueReference").unwrap())
         .collect();
-    assert_eq!(iu, ["10", "11", "12"]);
+    assert_eq!(iu, ["10", "11", "12", "13"]);
 }
 
 #[test]

@@ -1,0 +1,327 @@
+//! One musculotendon unit as the FMUs advance it: the inputs with their hold within a
+//! communication step, the state (muscle length LM with the elastic tendon, and the
+//! activation a with first-order activation dynamics), one step of the stiff solver,
+//! and the outputs. The HillMuscle FMU is one unit; the muscle-set FMU is many. No FMI
+//! here: the FMUs bind their variables to these fields in their tables.
+//!
+//! Input hold (docs/model.md §3): during a step from t_k, `L(t) = totalLength +
+//! totalLengthRate (t - t_k)`, the activation input (mode none) or the excitation
+//! (mode firstOrder) is constant; after the step `totalLength` reads back as the
+//! extrapolated `L(t_k + h)` until the master sets it again.
+#![forbid(unsafe_code)]
+
+use fmu_export::Integration;
+use hill_physics::{
+    equilibrium_muscle_length, rigid_regions, rigid_state, tendon_stiffness, Kernel, MuscleState,
+    ParamError, Params, Regions, LENGTH_LIMIT,
+};
+use stiff_ode::{integrate, Options, SolverError};
+
+mod activation;
+mod ode;
+
+pub use activation::{activation_rate, ActivationParams};
+use ode::{ActivationOde, ElasticActivationOde, ElasticOde};
+
+/// Which tendon law is in force (`tendonModel`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Tendon {
+    /// LM follows the evolution law (3.38).
+    #[default]
+    Elastic = 1,
+    /// LT = LTs, dLT/dt = 0 (the classical assumption).
+    Rigid = 2,
+}
+
+/// Where the activation comes from (`activationDynamics`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum ActivationDynamics {
+    /// The `activation` input is the activation.
+    #[default]
+    None = 1,
+    /// da/dt from the `excitation` input (Thelen 2003 / Winters 1995).
+    FirstOrder = 2,
+}
+
+macro_rules! fmi_enum {
+    ($t:ty { $($v:literal => $item:ident),* }) => {
+        impl $t {
+            /// The item of an FMI value, if it is one.
+            pub const fn from_i64(v: i64) -> Option<Self> {
+                match v {
+                    $($v => Some(Self::$item),)*
+                    _ => None,
+                }
+            }
+            /// The FMI value of the item.
+            pub const fn value(self) -> i64 {
+                self as i64
+            }
+        }
+    };
+}
+fmi_enum!(Tendon { 1 => Elastic, 2 => Rigid });
+fmi_enum!(ActivationDynamics { 1 => None, 2 => FirstOrder });
+
+/// Why a step could not be taken (the unit is then unchanged).
+#[derive(Debug, Clone, PartialEq)]
+pub enum StepError {
+    /// The length input would leave |L| <= LENGTH_LIMIT within the step.
+    Length { l_end: f64 },
+    /// The integrator failed.
+    Integration(SolverError),
+}
+
+/// One musculotendon unit: plain data, so `Clone` is a snapshot.
+#[derive(Debug, Clone, Default)]
+pub struct Unit {
+    pub params: Params,
+    /// Precomputed constants of `params` ([`Unit::refresh`] after a change).
+    pub kernel: Kernel,
+    pub tendon: Tendon,
+    pub activation: ActivationParams,
+    /// Inputs at the current communication point.
+    pub l: f64,
+    pub l_dot: f64,
+    /// The `activation` input (used when `activation.mode` is None).
+    pub a_input: f64,
+    /// The `excitation` input (used when `activation.mode` is FirstOrder).
+    pub u: f64,
+    /// Where dL/dt comes from (docs/model.md §1 "Rigid-tendon mode"): `totalLengthRate`
+    /// or an FMI 2 input derivative was set (true), or the master only ever set
+    /// `totalLength` (false): then rigid mode takes the backward difference of
+    /// `totalLength` between communication points and elastic mode holds L constant
+    /// within a step (zero-order hold).
+    pub rate_given: bool,
+    /// L at the start of the last step and that step's length (for the backward
+    /// difference when `rate_given` is false); h_last = 0 before the first step.
+    pub l_step_start: f64,
+    pub h_last: f64,
+    /// Muscle length state (elastic tendon).
+    pub lm: f64,
+    /// Activation state (first-order activation dynamics).
+    pub act: f64,
+    pub initialized: bool,
+    pub integration: Integration,
+    /// Outputs and locals (recomputed by [`Unit::update_outputs`]).
+    pub out: MuscleState,
+    /// The activation in force (`muscleActivation`).
+    pub out_activation: f64,
+}
+
+impl Unit {
+    /// Recomputes what depends on the parameters only.
+    pub fn refresh(&mut self) {
+        self.kernel = Kernel::new(&self.params);
+    }
+
+    /// Absolute error allowed on LM per step. FT's sensitivity to LM is the tendon
+    /// stiffness (~1e6 N/m at F0), so an error budget relative to LMopt would allow
+    /// ~1e-3 F0 of force error at rtol 1e-6; the budget is instead relative to the
+    /// tendon's stretch at F0, LT0 - LTs (docs/solver.md, "tolerance scaling").
+    pub fn lm_tolerance(&self, rtol: f64) -> f64 {
+        rtol * (self.params.lt0() - self.params.lts)
+    }
+
+    /// dL/dt used by the rigid-mode force law.
+    pub fn rigid_rate(&self) -> f64 {
+        if self.rate_given {
+            self.l_dot
+        } else if self.h_last > 0.0 {
+            (self.l - self.l_step_start) / self.h_last
+        } else {
+            0.0
+        }
+    }
+
+    /// The activation in force now: the input, or the state (its steady state u before
+    /// initialisation).
+    pub fn current_activation(&self) -> f64 {
+        match self.activation.mode {
+            ActivationDynamics::None => self.a_input,
+            ActivationDynamics::FirstOrder if self.initialized => self.act,
+            ActivationDynamics::FirstOrder => self.u,
+        }
+    }
+
+    /// The muscle length in force now: the state after initialisation, the static
+    /// equilibrium of the current inputs before.
+    pub fn current_lm(&self) -> f64 {
+        if self.initialized {
+            self.lm
+        } else {
+            equilibrium_muscle_length(&self.params, self.l, self.current_activation())
+        }
+    }
+
+    pub fn update_outputs(&mut self) {
+        let a = self.current_activation();
+        self.out_activation = a;
+        self.out = match self.tendon {
+            Tendon::Elastic => {
+                self.kernel
+                    .elastic_state(&self.params, self.current_lm(), self.l, self.l_dot, a)
+            }
+            Tendon::Rigid => rigid_state(&self.params, self.l, self.rigid_rate(), a),
+        };
+    }
+
+    /// The regularised regions the unit is in now (docs/regularisation.md).
+    pub fn regions(&self) -> Regions {
+        let a = self.current_activation();
+        match self.tendon {
+            Tendon::Elastic => {
+                self.kernel
+                    .elastic_regions(&self.params, self.current_lm(), self.l, a)
+            }
+            Tendon::Rigid => rigid_regions(&self.params, self.l, self.rigid_rate(), a),
+        }
+    }
+
+    /// The consistent initial state: a = u (steady state) with activation dynamics,
+    /// LM the static equilibrium of the inputs. Unchanged on error.
+    pub fn initialize(&mut self) -> Result<(), InitError> {
+        self.params.validate().map_err(InitError::Parameter)?;
+        let act = self.u;
+        let a = match self.activation.mode {
+            ActivationDynamics::None => self.a_input,
+            ActivationDynamics::FirstOrder => act,
+        };
+        let lm = equilibrium_muscle_length(&self.params, self.l, a);
+        if !lm.is_finite() {
+            return Err(InitError::NoEquilibrium { l: self.l, a });
+        }
+        self.act = act;
+        self.lm = lm;
+        self.initialized = true;
+        self.integration.solver = Default::default();
+        self.l_step_start = self.l;
+        self.h_last = 0.0;
+        Ok(())
+    }
+
+    /// Advances from `t` to `t + h`; `rtol` is the tolerance in force. Integrates when
+    /// there is a state (elastic tendon, or activation dynamics). On `Err` the unit
+    /// may be partly updated: the caller restores its snapshot (the FMU layer does).
+    pub fn step(&mut self, t: f64, h: f64, rtol: f64) -> Result<bool, StepError> {
+        let l_start = self.l;
+        let l_dot = if self.rate_given { self.l_dot } else { 0.0 };
+        let l_end = l_start + l_dot * h;
+        if !l_end.is_finite() || l_end.abs() > LENGTH_LIMIT {
+            return Err(StepError::Length { l_end });
+        }
+        let mut solver = self.integration.solver;
+        let stats = match (self.tendon, self.activation.mode) {
+            (Tendon::Elastic, ActivationDynamics::None) => {
+                let opts = Options::new(0.0, self.lm_tolerance(rtol));
+                let mut sys = ElasticOde {
+                    k: self.kernel,
+                    t0: t,
+                    l0: l_start,
+                    l_dot,
+                    a: self.a_input,
+                };
+                let mut y = [self.lm];
+                let s = integrate(&mut sys, &mut solver, &opts, t, t + h, &mut y)
+                    .map_err(StepError::Integration)?;
+                self.lm = y[0];
+                Some(s)
+            }
+            (Tendon::Elastic, ActivationDynamics::FirstOrder) => {
+                // One error budget for the pair, scaled per component: LM by the
+                // tendon stretch at F0 (as above), a by 1 (it lives in [0, 1]).
+                let scale = self.lm_tolerance(1.0);
+                let opts = Options::new(0.0, rtol);
+                let mut sys = ElasticActivationOde {
+                    k: self.kernel,
+                    act: self.activation,
+                    t0: t,
+                    l0: l_start,
+                    l_dot,
+                    u: self.u,
+                    scale,
+                };
+                let mut y = [self.lm / scale, self.act];
+                let s = integrate(&mut sys, &mut solver, &opts, t, t + h, &mut y)
+                    .map_err(StepError::Integration)?;
+                self.lm = y[0] * scale;
+                self.act = y[1];
+                Some(s)
+            }
+            (Tendon::Rigid, ActivationDynamics::FirstOrder) => {
+                let opts = Options::new(0.0, rtol);
+                let mut sys = ActivationOde {
+                    act: self.activation,
+                    u: self.u,
+                };
+                let mut y = [self.act];
+                let s = integrate(&mut sys, &mut solver, &opts, t, t + h, &mut y)
+                    .map_err(StepError::Integration)?;
+                self.act = y[0];
+                Some(s)
+            }
+            (Tendon::Rigid, ActivationDynamics::None) => None,
+        };
+        if let Some(s) = stats {
+            self.integration.record(solver, s);
+        }
+        self.l_step_start = l_start;
+        self.h_last = h;
+        self.l = l_end;
+        Ok(stats.is_some())
+    }
+
+    /// dFT/dt at the current point (the output derivative of tendonForce).
+    pub fn tendon_force_rate(&self) -> f64 {
+        let s = self.out;
+        match self.tendon {
+            // dFT/dt = dFT/dLT * dLT/dt (4.6); zero while slack.
+            Tendon::Elastic => tendon_stiffness(&self.params, s.lt) * s.lt_dot,
+            // Rigid: FT(L(t)) with the rate held, differentiated centrally in time.
+            Tendon::Rigid => {
+                let v = self.rigid_rate();
+                let a = self.current_activation();
+                let dt = 1e-6;
+                let plus = rigid_state(&self.params, self.l + v * dt, v, a).ft;
+                let minus = rigid_state(&self.params, self.l - v * dt, v, a).ft;
+                (plus - minus) / (2.0 * dt)
+            }
+        }
+    }
+}
+
+/// Why a unit could not be initialised.
+#[derive(Debug, Clone, PartialEq)]
+pub enum InitError {
+    Parameter(ParamError),
+    NoEquilibrium { l: f64, a: f64 },
+}
+
+impl std::fmt::Display for InitError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            InitError::Parameter(e) => {
+                write!(f, "parameter '{}' = {}: {}", e.name, e.value, e.reason)
+            }
+            InitError::NoEquilibrium { l, a } => write!(
+                f,
+                "no finite static equilibrium for totalLength = {l}, activation = {a}"
+            ),
+        }
+    }
+}
+
+impl std::fmt::Display for StepError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            StepError::Length { l_end } => write!(
+                f,
+                "totalLength would reach {l_end:e} m (limit {LENGTH_LIMIT:e} m)"
+            ),
+            StepError::Integration(e) => write!(f, "{e}"),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests;

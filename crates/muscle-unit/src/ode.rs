@@ -1,0 +1,114 @@
+//! The ODEs of one communication step, with L(t) = l0 + l_dot (t - t0) and the
+//! activation input or the excitation held. RHS and Jacobian come from the
+//! precomputed [`Kernel`] (same laws as `muscle_velocity`, fewer transcendental calls;
+//! docs/performance.md), the Jacobian from the same evaluation as the RHS.
+
+use hill_physics::Kernel;
+use stiff_ode::OdeSystem;
+
+use crate::activation::{activation_rate, ActivationParams};
+
+/// dLM/dt = f(t, LM) by (3.38), the activation held.
+pub(crate) struct ElasticOde {
+    pub k: Kernel,
+    pub t0: f64,
+    pub l0: f64,
+    pub l_dot: f64,
+    pub a: f64,
+}
+
+impl ElasticOde {
+    fn l(&self, t: f64) -> f64 {
+        self.l0 + self.l_dot * (t - self.t0)
+    }
+}
+
+impl OdeSystem<1> for ElasticOde {
+    // The Jacobian is analytic.
+    const JACOBIAN_RHS_EVALS: u64 = 0;
+
+    fn rhs(&mut self, t: f64, y: &[f64; 1]) -> [f64; 1] {
+        [self.k.velocity(y[0], self.l(t), self.a)]
+    }
+
+    fn jacobian(&mut self, t: f64, y: &[f64; 1]) -> ([[f64; 1]; 1], [f64; 1]) {
+        let (_, d_lm, d_l) = self.k.velocity_and_partials(y[0], self.l(t), self.a);
+        ([[d_lm]], [d_l * self.l_dot])
+    }
+
+    fn rhs_and_jacobian(&mut self, t: f64, y: &[f64; 1]) -> ([f64; 1], [[f64; 1]; 1], [f64; 1]) {
+        let (v, d_lm, d_l) = self.k.velocity_and_partials(y[0], self.l(t), self.a);
+        ([v], [[d_lm]], [d_l * self.l_dot])
+    }
+}
+
+/// da/dt alone (rigid tendon with activation dynamics), the excitation held.
+pub(crate) struct ActivationOde {
+    pub act: ActivationParams,
+    pub u: f64,
+}
+
+impl OdeSystem<1> for ActivationOde {
+    const JACOBIAN_RHS_EVALS: u64 = 0;
+
+    fn rhs(&mut self, _t: f64, y: &[f64; 1]) -> [f64; 1] {
+        [activation_rate(&self.act, y[0], self.u).0]
+    }
+
+    fn jacobian(&mut self, _t: f64, y: &[f64; 1]) -> ([[f64; 1]; 1], [f64; 1]) {
+        ([[activation_rate(&self.act, y[0], self.u).1]], [0.0])
+    }
+}
+
+/// (LM / scale, a): the evolution law driven by the activation state, and da/dt.
+/// LM is scaled by the tendon stretch at F0 so that one absolute tolerance suits both
+/// components. The column of d(dLM/dt)/da is a forward difference (one more law
+/// evaluation per Jacobian); the rest is analytic.
+pub(crate) struct ElasticActivationOde {
+    pub k: Kernel,
+    pub act: ActivationParams,
+    pub t0: f64,
+    pub l0: f64,
+    pub l_dot: f64,
+    pub u: f64,
+    pub scale: f64,
+}
+
+impl ElasticActivationOde {
+    fn l(&self, t: f64) -> f64 {
+        self.l0 + self.l_dot * (t - self.t0)
+    }
+}
+
+impl OdeSystem<2> for ElasticActivationOde {
+    const JACOBIAN_RHS_EVALS: u64 = 1;
+
+    fn rhs(&mut self, t: f64, y: &[f64; 2]) -> [f64; 2] {
+        let lm = y[0] * self.scale;
+        [
+            self.k.velocity(lm, self.l(t), y[1]) / self.scale,
+            activation_rate(&self.act, y[1], self.u).0,
+        ]
+    }
+
+    fn jacobian(&mut self, t: f64, y: &[f64; 2]) -> ([[f64; 2]; 2], [f64; 2]) {
+        let (_, j, ft) = self.rhs_and_jacobian(t, y);
+        (j, ft)
+    }
+
+    fn rhs_and_jacobian(&mut self, t: f64, y: &[f64; 2]) -> ([f64; 2], [[f64; 2]; 2], [f64; 2]) {
+        let lm = y[0] * self.scale;
+        let l = self.l(t);
+        let a = y[1];
+        let (v, d_lm, d_l) = self.k.velocity_and_partials(lm, l, a);
+        // the activation column by a forward difference inside [0, 1]
+        let da = if a < 0.5 { 1e-7 } else { -1e-7 };
+        let d_a = (self.k.velocity(lm, l, a + da) - v) / da;
+        let (fa, dfa) = activation_rate(&self.act, a, self.u);
+        (
+            [v / self.scale, fa],
+            [[d_lm, d_a / self.scale], [0.0, dfa]],
+            [d_l * self.l_dot / self.scale, 0.0],
+        )
+    }
+}
