@@ -72,3 +72,52 @@ def reference_for(name: str, path: str):
     key = (name, p)
     _cases[key] = (p, sched, tm)
     return p, sched, tm, _ref(name, p, tm)
+
+
+# --- activation dynamics (activationDynamics = 2, docs/model.md section 1) -------------
+
+# (activationTimeConstant, deactivationTimeConstant) of the case with non-default values
+OTHER_TIME_CONSTANTS = {"activationTimeConstant": 0.005, "deactivationTimeConstant": 0.08}
+
+ACTIVATION_CASES = ["ad_twitch", "ad_twitch_h10ms", "ad_sine_steps", "ad_sine_steps_tau",
+                    "ad_random0", "ad_random3"]
+
+
+def activation_case(name: str, path: str) -> Tuple[R.Params, R.Schedule]:
+    """(params, schedule) of a named scenario with activation dynamics; the tendon
+    model is chosen by the test (both are run)."""
+    return activation_case_from(name, base_params(path))
+
+
+def activation_case_from(name: str, p0: R.Params) -> Tuple[R.Params, R.Schedule]:
+    """activation_case with the base parameters p0 given (no FMU needed)."""
+    if name in ("ad_twitch", "ad_twitch_h10ms"):
+        p = p0.with_(LTs=0.5 * p0.LMopt)  # docs/model.md section 4
+        return p, R.excitation_twitch(p, h=1e-3 if name == "ad_twitch" else 1e-2)
+    if name == "ad_sine_steps":
+        return p0, R.sine_excitation_steps(p0)
+    if name == "ad_sine_steps_tau":
+        p = p0.with_(tau_act=OTHER_TIME_CONSTANTS["activationTimeConstant"],
+                     tau_deact=OTHER_TIME_CONSTANTS["deactivationTimeConstant"])
+        return p, R.sine_excitation_steps(p, t_stop=0.6)
+    if name.startswith("ad_random"):
+        # the random parameter sets of the mode-1 suite; their activation levels
+        # (1 / 0.3 / 0.6 / 0.1, 0.1 s each, from rest) become the excitation
+        p = R.random_params(int(name[len("ad_random"):]), p0)
+        s = R.activation_pattern(p)
+        return p, R.Schedule(s.times, s.L, s.Ldot, s.a, init=s.init, u=s.a.copy(), init_u=0.0)
+    raise KeyError(name)
+
+
+_activation_refs: Dict = {}
+
+
+def activation_reference_for(name: str, path: str, tendon_model: int):
+    """(params, schedule, reference outputs) with activationDynamics = 2, cached
+    across FMU versions and tolerances."""
+    p, sched = activation_case(name, path)
+    key = (name, p, tendon_model)
+    if key not in _activation_refs:
+        _activation_refs[key] = R.simulate(p, sched, tendon_model=tendon_model,
+                                           activation_dynamics=R.ACTIVATION_FIRST_ORDER)
+    return p, sched, _activation_refs[key]

@@ -10,6 +10,12 @@ Within the step L(t) = L_k + Ldot_k (t - t_k) and a = a_k (docs/model.md section
 The outputs reported for t_{k+1} are those at the end of step k, with L
 extrapolated and the inputs of step k still held (what a master reads right after
 doStep, before it sets new inputs).
+
+Activation dynamics (docs/model.md section 1, "Activation dynamics"): with
+activation_dynamics = 2 the schedule's excitation u_k is held during step k and the
+activation a is a state, da/dt = (u - a) / tau(a, u), integrated together with LM
+(elastic tendon) or alone (rigid tendon); the activation input is then ignored.
+activation_dynamics = 1 (the default) is the model above, unchanged.
 """
 
 from __future__ import annotations
@@ -36,6 +42,16 @@ PARAM_NAMES = {
     "passiveC1": "C1",
     "passiveC2": "C2",
 }
+
+# Parameters of the activation dynamics (docs/model.md section 1); kept apart from
+# PARAM_NAMES so that FMUs without activation dynamics still work with Params.
+ACTIVATION_PARAM_NAMES = {
+    "activationTimeConstant": "tau_act",
+    "deactivationTimeConstant": "tau_deact",
+}
+
+ACTIVATION_NONE = 1  # activationDynamics = 1: the activation input is a
+ACTIVATION_FIRST_ORDER = 2  # activationDynamics = 2: a is a state driven by excitation
 
 OUTPUT_NAMES = (
     "tendonForce",
@@ -70,6 +86,8 @@ class Params:
     sigma: float = 0.025125
     C1: float = 1.0
     C2: float = 1.0
+    tau_act: float = 0.010  # activationTimeConstant (s)
+    tau_deact: float = 0.040  # deactivationTimeConstant (s)
 
     @classmethod
     def from_model_description(cls, md, overrides: Optional[Dict[str, float]] = None) -> "Params":
@@ -82,14 +100,28 @@ class Params:
             if v.start is None:
                 raise ValueError(f"parameter {fmu_name} has no start value")
             values[attr] = float(v.start)
+        # activation time constants: the FMU's start values where it declares them,
+        # else the defaults of docs/model.md section 1 (an FMU without activation dynamics)
+        for fmu_name, attr in ACTIVATION_PARAM_NAMES.items():
+            v = by_name.get(fmu_name)
+            if v is not None and v.start is not None:
+                values[attr] = float(v.start)
+        names = dict(PARAM_NAMES, **ACTIVATION_PARAM_NAMES)
         for fmu_name, value in (overrides or {}).items():
-            if fmu_name in PARAM_NAMES:
-                values[PARAM_NAMES[fmu_name]] = float(value)
+            if fmu_name in names:
+                values[names[fmu_name]] = float(value)
         return cls(**values)
 
     def fmu_values(self) -> Dict[str, float]:
+        """The muscle parameters of docs/model.md section 2 by FMU name (not the
+        activation time constants: see activation_values)."""
         d = asdict(self)
         return {fmu: d[attr] for fmu, attr in PARAM_NAMES.items()}
+
+    def activation_values(self) -> Dict[str, float]:
+        """activationTimeConstant and deactivationTimeConstant by FMU name."""
+        d = asdict(self)
+        return {fmu: d[attr] for fmu, attr in ACTIVATION_PARAM_NAMES.items()}
 
     def with_(self, **kw) -> "Params":
         return replace(self, **kw)
@@ -171,6 +203,19 @@ class Muscle:
                     tendonVelocity=0.0, activeForce=FM,
                     passiveForce=FPE, dampingForce=FD)
 
+    # --- activation dynamics (docs/model.md section 1) ---------------------------------
+    def activation_time_constant(self, a, u):
+        """tau(a, u): tau_act (0.5 + 1.5 a) when activating (u > a), else
+        tau_deact / (0.5 + 1.5 a) (Thelen 2003, after Winters 1995)."""
+        p = self.p
+        if u > a:
+            return p.tau_act * (0.5 + 1.5 * a)
+        return p.tau_deact / (0.5 + 1.5 * a)
+
+    def activation_rate(self, a, u):
+        """da/dt = (u - a) / tau(a, u)."""
+        return (u - a) / self.activation_time_constant(a, u)
+
     # --- static equilibrium ---------------------------------------------------------
     def equilibrium(self, L, a) -> float:
         """LM with dLM/dt = 0 for total length L and activation a (docs/model.md section 3).
@@ -221,6 +266,8 @@ class Schedule:
     Ldot: np.ndarray  # N values
     a: np.ndarray  # N values
     init: tuple = None  # (L, Ldot, a) set before exitInitializationMode; default: step 0's
+    u: np.ndarray = None  # N excitation values (activation dynamics); default: all 0
+    init_u: float = None  # excitation set before exitInitializationMode; default: u[0]
 
     def __post_init__(self):
         self.times = np.asarray(self.times, dtype=float)
@@ -231,6 +278,10 @@ class Schedule:
         assert len(self.L) == len(self.Ldot) == len(self.a) == n
         if self.init is None:
             self.init = (float(self.L[0]), float(self.Ldot[0]), float(self.a[0]))
+        self.u = np.zeros(n) if self.u is None else np.asarray(self.u, dtype=float)
+        assert len(self.u) == n
+        if self.init_u is None:
+            self.init_u = float(self.u[0]) if n > 0 else 0.0
 
     @property
     def n_steps(self):
@@ -242,9 +293,20 @@ class Schedule:
 
 
 def simulate(p: Params, sched: Schedule, tendon_model: int = 1, rtol: float = 1e-12,
-             atol: Optional[float] = None) -> Dict[str, np.ndarray]:
+             atol: Optional[float] = None, activation_dynamics: int = ACTIVATION_NONE,
+             atol_a: float = 1e-14) -> Dict[str, np.ndarray]:
     """Outputs at every communication point: index 0 after initialisation, index
-    k+1 at the end of step k.  Returns a dict name -> array(N+1), plus "time"."""
+    k+1 at the end of step k.  Returns a dict name -> array(N+1), plus "time".
+    "muscleActivation" is the activation in force (the held input, or the state a).
+
+    activation_dynamics = 2: a(t_0) = init_u (steady state), LM from the static
+    equilibrium at that a; in each step da/dt = (u_k - a)/tau(a, u_k), integrated with
+    LM as one system (elastic) or alone (rigid, FT from L, dL/dt and a at t_{k+1});
+    atol_a is the absolute tolerance on a."""
+    if activation_dynamics == ACTIVATION_FIRST_ORDER:
+        return _simulate_first_order(p, sched, tendon_model, rtol, atol, atol_a)
+    if activation_dynamics != ACTIVATION_NONE:
+        raise ValueError("activation_dynamics must be 1 or 2")
     m = Muscle(p)
     if atol is None:
         atol = 1e-14 * p.LMopt
@@ -278,6 +340,62 @@ def simulate(p: Params, sched: Schedule, tendon_model: int = 1, rtol: float = 1e
             put(k + 1, m.outputs_elastic(LM, sched.L_end(k), Ldk, ak))
     else:
         raise ValueError("tendon_model must be 1 or 2")
+    out["muscleActivation"] = np.concatenate([[a0], sched.a])
+    out["time"] = sched.times.copy()
+    out["min_margin"] = m.min_margin
+    return out
+
+
+def _simulate_first_order(p: Params, sched: Schedule, tendon_model: int, rtol: float,
+                          atol: Optional[float], atol_a: float) -> Dict[str, np.ndarray]:
+    """activationDynamics = 2 (docs/model.md section 1): state (LM, a) or a alone."""
+    m = Muscle(p)
+    if atol is None:
+        atol = 1e-14 * p.LMopt
+    N = sched.n_steps
+    names = OUTPUT_NAMES + ("muscleActivation",)
+    out = {name: np.empty(N + 1) for name in names}
+    L0, Ldot0, _ignored = sched.init  # the activation input is ignored in this mode
+    u0 = float(sched.init_u)
+    if not 0.0 <= u0 <= 1.0:
+        raise ValueError(f"excitation {u0} outside [0, 1]")
+    a = u0  # steady state of the activation dynamics
+
+    def put(i, d, a):
+        for name in OUTPUT_NAMES:
+            out[name][i] = d[name]
+        out["muscleActivation"][i] = a
+
+    if tendon_model == 2:
+        put(0, m.outputs_rigid(L0, Ldot0, a), a)
+    elif tendon_model == 1:
+        LM = m.equilibrium(L0, a)
+        put(0, m.outputs_elastic(LM, L0, Ldot0, a), a)
+    else:
+        raise ValueError("tendon_model must be 1 or 2")
+    for k in range(N):
+        tk, tk1 = sched.times[k], sched.times[k + 1]
+        Lk, Ldk, uk = sched.L[k], sched.Ldot[k], float(sched.u[k])
+        if not 0.0 <= uk <= 1.0:
+            raise ValueError(f"excitation {uk} outside [0, 1] in step {k}")
+        if tendon_model == 1:
+            def rhs(t, y, Lk=Lk, Ldk=Ldk, uk=uk, tk=tk):
+                return [m.velocity(y[0], Lk + Ldk * (t - tk), y[1]), m.activation_rate(y[1], uk)]
+
+            # restart at every communication point: the inputs may jump there
+            sol = solve_ivp(rhs, (tk, tk1), [LM, a], method="Radau", rtol=rtol,
+                            atol=[atol, atol_a])
+            if not sol.success:
+                raise RuntimeError(f"reference integration failed in step {k}: {sol.message}")
+            LM, a = float(sol.y[0, -1]), float(sol.y[1, -1])
+            put(k + 1, m.outputs_elastic(LM, sched.L_end(k), Ldk, a), a)
+        else:
+            sol = solve_ivp(lambda t, y, uk=uk: [m.activation_rate(y[0], uk)], (tk, tk1), [a],
+                            method="Radau", rtol=rtol, atol=atol_a)
+            if not sol.success:
+                raise RuntimeError(f"reference integration failed in step {k}: {sol.message}")
+            a = float(sol.y[0, -1])
+            put(k + 1, m.outputs_rigid(sched.L_end(k), Ldk, a), a)
     out["time"] = sched.times.copy()
     out["min_margin"] = m.min_margin
     return out
@@ -354,3 +472,30 @@ def rigid_schedule(p: Params, h: float = 1e-3, t_stop: float = 0.5) -> Schedule:
     k = np.arange(s.n_steps)
     a = np.round(np.clip(k * h / 0.25, 0, 1), 1)
     return Schedule(s.times, s.L, s.Ldot, a)
+
+
+# --- scenarios with activation dynamics (activationDynamics = 2) ----------------------
+
+def excitation_twitch(p: Params, h: float = 1e-3, t_stop: float = 0.3) -> Schedule:
+    """The twitch of docs/model.md section 4 driven through the activation dynamics:
+    L = LMopt + LTs constant, excitation u = 1 for 0.1 <= t_k < 0.13 (on the grid),
+    else 0; the activation input is left at 0 (ignored in this mode)."""
+    s = twitch(p, h=h, t_stop=t_stop)
+    return Schedule(s.times, s.L, s.Ldot, np.zeros(s.n_steps), u=s.a.copy(), init_u=0.0)
+
+
+EXCITATION_STEPS = ((0.0, 0.2), (0.1, 1.0), (0.35, 0.3), (0.55, 0.7), (0.75, 0.0))
+
+
+def sine_excitation_steps(p: Params, h: float = 1e-3, t_stop: float = 1.0,
+                          steps=EXCITATION_STEPS, a_input: float = 0.5) -> Schedule:
+    """L = LMopt + LTs + 0.05 LMopt sin(2 pi t) (FOH, as sine_foh) with excitation
+    steps (t_start, u): 0.2 from the start (so the run initialises active, a = 0.2),
+    1 from 0.1 s, 0.3 from 0.35 s, 0.7 from 0.55 s, 0 from 0.75 s.  The activation
+    input is held at a_input throughout (ignored with activationDynamics = 2)."""
+    s = sine_foh(p, a_input, h=h, t_stop=t_stop)
+    k = np.arange(s.n_steps)
+    u = np.zeros(s.n_steps)
+    for t0, level in steps:
+        u[k * h >= t0 - h * 1e-6] = level
+    return Schedule(s.times, s.L, s.Ldot, s.a, u=u, init_u=float(u[0]))
