@@ -62,6 +62,77 @@ struct Args {
     /// Take the cdylibs from DIR instead of <target>/<profile>.
     #[arg(long, value_name = "DIR")]
     lib_dir: Option<PathBuf>,
+    /// Also build a muscle-set FMU from FILE (an OpenSim .osim model or a TOML muscle
+    /// table); `Gait10dof18musc.fmu` (OpenSim's gait model) is always built.
+    #[arg(long, value_name = "FILE")]
+    muscles: Option<PathBuf>,
+    /// Model identifier of the `--muscles` FMU (default: from the file name).
+    #[arg(long, value_name = "ID", requires = "muscles")]
+    name: Option<String>,
+}
+
+/// The muscle-set FMU built by default: OpenSim's Gait10dof18musc (data/opensim/).
+const DEFAULT_SET: (&str, &str) = (
+    "data/opensim/Gait10dof18musc/subject01.osim",
+    "Gait10dof18musc",
+);
+
+/// A C identifier from a file stem (`my-leg.osim` -> `my_leg`).
+fn identifier(stem: &str) -> String {
+    let mut id: String = stem
+        .chars()
+        .map(|c| if c.is_ascii_alphanumeric() { c } else { '_' })
+        .collect();
+    if !id.starts_with(|c: char| c.is_ascii_alphabetic() || c == '_') {
+        id.insert(0, '_');
+    }
+    id
+}
+
+/// Builds the muscle-set cdylib for `file` as model `id` (the set is compiled in:
+/// its muscle count and variable table) and returns it with the set's table.
+fn build_set(
+    debug: bool,
+    no_build: bool,
+    root: &Path,
+    lib_dir: &Path,
+    file: &Path,
+    id: &str,
+) -> Result<(ModelTable, Vec<u8>, PathBuf)> {
+    let set = muscle_set::read_file(file).map_err(|e| e.to_string())?;
+    let text = muscle_set::fmu::fmu_table(&set, id)?;
+    let dir = root.join("target/muscle-sets").join(id);
+    std::fs::create_dir_all(&dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+    let table_path = dir.join(format!("{id}.toml"));
+    std::fs::write(&table_path, &text).map_err(|e| format!("{}: {e}", table_path.display()))?;
+    let table =
+        ModelTable::from_toml_str(&text, &table_path, dir.clone()).map_err(|e| e.to_string())?;
+    if !no_build {
+        let mut cmd = Command::new(cargo());
+        cmd.current_dir(root)
+            .args(["build", "--lib", "-p", "muscle-set-fmu"])
+            .env("HILLMUSCLE_MUSCLES", file)
+            .env("HILLMUSCLE_MUSCLE_SET_ID", id);
+        if !debug {
+            cmd.arg("--release");
+        }
+        eprintln!(
+            "package: running {cmd:?} for {} ({} muscles)",
+            file.display(),
+            set.muscles.len()
+        );
+        let status = cmd
+            .status()
+            .map_err(|e| format!("cannot run cargo build: {e}"))?;
+        if !status.success() {
+            return Err(format!(
+                "cargo build of the muscle set {id} failed ({status})"
+            ));
+        }
+    }
+    let lib_path = lib_dir.join("libMuscleSet.so");
+    let lib = std::fs::read(&lib_path).map_err(|e| format!("{}: {e}", lib_path.display()))?;
+    Ok((table, lib, lib_path))
 }
 
 type Result<T> = std::result::Result<T, String>;
@@ -270,7 +341,6 @@ fn run(args: Args) -> Result<()> {
 
     for m in MODELS {
         let table = ModelTable::load(&root.join(m.table)).map_err(|e| e.to_string())?;
-        let id = table.model_identifier().to_string();
         let lib_path = lib_dir.join(m.cdylib);
         let lib = std::fs::read(&lib_path).map_err(|e| {
             format!(
@@ -283,6 +353,35 @@ fn run(args: Args) -> Result<()> {
                 }
             )
         })?;
+        write_model(&table, &lib, &lib_path, &out, ztime)?;
+    }
+
+    let mut sets = vec![(root.join(DEFAULT_SET.0), DEFAULT_SET.1.to_string())];
+    if let Some(file) = &args.muscles {
+        let id = match &args.name {
+            Some(n) => n.clone(),
+            None => identifier(&file.file_stem().unwrap_or_default().to_string_lossy()),
+        };
+        sets.push((file.clone(), id));
+    }
+    for (file, id) in sets {
+        let (table, lib, lib_path) =
+            build_set(args.debug, args.no_build, root, &lib_dir, &file, &id)?;
+        write_model(&table, &lib, &lib_path, &out, ztime)?;
+    }
+    Ok(())
+}
+
+/// Zips one model's FMI 2.0 and FMI 3.0 FMUs into `out/fmi{2,3}/<id>.fmu`.
+fn write_model(
+    table: &ModelTable,
+    lib: &[u8],
+    lib_path: &Path,
+    out: &Path,
+    ztime: zip::DateTime,
+) -> Result<()> {
+    let id = table.model_identifier().to_string();
+    {
         let fragment = match table.documentation_fragment_path() {
             Some(p) => std::fs::read_to_string(&p).map_err(|e| format!("{}: {e}", p.display()))?,
             None => String::new(),
@@ -299,12 +398,12 @@ fn run(args: Args) -> Result<()> {
             let entries = vec![
                 (
                     "modelDescription.xml".to_string(),
-                    (fmi.xml)(&table).into_bytes(),
+                    (fmi.xml)(table).into_bytes(),
                     0o644,
                 ),
                 (
                     format!("binaries/{}/{id}.so", fmi.platform),
-                    lib.clone(),
+                    lib.to_vec(),
                     0o755,
                 ),
                 (

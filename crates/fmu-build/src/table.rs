@@ -626,7 +626,7 @@ impl ModelTable {
                 if b.is_empty()
                     || !b
                         .chars()
-                        .all(|ch| ch.is_ascii_alphanumeric() || ch == '_' || ch == '.')
+                        .all(|ch| ch.is_ascii_alphanumeric() || "_.[]".contains(ch))
                 {
                     bad(format!("bind {b:?} must be a field path like `params.f0`"));
                 }
@@ -775,7 +775,7 @@ impl ModelTable {
             if path.is_empty()
                 || !path
                     .chars()
-                    .all(|ch| ch.is_ascii_alphanumeric() || ch == '_' || ch == '.')
+                    .all(|ch| ch.is_ascii_alphanumeric() || "_.[]".contains(ch))
             {
                 p.push(format!(
                     "model.state: {path:?} must be a field path like `integration`"

@@ -16,6 +16,7 @@ use std::path::Path;
 pub use hill_physics::Params;
 
 mod error;
+pub mod fmu;
 pub mod osim;
 pub mod table;
 

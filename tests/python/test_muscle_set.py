@@ -1,0 +1,147 @@
+"""The muscle-set FMU (Gait10dof18musc, OpenSim's 18-muscle gait model): each muscle
+equals a single HillMuscle FMU with the same parameters, bit for bit, in both tendon
+models and both activation-dynamics modes; bad input names the muscle; the state of
+the set round-trips and a HillMuscle state is refused."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from fmpy.fmi1 import FMICallException
+from fmpy.validation import validate_fmu
+
+import hillfmu
+from conftest import FMU_DIR, VERSIONS, _require
+
+SET = "Gait10dof18musc"
+# three muscles of different shape: long-tendon plantarflexor, a knee extensor, a biarticular one
+MUSCLES = ("soleus_r", "vasti_l", "rect_fem_r")
+PARAMS = ("maxIsometricForce", "optimalMuscleLength", "tendonSlackLength",
+          "tendonStrainAtMaxForce", "tendonShapeFactor", "maxContractionVelocity",
+          "hillCurvature", "forceLengthCenter", "forceLengthWidth", "passiveC1", "passiveC2",
+          "activationTimeConstant", "deactivationTimeConstant")
+OUTS = ("tendonForce", "muscleLength", "tendonLength", "muscleActivation", "muscleVelocity",
+        "activeForce", "passiveForce", "dampingForce")
+
+
+@pytest.fixture(params=VERSIONS)
+def versions(request):
+    v = request.param
+    return (_require(FMU_DIR / v / f"{SET}.fmu"), _require(FMU_DIR / v / "HillMuscle.fmu"))
+
+
+def inputs(t, lm_opt, lts, k):
+    """A stretch around LMopt + LTs (phase-shifted per muscle) and an excitation burst."""
+    w = 2 * math.pi * 2.0
+    amp = 0.1 * lm_opt
+    l = lm_opt + lts + amp * math.sin(w * t + k)
+    ldot = amp * w * math.cos(w * t + k)
+    u = 1.0 if 0.05 <= t < 0.2 else 0.1
+    return l, ldot, u
+
+
+@pytest.mark.parametrize("tendon", [1, 2])
+@pytest.mark.parametrize("dynamics", [1, 2])
+def test_each_muscle_equals_a_single_hill_muscle(versions, tendon, dynamics):
+    set_path, single_path = versions
+    s = hillfmu.Instance(set_path)
+    singles = {m: hillfmu.Instance(single_path) for m in MUSCLES}
+    s.enter_init(tolerance=None)
+    p = {m: s.get(*[f"{m}.{n}" for n in PARAMS]) for m in MUSCLES}
+    s.set(relativeTolerance=1e-8)
+    for k, m in enumerate(MUSCLES):
+        one = singles[m]
+        one.enter_init(tolerance=None)
+        one.set(relativeTolerance=1e-8, tendonModel=tendon, activationDynamics=dynamics,
+                **{n: p[m][f"{m}.{n}"] for n in PARAMS})
+        s.set(**{f"{m}.tendonModel": tendon, f"{m}.activationDynamics": dynamics})
+        lm_opt, lts = p[m][f"{m}.optimalMuscleLength"], p[m][f"{m}.tendonSlackLength"]
+        l, ldot, u = inputs(0.0, lm_opt, lts, k)
+        one.set(totalLength=l, totalLengthRate=ldot, activation=u, excitation=u)
+        s.set(**{f"{m}.totalLength": l, f"{m}.totalLengthRate": ldot, f"{m}.activation": u,
+                 f"{m}.excitation": u})
+        one.exit_init()
+    s.exit_init()
+    h, n = 1e-3, 300
+    worst = 0.0
+    for j in range(n):
+        t = j * h
+        for k, m in enumerate(MUSCLES):
+            lm_opt, lts = p[m][f"{m}.optimalMuscleLength"], p[m][f"{m}.tendonSlackLength"]
+            l, ldot, u = inputs(t, lm_opt, lts, k)
+            singles[m].set(totalLength=l, totalLengthRate=ldot, activation=u, excitation=u)
+            s.set(**{f"{m}.totalLength": l, f"{m}.totalLengthRate": ldot,
+                     f"{m}.activation": u, f"{m}.excitation": u})
+            singles[m].do_step(t, h)
+        s.do_step(t, h)
+        for m in MUSCLES:
+            a = singles[m].get(*OUTS)
+            b = s.get(*[f"{m}.{o}" for o in OUTS])
+            for o in OUTS:
+                x, y = a[o], b[f"{m}.{o}"]
+                assert np.float64(x).tobytes() == np.float64(y).tobytes(), (m, o, t, x, y)
+                if o == "tendonForce":
+                    worst = max(worst, abs(x))
+    assert worst > 10.0, "the muscles produced force"
+    for i in [s, *singles.values()]:
+        i.free()
+
+
+def test_set_interface(versions):
+    set_path, _ = versions
+    assert validate_fmu(set_path) == []
+    s = hillfmu.Instance(set_path)
+    s.enter_init()
+    names = [v.name for v in s.md.modelVariables]
+    assert "relativeTolerance" in names and "time" in names
+    muscles = sorted({n.split(".")[0] for n in names if "." in n})
+    assert len(muscles) == 18, muscles
+    for m in muscles:
+        for n in ("totalLength", "totalLengthRate", "activation", "excitation", *OUTS, *PARAMS,
+                  "tendonModel", "activationDynamics"):
+            assert f"{m}.{n}" in names, (m, n)
+    # soleus_r as in subject01.osim (docs/muscle-set.md)
+    assert s.get("soleus_r.maxIsometricForce")["soleus_r.maxIsometricForce"] == 5137.0
+    # each tendonForce depends on its own inputs only
+    ft = next(u for u in s.md.outputs if u.variable.name == "soleus_r.tendonForce")
+    deps = {d.name for d in ft.dependencies}
+    assert deps == {"soleus_r.totalLength", "soleus_r.totalLengthRate", "soleus_r.activation"}
+    s.free()
+
+
+def test_bad_input_names_the_muscle_and_changes_nothing(versions):
+    set_path, _ = versions
+    s = hillfmu.Instance(set_path)
+    s.initialize()
+    before = s.get("soleus_r.activation", "gastroc_l.activation")
+    with pytest.raises(FMICallException):
+        s.set_real_vr([s.vr["gastroc_l.activation"], s.vr["soleus_r.activation"]], [0.5, 1.5])
+    assert "soleus_r.activation" in s.errors_text()
+    assert s.get("soleus_r.activation", "gastroc_l.activation") == before
+    s.free()
+
+
+def test_set_state_round_trip_and_foreign_state_refused(versions):
+    set_path, single_path = versions
+    s = hillfmu.Instance(set_path)
+    s.initialize(inputs={"soleus_r.activation": 1.0})
+    for j in range(20):
+        s.do_step(j * 1e-3, 1e-3)
+    blob = s.serialize(s.get_state())
+    ref = s.get("soleus_r.tendonForce")
+    for j in range(20, 40):
+        s.do_step(j * 1e-3, 1e-3)
+    s.set_state(s.deserialize(blob))
+    assert s.get("soleus_r.tendonForce") == ref
+    one = hillfmu.Instance(single_path)
+    one.initialize()
+    foreign = one.serialize(one.get_state())
+    with pytest.raises(FMICallException):
+        s.deserialize(foreign)
+    # fmpy's FMI 2 logger proxy is process-wide: the message may reach the instance
+    # created last (seen here), so both are searched
+    assert "another model" in s.errors_text() + one.errors_text()
+    for i in (s, one):
+        i.free()
