@@ -388,7 +388,7 @@ fn write_model(
         };
         let html = table.documentation_html(&fragment);
         for fmi in &FMI_VERSIONS {
-            if !mentions(&lib, fmi.probe) {
+            if !mentions(lib, fmi.probe) {
                 return Err(format!(
                     "{} does not export {} (is it an FMU cdylib?)",
                     lib_path.display(),

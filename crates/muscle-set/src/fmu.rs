@@ -153,7 +153,6 @@ pub fn fmu_table(set: &MuscleSet, id: &str) -> Result<String, String> {
         h as u16 & 0xfff,
         h & 0xffff_ffff_ffff
     );
-    let mut t = t;
     if let Some(model) = t.get_mut("model").and_then(Value::as_table_mut) {
         model.insert("instantiation_token".into(), Value::from(token));
     }
