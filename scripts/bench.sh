@@ -5,6 +5,12 @@
 #   bash scripts/bench.sh            full run (installs a venv with opensim==4.6 in
 #                                    target/bench/venv; results in results/bench/)
 #   bash scripts/bench.sh --quick    smoke run: few repetitions, no OpenSim, N <= 100
+#   bash scripts/bench.sh --sets [--quick]
+#                                    muscle-set FMUs only (docs/performance.md, "Many
+#                                    muscles in one FMU"): TOML tables of N = 1, 10, 100,
+#                                    1000 muscles (--quick: 1, 10) in target/bench/sets,
+#                                    SetN.fmu built from each (build times logged), then
+#                                    hillbench sets; results in $BENCH_OUT/sets.json
 #
 # Environment: BENCH_OUT (default results/bench), BENCH_VENV (default target/bench/venv),
 # BENCH_PYTHON (use this interpreter instead of creating the venv, e.g. .venv/bin/python
@@ -13,9 +19,39 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 root=$(pwd)
 quick=()
-[ "${1:-}" = "--quick" ] && quick=(--quick)
+sets=0
+for a in "$@"; do
+  case $a in
+    --quick) quick=(--quick) ;;
+    --sets) sets=1 ;;
+    *) echo "bench.sh: unknown argument $a" >&2; exit 2 ;;
+  esac
+done
 out=${BENCH_OUT:-$root/results/bench}
 mkdir -p "$out"
+
+if [ "$sets" = 1 ]; then
+  tables=$root/target/bench/sets
+  echo "==> hillbench and the muscle tables ($tables)"
+  cargo build --release -q -p bench
+  bin=$(cargo metadata --format-version 1 --no-deps | python3 -c 'import json,sys; print(json.load(sys.stdin)["target_directory"])')/release/hillbench
+  "$bin" set-tables "$tables" "${quick[@]}"
+  : >"$out/sets_build.txt"
+  # HillMuscle.fmu (the separate instances and the reference) and one SetN.fmu per table;
+  # every package run also rebuilds Gait10dof18musc (its default set).
+  for t in "$tables"/set*.toml; do
+    n=$(basename "$t" .toml); n=${n#set}
+    if [ "${#quick[@]}" -gt 0 ] && [ "$n" -gt 10 ]; then continue; fi
+    t0=$(date +%s.%N)
+    cargo run --release -q -p package -- --muscles "$t" --name "Set$n" >/dev/null
+    echo "package Set$n.fmu: $(python3 -c "import sys; print(f'{float(sys.argv[2]) - float(sys.argv[1]):.1f}')" "$t0" "$(date +%s.%N)") s wall" | tee -a "$out/sets_build.txt"
+  done
+  echo "==> machine"
+  { lscpu | head -20; echo; uname -srm; rustc --version; } >"$out/machine.txt"
+  echo "==> hillbench sets $out ${quick[*]:-}"
+  HILLBENCH_SET_TABLES=$tables "$bin" sets "$out" "${quick[@]}" | tee "$out/sets.md"
+  exit 0
+fi
 
 echo "==> package the FMUs (target/fmu) and build hillbench"
 cargo run --release -q -p package >/dev/null

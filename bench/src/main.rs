@@ -8,6 +8,10 @@
 //! hillbench scale OUT [--quick]        1, 10, 100, 1000 instances (different parameters)
 //!                                      stepped together at 1 kHz through the C API
 //! hillbench all OUT [--quick]          the three above
+//! hillbench set-tables DIR [--quick]   TOML muscle tables DIR/set{1,10,100,1000}.toml
+//! hillbench sets OUT [--quick]         muscle-set FMUs (SetN.fmu) vs N HillMuscle
+//!                                      instances (module `set`; HILLBENCH_SET_TABLES =
+//!                                      the tables' DIR, default target/bench/sets)
 //! ```
 //!
 //! Every timing is process CPU time (`clock_gettime(CLOCK_PROCESS_CPUTIME_ID)`), the
@@ -23,6 +27,7 @@ use harness::import::{Fmu, Instance};
 use HillMuscle::{vr, HillMuscle as Muscle};
 
 mod serial;
+mod set;
 
 /// Default brachialis (docs/model.md section 2).
 const LM_OPT: f64 = 0.123;
@@ -69,7 +74,7 @@ fn heap_bytes() -> f64 {
     unsafe { libc::mallinfo2() }.uordblks as f64
 }
 
-fn median(v: &mut [f64]) -> f64 {
+pub(crate) fn median(v: &mut [f64]) -> f64 {
     v.sort_by(|a, b| a.partial_cmp(b).unwrap());
     let n = v.len();
     if n % 2 == 1 {
@@ -534,13 +539,24 @@ fn main() {
     let quick = args.iter().any(|a| a == "--quick");
     let pos: Vec<&String> = args.iter().filter(|a| !a.starts_with("--")).collect();
     if pos.len() != 2 {
-        eprintln!("usage: hillbench contenders|work|scale|all OUT [--quick]");
+        eprintln!("usage: hillbench contenders|work|scale|all|sets OUT [--quick] | set-tables DIR [--quick]");
         std::process::exit(2);
     }
     let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("..");
     let out = PathBuf::from(pos[1]);
-    std::fs::create_dir_all(&out).expect("create OUT");
     let what = pos[0].as_str();
+    if what == "set-tables" {
+        set::tables(&root, &out, quick);
+        return;
+    }
+    std::fs::create_dir_all(&out).expect("create OUT");
+    if what == "sets" {
+        let tables = std::env::var_os("HILLBENCH_SET_TABLES")
+            .map(PathBuf::from)
+            .unwrap_or_else(|| root.join("target/bench/sets"));
+        set::bench(&root, &tables, &out, quick);
+        return;
+    }
     if matches!(what, "contenders" | "all") {
         contenders(&root, &out, quick);
     }

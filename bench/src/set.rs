@@ -1,0 +1,468 @@
+//! Many muscles in one FMU: the muscle-set FMU (`SetN.fmu`, N = 1, 10, 100, 1000) against
+//! N separate HillMuscle instances, both through fmi-import (FMI 2), 1 kHz communication
+//! steps, one core.
+//!
+//! ```text
+//! hillbench set-tables DIR [--quick]   DIR/set{N}.toml: the 18 Gait10dof18musc muscles
+//!                                      repeated with suffixes _k (muscle i = base i mod 18,
+//!                                      k = i / 18), N = 1, 10, 100, 1000 (--quick: 1, 10)
+//! hillbench sets OUT [--quick]         the benchmark; needs target/fmu/fmi2/SetN.fmu
+//!                                      (cargo run --release -p package -- --muscles
+//!                                      DIR/setN.toml --name SetN); writes OUT/sets.json
+//! ```
+//!
+//! Scenario: muscle i follows L = LMopt + LTs + 0.05 LMopt sin(2 pi t + phi_i) with
+//! totalLengthRate given, phi_i = 2 pi frac(0.618034 i). Row set `none`: activation 1
+//! (activationDynamics = none); row set `firstOrder`: activationDynamics = firstOrder,
+//! excitation u = 0.5 + 0.4 sin(4 pi t + phi_i) held per step. Columns: CPU s per simulated
+//! s (median of the repetitions, process CPU clock), real-time factor, RHS evaluations per
+//! muscle-step (the logSolver messages of an untimed run), serialized FMU state / N, and
+//! max over muscles and time of |FT - FT_ref| / F0, FT_ref the single HillMuscle FMU with
+//! the same parameters and inputs at relativeTolerance 1e-10.
+
+use std::f64::consts::PI;
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicU64, Ordering};
+
+use fmi_import::fmi2::{Fmi2Slave, Instantiate};
+use fmi_import::logger::{LogContext, LogMessage};
+use fmi_import::{Fmu, Slave};
+use muscle_set::{MuscleSet, MuscleSpec};
+
+use crate::{cpu_time, median};
+
+const H: f64 = 1e-3;
+const BASE: &str = "data/opensim/Gait10dof18musc/subject01.osim";
+
+fn sizes(quick: bool) -> &'static [usize] {
+    if quick {
+        &[1, 10]
+    } else {
+        &[1, 10, 100, 1000]
+    }
+}
+
+/// The N-muscle set: Gait10dof18musc's muscles repeated, `<name>_<k>`.
+pub fn make_set(base: &MuscleSet, n: usize) -> MuscleSet {
+    let muscles = (0..n)
+        .map(|i| {
+            let b = &base.muscles[i % base.muscles.len()];
+            MuscleSpec {
+                name: format!("{}_{}", b.name, i / base.muscles.len()),
+                ..b.clone()
+            }
+        })
+        .collect();
+    MuscleSet {
+        name: format!("Set{n}"),
+        muscles,
+    }
+}
+
+pub fn tables(root: &Path, dir: &Path, quick: bool) {
+    let base = muscle_set::read_file(root.join(BASE)).unwrap_or_else(|e| panic!("{e}"));
+    std::fs::create_dir_all(dir).expect("create DIR");
+    for &n in sizes(quick) {
+        let path = dir.join(format!("set{n}.toml"));
+        muscle_set::table::write_file(&make_set(&base, n), &path).expect("write table");
+        println!("{}", path.display());
+    }
+}
+
+#[derive(Clone, Copy, PartialEq)]
+enum Act {
+    None,
+    FirstOrder,
+}
+
+impl Act {
+    fn name(self) -> &'static str {
+        match self {
+            Act::None => "none",
+            Act::FirstOrder => "firstOrder",
+        }
+    }
+}
+
+/// The prescribed inputs of one muscle.
+#[derive(Clone, Copy)]
+struct Drive {
+    l0: f64,
+    amp: f64,
+    phase: f64,
+}
+
+impl Drive {
+    fn new(m: &MuscleSpec, i: usize) -> Self {
+        Drive {
+            l0: m.params.lm_opt + m.params.lts,
+            amp: 0.05 * m.params.lm_opt,
+            phase: 2.0 * PI * (0.618034 * i as f64).fract(),
+        }
+    }
+    /// (L, dL/dt, excitation) at t.
+    fn at(&self, t: f64) -> (f64, f64, f64) {
+        let w = 2.0 * PI;
+        let x = w * t + self.phase;
+        (
+            self.l0 + self.amp * x.sin(),
+            self.amp * w * x.cos(),
+            0.5 + 0.4 * (2.0 * w * t + self.phase).sin(),
+        )
+    }
+}
+
+/// RHS evaluations and integrated muscle-steps reported in logSolver (the counting runs).
+static RHS: AtomicU64 = AtomicU64::new(0);
+static SOLVER_STEPS: AtomicU64 = AtomicU64::new(0);
+
+fn count_solver(m: &LogMessage) {
+    if m.category != "logSolver" {
+        return;
+    }
+    // "t = .., h = ..: S steps, R rejected, X RHS, J Jacobians, next h = .."
+    if let Some(x) = m
+        .message
+        .split(", ")
+        .find_map(|p| p.strip_suffix(" RHS"))
+        .and_then(|x| x.trim().parse::<u64>().ok())
+    {
+        RHS.fetch_add(x, Ordering::Relaxed);
+        SOLVER_STEPS.fetch_add(1, Ordering::Relaxed);
+    }
+}
+
+fn instantiate(fmu: &Fmu, name: &str, count: bool) -> Fmi2Slave {
+    let uri = fmu.resource_uri();
+    let mut s = fmu
+        .instantiate_fmi2(Instantiate {
+            name,
+            fmu_type: fmi_import::types::FMI2_CO_SIMULATION,
+            guid: &fmu.model_description().guid,
+            resource_location: Some(&uri),
+            logging_on: count,
+            log: if count {
+                LogContext::Function(count_solver)
+            } else {
+                LogContext::Stderr {
+                    instance: name.into(),
+                    verbose: false,
+                }
+            },
+        })
+        .expect("fmi2Instantiate");
+    if count {
+        s.set_debug_logging(true, &["logSolver"])
+            .expect("fmi2SetDebugLogging");
+    }
+    s
+}
+
+fn set_by_name(s: &mut Fmi2Slave, fmu: &Fmu, name: &str, x: f64) {
+    let v = fmu
+        .model_description()
+        .variable(name)
+        .unwrap_or_else(|| panic!("no variable {name}"));
+    s.set_numeric(v.var_type, &[v.value_reference], &[x])
+        .unwrap_or_else(|e| panic!("{name}: {e}"));
+}
+
+fn vr(fmu: &Fmu, name: &str) -> u32 {
+    fmu.model_description()
+        .variable(name)
+        .unwrap_or_else(|| panic!("no variable {name}"))
+        .value_reference
+}
+
+/// What the stepping loop drives: one set instance or N HillMuscle instances.
+enum Target {
+    Set {
+        s: Fmi2Slave,
+        l_vrs: Vec<u32>,
+        u_vrs: Vec<u32>,
+        ft_vrs: Vec<u32>,
+    },
+    Separate {
+        s: Vec<Fmi2Slave>,
+        l_vrs: [u32; 2],
+        u_vr: u32,
+        ft_vr: u32,
+    },
+}
+
+struct Run {
+    cpu: f64,
+    /// FT of muscle i at step k: ft[k * n + i] (k = 0: after initialisation).
+    ft: Vec<f64>,
+}
+
+/// Instantiates and initialises (untimed), then steps `steps` times (timed).
+fn run(
+    fmu: &Fmu,
+    set: Option<&MuscleSet>,
+    muscles: &MuscleSet,
+    act: Act,
+    rtol: f64,
+    steps: usize,
+    count: bool,
+) -> Run {
+    let n = muscles.muscles.len();
+    let drives: Vec<Drive> = muscles
+        .muscles
+        .iter()
+        .enumerate()
+        .map(|(i, m)| Drive::new(m, i))
+        .collect();
+    let mut target = match set {
+        Some(_) => {
+            let mut s = instantiate(fmu, "set", count);
+            let names: Vec<&str> = muscles.muscles.iter().map(|m| m.name.as_str()).collect();
+            set_by_name(&mut s, fmu, "relativeTolerance", rtol);
+            let mut l_vrs = Vec::with_capacity(2 * n);
+            let mut vals = Vec::with_capacity(2 * n);
+            for (name, d) in names.iter().zip(&drives) {
+                let (l, ld, u) = d.at(0.0);
+                l_vrs.push(vr(fmu, &format!("{name}.totalLength")));
+                l_vrs.push(vr(fmu, &format!("{name}.totalLengthRate")));
+                vals.extend([l, ld]);
+                if act == Act::FirstOrder {
+                    set_by_name(&mut s, fmu, &format!("{name}.activationDynamics"), 2.0);
+                    set_by_name(&mut s, fmu, &format!("{name}.excitation"), u);
+                } else {
+                    set_by_name(&mut s, fmu, &format!("{name}.activation"), 1.0);
+                }
+            }
+            s.set_real(&l_vrs, &vals).expect("set");
+            s.enter_initialization_mode(None, 0.0, None).expect("init");
+            s.exit_initialization_mode().expect("exit init");
+            let u_vrs = names
+                .iter()
+                .map(|m| vr(fmu, &format!("{m}.excitation")))
+                .collect();
+            let ft_vrs = names
+                .iter()
+                .map(|m| vr(fmu, &format!("{m}.tendonForce")))
+                .collect();
+            Target::Set {
+                s,
+                l_vrs,
+                u_vrs,
+                ft_vrs,
+            }
+        }
+        None => {
+            let mut v = Vec::with_capacity(n);
+            for (m, d) in muscles.muscles.iter().zip(&drives) {
+                let mut s = instantiate(fmu, &m.name, count);
+                let p = &m.params;
+                for (name, x) in [
+                    ("relativeTolerance", rtol),
+                    ("maxIsometricForce", p.f0),
+                    ("optimalMuscleLength", p.lm_opt),
+                    ("tendonSlackLength", p.lts),
+                    ("tendonStrainAtMaxForce", p.eps0),
+                    ("tendonShapeFactor", p.jt),
+                    ("maxContractionVelocity", p.vmax),
+                    ("hillCurvature", p.k),
+                    ("forceLengthCenter", p.mu),
+                    ("forceLengthWidth", p.sigma),
+                    ("passiveC1", p.c1),
+                    ("passiveC2", p.c2),
+                    ("activationTimeConstant", m.activation_time_constant),
+                    ("deactivationTimeConstant", m.deactivation_time_constant),
+                ] {
+                    set_by_name(&mut s, fmu, name, x);
+                }
+                let (l, ld, u) = d.at(0.0);
+                if act == Act::FirstOrder {
+                    set_by_name(&mut s, fmu, "activationDynamics", 2.0);
+                    set_by_name(&mut s, fmu, "excitation", u);
+                } else {
+                    set_by_name(&mut s, fmu, "activation", 1.0);
+                }
+                set_by_name(&mut s, fmu, "totalLength", l);
+                set_by_name(&mut s, fmu, "totalLengthRate", ld);
+                s.enter_initialization_mode(None, 0.0, None).expect("init");
+                s.exit_initialization_mode().expect("exit init");
+                v.push(s);
+            }
+            Target::Separate {
+                s: v,
+                l_vrs: [vr(fmu, "totalLength"), vr(fmu, "totalLengthRate")],
+                u_vr: vr(fmu, "excitation"),
+                ft_vr: vr(fmu, "tendonForce"),
+            }
+        }
+    };
+    let mut ft = vec![0.0; (steps + 1) * n];
+    // outputs after initialisation
+    match &mut target {
+        Target::Set { s, ft_vrs, .. } => s.get_real(ft_vrs, &mut ft[..n]).expect("get"),
+        Target::Separate { s, ft_vr, .. } => {
+            for (i, s) in s.iter_mut().enumerate() {
+                s.get_real(&[*ft_vr], &mut ft[i..i + 1]).expect("get");
+            }
+        }
+    }
+    let first_order = act == Act::FirstOrder;
+    let mut lvals = vec![0.0; 2 * n];
+    let mut uvals = vec![0.0; n];
+    let c0 = cpu_time();
+    for k in 0..steps {
+        let t = k as f64 * H;
+        let out = &mut ft[(k + 1) * n..(k + 2) * n];
+        match &mut target {
+            Target::Set {
+                s,
+                l_vrs,
+                u_vrs,
+                ft_vrs,
+            } => {
+                for (i, d) in drives.iter().enumerate() {
+                    let (l, ld, u) = d.at(t);
+                    lvals[2 * i] = l;
+                    lvals[2 * i + 1] = ld;
+                    uvals[i] = u;
+                }
+                s.set_real(l_vrs, &lvals).expect("set");
+                if first_order {
+                    s.set_real(u_vrs, &uvals).expect("set");
+                }
+                s.do_step(t, H, true).expect("doStep");
+                s.get_real(ft_vrs, out).expect("get");
+            }
+            Target::Separate {
+                s,
+                l_vrs,
+                u_vr,
+                ft_vr,
+            } => {
+                for (i, (s, d)) in s.iter_mut().zip(&drives).enumerate() {
+                    let (l, ld, u) = d.at(t);
+                    s.set_real(l_vrs, &[l, ld]).expect("set");
+                    if first_order {
+                        s.set_real(&[*u_vr], &[u]).expect("set");
+                    }
+                    s.do_step(t, H, true).expect("doStep");
+                    s.get_real(&[*ft_vr], &mut out[i..i + 1]).expect("get");
+                }
+            }
+        }
+    }
+    let cpu = cpu_time() - c0;
+    Run { cpu, ft }
+}
+
+/// max over muscles and steps of |a - b| / F0.
+fn max_err(a: &[f64], b: &[f64], muscles: &MuscleSet) -> f64 {
+    let n = muscles.muscles.len();
+    a.iter()
+        .zip(b)
+        .enumerate()
+        .map(|(j, (x, y))| (x - y).abs() / muscles.muscles[j % n].params.f0)
+        .fold(0.0, f64::max)
+}
+
+fn fmu_dir(root: &Path) -> PathBuf {
+    std::env::var_os("HILLBENCH_FMU_DIR")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| root.join("target/fmu"))
+}
+
+/// Bytes of fmi2SerializeFMUstate after init and one step.
+fn state_bytes(fmu: &Fmu) -> usize {
+    let mut s = instantiate(fmu, "size", false);
+    s.enter_initialization_mode(None, 0.0, None).expect("init");
+    s.exit_initialization_mode().expect("exit init");
+    s.do_step(0.0, H, true).expect("doStep");
+    s.serialize_state().expect("serialize").len()
+}
+
+pub fn bench(root: &Path, tables: &Path, out: &Path, quick: bool) {
+    let dir = fmu_dir(root).join("fmi2");
+    let hill = Fmu::load(dir.join("HillMuscle.fmu")).expect("load HillMuscle.fmu");
+    let hill_state = state_bytes(&hill);
+    let unit = std::mem::size_of::<muscle_unit::Unit>();
+    println!(
+        "muscle_unit::Unit: {unit} B in memory; HillMuscle serialized state {hill_state} B; MuscleSet fmu_export::Tolerance etc. not included"
+    );
+    let rtol = 1e-6; // relativeTolerance's default
+    let mut json = String::from("{\n  \"runs\": [\n");
+    let mut first = true;
+    println!(
+        "| N | activation | FMU | CPU s / sim s | x real time | us / muscle-step | RHS / muscle-step | state B / muscle | max dFT/F0 vs HillMuscle 1e-10 |"
+    );
+    println!("|---|---|---|---|---|---|---|---|---|");
+    for &n in sizes(quick) {
+        let path = tables.join(format!("set{n}.toml"));
+        let muscles = muscle_set::read_file(&path).unwrap_or_else(|e| panic!("{e}"));
+        assert_eq!(muscles.muscles.len(), n);
+        let set_fmu = Fmu::load(dir.join(format!("Set{n}.fmu")))
+            .unwrap_or_else(|e| panic!("Set{n}.fmu: {e} (build it: docs/performance.md)"));
+        let set_state = state_bytes(&set_fmu);
+        let t_end = if quick {
+            0.1
+        } else if n >= 1000 {
+            0.5
+        } else {
+            2.0
+        };
+        let steps = (t_end / H).round() as usize;
+        let reps = if quick { 1 } else { 3 };
+        for act in [Act::None, Act::FirstOrder] {
+            // reference: separate HillMuscle instances at relativeTolerance 1e-10
+            let reference = run(&hill, None, &muscles, act, 1e-10, steps, false);
+            for (label, set) in [("set", Some(&muscles)), ("separate", None)] {
+                let fmu = if set.is_some() { &set_fmu } else { &hill };
+                let mut samples = Vec::with_capacity(reps);
+                let mut err = 0.0;
+                for _ in 0..reps {
+                    let r = run(fmu, set, &muscles, act, rtol, steps, false);
+                    err = max_err(&r.ft, &reference.ft, &muscles);
+                    samples.push(r.cpu / t_end);
+                }
+                let cpu = median(&mut samples);
+                RHS.store(0, Ordering::Relaxed);
+                SOLVER_STEPS.store(0, Ordering::Relaxed);
+                let counted = run(fmu, set, &muscles, act, rtol, steps, true);
+                let rhs = RHS.load(Ordering::Relaxed) as f64;
+                let integrated = SOLVER_STEPS.load(Ordering::Relaxed) as f64;
+                assert_eq!(
+                    integrated,
+                    (n * steps) as f64,
+                    "one logSolver message per muscle-step"
+                );
+                // logging must not change the result
+                assert_eq!(max_err(&counted.ft, &reference.ft, &muscles), err);
+                let rhs_per = rhs / (n * steps) as f64;
+                let us = cpu / (n as f64 / H) * 1e6;
+                let state = if set.is_some() {
+                    set_state as f64 / n as f64
+                } else {
+                    hill_state as f64
+                };
+                println!(
+                    "| {n} | {} | {label} | {cpu:.3e} | {:.0} | {us:.2} | {rhs_per:.2} | {state:.0} | {err:.2e} |",
+                    act.name(),
+                    1.0 / cpu
+                );
+                if !first {
+                    json.push_str(",\n");
+                }
+                first = false;
+                let _ = write!(
+                    json,
+                    "    {{\"n\": {n}, \"activation\": \"{}\", \"fmu\": \"{label}\", \"sim_s\": {t_end}, \"reps\": {reps}, \"cpu_per_sim_s\": {cpu:e}, \"realtime_factor\": {:e}, \"us_per_muscle_step\": {us:e}, \"rhs_per_muscle_step\": {rhs_per:e}, \"state_bytes_per_muscle\": {state:e}, \"max_dft_over_f0_vs_rtol1e-10\": {err:e}}}",
+                    act.name(),
+                    1.0 / cpu
+                );
+            }
+        }
+    }
+    let _ = write!(
+        json,
+        "\n  ],\n  \"unit_bytes\": {unit},\n  \"hill_muscle_state_bytes\": {hill_state},\n  \"rtol\": {rtol:e}\n}}\n"
+    );
+    std::fs::write(out.join("sets.json"), json).expect("write sets.json");
+}
