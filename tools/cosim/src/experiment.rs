@@ -19,6 +19,8 @@ use harness::{Error, Result, Table};
 mod biceps_curl;
 #[path = "experiments/curl_dynamic.rs"]
 mod curl_dynamic;
+#[path = "experiments/gait.rs"]
+mod gait;
 #[path = "experiments/isometric.rs"]
 mod isometric;
 #[path = "experiments/isotonic.rs"]
@@ -41,6 +43,9 @@ pub enum Name {
     CurlDynamic,
     /// Sinusoidal stretch L0 + 0.05 LMopt sin(2 pi t) at a = 0, 0.5, 1: work loops.
     Sinusoid,
+    /// Walking, OpenSim's Gait10dof18musc (18 muscles, one set FMU) driven by the motion's
+    /// musculotendon lengths and CMC's excitations: elastic vs rigid tendon vs CMC.
+    Gait,
 }
 
 impl Name {
@@ -52,6 +57,7 @@ impl Name {
             Name::BicepsCurl => "biceps-curl",
             Name::CurlDynamic => "curl-dynamic",
             Name::Sinusoid => "sinusoid",
+            Name::Gait => "gait",
         }
     }
 }
@@ -61,7 +67,8 @@ impl Name {
 pub struct ExperimentArgs {
     /// The experiment.
     pub name: Name,
-    /// Results go to OUT_DIR/NAME/ (CSV, PNG + SVG, summary.txt; report.md/.csv for biceps-curl).
+    /// Results go to OUT_DIR/NAME/ (CSV, PNG + SVG, summary.txt; report.md/.csv for
+    /// biceps-curl and gait).
     #[arg(long, default_value = "results")]
     pub out_dir: PathBuf,
     /// FMI version of the FMUs: 2 or 3 (the scenario's `fmi2` path component is replaced).
@@ -289,6 +296,7 @@ pub fn run(a: ExperimentArgs) -> Result<()> {
         Name::BicepsCurl => biceps_curl::run(&mut cx)?,
         Name::CurlDynamic => curl_dynamic::run(&mut cx)?,
         Name::Sinusoid => sinusoid::run(&mut cx)?,
+        Name::Gait => gait::run(&mut cx)?,
     }
     eprintln!("{:.2} s wall time", started.elapsed().as_secs_f64());
     let mut text = cx.summary.join("\n");

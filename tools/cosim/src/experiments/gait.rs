@@ -1,0 +1,585 @@
+//! Walking with OpenSim's Gait10dof18musc, kinematics-driven (issue 10 part 1,
+//! docs/experiments.md "gait"): the 18-muscle set FMU follows the musculotendon lengths
+//! OpenSim 4.6 computed over the walking motion (`walk_lengths.csv`, scripts/gait-lengths.sh)
+//! and CMC's excitations (`walk_cmc_excitations.csv`), once with elastic and once with
+//! rigid tendons, compared with each other (the biceps-curl measures) and with CMC's
+//! forces of OpenSim's own Millard muscles (`walk_cmc_forces.csv`).
+//!
+//! The scenario's input tables are resampled onto the communication grid before the run:
+//! L(t) and dL/dt(t) by the cubic Hermite interpolant through the 60 Hz samples (L and
+//! its rate consistent, C1), the excitations as the zero-order hold CMC applied (one value
+//! per 5 ms window). Every communication point then sets `totalLength` and
+//! `totalLengthRate` (first-order hold inside the step) and `excitation`.
+
+use std::path::{Path, PathBuf};
+
+use super::biceps_curl::modified_r2;
+use super::{col, figure, panel, Context};
+use harness::import::{Causality, Fmu};
+use harness::plot::Series;
+use harness::system::System;
+use harness::{Error, Result, Table};
+
+/// The recorded variables of every muscle.
+const RECORDED: [&str; 10] = [
+    "tendonForce",
+    "muscleLength",
+    "tendonLength",
+    "muscleVelocity",
+    "tendonVelocity",
+    "activeForce",
+    "passiveForce",
+    "muscleActivation",
+    "totalLength",
+    "excitation",
+];
+
+/// Measures are taken from this long after the start (initialisation: a = u(t0) and the
+/// static equilibrium, while CMC's muscles carry their history).
+const SETTLE: f64 = 0.2;
+
+/// A muscle of the FMU and its parameters (start values of the model description).
+struct Muscle {
+    name: String,
+    f0: f64,
+    lmopt: f64,
+    lts: f64,
+    /// beta = k vmax, the lengthening speed of the Hill hyperbola's pole.
+    beta: f64,
+}
+
+fn start_value(fmu: &Fmu, name: &str) -> Result<f64> {
+    let v = fmu
+        .model_description()
+        .variables
+        .iter()
+        .find(|v| v.name == name)
+        .and_then(|v| v.start.clone())
+        .ok_or_else(|| Error::Config(format!("the FMU has no start value for {name}")))?;
+    v.trim()
+        .parse()
+        .map_err(|_| Error::Config(format!("{name}: start \"{v}\" is not a number")))
+}
+
+/// The muscles of the set FMU: every input `<muscle>.totalLength`, in FMU order.
+fn muscles(system: &System) -> Result<Vec<Muscle>> {
+    let fmu = Fmu::load(system.resolve(&system.file.fmus[0].path))?;
+    let names: Vec<String> = fmu
+        .model_description()
+        .variables
+        .iter()
+        .filter(|v| v.causality == Causality::Input)
+        .filter_map(|v| v.name.strip_suffix(".totalLength").map(str::to_string))
+        .collect();
+    if names.is_empty() {
+        return Err(Error::Config(
+            "the FMU has no <muscle>.totalLength input: not a muscle set FMU".into(),
+        ));
+    }
+    names
+        .into_iter()
+        .map(|n| {
+            Ok(Muscle {
+                f0: start_value(&fmu, &format!("{n}.maxIsometricForce"))?,
+                lmopt: start_value(&fmu, &format!("{n}.optimalMuscleLength"))?,
+                lts: start_value(&fmu, &format!("{n}.tendonSlackLength"))?,
+                beta: start_value(&fmu, &format!("{n}.hillCurvature"))?
+                    * start_value(&fmu, &format!("{n}.maxContractionVelocity"))?,
+                name: n,
+            })
+        })
+        .collect()
+}
+
+/// A data table with its file (for error messages).
+struct Data {
+    path: PathBuf,
+    table: Table,
+}
+
+impl Data {
+    fn read(path: PathBuf) -> Result<Data> {
+        let table = Table::read_csv(&path)?;
+        Ok(Data { path, table })
+    }
+
+    fn file(&self) -> String {
+        self.path.display().to_string()
+    }
+
+    /// The column `name` (an error naming the file and the muscle when absent).
+    fn column(&self, muscle: &str, name: &str) -> Result<&[f64]> {
+        self.table.column(name).ok_or_else(|| {
+            Error::Config(format!(
+                "{}: no column {name} for muscle {muscle} of the FMU (every muscle of the FMU \
+                 needs one)",
+                self.file()
+            ))
+        })
+    }
+
+    /// Every column is `<muscle>.<suffix>` of a muscle of the FMU.
+    fn only(&self, muscles: &[Muscle], suffixes: &[&str]) -> Result<()> {
+        for n in &self.table.names {
+            let known = suffixes.iter().any(|s| {
+                n.strip_suffix(s)
+                    .and_then(|m| m.strip_suffix('.'))
+                    .is_some_and(|m| muscles.iter().any(|x| x.name == m))
+            });
+            if !known {
+                return Err(Error::Config(format!(
+                    "{}: column {n} names no muscle of the FMU (expected <muscle>.{})",
+                    self.file(),
+                    suffixes.join(" or <muscle>.")
+                )));
+            }
+        }
+        Ok(())
+    }
+
+    /// The run interval lies inside the table's time range.
+    fn covers(&self, t0: f64, t1: f64) -> Result<()> {
+        let (a, b) = (self.table.time[0], *self.table.time.last().unwrap());
+        if t0 < a - 1e-9 || t1 > b + 1e-9 {
+            return Err(Error::Config(format!(
+                "{}: covers {a} .. {b} s, the run needs {t0} .. {t1} s",
+                self.file()
+            )));
+        }
+        Ok(())
+    }
+}
+
+/// Cubic Hermite interpolation of (L, dL/dt) samples at `t`: (L(t), dL/dt(t)).
+fn hermite(time: &[f64], l: &[f64], v: &[f64], t: f64) -> (f64, f64) {
+    let n = time.len();
+    if n == 1 {
+        return (l[0], v[0]);
+    }
+    let i = time.partition_point(|&x| x <= t).clamp(1, n - 1) - 1;
+    let d = time[i + 1] - time[i];
+    let s = (t - time[i]) / d;
+    let (s2, s3) = (s * s, s * s * s);
+    let val = (2.0 * s3 - 3.0 * s2 + 1.0) * l[i]
+        + (s3 - 2.0 * s2 + s) * d * v[i]
+        + (-2.0 * s3 + 3.0 * s2) * l[i + 1]
+        + (s3 - s2) * d * v[i + 1];
+    let der = (6.0 * s2 - 6.0 * s) / d * l[i]
+        + (3.0 * s2 - 4.0 * s + 1.0) * v[i]
+        + (-6.0 * s2 + 6.0 * s) / d * l[i + 1]
+        + (3.0 * s2 - 2.0 * s) * v[i + 1];
+    (val, der)
+}
+
+/// The value held at `t` (zero-order hold: the last row at or before `t`).
+fn hold(time: &[f64], y: &[f64], t: f64) -> f64 {
+    let i = time.partition_point(|&x| x <= t + 1e-9).max(1) - 1;
+    y[i]
+}
+
+/// Linear interpolation.
+fn lerp(time: &[f64], y: &[f64], t: f64) -> f64 {
+    let n = time.len();
+    let i = time.partition_point(|&x| x <= t).clamp(1, n - 1) - 1;
+    let d = time[i + 1] - time[i];
+    if d <= 0.0 {
+        return y[i + 1];
+    }
+    let s = ((t - time[i]) / d).clamp(0.0, 1.0);
+    y[i] + s * (y[i + 1] - y[i])
+}
+
+/// The communication grid of the scenario.
+fn grid(system: &System) -> Vec<f64> {
+    let f = &system.file;
+    let n = ((f.stop_time - f.start_time) / f.step).round() as usize;
+    (0..=n).map(|k| f.start_time + k as f64 * f.step).collect()
+}
+
+fn pearson(a: &[f64], b: &[f64]) -> f64 {
+    let n = a.len() as f64;
+    let (ma, mb) = (a.iter().sum::<f64>() / n, b.iter().sum::<f64>() / n);
+    let (mut sab, mut saa, mut sbb) = (0.0, 0.0, 0.0);
+    for (x, y) in a.iter().zip(b) {
+        sab += (x - ma) * (y - mb);
+        saa += (x - ma).powi(2);
+        sbb += (y - mb).powi(2);
+    }
+    sab / (saa * sbb).sqrt()
+}
+
+fn rms_diff(a: &[f64], b: &[f64]) -> f64 {
+    (a.iter().zip(b).map(|(x, y)| (x - y).powi(2)).sum::<f64>() / a.len() as f64).sqrt()
+}
+
+fn max_abs_diff(a: &[f64], b: &[f64]) -> f64 {
+    a.iter()
+        .zip(b)
+        .map(|(x, y)| (x - y).abs())
+        .fold(0.0, f64::max)
+}
+
+fn peak(a: &[f64]) -> f64 {
+    a.iter().copied().fold(f64::NEG_INFINITY, f64::max)
+}
+
+/// Signed muscle work integral FM dLM (trapezoidal): > 0 while the force acts on a
+/// lengthening fibre (work absorbed by the muscle), < 0 when it shortens.
+fn work(lm: &[f64], fm: &[f64]) -> f64 {
+    lm.windows(2)
+        .zip(fm.windows(2))
+        .map(|(x, y)| (x[1] - x[0]) * (y[0] + y[1]) / 2.0)
+        .sum()
+}
+
+/// One row of the report.
+struct Row {
+    name: String,
+    f0: f64,
+    lts_lmopt: f64,
+    peak_e: f64,
+    peak_r: f64,
+    peak_cmc: f64,
+    rms_er: f64,
+    max_er: f64,
+    r2_lm: f64,
+    share: f64,
+    work_e: f64,
+    work_r: f64,
+    corr_e: f64,
+    corr_r: f64,
+    rms_e: f64,
+    rms_r: f64,
+    /// Largest fibre lengthening speed over beta = k vmax, elastic and rigid.
+    vb_e: f64,
+    vb_r: f64,
+}
+
+/// The tendon-speed share over the window: `integral |dLT/dt| / integral |dL/dt|` of the
+/// elastic run, the part of the musculotendon's length travel taken up by the tendon
+/// (0 for a rigid tendon; the biceps curl's pointwise ratio dLT/dt / dL/dt is unbounded
+/// where dL/dt changes sign, several times per stride).
+fn share(vt: &[f64], vl: &[f64]) -> f64 {
+    vt.iter().map(|v| v.abs()).sum::<f64>() / vl.iter().map(|v| v.abs()).sum::<f64>()
+}
+
+fn inputs_for(
+    system: &System,
+    muscles: &[Muscle],
+    lengths: &Data,
+    excitations: &Data,
+) -> Result<Table> {
+    let t = grid(system);
+    let mut names = Vec::new();
+    let mut columns = Vec::new();
+    for m in muscles {
+        let n = &m.name;
+        let l = lengths.column(n, &format!("{n}.totalLength"))?;
+        let v = lengths.column(n, &format!("{n}.totalLengthRate"))?;
+        let u = excitations.column(n, &format!("{n}.excitation"))?;
+        let lt = &lengths.table.time;
+        let (lc, vc): (Vec<f64>, Vec<f64>) = t.iter().map(|&x| hermite(lt, l, v, x)).unzip();
+        let uc: Vec<f64> = t
+            .iter()
+            .map(|&x| hold(&excitations.table.time, u, x))
+            .collect();
+        names.extend([
+            format!("{n}.totalLength"),
+            format!("{n}.totalLengthRate"),
+            format!("{n}.excitation"),
+        ]);
+        columns.extend([lc, vc, uc]);
+    }
+    Ok(Table {
+        names,
+        time: t,
+        columns,
+    })
+}
+
+/// Runs the scenario's FMU with every muscle's `tendonModel` set to `tendon`.
+fn run_mode(
+    system: &System,
+    muscles: &[Muscle],
+    inputs: &Table,
+    tendon: i64,
+    label: &str,
+) -> Result<Table> {
+    let mut s = system.clone();
+    s.file.inputs.clear();
+    for m in muscles {
+        s.file.fmus[0].parameters.insert(
+            format!("{}.tendonModel", m.name),
+            toml::Value::Integer(tendon),
+        );
+    }
+    let record: Vec<String> = muscles
+        .iter()
+        .flat_map(|m| RECORDED.iter().map(move |v| format!("{}.{v}", m.name)))
+        .collect();
+    let go = || -> Result<Table> {
+        let mut master = s.build(None)?;
+        master.add_inputs(inputs.clone())?;
+        master.record(&record)?;
+        master.run()
+    };
+    go().map_err(|e| Error::Config(format!("gait, {label} tendons: {e}")))
+}
+
+pub fn run(cx: &mut Context) -> Result<()> {
+    let system = cx.system()?;
+    if system.file.fmus.len() != 1 {
+        return Err(Error::Config(format!(
+            "{}: the gait scenario has one FMU (the muscle set), found {}",
+            cx.scenario.display(),
+            system.file.fmus.len()
+        )));
+    }
+    let ms = muscles(&system)?;
+    // The scenario's two input tables: the lengths and the excitations; CMC's forces
+    // beside the lengths.
+    let mut lengths = None;
+    let mut excitations = None;
+    for i in &system.file.inputs {
+        let d = Data::read(system.resolve(&i.file))?;
+        if d.table.names.iter().any(|n| n.ends_with(".excitation")) {
+            excitations = Some(d);
+        } else {
+            lengths = Some(d);
+        }
+    }
+    let missing = |what: &str| {
+        Error::Config(format!(
+            "{}: needs an [[input]] table of {what}",
+            cx.scenario.display()
+        ))
+    };
+    let lengths = lengths.ok_or_else(|| missing("<muscle>.totalLength, .totalLengthRate"))?;
+    let excitations = excitations.ok_or_else(|| missing("<muscle>.excitation"))?;
+    let cmc_path: PathBuf = lengths
+        .path
+        .parent()
+        .unwrap_or(Path::new("."))
+        .join("walk_cmc_forces.csv");
+    let cmc = Data::read(cmc_path)?;
+    lengths.only(&ms, &["totalLength", "totalLengthRate"])?;
+    excitations.only(&ms, &["excitation"])?;
+    let (t0, t1) = (system.file.start_time, system.file.stop_time);
+    for d in [&lengths, &excitations, &cmc] {
+        d.covers(t0, t1)?;
+    }
+    let inputs = inputs_for(&system, &ms, &lengths, &excitations)?;
+    let el = run_mode(&system, &ms, &inputs, 1, "elastic")?;
+    let ri = run_mode(&system, &ms, &inputs, 2, "rigid")?;
+    cx.write_csv(&el, "gait-elastic.csv")?;
+    cx.write_csv(&ri, "gait-rigid.csv")?;
+    // CMC's forces on the same grid.
+    let mut cmc_t = Table::new(
+        ms.iter()
+            .map(|m| format!("{}.tendonForce", m.name))
+            .collect(),
+    );
+    let cmc_cols: Vec<&[f64]> = ms
+        .iter()
+        .map(|m| cmc.column(&m.name, &format!("{}.tendonForce", m.name)))
+        .collect::<Result<_>>()?;
+    for &t in &el.time {
+        let row: Vec<f64> = cmc_cols
+            .iter()
+            .map(|c| lerp(&cmc.table.time, c, t))
+            .collect();
+        cmc_t.push(t, &row);
+    }
+    cx.write_csv(&cmc_t, "gait-cmc.csv")?;
+
+    // Measures over [t0 + SETTLE, t1].
+    let w0 = el.time.partition_point(|&x| x < t0 + SETTLE - 1e-9);
+    let win = |y: &[f64]| y[w0..].to_vec();
+    let mut rows = Vec::new();
+    for m in &ms {
+        let n = &m.name;
+        let g = |t: &Table, v: &str| -> Result<Vec<f64>> { Ok(win(col(t, &format!("{n}.{v}"))?)) };
+        let (fe, fr) = (g(&el, "tendonForce")?, g(&ri, "tendonForce")?);
+        let fc = win(col(&cmc_t, &format!("{n}.tendonForce"))?);
+        let rate = win(col(&inputs, &format!("{n}.totalLengthRate"))?);
+        rows.push(Row {
+            name: n.clone(),
+            f0: m.f0,
+            lts_lmopt: m.lts / m.lmopt,
+            peak_e: peak(&fe),
+            peak_r: peak(&fr),
+            peak_cmc: peak(&fc),
+            rms_er: rms_diff(&fe, &fr),
+            max_er: max_abs_diff(&fe, &fr),
+            r2_lm: modified_r2(&g(&el, "muscleLength")?, &g(&ri, "muscleLength")?),
+            share: share(&g(&el, "tendonVelocity")?, &rate),
+            work_e: work(&g(&el, "muscleLength")?, &g(&el, "activeForce")?),
+            work_r: work(&g(&ri, "muscleLength")?, &g(&ri, "activeForce")?),
+            corr_e: pearson(&fe, &fc),
+            corr_r: pearson(&fr, &fc),
+            rms_e: rms_diff(&fe, &fc),
+            rms_r: rms_diff(&fr, &fc),
+            vb_e: peak(&g(&el, "muscleVelocity")?) / m.beta,
+            vb_r: peak(&g(&ri, "muscleVelocity")?) / m.beta,
+        });
+    }
+
+    // The grid plot: every muscle's tendon force, elastic, rigid and CMC.
+    let panels = ms
+        .iter()
+        .map(|m| {
+            let s = |t: &Table, label: &str| -> Result<Series> {
+                Ok(Series::new(
+                    label,
+                    t.time.clone(),
+                    col(t, &format!("{}.tendonForce", m.name))?.to_vec(),
+                ))
+            };
+            Ok(panel(
+                &format!(
+                    "{} (F0 {:.0} N, LTs/LMopt {:.2})",
+                    m.name,
+                    m.f0,
+                    m.lts / m.lmopt
+                ),
+                "time [s]",
+                "FT [N]",
+                vec![
+                    s(&el, "elastic tendon")?,
+                    s(&ri, "rigid tendon")?,
+                    s(&cmc_t, "OpenSim CMC (Millard)")?,
+                ],
+            ))
+        })
+        .collect::<Result<Vec<_>>>()?;
+    let mut fig = figure(
+        "Gait10dof18musc walking (subject01_walk_IK, CMC excitations): tendon force",
+        3,
+        panels,
+    );
+    fig.panel_width = 560;
+    fig.panel_height = 260;
+    cx.save(&fig, "gait.png")?;
+
+    report(cx, &system, &rows)
+}
+
+fn report(cx: &mut Context, system: &System, rows: &[Row]) -> Result<()> {
+    let f = &system.file;
+    let mut md = format!(
+        "# gait: Gait10dof18musc walking, elastic vs rigid tendon vs OpenSim CMC\n\n\
+         `cosim experiment gait` (FMI {}.0): {} muscles, t = {} .. {} s, h = {} ms; measures \
+         over t >= {} s. FT: tendon force. RMS/max FT e-r: elastic vs rigid. R^2 LM: the \
+         modified R^2 of the muscle length (biceps-curl, elastic as reference). tendon share: \
+         integral |dLT/dt| / integral |dL/dt| (elastic). W: signed muscle work integral \
+         FM dLM (J; < 0: the fibre shortened under force, > 0: it was stretched). r, RMS vs \
+         CMC: Pearson correlation and RMS difference against CMC's Actuation_force. \
+         max v/beta: the largest fibre lengthening speed over beta = k vmax (HillMuscle's \
+         Hill hyperbola has its pole there: regularised, linear, beyond 0.9 beta).\n\n\
+         | muscle | F0 [N] | LTs/LMopt | peak FT e [N] | peak FT r [N] | peak FT CMC [N] | \
+         RMS FT e-r [N] | RMS e-r [% F0] | max FT e-r [N] | max e-r [% F0] | R^2 LM | \
+         tendon share | W e [J] | W r [J] | r e-CMC | r r-CMC | RMS e-CMC [N] | RMS r-CMC [N] | max v/beta e | max v/beta r |\n\
+         |---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n",
+        cx.fmi,
+        rows.len(),
+        f.start_time,
+        f.stop_time,
+        f.step * 1e3,
+        f.start_time + SETTLE
+    );
+    let mut csv = String::from(
+        "muscle,F0_N,LTs_over_LMopt,peak_FT_elastic_N,peak_FT_rigid_N,peak_FT_cmc_N,\
+         rms_FT_elastic_rigid_N,rms_FT_elastic_rigid_pct_F0,max_FT_elastic_rigid_N,\
+         max_FT_elastic_rigid_pct_F0,modified_R2_LM,tendon_speed_share,work_elastic_J,\
+         work_rigid_J,corr_elastic_cmc,corr_rigid_cmc,rms_elastic_cmc_N,rms_rigid_cmc_N,\
+         max_v_over_beta_elastic,max_v_over_beta_rigid\n",
+    );
+    cx.say(format!(
+        "{:<13} {:>9} {:>8} {:>8} {:>8} {:>7} {:>7} {:>8} {:>6} {:>7} {:>7} {:>6} {:>6} {:>5} {:>5}",
+        "muscle",
+        "LTs/LMopt",
+        "peak e",
+        "peak r",
+        "peak CMC",
+        "RMS%F0",
+        "max%F0",
+        "R2 LM",
+        "share",
+        "W e",
+        "W r",
+        "r e",
+        "r r",
+        "v/b e",
+        "v/b r"
+    ));
+    for r in rows {
+        let pct = |x: f64| 100.0 * x / r.f0;
+        md.push_str(&format!(
+            "| {} | {:.0} | {:.2} | {:.0} | {:.0} | {:.0} | {:.1} | {:.2} | {:.1} | {:.2} | {:.4} | \
+             {:.3} | {:.2} | {:.2} | {:.3} | {:.3} | {:.0} | {:.0} | {:.2} | {:.2} |\n",
+            r.name,
+            r.f0,
+            r.lts_lmopt,
+            r.peak_e,
+            r.peak_r,
+            r.peak_cmc,
+            r.rms_er,
+            pct(r.rms_er),
+            r.max_er,
+            pct(r.max_er),
+            r.r2_lm,
+            r.share,
+            r.work_e,
+            r.work_r,
+            r.corr_e,
+            r.corr_r,
+            r.rms_e,
+            r.rms_r,
+            r.vb_e,
+            r.vb_r
+        ));
+        csv.push_str(&format!(
+            "{},{},{:.6},{:.4},{:.4},{:.4},{:.4},{:.6},{:.4},{:.6},{:.8},{:.6},{:.6},{:.6},{:.6},{:.6},{:.4},{:.4},{:.4},{:.4}\n",
+            r.name,
+            r.f0,
+            r.lts_lmopt,
+            r.peak_e,
+            r.peak_r,
+            r.peak_cmc,
+            r.rms_er,
+            pct(r.rms_er),
+            r.max_er,
+            pct(r.max_er),
+            r.r2_lm,
+            r.share,
+            r.work_e,
+            r.work_r,
+            r.corr_e,
+            r.corr_r,
+            r.rms_e,
+            r.rms_r,
+            r.vb_e,
+            r.vb_r
+        ));
+        cx.say(format!(
+            "{:<13} {:>9.2} {:>8.0} {:>8.0} {:>8.0} {:>7.2} {:>7.2} {:>8.4} {:>6.3} {:>7.2} {:>7.2} {:>6.3} {:>6.3} {:>5.2} {:>5.2}",
+            r.name,
+            r.lts_lmopt,
+            r.peak_e,
+            r.peak_r,
+            r.peak_cmc,
+            pct(r.rms_er),
+            pct(r.max_er),
+            r.r2_lm,
+            r.share,
+            r.work_e,
+            r.work_r,
+            r.corr_e,
+            r.corr_r,
+            r.vb_e,
+            r.vb_r
+        ));
+    }
+    cx.write_text("report.md", &md)?;
+    cx.write_text("report.csv", &csv)
+}
