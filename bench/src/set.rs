@@ -35,11 +35,23 @@ use crate::{cpu_time, median};
 const H: f64 = 1e-3;
 const BASE: &str = "data/opensim/Gait10dof18musc/subject01.osim";
 
-fn sizes(quick: bool) -> &'static [usize] {
+/// N of the sets: HILLBENCH_SET_N (a comma list, e.g. `1,10,100`), else 1, 10, 100, 1000
+/// (--quick: 1, 10).
+fn sizes(quick: bool) -> Vec<usize> {
+    if let Ok(s) = std::env::var("HILLBENCH_SET_N") {
+        return s
+            .split(',')
+            .map(|x| {
+                x.trim()
+                    .parse()
+                    .expect("HILLBENCH_SET_N: a comma list of N")
+            })
+            .collect();
+    }
     if quick {
-        &[1, 10]
+        vec![1, 10]
     } else {
-        &[1, 10, 100, 1000]
+        vec![1, 10, 100, 1000]
     }
 }
 
@@ -63,7 +75,7 @@ pub fn make_set(base: &MuscleSet, n: usize) -> MuscleSet {
 pub fn tables(root: &Path, dir: &Path, quick: bool) {
     let base = muscle_set::read_file(root.join(BASE)).unwrap_or_else(|e| panic!("{e}"));
     std::fs::create_dir_all(dir).expect("create DIR");
-    for &n in sizes(quick) {
+    for n in sizes(quick) {
         let path = dir.join(format!("set{n}.toml"));
         muscle_set::table::write_file(&make_set(&base, n), &path).expect("write table");
         println!("{}", path.display());
@@ -385,7 +397,7 @@ pub fn bench(root: &Path, tables: &Path, out: &Path, quick: bool) {
     let hill_state = state_bytes(&hill);
     let unit = std::mem::size_of::<muscle_unit::Unit>();
     println!(
-        "muscle_unit::Unit: {unit} B in memory; HillMuscle serialized state {hill_state} B; MuscleSet fmu_export::Tolerance etc. not included"
+        "size_of::<muscle_unit::Unit>() = {unit} B; HillMuscle serialized FMU state {hill_state} B"
     );
     let rtol = 1e-6; // relativeTolerance's default
     let mut json = String::from("{\n  \"runs\": [\n");
@@ -394,7 +406,7 @@ pub fn bench(root: &Path, tables: &Path, out: &Path, quick: bool) {
         "| N | activation | FMU | CPU s / sim s | x real time | us / muscle-step | RHS / muscle-step | state B / muscle | max dFT/F0 vs HillMuscle 1e-10 |"
     );
     println!("|---|---|---|---|---|---|---|---|---|");
-    for &n in sizes(quick) {
+    for n in sizes(quick) {
         let path = tables.join(format!("set{n}.toml"));
         let muscles = muscle_set::read_file(&path).unwrap_or_else(|e| panic!("{e}"));
         assert_eq!(muscles.muscles.len(), n);
@@ -404,7 +416,7 @@ pub fn bench(root: &Path, tables: &Path, out: &Path, quick: bool) {
         let t_end = if quick {
             0.1
         } else if n >= 1000 {
-            0.5
+            0.2
         } else {
             2.0
         };
