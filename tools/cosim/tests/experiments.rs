@@ -272,3 +272,211 @@ fn sinusoid_work_loops() {
         assert!(w > 0.0, "{n}: loop work {w}");
     }
 }
+
+/// The gait experiment's data: the scenario file and its tables (data/opensim/...).
+fn repo() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
+
+fn gait_csv(dir: &Path, file: &str) -> Table {
+    Table::read_csv(dir.join("gait").join(file)).unwrap()
+}
+
+#[test]
+fn gait_elastic_rigid_and_cmc() {
+    harness::import::packaged::fmu(2, "Gait10dof18musc");
+    let dir = tempfile::tempdir().unwrap();
+    let summary = experiment("gait", dir.path(), 2);
+    assert!(summary.contains("soleus_r"), "{summary}");
+    let (e, r, cmc) = (
+        gait_csv(dir.path(), "gait-elastic.csv"),
+        gait_csv(dir.path(), "gait-rigid.csv"),
+        gait_csv(dir.path(), "gait-cmc.csv"),
+    );
+    assert_eq!(e.time, r.time);
+    assert_eq!(e.time, cmc.time);
+    let report = std::fs::read_to_string(dir.path().join("gait/report.csv")).unwrap();
+    let mut lines = report.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
+    assert_eq!(rows.len(), 18, "one row per muscle");
+    let value = |muscle: &str, column: &str| -> f64 {
+        let j = header.iter().position(|h| *h == column).unwrap();
+        let row = rows.iter().find(|r| r[0] == muscle).unwrap();
+        row[j].parse().unwrap()
+    };
+    for row in &rows {
+        let m = row[0];
+        let (lm_e, lt_e, l) = (
+            c(&e, &format!("{m}.muscleLength")),
+            c(&e, &format!("{m}.tendonLength")),
+            c(&e, &format!("{m}.totalLength")),
+        );
+        let lt_r = c(&r, &format!("{m}.tendonLength"));
+        for i in 0..e.time.len() {
+            assert!((lm_e[i] + lt_e[i] - l[i]).abs() < 1e-9, "{m}: LM + LT != L");
+            assert_eq!(lt_r[i], lt_r[0], "{m}: rigid LT must be constant");
+        }
+        for t in [&e, &r] {
+            let ft = c(t, &format!("{m}.tendonForce"));
+            assert!(ft.iter().all(|f| f.is_finite() && *f >= 0.0), "{m}: FT");
+        }
+        let r2 = value(m, "modified_R2_LM");
+        assert!(r2 <= 1.0 && r2.is_finite(), "{m}: R^2 {r2}");
+    }
+    // The short-tendon muscle: the rigid assumption holds; the long-tendon plantarflexors:
+    // it fails, the elastic tendon follows CMC's force and the rigid one does not.
+    for s in ["r", "l"] {
+        let bf = format!("bifemsh_{s}");
+        assert!(value(&bf, "modified_R2_LM") > 0.99);
+        assert!(value(&bf, "rms_FT_elastic_rigid_pct_F0") < 2.0);
+        for m in [format!("gastroc_{s}"), format!("soleus_{s}")] {
+            let (ce, cr) = (value(&m, "corr_elastic_cmc"), value(&m, "corr_rigid_cmc"));
+            assert!(ce > 0.6 && ce > cr + 0.3, "{m}: r elastic {ce}, rigid {cr}");
+            assert!(value(&m, "peak_FT_rigid_N") > 2.0 * value(&m, "peak_FT_elastic_N"));
+            assert!(value(&m, "LTs_over_LMopt") >= 5.0);
+        }
+    }
+    assert!(dir.path().join("gait/report.md").is_file());
+}
+
+/// Runs `cosim experiment gait` on a copy of the scenario whose lengths and excitation
+/// tables were changed by `edit(file name, text) -> text`; returns the error output.
+fn gait_fails_with(edit: impl Fn(&str, String) -> String) -> String {
+    let fmu = harness::import::packaged::fmu(2, "Gait10dof18musc");
+    let dir = tempfile::tempdir().unwrap();
+    let data = repo().join("data/opensim/Gait10dof18musc");
+    for f in [
+        "walk_lengths.csv",
+        "walk_cmc_excitations.csv",
+        "walk_cmc_forces.csv",
+    ] {
+        let text = std::fs::read_to_string(data.join(f)).unwrap();
+        std::fs::write(dir.path().join(f), edit(f, text)).unwrap();
+    }
+    let scenario = std::fs::read_to_string(repo().join("scenarios/gait.toml"))
+        .unwrap()
+        .replace(
+            "../target/fmu/fmi2/Gait10dof18musc.fmu",
+            &fmu.display().to_string(),
+        )
+        .replace(
+            "../data/opensim/Gait10dof18musc",
+            &dir.path().display().to_string(),
+        );
+    let sc = dir.path().join("scenarios");
+    std::fs::create_dir(&sc).unwrap();
+    std::fs::write(sc.join("gait.toml"), scenario).unwrap();
+    let o = Command::new(env!("CARGO_BIN_EXE_cosim"))
+        .args(["experiment", "gait", "--scenarios"])
+        .arg(&sc)
+        .arg("--out-dir")
+        .arg(dir.path().join("out"))
+        .output()
+        .unwrap();
+    assert!(!o.status.success(), "bad data accepted");
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+/// Rewrites one column of a CSV text: `f(time, value) -> value`.
+fn edit_column(text: &str, column: &str, f: impl Fn(f64, &str) -> String) -> String {
+    let mut out = String::new();
+    let mut j = None;
+    for line in text.lines() {
+        if line.starts_with('#') {
+        } else if j.is_none() {
+            j = Some(line.split(',').position(|n| n == column).unwrap());
+        } else {
+            let mut fields: Vec<String> = line.split(',').map(str::to_string).collect();
+            let t: f64 = fields[0].parse().unwrap();
+            let k = j.unwrap();
+            fields[k] = f(t, &fields[k]);
+            out.push_str(&fields.join(","));
+            out.push('\n');
+            continue;
+        }
+        out.push_str(line);
+        out.push('\n');
+    }
+    out
+}
+
+#[test]
+fn gait_bad_data_is_named() {
+    // A muscle missing in the lengths table.
+    let err = gait_fails_with(|f, text| {
+        if f != "walk_lengths.csv" {
+            return text;
+        }
+        let header = text.lines().find(|l| !l.starts_with('#')).unwrap();
+        let keep: Vec<usize> = header
+            .split(',')
+            .enumerate()
+            .filter(|(_, n)| !n.starts_with("soleus_l."))
+            .map(|(i, _)| i)
+            .collect();
+        text.lines()
+            .map(|l| {
+                if l.starts_with('#') {
+                    return format!("{l}\n");
+                }
+                let f: Vec<&str> = l.split(',').collect();
+                let row: Vec<&str> = keep.iter().map(|&i| f[i]).collect();
+                format!("{}\n", row.join(","))
+            })
+            .collect()
+    });
+    assert!(
+        err.contains("walk_lengths.csv")
+            && err.contains("soleus_l.totalLength")
+            && err.contains("muscle soleus_l"),
+        "{err}"
+    );
+    // A motion outside the model's range: vasti_r shorter than its tendon slack length.
+    let err = gait_fails_with(|f, text| {
+        if f != "walk_lengths.csv" {
+            return text;
+        }
+        edit_column(&text, "vasti_r.totalLength", |t, v| {
+            if (1.0..1.2).contains(&t) {
+                "0.15".into()
+            } else {
+                v.into()
+            }
+        })
+    });
+    assert!(
+        err.contains("vasti_r.totalLength")
+            && err.contains("tendon slack length")
+            && err.contains("walk_lengths.csv"),
+        "{err}"
+    );
+    // An excitation the FMU would refuse (> 1).
+    let err = gait_fails_with(|f, text| {
+        if f != "walk_cmc_excitations.csv" {
+            return text;
+        }
+        edit_column(&text, "tib_ant_l.excitation", |t, v| {
+            if (0.5..0.6).contains(&t) {
+                "1.5".into()
+            } else {
+                v.into()
+            }
+        })
+    });
+    assert!(
+        err.contains("tib_ant_l.excitation") && err.contains("[0, 1]"),
+        "{err}"
+    );
+    // A column naming no muscle of the FMU.
+    let err = gait_fails_with(|f, text| {
+        if f != "walk_cmc_excitations.csv" {
+            return text;
+        }
+        text.replace("tib_ant_l.excitation", "tib_post_l.excitation")
+    });
+    assert!(
+        err.contains("tib_post_l.excitation") && err.contains("names no muscle"),
+        "{err}"
+    );
+}

@@ -263,6 +263,29 @@ fn share(vt: &[f64], vl: &[f64]) -> f64 {
     vt.iter().map(|v| v.abs()).sum::<f64>() / vl.iter().map(|v| v.abs()).sum::<f64>()
 }
 
+/// Every value the FMU would get passes `ok`: else an error naming the file, the muscle,
+/// the variable, the time and the value.
+fn check(
+    data: &Data,
+    m: &Muscle,
+    var: &str,
+    t: &[f64],
+    y: &[f64],
+    ok: impl Fn(f64) -> bool,
+    why: impl Fn() -> String,
+) -> Result<()> {
+    match t.iter().zip(y).find(|(_, &v)| !ok(v)) {
+        None => Ok(()),
+        Some((ti, v)) => Err(Error::Config(format!(
+            "{}: muscle {}: {}.{var} = {v} at t = {ti:.4} s is {}",
+            data.file(),
+            m.name,
+            m.name,
+            why()
+        ))),
+    }
+}
+
 fn inputs_for(
     system: &System,
     muscles: &[Muscle],
@@ -283,6 +306,39 @@ fn inputs_for(
             .iter()
             .map(|&x| hold(&excitations.table.time, u, x))
             .collect();
+        check(
+            lengths,
+            m,
+            "totalLength",
+            &t,
+            &lc,
+            |x| x > m.lts,
+            || {
+                format!(
+                    "outside the model's range: shorter than the tendon slack length LTs = {} m \
+                 (no fibre left with a rigid tendon, LM = L - LTs <= 0)",
+                    m.lts
+                )
+            },
+        )?;
+        check(
+            lengths,
+            m,
+            "totalLengthRate",
+            &t,
+            &vc,
+            f64::is_finite,
+            || "not finite".into(),
+        )?;
+        check(
+            excitations,
+            m,
+            "excitation",
+            &t,
+            &uc,
+            |x| (0.0..=1.0).contains(&x),
+            || "outside the excitation's range [0, 1]".into(),
+        )?;
         names.extend([
             format!("{n}.totalLength"),
             format!("{n}.totalLengthRate"),
