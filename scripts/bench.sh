@@ -9,8 +9,9 @@
 #                                    muscle-set FMUs only (docs/performance.md, "Many
 #                                    muscles in one FMU"): TOML tables of N = 1, 10, 100,
 #                                    1000 muscles (--quick: 1, 10) in target/bench/sets,
-#                                    SetN.fmu built from each (build times logged), then
-#                                    hillbench sets; results in $BENCH_OUT/sets.json
+#                                    SetN.fmu built for N <= BENCH_SETS_MAX_N (default
+#                                    100; build times logged), then hillbench sets;
+#                                    results in $BENCH_OUT/sets.{json,md}
 #
 # Environment: BENCH_OUT (default results/bench), BENCH_VENV (default target/bench/venv),
 # BENCH_PYTHON (use this interpreter instead of creating the venv, e.g. .venv/bin/python
@@ -39,17 +40,24 @@ if [ "$sets" = 1 ]; then
   : >"$out/sets_build.txt"
   # HillMuscle.fmu (the separate instances and the reference) and one SetN.fmu per table;
   # every package run also rebuilds Gait10dof18musc (its default set).
-  for t in "$tables"/set*.toml; do
-    n=$(basename "$t" .toml); n=${n#set}
-    if [ "${#quick[@]}" -gt 0 ] && [ "$n" -gt 10 ]; then continue; fi
+  # BENCH_SETS_MAX_N (default 100): Set1000 is not built by default, its rustc needs
+  # more than 24 GB (docs/performance.md).
+  max_n=${BENCH_SETS_MAX_N:-100}
+  [ "${#quick[@]}" -gt 0 ] && max_n=10
+  ns=()
+  for n in 1 10 100 1000; do
+    t=$tables/set$n.toml
+    if [ "$n" -gt "$max_n" ] || [ ! -f "$t" ]; then continue; fi
+    ns+=("$n")
     t0=$(date +%s.%N)
     cargo run --release -q -p package -- --muscles "$t" --name "Set$n" >/dev/null
     echo "package Set$n.fmu: $(python3 -c "import sys; print(f'{float(sys.argv[2]) - float(sys.argv[1]):.1f}')" "$t0" "$(date +%s.%N)") s wall" | tee -a "$out/sets_build.txt"
   done
   echo "==> machine"
-  { lscpu | head -20; echo; uname -srm; rustc --version; } >"$out/machine.txt"
+  { lscpu | head -20; echo; uname -srm; rustc --version; } >"$out/sets_machine.txt"
   echo "==> hillbench sets $out ${quick[*]:-}"
-  HILLBENCH_SET_TABLES=$tables "$bin" sets "$out" "${quick[@]}" | tee "$out/sets.md"
+  HILLBENCH_SET_N=$(IFS=,; echo "${ns[*]}") HILLBENCH_SET_TABLES=$tables \
+    "$bin" sets "$out" "${quick[@]}" | tee "$out/sets.md"
   exit 0
 fi
 
