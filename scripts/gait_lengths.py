@@ -76,6 +76,9 @@ class Lengths:
         from scipy.interpolate import CubicSpline
 
         self.opensim = opensim
+        # No opensim.log file; the model's missing visualisation meshes are not errors.
+        opensim.Logger.removeFileSink()
+        opensim.Logger.setLevelString("error")
         self.model = opensim.Model(model_path)
         self.state = self.model.initSystem()
         header, names, data = read_sto(motion_path)
