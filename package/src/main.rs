@@ -99,6 +99,8 @@ fn build_set(
     file: &Path,
     id: &str,
 ) -> Result<(ModelTable, Vec<u8>, PathBuf)> {
+    // The model crate's build script reads the file from its own folder: absolute.
+    let file = &std::fs::canonicalize(file).map_err(|e| format!("{}: {e}", file.display()))?;
     let set = muscle_set::read_file(file).map_err(|e| e.to_string())?;
     let text = muscle_set::fmu::fmu_table(&set, id)?;
     let dir = root.join("target/muscle-sets").join(id);

@@ -207,6 +207,15 @@ impl ModelTable {
             let _ = writeln!(o, "        }},");
         }
         let _ = writeln!(o, "    ],");
+        let mut by_vr: Vec<(u32, usize)> = self
+            .variables
+            .iter()
+            .enumerate()
+            .map(|(i, v)| (v.vr, i))
+            .collect();
+        by_vr.sort_unstable();
+        let pairs: Vec<String> = by_vr.iter().map(|(vr, i)| format!("({vr}, {i})")).collect();
+        let _ = writeln!(o, "    by_vr: &[{}],", pairs.join(", "));
         let _ = writeln!(
             o,
             "    default_tolerance: {},",

@@ -36,12 +36,17 @@ pub struct ModelInfo {
     /// Declared log categories, in the order of modelDescription.xml.
     pub log_categories: &'static [&'static str],
     pub variables: &'static [VariableInfo],
+    /// `(value reference, index into variables)`, sorted by value reference: every
+    /// get/set looks its variables up here (a linear scan cost a muscle set of 100
+    /// muscles, 2802 variables, 81 % of its step time; docs/performance.md).
+    pub by_vr: &'static [(u32, u32)],
     /// DefaultExperiment tolerance.
     pub default_tolerance: f64,
 }
 
 impl ModelInfo {
     pub fn variable(&self, vr: u32) -> Option<&'static VariableInfo> {
-        self.variables.iter().find(|v| v.value_reference == vr)
+        let i = self.by_vr.binary_search_by_key(&vr, |e| e.0).ok()?;
+        self.variables.get(self.by_vr[i].1 as usize)
     }
 }

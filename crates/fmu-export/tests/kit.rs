@@ -104,6 +104,24 @@ fn starts_come_from_the_table_and_every_type_reads_back() {
 }
 
 #[test]
+fn every_variable_is_found_by_its_value_reference() {
+    let vrs: Vec<u32> = MODEL_INFO
+        .variables
+        .iter()
+        .map(|v| v.value_reference)
+        .collect();
+    assert!(
+        vrs.windows(2).any(|w| w[0] > w[1]),
+        "the table is not sorted: {vrs:?}"
+    );
+    for v in MODEL_INFO.variables {
+        let found = MODEL_INFO.variable(v.value_reference).map(|f| f.name);
+        assert_eq!(found, Some(v.name));
+    }
+    assert!(MODEL_INFO.variable(9999).is_none());
+}
+
+#[test]
 fn a_refused_set_changes_nothing_and_names_the_variable() {
     let mut m = Direct::<Counter>::new();
     let e = m.set_f64(vr::RATE, -1.0).unwrap_err();
