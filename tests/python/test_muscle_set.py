@@ -6,6 +6,9 @@ the set round-trips and a HillMuscle state is refused."""
 from __future__ import annotations
 
 import math
+import subprocess
+import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -92,6 +95,12 @@ def test_each_muscle_equals_a_single_hill_muscle(versions, tendon, dynamics):
 def test_set_interface(versions):
     set_path, _ = versions
     assert validate_fmu(set_path) == []
+    r = subprocess.run([str(Path(sys.executable).parent / "fmutool"), "-input", set_path,
+                        "-check"], capture_output=True, text=True, timeout=300)
+    out = r.stdout + r.stderr
+    assert r.returncode == 0, out
+    assert not [l for l in out.splitlines() if "ERROR" in l or "FATAL" in l], out
+    assert "No semantic error" in out, out
     s = hillfmu.Instance(set_path)
     s.enter_init()
     names = [v.name for v in s.md.modelVariables]
