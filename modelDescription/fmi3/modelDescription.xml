@@ -26,6 +26,14 @@
       <Item name="elastic" value="1" description="Elastic tendon: LM follows the evolution law (3.38)"/>
       <Item name="rigid" value="2" description="Rigid tendon: LT = LTs, dLT/dt = 0 (the classical assumption)"/>
     </EnumerationType>
+    <EnumerationType name="Initialization" description="How the initial muscle length is found">
+      <Item name="staticEquilibrium" value="1" description="LM from the static equilibrium of the inputs (dLM/dt = 0)"/>
+      <Item name="tendonForce" value="2" description="LM = L - LT(FT) for the given initialTendonForce (the thesis&apos; curl runs)"/>
+    </EnumerationType>
+    <EnumerationType name="RigidTendonLength" description="The length of the rigid tendon (tendonModel = rigid)">
+      <Item name="slack" value="1" description="LT = LTs (the classical assumption)"/>
+      <Item name="initialLoaded" value="2" description="LT = the tendon length at initialisation, held from then on"/>
+    </EnumerationType>
     <EnumerationType name="ActivationDynamics" description="Where the activation comes from">
       <Item name="none" value="1" description="The activation input is the activation"/>
       <Item name="firstOrder" value="2" description="First-order activation dynamics from the excitation input (Thelen 2003, Winters 1995)"/>
@@ -56,6 +64,8 @@
     <Enumeration name="tendonModel" valueReference="100" description="1 = elastic tendon (evolution law), 2 = rigid tendon" causality="parameter" variability="fixed" initial="exact" declaredType="TendonModel" min="1" max="2" start="1"/>
     <Float64 name="relativeTolerance" valueReference="101" description="Integrator tolerance: local error of LM &lt;= relativeTolerance * (LT0 - LTs), i.e. relative to the tendon force; if not set, the master&apos;s experiment tolerance is used when given" causality="parameter" variability="fixed" initial="exact" unit="1" min="1e-14" max="0.1" start="1e-6"/>
     <Enumeration name="activationDynamics" valueReference="102" description="1 = none (the activation input is used), 2 = firstOrder (activation dynamics from the excitation)" causality="parameter" variability="fixed" initial="exact" declaredType="ActivationDynamics" min="1" max="2" start="1"/>
+    <Enumeration name="initialization" valueReference="103" description="1 = static equilibrium (dLM/dt = 0), 2 = from initialTendonForce: LM = L - LT(FT)" causality="parameter" variability="fixed" initial="exact" declaredType="Initialization" min="1" max="2" start="1"/>
+    <Enumeration name="rigidTendonLength" valueReference="104" description="Rigid mode: 1 = LT = LTs, 2 = LT = its length at initialisation (loaded)" causality="parameter" variability="fixed" initial="exact" declaredType="RigidTendonLength" min="1" max="2" start="1"/>
     <Float64 name="maxIsometricForce" valueReference="110" description="F0: maximum isometric force (&gt; 0)" causality="parameter" variability="fixed" initial="exact" unit="N" min="0.001" max="10000000" start="289"/>
     <Float64 name="optimalMuscleLength" valueReference="111" description="LMopt: optimal muscle fibre length (&gt; 0)" causality="parameter" variability="fixed" initial="exact" unit="m" min="0.0001" max="10" start="0.123"/>
     <Float64 name="tendonSlackLength" valueReference="112" description="LTs: tendon slack length (&gt; 0)" causality="parameter" variability="fixed" initial="exact" unit="m" min="0.0001" max="10" start="0.01845"/>
@@ -69,6 +79,7 @@
     <Float64 name="passiveC2" valueReference="120" description="C2: Holzapfel parallel-element exponent (&gt;= 0)" causality="parameter" variability="fixed" initial="exact" unit="1" min="0" max="10000" start="0.531673"/>
     <Float64 name="activationTimeConstant" valueReference="121" description="tau_act: activation time constant, tau = tau_act (0.5 + 1.5 a) while u &gt; a (Thelen 2003; OpenSim&apos;s default)" causality="parameter" variability="fixed" initial="exact" unit="s" min="0.0001" max="10" start="0.01"/>
     <Float64 name="deactivationTimeConstant" valueReference="122" description="tau_deact: deactivation time constant, tau = tau_deact / (0.5 + 1.5 a) while u &lt;= a (Thelen 2003; OpenSim&apos;s default)" causality="parameter" variability="fixed" initial="exact" unit="s" min="0.0001" max="10" start="0.04"/>
+    <Float64 name="initialTendonForce" valueReference="123" description="FT at initialisation when initialization = tendonForce (&gt;= 0; refused at ExitInitializationMode if the tendon would be longer than totalLength)" causality="parameter" variability="fixed" initial="exact" unit="N" min="0" max="10000000" start="0"/>
   </ModelVariables>
   <ModelStructure>
     <Output valueReference="10" dependencies="1 2 3"/>

@@ -28,6 +28,8 @@ INTERFACE = {
     "forceLengthWidth": "parameter", "passiveC1": "parameter", "passiveC2": "parameter",
     "activationDynamics": "parameter", "activationTimeConstant": "parameter",
     "deactivationTimeConstant": "parameter",
+    "initialization": "parameter", "initialTendonForce": "parameter",
+    "rigidTendonLength": "parameter",
 }
 
 

@@ -59,8 +59,12 @@ pub use passive::{
     passive_cap_stretch, passive_energy, passive_force, passive_stiffness, PASSIVE_EXP_CAP,
     PASSIVE_LAMBDA_MAX,
 };
-pub use rigid::{rigid_regions, rigid_state, rigid_tau, RIGID_POLE_FRACTION};
-pub use tendon::{tendon_cap_strain, tendon_force, tendon_stiffness, TENDON_EXP_CAP};
+pub use rigid::{
+    rigid_regions, rigid_regions_at, rigid_state, rigid_state_at, rigid_tau, RIGID_POLE_FRACTION,
+};
+pub use tendon::{
+    tendon_cap_strain, tendon_force, tendon_length_at_force, tendon_stiffness, TENDON_EXP_CAP,
+};
 
 /// Lengths are clamped to |x| <= LENGTH_LIMIT \[m\] (keeps every product finite).
 pub const LENGTH_LIMIT: f64 = 1e30;

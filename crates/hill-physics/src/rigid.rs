@@ -40,10 +40,16 @@ pub fn rigid_tau(p: &Params, tau0: f64, v: f64) -> (f64, f64) {
 /// All outputs in rigid mode for total length `l`, rate `l_dot`, activation `a`.
 /// FT = max(0, FPE + tau); FM by (3.26) at v = l_dot; FD = FT - FPE - FM.
 pub fn rigid_state(p: &Params, l: f64, l_dot: f64, a: f64) -> MuscleState {
+    rigid_state_at(p, p.lts, l, l_dot, a)
+}
+
+/// [`rigid_state`] with the rigid tendon fixed at length `lt` instead of LTs (e.g. at
+/// its initial loaded length: docs/model.md §3 `rigidTendonLength`).
+pub fn rigid_state_at(p: &Params, lt: f64, l: f64, l_dot: f64, a: f64) -> MuscleState {
     let l = clamp_len(l);
     let v = clamp_vel(l_dot);
     let a = clamp_act(a);
-    let lm = l - p.lts;
+    let lm = l - lt;
     let fl = force_length(p, lm);
     let tau0 = p.f0 * fl * a;
     let (tau, _) = rigid_tau(p, tau0, v);
@@ -52,7 +58,7 @@ pub fn rigid_state(p: &Params, l: f64, l_dot: f64, a: f64) -> MuscleState {
     let fm = clutch_force(p, fl, a, v);
     MuscleState {
         lm,
-        lt: p.lts,
+        lt,
         lm_dot: v,
         lt_dot: 0.0,
         ft,
@@ -65,9 +71,14 @@ pub fn rigid_state(p: &Params, l: f64, l_dot: f64, a: f64) -> MuscleState {
 /// Regions of the rigid-mode state (for warnings). `tendon_slack` here means the
 /// algebraic FT = max(0, FPE + tau) was clipped at 0 (the muscle would have to push).
 pub fn rigid_regions(p: &Params, l: f64, l_dot: f64, a: f64) -> Regions {
+    rigid_regions_at(p, p.lts, l, l_dot, a)
+}
+
+/// [`rigid_regions`] with the rigid tendon fixed at length `lt`.
+pub fn rigid_regions_at(p: &Params, lt: f64, l: f64, l_dot: f64, a: f64) -> Regions {
     let lc = clamp_len(l);
     let v = clamp_vel(l_dot);
-    let lm = lc - p.lts;
+    let lm = lc - lt;
     let tau0 = p.f0 * force_length(p, lm) * clamp_act(a);
     let (tau, _) = rigid_tau(p, tau0, v);
     let fpe = passive_force(p, lm);

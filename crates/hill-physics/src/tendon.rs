@@ -71,3 +71,20 @@ pub fn tendon_force_and_stiffness(p: &Params, lt: f64) -> (f64, f64) {
     let (g, dg) = g_reg(p, strain(p, lt));
     (p.f0 * g, p.f0 * dg / (p.lt0() - p.lts))
 }
+
+/// The tendon length at which the tendon carries `ft` >= 0 (the inverse of (4.6),
+/// with its linear continuation): LT = LTs + (LT0 - LTs) x,
+/// x = ln(1 + (FT/F0)(exp(JT) - 1)) / JT up to the cap strain. FT = 0 gives LTs (the
+/// shortest length of a taut tendon). For the initialisation from a given tendon force.
+pub fn tendon_length_at_force(p: &Params, ft: f64) -> f64 {
+    let g = (ft / p.f0).max(0.0);
+    let xc = tendon_cap_strain(p);
+    let (gc, dgc) = g_exact(p.jt, xc);
+    let x = if g <= gc {
+        // (exp(JT x) - 1)/(exp(JT) - 1) = g, in the overflow-free form
+        (g * p.jt.exp_m1()).ln_1p() / p.jt
+    } else {
+        xc + (g - gc) / dgc
+    };
+    p.lts + (p.lt0() - p.lts) * x
+}

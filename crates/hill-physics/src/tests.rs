@@ -750,3 +750,20 @@ fn no_nan_over_extreme_grid() {
     }
     assert!(n > 10_000);
 }
+
+#[test]
+fn tendon_length_at_force_inverts_the_tendon_law() {
+    let p = Params::default();
+    for g in [0.0, 1e-6, 0.01, 0.3, 1.0, 5.0, 500.0, 2000.0] {
+        let ft = g * p.f0;
+        let lt = tendon_length_at_force(&p, ft);
+        let back = tendon_force(&p, lt);
+        assert!(
+            (back - ft).abs() <= 1e-9 * ft.max(1.0),
+            "FT {ft}: LT {lt} gives {back}"
+        );
+    }
+    assert_eq!(tendon_length_at_force(&p, 0.0), p.lts);
+    // F0 at LT0 (4.5)
+    assert!((tendon_length_at_force(&p, p.f0) - p.lt0()).abs() < 1e-15);
+}

@@ -12,8 +12,9 @@
 
 use fmu_export::Integration;
 use hill_physics::{
-    equilibrium_muscle_length, rigid_regions, rigid_state, tendon_stiffness, Kernel, MuscleState,
-    ParamError, Params, Regions, LENGTH_LIMIT,
+    equilibrium_muscle_length, rigid_regions_at, rigid_state_at, tendon_force,
+    tendon_length_at_force, tendon_stiffness, Kernel, MuscleState, ParamError, Params, Regions,
+    LENGTH_LIMIT,
 };
 use stiff_ode::{integrate, Options, SolverError};
 
@@ -43,6 +44,26 @@ pub enum ActivationDynamics {
     FirstOrder = 2,
 }
 
+/// How the initial state is found (`initialization`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Initialization {
+    /// LM from the static equilibrium of the inputs (dLM/dt = 0).
+    #[default]
+    StaticEquilibrium = 1,
+    /// LM = L - LT(FT) for the given `initialTendonForce` (the thesis' curl runs).
+    TendonForce = 2,
+}
+
+/// The length of the rigid tendon (`rigidTendonLength`, rigid mode only).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum RigidTendonLength {
+    /// LT = LTs, the classical assumption.
+    #[default]
+    Slack = 1,
+    /// LT = the tendon length at initialisation (loaded), held from then on.
+    InitialLoaded = 2,
+}
+
 macro_rules! fmi_enum {
     ($t:ty { $($v:literal => $item:ident),* }) => {
         impl $t {
@@ -62,6 +83,8 @@ macro_rules! fmi_enum {
 }
 fmi_enum!(Tendon { 1 => Elastic, 2 => Rigid });
 fmi_enum!(ActivationDynamics { 1 => None, 2 => FirstOrder });
+fmi_enum!(Initialization { 1 => StaticEquilibrium, 2 => TendonForce });
+fmi_enum!(RigidTendonLength { 1 => Slack, 2 => InitialLoaded });
 
 /// Why a step could not be taken (the unit is then unchanged).
 #[derive(Debug, Clone, PartialEq)]
@@ -80,6 +103,13 @@ pub struct Unit {
     pub kernel: Kernel,
     pub tendon: Tendon,
     pub activation: ActivationParams,
+    pub init: Initialization,
+    /// `initialTendonForce` [N] (used when `init` is TendonForce).
+    pub initial_ft: f64,
+    pub rigid_length: RigidTendonLength,
+    /// The rigid tendon's length (rigid mode): LTs, or the loaded length at
+    /// initialisation ([`RigidTendonLength`]).
+    pub lt_rigid: f64,
     /// Inputs at the current communication point.
     pub l: f64,
     pub l_dot: f64,
@@ -150,7 +180,45 @@ impl Unit {
         if self.initialized {
             self.lm
         } else {
-            equilibrium_muscle_length(&self.params, self.l, self.current_activation())
+            self.initial_lm().unwrap_or(f64::NAN)
+        }
+    }
+
+    /// LM at initialisation: the static equilibrium, or L - LT(FT given).
+    fn initial_lm(&self) -> Result<f64, InitError> {
+        let a = match self.activation.mode {
+            ActivationDynamics::None => self.a_input,
+            ActivationDynamics::FirstOrder => self.u,
+        };
+        let lm = match self.init {
+            Initialization::StaticEquilibrium => equilibrium_muscle_length(&self.params, self.l, a),
+            Initialization::TendonForce => {
+                let lt = tendon_length_at_force(&self.params, self.initial_ft);
+                let lm = self.l - lt;
+                if lm.is_nan() || lm <= 0.0 {
+                    // the tendon alone would be longer than L at that force
+                    return Err(InitError::TendonForce {
+                        ft: self.initial_ft,
+                        max: tendon_force(&self.params, self.l),
+                        l: self.l,
+                    });
+                }
+                lm
+            }
+        };
+        if lm.is_finite() {
+            Ok(lm)
+        } else {
+            Err(InitError::NoEquilibrium { l: self.l, a })
+        }
+    }
+
+    /// The rigid tendon's length in force now.
+    pub fn rigid_tendon_length(&self) -> f64 {
+        match self.rigid_length {
+            RigidTendonLength::Slack => self.params.lts,
+            RigidTendonLength::InitialLoaded if self.initialized => self.lt_rigid,
+            RigidTendonLength::InitialLoaded => self.l - self.initial_lm().unwrap_or(f64::NAN),
         }
     }
 
@@ -162,7 +230,13 @@ impl Unit {
                 self.kernel
                     .elastic_state(&self.params, self.current_lm(), self.l, self.l_dot, a)
             }
-            Tendon::Rigid => rigid_state(&self.params, self.l, self.rigid_rate(), a),
+            Tendon::Rigid => rigid_state_at(
+                &self.params,
+                self.rigid_tendon_length(),
+                self.l,
+                self.rigid_rate(),
+                a,
+            ),
         };
     }
 
@@ -174,7 +248,13 @@ impl Unit {
                 self.kernel
                     .elastic_regions(&self.params, self.current_lm(), self.l, a)
             }
-            Tendon::Rigid => rigid_regions(&self.params, self.l, self.rigid_rate(), a),
+            Tendon::Rigid => rigid_regions_at(
+                &self.params,
+                self.rigid_tendon_length(),
+                self.l,
+                self.rigid_rate(),
+                a,
+            ),
         }
     }
 
@@ -182,17 +262,13 @@ impl Unit {
     /// LM the static equilibrium of the inputs. Unchanged on error.
     pub fn initialize(&mut self) -> Result<(), InitError> {
         self.params.validate().map_err(InitError::Parameter)?;
-        let act = self.u;
-        let a = match self.activation.mode {
-            ActivationDynamics::None => self.a_input,
-            ActivationDynamics::FirstOrder => act,
-        };
-        let lm = equilibrium_muscle_length(&self.params, self.l, a);
-        if !lm.is_finite() {
-            return Err(InitError::NoEquilibrium { l: self.l, a });
-        }
-        self.act = act;
+        let lm = self.initial_lm()?;
+        self.act = self.u;
         self.lm = lm;
+        self.lt_rigid = match self.rigid_length {
+            RigidTendonLength::Slack => self.params.lts,
+            RigidTendonLength::InitialLoaded => self.l - lm,
+        };
         self.initialized = true;
         self.integration.solver = Default::default();
         self.l_step_start = self.l;
@@ -281,9 +357,10 @@ impl Unit {
             Tendon::Rigid => {
                 let v = self.rigid_rate();
                 let a = self.current_activation();
+                let lt = self.rigid_tendon_length();
                 let dt = 1e-6;
-                let plus = rigid_state(&self.params, self.l + v * dt, v, a).ft;
-                let minus = rigid_state(&self.params, self.l - v * dt, v, a).ft;
+                let plus = rigid_state_at(&self.params, lt, self.l + v * dt, v, a).ft;
+                let minus = rigid_state_at(&self.params, lt, self.l - v * dt, v, a).ft;
                 (plus - minus) / (2.0 * dt)
             }
         }
@@ -294,7 +371,16 @@ impl Unit {
 #[derive(Debug, Clone, PartialEq)]
 pub enum InitError {
     Parameter(ParamError),
-    NoEquilibrium { l: f64, a: f64 },
+    NoEquilibrium {
+        l: f64,
+        a: f64,
+    },
+    /// `initialTendonForce` needs a tendon longer than `totalLength`.
+    TendonForce {
+        ft: f64,
+        max: f64,
+        l: f64,
+    },
 }
 
 impl std::fmt::Display for InitError {
@@ -306,6 +392,10 @@ impl std::fmt::Display for InitError {
             InitError::NoEquilibrium { l, a } => write!(
                 f,
                 "no finite static equilibrium for totalLength = {l}, activation = {a}"
+            ),
+            InitError::TendonForce { ft, max, l } => write!(
+                f,
+                "initialTendonForce = {ft} N is above what the tendon carries at totalLength = {l} m ({max} N with LM = 0)"
             ),
         }
     }

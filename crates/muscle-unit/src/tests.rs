@@ -101,3 +101,56 @@ fn elastic_with_activation_dynamics_follows_the_excitation() {
         r.out.ft
     );
 }
+
+#[test]
+fn initialisation_from_a_tendon_force() {
+    let mut m = unit(Tendon::Elastic, ActivationDynamics::None);
+    m.init = Initialization::TendonForce;
+    m.initial_ft = 100.0;
+    m.a_input = 0.5;
+    m.initialize().unwrap();
+    m.update_outputs();
+    assert!((m.out.ft - 100.0).abs() < 1e-9, "{}", m.out.ft);
+    assert!((m.out.lm + m.out.lt - m.l).abs() < 1e-15);
+    // zero force: the tendon at its slack length
+    let mut z = unit(Tendon::Elastic, ActivationDynamics::None);
+    z.init = Initialization::TendonForce;
+    z.initialize().unwrap();
+    assert_eq!(z.lm, z.l - z.params.lts);
+    // more than the tendon can carry with LM > 0: refused, unit unchanged
+    let mut big = unit(Tendon::Elastic, ActivationDynamics::None);
+    big.init = Initialization::TendonForce;
+    // F0 stretches the tendon to LT0 = 19.43 mm, longer than L = 19 mm
+    big.l = 0.019;
+    big.initial_ft = big.params.f0;
+    let before = big.clone();
+    let e = big.initialize().unwrap_err();
+    assert!(matches!(e, InitError::TendonForce { .. }), "{e:?}");
+    assert!(e.to_string().contains("initialTendonForce"), "{e}");
+    assert!(!big.initialized && big.lm == before.lm);
+}
+
+#[test]
+fn rigid_tendon_at_its_initial_loaded_length() {
+    let mut m = unit(Tendon::Rigid, ActivationDynamics::None);
+    m.rigid_length = RigidTendonLength::InitialLoaded;
+    m.a_input = 1.0;
+    m.rate_given = true;
+    m.initialize().unwrap();
+    // the loaded tendon of the static equilibrium at full activation is longer than LTs
+    let lt = m.lt_rigid;
+    assert!(lt > m.params.lts + 1e-4, "{lt}");
+    assert_eq!(lt, m.l - equilibrium_muscle_length(&m.params, m.l, 1.0));
+    m.l_dot = -0.01;
+    for k in 0..100 {
+        m.step(k as f64 * 1e-3, 1e-3, 1e-8).unwrap();
+    }
+    m.update_outputs();
+    assert_eq!(m.out.lt, lt, "held");
+    assert_eq!(m.out.lm, m.l - lt);
+    // the classical convention is still the default
+    let mut s = unit(Tendon::Rigid, ActivationDynamics::None);
+    s.initialize().unwrap();
+    s.update_outputs();
+    assert_eq!(s.out.lt, s.params.lts);
+}
