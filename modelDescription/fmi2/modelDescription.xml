@@ -40,6 +40,12 @@
         <Item name="initialLoaded" value="2" description="LT = the tendon length at initialisation, held from then on"/>
       </Enumeration>
     </SimpleType>
+    <SimpleType name="ClutchLaw" description="The force law of the friction clutch (the evolution law is the same for both)">
+      <Enumeration>
+        <Item name="linear" value="1" description="FM = kappa (dLM/dt + vmax), thesis (3.26)"/>
+        <Item name="cubic" value="2" description="FM = kappa (dLM/dt + vmax)^3, thesis (3.27), kappa_hat = F0/vmax^3"/>
+      </Enumeration>
+    </SimpleType>
     <SimpleType name="ActivationDynamics" description="Where the activation comes from">
       <Enumeration>
         <Item name="none" value="1" description="The activation input is the activation"/>
@@ -132,58 +138,62 @@
       <Enumeration declaredType="RigidTendonLength" min="1" max="2" start="1"/>
     </ScalarVariable>
     <!-- index 20 -->
+    <ScalarVariable name="clutchLaw" valueReference="105" description="1 = linear clutch (3.26), 2 = cubic clutch (3.27); changes activeForce and dampingForce only (docs/clutch-law.md)" causality="parameter" variability="fixed" initial="exact">
+      <Enumeration declaredType="ClutchLaw" min="1" max="2" start="1"/>
+    </ScalarVariable>
+    <!-- index 21 -->
     <ScalarVariable name="maxIsometricForce" valueReference="110" description="F0: maximum isometric force (&gt; 0)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="N" min="0.001" max="10000000" start="289"/>
     </ScalarVariable>
-    <!-- index 21 -->
+    <!-- index 22 -->
     <ScalarVariable name="optimalMuscleLength" valueReference="111" description="LMopt: optimal muscle fibre length (&gt; 0)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m" min="0.0001" max="10" start="0.123"/>
     </ScalarVariable>
-    <!-- index 22 -->
+    <!-- index 23 -->
     <ScalarVariable name="tendonSlackLength" valueReference="112" description="LTs: tendon slack length (&gt; 0)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m" min="0.0001" max="10" start="0.01845"/>
     </ScalarVariable>
-    <!-- index 23 -->
+    <!-- index 24 -->
     <ScalarVariable name="tendonStrainAtMaxForce" valueReference="113" description="eps0: tendon strain at F0, LT0 = LTs (1 + eps0) (&gt; 0)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="1" min="0.0001" max="10" start="0.053"/>
     </ScalarVariable>
-    <!-- index 24 -->
+    <!-- index 25 -->
     <ScalarVariable name="tendonShapeFactor" valueReference="114" description="JT: tendon shape factor (&gt; 0)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="1" min="0.001" max="10000" start="3"/>
     </ScalarVariable>
-    <!-- index 25 -->
+    <!-- index 26 -->
     <ScalarVariable name="maxContractionVelocity" valueReference="115" description="vmax: maximum contraction velocity (&gt; 0)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m/s" min="0.0001" max="1000" start="1.23"/>
     </ScalarVariable>
-    <!-- index 26 -->
+    <!-- index 27 -->
     <ScalarVariable name="hillCurvature" valueReference="116" description="k: Hill curvature, alpha = k F0, beta = k vmax (&gt; 0)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="1" min="0.001" max="100" start="0.25"/>
     </ScalarVariable>
-    <!-- index 27 -->
+    <!-- index 28 -->
     <ScalarVariable name="forceLengthCenter" valueReference="117" description="mu: centre of the Gaussian force-length curve (&gt; 0)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m" min="0.0001" max="10" start="0.123"/>
     </ScalarVariable>
-    <!-- index 28 -->
+    <!-- index 29 -->
     <ScalarVariable name="forceLengthWidth" valueReference="118" description="sigma: width of the Gaussian force-length curve (&gt; 0)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m" min="1e-5" max="10" start="0.025125"/>
     </ScalarVariable>
-    <!-- index 29 -->
+    <!-- index 30 -->
     <ScalarVariable name="passiveC1" valueReference="119" description="C1: Holzapfel parallel-element energy scale (&gt;= 0), FPE = 2 C1 lambda/LMopt (lambda^2-1) exp(C2 (lambda^2-1)^2)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="J" min="0" max="10000" start="2.01937"/>
     </ScalarVariable>
-    <!-- index 30 -->
+    <!-- index 31 -->
     <ScalarVariable name="passiveC2" valueReference="120" description="C2: Holzapfel parallel-element exponent (&gt;= 0)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="1" min="0" max="10000" start="0.531673"/>
     </ScalarVariable>
-    <!-- index 31 -->
+    <!-- index 32 -->
     <ScalarVariable name="activationTimeConstant" valueReference="121" description="tau_act: activation time constant, tau = tau_act (0.5 + 1.5 a) while u &gt; a (Thelen 2003; OpenSim&apos;s default)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="s" min="0.0001" max="10" start="0.01"/>
     </ScalarVariable>
-    <!-- index 32 -->
+    <!-- index 33 -->
     <ScalarVariable name="deactivationTimeConstant" valueReference="122" description="tau_deact: deactivation time constant, tau = tau_deact / (0.5 + 1.5 a) while u &lt;= a (Thelen 2003; OpenSim&apos;s default)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="s" min="0.0001" max="10" start="0.04"/>
     </ScalarVariable>
-    <!-- index 33 -->
+    <!-- index 34 -->
     <ScalarVariable name="initialTendonForce" valueReference="123" description="FT at initialisation when initialization = tendonForce (&gt;= 0; refused at ExitInitializationMode if the tendon would be longer than totalLength)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="N" min="0" max="10000000" start="0"/>
     </ScalarVariable>

@@ -34,6 +34,10 @@
       <Item name="slack" value="1" description="LT = LTs (the classical assumption)"/>
       <Item name="initialLoaded" value="2" description="LT = the tendon length at initialisation, held from then on"/>
     </EnumerationType>
+    <EnumerationType name="ClutchLaw" description="The force law of the friction clutch (the evolution law is the same for both)">
+      <Item name="linear" value="1" description="FM = kappa (dLM/dt + vmax), thesis (3.26)"/>
+      <Item name="cubic" value="2" description="FM = kappa (dLM/dt + vmax)^3, thesis (3.27), kappa_hat = F0/vmax^3"/>
+    </EnumerationType>
     <EnumerationType name="ActivationDynamics" description="Where the activation comes from">
       <Item name="none" value="1" description="The activation input is the activation"/>
       <Item name="firstOrder" value="2" description="First-order activation dynamics from the excitation input (Thelen 2003, Winters 1995)"/>
@@ -66,6 +70,7 @@
     <Enumeration name="activationDynamics" valueReference="102" description="1 = none (the activation input is used), 2 = firstOrder (activation dynamics from the excitation)" causality="parameter" variability="fixed" initial="exact" declaredType="ActivationDynamics" min="1" max="2" start="1"/>
     <Enumeration name="initialization" valueReference="103" description="1 = static equilibrium (dLM/dt = 0), 2 = from initialTendonForce: LM = L - LT(FT)" causality="parameter" variability="fixed" initial="exact" declaredType="Initialization" min="1" max="2" start="1"/>
     <Enumeration name="rigidTendonLength" valueReference="104" description="Rigid mode: 1 = LT = LTs, 2 = LT = its length at initialisation (loaded)" causality="parameter" variability="fixed" initial="exact" declaredType="RigidTendonLength" min="1" max="2" start="1"/>
+    <Enumeration name="clutchLaw" valueReference="105" description="1 = linear clutch (3.26), 2 = cubic clutch (3.27); changes activeForce and dampingForce only (docs/clutch-law.md)" causality="parameter" variability="fixed" initial="exact" declaredType="ClutchLaw" min="1" max="2" start="1"/>
     <Float64 name="maxIsometricForce" valueReference="110" description="F0: maximum isometric force (&gt; 0)" causality="parameter" variability="fixed" initial="exact" unit="N" min="0.001" max="10000000" start="289"/>
     <Float64 name="optimalMuscleLength" valueReference="111" description="LMopt: optimal muscle fibre length (&gt; 0)" causality="parameter" variability="fixed" initial="exact" unit="m" min="0.0001" max="10" start="0.123"/>
     <Float64 name="tendonSlackLength" valueReference="112" description="LTs: tendon slack length (&gt; 0)" causality="parameter" variability="fixed" initial="exact" unit="m" min="0.0001" max="10" start="0.01845"/>

@@ -29,7 +29,7 @@ INTERFACE = {
     "activationDynamics": "parameter", "activationTimeConstant": "parameter",
     "deactivationTimeConstant": "parameter",
     "initialization": "parameter", "initialTendonForce": "parameter",
-    "rigidTendonLength": "parameter",
+    "rigidTendonLength": "parameter", "clutchLaw": "parameter",
 }
 
 

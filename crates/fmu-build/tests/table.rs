@@ -90,7 +90,7 @@ fn minimal_table_is_valid() {
 fn hill_muscle_table_is_valid() {
     let t = hill_muscle();
     assert_eq!(t.model_identifier(), "HillMuscle");
-    assert_eq!(t.variables.len(), 33);
+    assert_eq!(t.variables.len(), 34);
 }
 
 #[test]
@@ -401,7 +401,7 @@ fn fmi3_xml_structure() {
     assert_eq!(attr(cs, "hasEventMode"), Some("false"));
     let et = els.iter().find(|e| e.0 == "EnumerationType").unwrap();
     assert_eq!(attr(et, "name"), Some("TendonModel"));
-    assert_eq!(els.iter().filter(|e| e.0 == "Item").count(), 8);
+    assert_eq!(els.iter().filter(|e| e.0 == "Item").count(), 10);
     let vars: Vec<_> = els
         .iter()
         .filter(|e| {

@@ -194,6 +194,21 @@ pub fn clutch_force(p: &Params, fl: f64, a: f64, v: f64) -> f64 {
     }
 }
 
+/// The cubic clutch law (3.27), FM = kappa (dLM/dt + vmax)^3 for dLM/dt >= -vmax, 0
+/// otherwise, scaled as the thesis scales (3.26): kappa = kappa_hat fL phi (3.28) with
+/// kappa_hat fixed by FM = F0 at the isometric maximum (3.29), here kappa_hat = F0/vmax^3.
+/// Then tau0 = kappa vmax^3 = F0 fL phi is the linear law's (3.35), so the evolution law
+/// (3.38) is unchanged and only the split of tau between clutch and damper differs
+/// (docs/clutch-law.md).
+pub fn clutch_force_cubic(p: &Params, fl: f64, a: f64, v: f64) -> f64 {
+    if v >= -p.vmax {
+        let r = (v + p.vmax) / p.vmax;
+        p.f0 * fl * clamp_act(a) * r * r * r
+    } else {
+        0.0
+    }
+}
+
 /// Elastic mode: dLM/dt by the evolution law (3.34), (3.35), (3.38), regularised
 /// for tau + alpha < 0.1 alpha (see module docs).
 pub fn muscle_velocity(p: &Params, lm: f64, l: f64, a: f64) -> f64 {

@@ -47,8 +47,9 @@ pub mod tendon;
 
 pub use equilibrium::{equilibrium_muscle_length, equilibrium_residual};
 pub use evolution::{
-    clutch_force, elastic_regions, elastic_state, muscle_velocity, muscle_velocity_partials,
-    regularised_denominator, Evolution, MuscleState, Regions, COMPRESSION_FRACTION,
+    clutch_force, clutch_force_cubic, elastic_regions, elastic_state, muscle_velocity,
+    muscle_velocity_partials, regularised_denominator, Evolution, MuscleState, Regions,
+    COMPRESSION_FRACTION,
 };
 pub use force_length::{force_length, force_length_and_slope, force_length_slope};
 pub use kernel::Kernel;

@@ -767,3 +767,74 @@ fn tendon_length_at_force_inverts_the_tendon_law() {
     // F0 at LT0 (4.5)
     assert!((tendon_length_at_force(&p, p.f0) - p.lt0()).abs() < 1e-15);
 }
+
+/// The dissipation of the clutch model (docs/clutch-law.md): (3.24) with (3.25), (3.30)
+/// is D = ζ v² + FM (v + vmax) = v τ + vmax FM >= 0, τ from the evolution law (3.38),
+/// τ = (β τ0 + α v)/(β − v). Normalised with s = v/vmax, q = fL φ (τ0 = q F0):
+/// D/(F0 vmax) = s k (q + s)/(k − s) + FM/F0 for s in [−1, k).
+fn dissipation(k: f64, q: f64, s: f64, cubic: bool) -> f64 {
+    let tau = k * (q + s) / (k - s);
+    let fm = if cubic {
+        q * (1.0 + s).powi(3)
+    } else {
+        q * (1.0 + s)
+    };
+    s * tau + fm
+}
+
+#[test]
+fn linear_clutch_dissipates_cubic_clutch_does_not_everywhere() {
+    let grid = |k: f64| {
+        (0..=100).flat_map(move |i| {
+            (0..=2000).map(move |j| {
+                let q = i as f64 / 100.0;
+                let s = -1.0 + (k * 0.999 + 1.0) * j as f64 / 2000.0;
+                (q, s)
+            })
+        })
+    };
+    // (3.26): D >= 0 everywhere the evolution law reaches, for any Hill curvature
+    for k in [0.1, 0.25, 0.5, 1.0] {
+        let min = grid(k)
+            .map(|(q, s)| dissipation(k, q, s, false))
+            .fold(f64::INFINITY, f64::min);
+        assert!(min >= -1e-15, "k {k}: {min}");
+    }
+    // (3.27) with the evolution law (3.38): D < 0 in fast shortening of a strongly
+    // activated muscle at the thesis' k = 0.25 (worst at q = 1, s = -0.76) ...
+    let k = 0.25;
+    let (mut worst, mut at) = (f64::INFINITY, (0.0, 0.0));
+    for (q, s) in grid(k) {
+        let d = dissipation(k, q, s, true);
+        if d < worst {
+            (worst, at) = (d, (q, s));
+        }
+    }
+    assert!(worst < -0.031 && worst > -0.032, "{worst}");
+    assert!(
+        (at.0 - 1.0).abs() < 1e-12 && (at.1 + 0.76).abs() < 0.01,
+        "{at:?}"
+    );
+    // ... but not for q = fL phi <= 0.8, nor while lengthening or isometric (s >= 0)
+    for (q, s) in grid(k) {
+        if q <= 0.8 || s >= 0.0 {
+            assert!(dissipation(k, q, s, true) >= 0.0, "q {q}, s {s}");
+        }
+    }
+}
+
+#[test]
+fn cubic_clutch_force_is_scaled_as_the_linear_one() {
+    let p = Params::default();
+    let (fl, a) = (0.8, 0.6);
+    // the isometric maximum is the same F0 fL phi (3.29)
+    let lin0 = clutch_force(&p, fl, a, 0.0);
+    assert!((clutch_force_cubic(&p, fl, a, 0.0) - lin0).abs() < 1e-12 * lin0);
+    assert_eq!(clutch_force_cubic(&p, fl, a, -p.vmax), 0.0);
+    assert_eq!(clutch_force_cubic(&p, fl, a, -1.5 * p.vmax), 0.0);
+    for v in [-0.9, -0.3, 0.2, 0.5] {
+        let r = 1.0 + v / p.vmax;
+        let want = p.f0 * fl * a * r * r * r;
+        assert!((clutch_force_cubic(&p, fl, a, v) - want).abs() < 1e-12 * want);
+    }
+}

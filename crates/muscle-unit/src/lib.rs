@@ -12,9 +12,9 @@
 
 use fmu_export::Integration;
 use hill_physics::{
-    equilibrium_muscle_length, rigid_regions_at, rigid_state_at, tendon_force,
-    tendon_length_at_force, tendon_stiffness, Kernel, MuscleState, ParamError, Params, Regions,
-    LENGTH_LIMIT,
+    clutch_force_cubic, equilibrium_muscle_length, force_length, rigid_regions_at, rigid_state_at,
+    tendon_force, tendon_length_at_force, tendon_stiffness, Kernel, MuscleState, ParamError,
+    Params, Regions, LENGTH_LIMIT,
 };
 use stiff_ode::{integrate, Options, SolverError};
 
@@ -64,6 +64,17 @@ pub enum RigidTendonLength {
     InitialLoaded = 2,
 }
 
+/// The clutch force law (`clutchLaw`), thesis (3.26) or (3.27); the evolution law is
+/// the same for both (docs/clutch-law.md), only FM and FD differ.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum ClutchLaw {
+    /// FM = kappa (dLM/dt + vmax) (3.26).
+    #[default]
+    Linear = 1,
+    /// FM = kappa (dLM/dt + vmax)^3 (3.27).
+    Cubic = 2,
+}
+
 macro_rules! fmi_enum {
     ($t:ty { $($v:literal => $item:ident),* }) => {
         impl $t {
@@ -85,6 +96,7 @@ fmi_enum!(Tendon { 1 => Elastic, 2 => Rigid });
 fmi_enum!(ActivationDynamics { 1 => None, 2 => FirstOrder });
 fmi_enum!(Initialization { 1 => StaticEquilibrium, 2 => TendonForce });
 fmi_enum!(RigidTendonLength { 1 => Slack, 2 => InitialLoaded });
+fmi_enum!(ClutchLaw { 1 => Linear, 2 => Cubic });
 
 /// Why a step could not be taken (the unit is then unchanged).
 #[derive(Debug, Clone, PartialEq)]
@@ -107,6 +119,7 @@ pub struct Unit {
     /// `initialTendonForce` [N] (used when `init` is TendonForce).
     pub initial_ft: f64,
     pub rigid_length: RigidTendonLength,
+    pub clutch: ClutchLaw,
     /// The rigid tendon's length (rigid mode): LTs, or the loaded length at
     /// initialisation ([`RigidTendonLength`]).
     pub lt_rigid: f64,
@@ -238,6 +251,11 @@ impl Unit {
                 a,
             ),
         };
+        if self.clutch == ClutchLaw::Cubic {
+            let o = &mut self.out;
+            o.fm = clutch_force_cubic(&self.params, force_length(&self.params, o.lm), a, o.lm_dot);
+            o.fd = o.ft - o.fpe - o.fm;
+        }
     }
 
     /// The regularised regions the unit is in now (docs/regularisation.md).
