@@ -19,12 +19,16 @@ use harness::{Error, Result, Table};
 mod biceps_curl;
 #[path = "experiments/curl_dynamic.rs"]
 mod curl_dynamic;
+#[path = "experiments/curl_thesis.rs"]
+mod curl_thesis;
 #[path = "experiments/gait.rs"]
 mod gait;
 #[path = "experiments/isometric.rs"]
 mod isometric;
 #[path = "experiments/isotonic.rs"]
 mod isotonic;
+#[path = "experiments/isotonic_quasistatic.rs"]
+mod isotonic_quasistatic;
 #[path = "experiments/sinusoid.rs"]
 mod sinusoid;
 
@@ -34,11 +38,20 @@ pub enum Name {
     /// Isometric twitch (LTs = 0.5 LMopt, a = 1 from 0.1 s to 0.13 s; thesis Fig. 5.1, 5.2).
     Isometric,
     /// Muscle lifting a 100 N weight (HangingLoad), a = 1 from 1 s for 1.2 s (Fig. 5.3, 5.4),
-    /// with a coupling-scheme / step study.
+    /// the support released after lift-off (deactivation phase), with a coupling-scheme /
+    /// step study on the supported system.
     Isotonic,
+    /// The thesis' isotonic run (section 4.3.2): quasi-static, massless load, FT = W held by
+    /// the master (secant on the length with FMU-state rollback), LM from LMopt.
+    IsotonicQuasistatic,
     /// Prescribed elbow flexion (Limb) on an elastic and a rigid tendon muscle: R^2, work,
     /// tendon-speed share (thesis section 4.4).
     BicepsCurl,
+    /// The thesis' curl on the ascending limb (section 4.4, 5.2.1: LM about 0.112 -> 0.094 m,
+    /// 1 s), from a given tendon force; zero- and first-order hold; both rigid conventions.
+    CurlAscent,
+    /// As curl-ascent on the descending limb (LM about 0.150 -> 0.143 m).
+    CurlDescent,
     /// Closed loop: activation ramp -> muscle -> dynamic forearm against gravity.
     CurlDynamic,
     /// Sinusoidal stretch L0 + 0.05 LMopt sin(2 pi t) at a = 0, 0.5, 1: work loops.
@@ -54,6 +67,9 @@ impl Name {
         match self {
             Name::Isometric => "isometric",
             Name::Isotonic => "isotonic",
+            Name::IsotonicQuasistatic => "isotonic-quasistatic",
+            Name::CurlAscent => "curl-ascent",
+            Name::CurlDescent => "curl-descent",
             Name::BicepsCurl => "biceps-curl",
             Name::CurlDynamic => "curl-dynamic",
             Name::Sinusoid => "sinusoid",
@@ -190,6 +206,42 @@ pub fn parameter(system: &System, instance: &str, name: &str) -> Result<f64> {
         .map_err(|_| Error::Config(format!("{instance}.{name} start \"{v}\" is not a number")))
 }
 
+/// An initialised-to-be instance of the scenario's FMU entry `name`: loaded, instantiated
+/// and its scenario parameters set, then `overrides` (name, value text) on top. The caller
+/// enters and leaves initialisation mode (for experiments that step FMUs themselves).
+pub fn instance(
+    system: &System,
+    name: &str,
+    label: &str,
+    overrides: &[(&str, String)],
+) -> Result<harness::import::Instance> {
+    let e = system
+        .file
+        .fmus
+        .iter()
+        .find(|f| f.name == name)
+        .ok_or_else(|| Error::Config(format!("scenario has no instance {name}")))?;
+    let fmu = harness::import::Fmu::load(system.resolve(&e.path))?;
+    let mut inst = fmu.instantiate(label, e.logging)?;
+    for (k, v) in &e.parameters {
+        if overrides.iter().any(|(o, _)| o == k) {
+            continue;
+        }
+        let text = match v {
+            toml::Value::String(s) => s.clone(),
+            toml::Value::Integer(i) => i.to_string(),
+            toml::Value::Float(f) => format!("{f:?}"),
+            toml::Value::Boolean(b) => b.to_string(),
+            other => return Err(Error::Config(format!("{name}.{k} = {other}"))),
+        };
+        inst.set_start(k, &text)?;
+    }
+    for (k, v) in overrides {
+        inst.set_start(k, v)?;
+    }
+    Ok(inst)
+}
+
 /// A column of a result table (an error naming it when absent).
 pub fn col<'a>(t: &'a Table, name: &str) -> Result<&'a [f64]> {
     t.column(name)
@@ -293,6 +345,8 @@ pub fn run(a: ExperimentArgs) -> Result<()> {
     match a.name {
         Name::Isometric => isometric::run(&mut cx)?,
         Name::Isotonic => isotonic::run(&mut cx)?,
+        Name::IsotonicQuasistatic => isotonic_quasistatic::run(&mut cx)?,
+        Name::CurlAscent | Name::CurlDescent => curl_thesis::run(&mut cx)?,
         Name::BicepsCurl => biceps_curl::run(&mut cx)?,
         Name::CurlDynamic => curl_dynamic::run(&mut cx)?,
         Name::Sinusoid => sinusoid::run(&mut cx)?,

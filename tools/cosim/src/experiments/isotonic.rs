@@ -57,22 +57,30 @@ impl Variant {
     }
 }
 
-/// Muscle constants for the quasi-static formulas.
-struct Muscle {
-    f0: f64,
-    vmax: f64,
-    k: f64,
-    mu: f64,
-    sigma: f64,
-    lmopt: f64,
-    c1: f64,
-    c2: f64,
+/// Muscle constants for the quasi-static formulas (docs/model.md section 1), read from the
+/// scenario (else the FMU's start values): the laws evaluated here independently of the FMU.
+pub(super) struct Muscle {
+    pub f0: f64,
+    pub vmax: f64,
+    pub k: f64,
+    pub mu: f64,
+    pub sigma: f64,
+    pub lmopt: f64,
+    pub c1: f64,
+    pub c2: f64,
+    pub lts: f64,
+    pub eps0: f64,
+    pub jt: f64,
 }
 
 impl Muscle {
-    fn read(s: &System) -> Result<Muscle> {
-        let p = |n: &str| parameter(s, "muscle", n);
+    /// The constants of instance `instance` of the scenario.
+    pub fn of(s: &System, instance: &str) -> Result<Muscle> {
+        let p = |n: &str| parameter(s, instance, n);
         Ok(Muscle {
+            lts: p("tendonSlackLength")?,
+            eps0: p("tendonStrainAtMaxForce")?,
+            jt: p("tendonShapeFactor")?,
             f0: p("maxIsometricForce")?,
             vmax: p("maxContractionVelocity")?,
             k: p("hillCurvature")?,
@@ -83,10 +91,43 @@ impl Muscle {
             c2: p("passiveC2")?,
         })
     }
-    fn fl(&self, lm: f64) -> f64 {
+    fn read(s: &System) -> Result<Muscle> {
+        Muscle::of(s, "muscle")
+    }
+    /// The tendon length carrying `ft` (4.6 inverted; inside the exponential range).
+    pub fn lt_of_ft(&self, ft: f64) -> f64 {
+        let d = self.lts * self.eps0;
+        self.lts + d * (1.0 + ft / self.f0 * (self.jt.exp() - 1.0)).ln() / self.jt
+    }
+    /// FT (4.6) at tendon length `lt`.
+    pub fn ft_of_lt(&self, lt: f64) -> f64 {
+        if lt <= self.lts {
+            return 0.0;
+        }
+        let d = self.lts * self.eps0;
+        self.f0 / (self.jt.exp() - 1.0) * ((self.jt * (lt - self.lts) / d).exp() - 1.0)
+    }
+    /// The muscle length where the passive force (4.9) equals `f` (bisection; > LMopt).
+    pub fn fpe_inverse(&self, f: f64) -> f64 {
+        let (mut lo, mut hi) = (self.lmopt, self.lmopt);
+        while self.fpe(hi) < f {
+            hi += 0.1 * self.lmopt;
+        }
+        for _ in 0..200 {
+            let mid = 0.5 * (lo + hi);
+            if self.fpe(mid) < f {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        0.5 * (lo + hi)
+    }
+    pub fn fl(&self, lm: f64) -> f64 {
         (-(lm - self.mu).powi(2) / (2.0 * self.sigma * self.sigma)).exp()
     }
-    fn fpe(&self, lm: f64) -> f64 {
+    /// FPE (4.9).
+    pub fn fpe(&self, lm: f64) -> f64 {
         let l = lm / self.lmopt;
         if l < 1.0 {
             0.0
@@ -96,7 +137,7 @@ impl Muscle {
     }
     /// The thesis' quasi-static muscle force: FT = W held, a = 1, at muscle length lm
     /// (Eq. 3.38 for dLM/dt, then Eq. 3.26).
-    fn quasi_static_fm(&self, w: f64, lm: f64) -> (f64, f64) {
+    pub fn quasi_static_fm(&self, w: f64, lm: f64) -> (f64, f64) {
         let (alpha, beta) = (self.k * self.f0, self.k * self.vmax);
         let tau = w - self.fpe(lm);
         let tau0 = self.f0 * self.fl(lm);

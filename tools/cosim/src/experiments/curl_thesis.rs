@@ -1,0 +1,6 @@
+//! stub
+use super::Context;
+use harness::Result;
+pub fn run(_cx: &mut Context) -> Result<()> {
+    Ok(())
+}
