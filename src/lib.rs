@@ -9,9 +9,10 @@
 #![allow(non_snake_case)]
 
 use fmu_export::{
-    Causality, Log, Model, ModelError, OutputDerivatives, StateError, Tolerance, VariableInfo,
+    check_loaded_f64, check_loaded_int, Causality, Log, Model, ModelError, OutputDerivatives,
+    StateError, StateReader, Tolerance, VariableInfo,
 };
-use muscle_unit::{InitError, StepError, Unit};
+use muscle_unit::{InitError, StepError, Tendon, Unit};
 use stiff_ode::Stats;
 
 include!(concat!(env!("OUT_DIR"), "/model_info.rs"));
@@ -90,6 +91,13 @@ impl Model for HillMuscle {
         Ok(())
     }
 
+    /// FMU states of version 1 (before activation dynamics and the thesis options:
+    /// 11 parameters, tendonModel, the tolerance, 3 inputs, then the unit's state) load
+    /// with the new variables at their starts, which are the old behaviour.
+    fn load_older(&mut self, version: u32, r: &mut StateReader) -> Option<Result<(), StateError>> {
+        (version == 1).then(|| self.load_v1(r))
+    }
+
     /// Each parameter was checked as a set call checks it; the set as a whole only for
     /// an initialised instance: before ExitInitializationMode a state may hold
     /// parameters that are valid one by one but not yet together.
@@ -104,6 +112,48 @@ impl Model for HillMuscle {
                     reason: format!("{} = {}: {}", e.name, e.value, e.reason),
                 })?;
         }
+        Ok(())
+    }
+}
+
+impl HillMuscle {
+    fn load_v1(&mut self, r: &mut StateReader) -> Result<(), StateError> {
+        const PARAMS: [u32; 11] = [
+            vr::MAX_ISOMETRIC_FORCE,
+            vr::OPTIMAL_MUSCLE_LENGTH,
+            vr::TENDON_SLACK_LENGTH,
+            vr::TENDON_STRAIN_AT_MAX_FORCE,
+            vr::TENDON_SHAPE_FACTOR,
+            vr::MAX_CONTRACTION_VELOCITY,
+            vr::HILL_CURVATURE,
+            vr::FORCE_LENGTH_CENTER,
+            vr::FORCE_LENGTH_WIDTH,
+            vr::PASSIVE_C1,
+            vr::PASSIVE_C2,
+        ];
+        let mut p = [0.0; 11];
+        for (x, vr) in p.iter_mut().zip(PARAMS) {
+            *x = check_loaded_f64(self, vr, r.f64("parameter")?)?;
+        }
+        let q = &mut self.unit.params;
+        [
+            q.f0, q.lm_opt, q.lts, q.eps0, q.jt, q.vmax, q.k, q.mu, q.sigma, q.c1, q.c2,
+        ] = p;
+        let t = check_loaded_int::<Self>(vr::TENDON_MODEL, i64::from(r.u8("tendonModel")?))?;
+        self.unit.tendon = Tendon::from_i64(t).unwrap_or_default();
+        self.tolerance = r.get("relativeTolerance")?;
+        self.unit.l = check_loaded_f64(self, vr::TOTAL_LENGTH, r.f64("totalLength")?)?;
+        self.unit.l_dot = check_loaded_f64(self, vr::TOTAL_LENGTH_RATE, r.f64("totalLengthRate")?)?;
+        self.unit.a_input = check_loaded_f64(self, vr::ACTIVATION, r.f64("activation")?)?;
+        let u = &mut self.unit;
+        u.rate_given = r.get("rate given")?;
+        u.l_step_start = r.get("L at step start")?;
+        u.h_last = r.get("last step size")?;
+        u.lm = r.get("muscleLength")?;
+        u.initialized = r.get("initialized")?;
+        u.integration = r.get("solver")?;
+        self.warned = r.get("warned")?;
+        self.unit.lt_rigid = self.unit.params.lts;
         Ok(())
     }
 }

@@ -644,16 +644,19 @@ impl<M: Model> Instance<M> {
         })?;
         let time = r.finite_f64("time")?;
         let version = r.u32("model state version")?;
-        if version != M::STATE_VERSION {
-            return Err(StateError::Version {
-                found: version,
-                expected: M::STATE_VERSION,
-            }
-            .into());
-        }
         let mut model: M = fresh();
-        model.load_bound(&mut r)?;
-        model.load_fields(&mut r)?;
+        if version == M::STATE_VERSION {
+            model.load_bound(&mut r)?;
+            model.load_fields(&mut r)?;
+        } else {
+            // An older layout the model can still read (its migration), else refused.
+            model
+                .load_older(version, &mut r)
+                .unwrap_or(Err(StateError::Version {
+                    found: version,
+                    expected: M::STATE_VERSION,
+                }))?;
+        }
         model.validate_loaded()?;
         r.finish()?;
         Ok(Snapshot {

@@ -171,6 +171,14 @@ pub trait Model: Binding + Default + Clone + Send + 'static {
     /// layer restores the instance as it was before the call.
     fn do_step(&mut self, t: f64, h: f64, log: &Log) -> Result<(), ModelError>;
 
+    /// A serialised state of an older layout `version` (< the table's state_version):
+    /// `Some(result)` if the model migrates it (reads it, the values it lacks at their
+    /// starts), `None` to refuse it with a version error.
+    fn load_older(&mut self, version: u32, r: &mut StateReader) -> Option<Result<(), StateError>> {
+        let _ = (version, r);
+        None
+    }
+
     /// After a serialised state was loaded (every bound value already passed the
     /// checks of a set call): refresh derived data, check what only holds together.
     fn validate_loaded(&mut self) -> Result<(), StateError> {

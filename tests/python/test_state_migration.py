@@ -1,0 +1,53 @@
+"""FMU states of version 1 (before activation dynamics and the thesis options) still
+load: the fixtures were written by a version-1 FMU (fixtures/make_state_v1.py, from
+commit 2fb21bf), with that FMU's own continuation of the run. The current FMU, loading
+the old state, continues bit for bit as the old FMU did."""
+
+from __future__ import annotations
+
+import csv
+from pathlib import Path
+
+import numpy as np
+import pytest
+from fmpy.fmi1 import FMICallException
+
+import hillfmu
+from fixtures.make_state_v1 import OUTS, inputs
+
+FIX = Path(__file__).resolve().parent / "fixtures"
+
+
+def version_of(path: str) -> str:
+    return "fmi2" if "/fmi2/" in path else "fmi3"
+
+
+def test_version_1_state_continues_as_the_old_fmu_did(fmu_path):
+    fmi_version = version_of(fmu_path)
+    blob = (FIX / f"state_v1_{fmi_version}.bin").read_bytes()
+    with open(FIX / f"state_v1_{fmi_version}_continuation.csv") as f:
+        expected = [{k: float(v) for k, v in row.items()} for row in csv.DictReader(f)]
+    with hillfmu.Instance(fmu_path) as m:
+        m.initialize()
+        m.set_state(m.deserialize(blob))
+        # the v1 state's parameters came with it
+        assert m.get("tendonSlackLength")["tendonSlackLength"] == 0.0615
+        assert m.get("activationDynamics")["activationDynamics"] == 1
+        for j, k in enumerate(range(100, 200)):
+            L, Ld = inputs(k)
+            m.set(totalLength=L, totalLengthRate=Ld)
+            m.do_step(k * 1e-3, 1e-3)
+            got = m.get(*OUTS)
+            for o in OUTS:
+                assert np.float64(got[o]).tobytes() == np.float64(expected[j][o]).tobytes(), \
+                    (k, o, got[o], expected[j][o])
+
+
+def test_a_corrupted_old_state_is_refused(fmu_path):
+    fmi_version = version_of(fmu_path)
+    blob = bytearray((FIX / f"state_v1_{fmi_version}.bin").read_bytes())
+    blob[40] ^= 0xFF  # inside the payload: the CRC no longer matches
+    with hillfmu.Instance(fmu_path) as m:
+        m.initialize()
+        with pytest.raises(FMICallException):
+            m.deserialize(bytes(blob))
