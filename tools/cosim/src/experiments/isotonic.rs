@@ -2,11 +2,14 @@
 //! 4.3.2, Fig. 5.3 and 5.4), plus the coupling study: schemes, orders, steps, with and
 //! without the rate connection.
 
-use super::{argmax, argmin, at, col, figure, over_time, panel, parameter, run_system, Context};
+use super::{
+    argmax, argmin, at, col, figure, instance, over_time, panel, parameter, run_system, Context,
+};
+use harness::import::Instance;
 use harness::master::Scheme;
 use harness::plot::Series;
 use harness::system::System;
-use harness::{Result, Table};
+use harness::{Error, Result, Table};
 
 /// One coupling variant.
 struct Variant {
@@ -208,15 +211,122 @@ fn metrics(t: &Table, w: f64, l0: f64, reference: Option<&Table>) -> Result<Metr
     })
 }
 
+/// The scenario with the support released at lift-off: Gauss-Seidel, muscle first, at the
+/// scenario's step, stepped here rather than by the master because HangingLoad's `support`
+/// is fixed for a run. After the first step that ends with the weight off its support, the
+/// load instance is replaced by a fresh one with `support = 1` (none), started at that time
+/// from the weight's position and velocity: an exact continuation, the support carrying no
+/// force while the weight is above it. Returns the table of the scenario's output variables
+/// plus `load.released` (0, then 1) and the release time.
+fn release_run(system: &System) -> Result<(Table, Option<f64>)> {
+    let (t0, stop, h) = (
+        system.file.start_time,
+        system.file.stop_time,
+        system.file.step,
+    );
+    let tol = system.file.tolerance;
+    let input = system
+        .file
+        .inputs
+        .first()
+        .ok_or_else(|| Error::Config("isotonic: no activation input".into()))?;
+    let act = Table::read_csv(system.resolve(&input.file))?;
+    let ac = act
+        .names
+        .iter()
+        .position(|n| n == "muscle.activation")
+        .ok_or_else(|| Error::Config("activation table has no column muscle.activation".into()))?;
+    let a_at = |t: f64| act.value(ac, t + 1e-9 * h);
+    let mut mu = instance(system, "muscle", "muscle", &[])?;
+    let mut load = instance(system, "load", "load", &[])?;
+    let couple_in = |mu: &mut Instance, load: &mut Instance| -> Result<()> {
+        mu.set("totalLength", load.get("totalLength")?)?;
+        mu.set("totalLengthRate", load.get("totalLengthRate")?)
+    };
+    mu.enter_initialization_mode(tol, t0, Some(stop))?;
+    load.enter_initialization_mode(tol, t0, Some(stop))?;
+    mu.set("activation", a_at(t0))?;
+    couple_in(&mut mu, &mut load)?;
+    load.set("tendonForce", mu.get("tendonForce")?)?;
+    mu.exit_initialization_mode()?;
+    load.exit_initialization_mode()?;
+    couple_in(&mut mu, &mut load)?;
+    load.set("tendonForce", mu.get("tendonForce")?)?;
+
+    let vars = system.file.output.variables.clone();
+    let mut names = vars.clone();
+    names.push("load.released".into());
+    let mut table = Table::new(names);
+    let mut released: Option<f64> = None;
+    let sample = |mu: &mut Instance, load: &mut Instance, rel: bool| -> Result<Vec<f64>> {
+        let mut row = Vec::with_capacity(vars.len() + 1);
+        for v in &vars {
+            let (who, name) = v.split_once('.').unwrap_or(("muscle", v));
+            row.push(match who {
+                "load" => load.get(name)?,
+                _ => mu.get(name)?,
+            });
+        }
+        row.push(if rel { 1.0 } else { 0.0 });
+        Ok(row)
+    };
+    table.push(t0, &sample(&mut mu, &mut load, false)?);
+    let mut k = 0u64;
+    let mut t = t0;
+    while t < stop - 1e-9 * h {
+        let hh = h.min(stop - t);
+        mu.set("activation", a_at(t))?;
+        couple_in(&mut mu, &mut load)?;
+        mu.do_step(t, hh, true)?;
+        load.set("tendonForce", mu.get("tendonForce")?)?;
+        load.do_step(t, hh, true)?;
+        k += 1;
+        t = if stop - (t0 + k as f64 * h) < 1e-9 * h {
+            stop
+        } else {
+            t0 + k as f64 * h
+        };
+        if released.is_none() && load.get("onSupport")? < 0.5 {
+            let (x, v) = (load.get("totalLength")?, load.get("totalLengthRate")?);
+            let mut free = instance(
+                system,
+                "load",
+                "load",
+                &[
+                    ("support", "1".into()),
+                    ("initialLength", format!("{x:?}")),
+                    ("initialVelocity", format!("{v:?}")),
+                ],
+            )?;
+            free.enter_initialization_mode(tol, t, Some(stop))?;
+            free.set("tendonForce", mu.get("tendonForce")?)?;
+            free.exit_initialization_mode()?;
+            load.terminate()?;
+            load = free;
+            released = Some(t);
+        }
+        couple_in(&mut mu, &mut load)?;
+        load.set("tendonForce", mu.get("tendonForce")?)?;
+        table.push(t, &sample(&mut mu, &mut load, released.is_some())?);
+    }
+    mu.terminate()?;
+    load.terminate()?;
+    Ok((table, released))
+}
+
 pub fn run(cx: &mut Context) -> Result<()> {
     let system = cx.system()?;
     let w = parameter(&system, "load", "weight")?;
     let l0 = parameter(&system, "load", "supportLength")?;
     let m = Muscle::read(&system)?;
 
-    // The scenario as written.
+    // The scenario as written (the support stays: the weight lands on it again).
     let t = run_system(&system, None)?;
-    cx.write_csv(&t, "isotonic.csv")?;
+    cx.write_csv(&t, "isotonic-support.csv")?;
+
+    // The support released after lift-off: the deactivation phase.
+    release_summary(cx, &system, &m, w, l0, &t)?;
+
     let (lm, fm, fpe, ft, on) = (
         col(&t, "muscle.muscleLength")?,
         col(&t, "muscle.activeForce")?,
@@ -226,7 +336,7 @@ pub fn run(cx: &mut Context) -> Result<()> {
     );
     let fig = figure(
         &format!(
-            "isotonic: W = {w} N on the tendon, a = 1 in [1, 2.2) s ({}, h = {} ms)",
+            "isotonic, support kept: W = {w} N on the tendon, a = 1 in [1, 2.2) s ({}, h = {} ms)",
             system.file.scheme.as_deref().unwrap_or("jacobi"),
             system.file.step * 1e3
         ),
@@ -262,12 +372,13 @@ pub fn run(cx: &mut Context) -> Result<()> {
             ),
         ],
     );
-    cx.save(&fig, "isotonic.png")?;
+    cx.save(&fig, "isotonic-support.png")?;
 
     // Lift-off and the quasi-static comparison.
     let (ipk, fm_peak) = argmax(fm);
     let lo = (0..t.time.len()).find(|&i| t.time[i] >= 1.0 && on[i] < 0.5);
     let (fm_qs_opt, v_qs_opt) = m.quasi_static_fm(w, m.lmopt);
+    cx.say("support kept (isotonic-support.csv, the scenario as `cosim run` runs it):");
     cx.say(format!(
         "coupling: {} with h = {} ms (FMU order {}), rate connection {}",
         system.file.scheme.as_deref().unwrap_or("jacobi"),
@@ -363,12 +474,13 @@ pub fn run(cx: &mut Context) -> Result<()> {
     });
     // Reference: Gauss-Seidel muscle first at 0.1 ms (run first).
     let reference = run_system(&variants[1].system(&system), None)?;
+    cx.say("coupling study on the system with the support (isotonic-support.csv):");
     let mut lines = vec![
         "variant,result,peak FT [N],peak FM [N],lift [mm],max |FT-W| in hold [N],landed,rms L - ref [mm]"
             .to_string(),
     ];
     let mut curves: Vec<(String, Table)> = Vec::new();
-    cx.say("coupling study (reference for rms: gs muscle>load h=0.1ms):");
+    cx.say("  (reference for rms: gs muscle>load h=0.1ms)");
     for v in &variants {
         let label = v.label();
         let r = run_system(&v.system(&system), None);
@@ -446,5 +558,126 @@ pub fn run(cx: &mut Context) -> Result<()> {
         ],
     );
     cx.save(&fig, "coupling.png")?;
+    Ok(())
+}
+
+/// The run with the support released at lift-off (`isotonic.csv`, `isotonic.png`) and its
+/// summary, with the support run `sup` beside it in the figure.
+fn release_summary(
+    cx: &mut Context,
+    system: &System,
+    m: &Muscle,
+    w: f64,
+    l0: f64,
+    sup: &Table,
+) -> Result<()> {
+    let (t, rel) = release_run(system)?;
+    cx.write_csv(&t, "isotonic.csv")?;
+    let (lm, ft, fm, fpe, l) = (
+        col(&t, "muscle.muscleLength")?,
+        col(&t, "muscle.tendonForce")?,
+        col(&t, "muscle.activeForce")?,
+        col(&t, "muscle.passiveForce")?,
+        col(&t, "load.totalLength")?,
+    );
+    let fig = figure(
+        &format!(
+            "isotonic: W = {w} N (m = {:.2} kg), support released at lift-off, a = 1 in \
+             [1, 2.2) s, h = {} ms",
+            w / parameter(system, "load", "gravity")?,
+            system.file.step * 1e3
+        ),
+        1,
+        vec![
+            panel(
+                "muscle length and total length (thesis Fig. 5.3), released and with the support kept",
+                "time [s]",
+                "LM, L [m]",
+                vec![
+                    over_time(&t, "muscle.muscleLength", "LM")?,
+                    over_time(&t, "load.totalLength", "L")?,
+                    over_time(sup, "muscle.muscleLength", "LM, support kept")?,
+                    over_time(sup, "load.totalLength", "L, support kept")?,
+                ],
+            ),
+            panel(
+                "muscle force and parallel element force (thesis Fig. 5.4), tendon force",
+                "time [s]",
+                "FM, FPE, FT [N]",
+                vec![
+                    over_time(&t, "muscle.activeForce", "FM")?,
+                    over_time(&t, "muscle.passiveForce", "FPE")?,
+                    over_time(&t, "muscle.tendonForce", "FT")?,
+                ],
+            ),
+            panel(
+                "activation, weight on the support, support released",
+                "time [s]",
+                "a, onSupport, released [1]",
+                vec![
+                    over_time(&t, "muscle.activation", "a")?,
+                    over_time(&t, "load.onSupport", "onSupport")?,
+                    over_time(&t, "load.released", "released")?,
+                ],
+            ),
+        ],
+    );
+    cx.save(&fig, "isotonic.png")?;
+    cx.say(format!(
+        "support released at lift-off: t = {} (run isotonic.csv; the supported run is \
+         isotonic-support.csv)",
+        match rel {
+            Some(r) => format!("{r:.4} s, L = {:.5} m", l[at(&t, r)]),
+            None => "never lifted".into(),
+        }
+    ));
+    let i_off = at(&t, 2.2);
+    let n = lm.len() - 1;
+    let lm_eq = m.fpe_inverse(w);
+    let (ilmax, lmax) = argmax(lm);
+    let late: Vec<usize> = (0..=n).filter(|&i| t.time[i] >= t.time[n] - 0.5).collect();
+    let lm_range = late
+        .iter()
+        .map(|&i| lm[i])
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |a, v| {
+            (a.0.min(v), a.1.max(v))
+        });
+    let ft_range = late
+        .iter()
+        .map(|&i| ft[i])
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |a, v| {
+            (a.0.min(v), a.1.max(v))
+        });
+    cx.say(format!(
+        "released: FM peak {:.1} N, FT peak {:.1} N; hold LM({:.2} s) = {:.5} m; after \
+         deactivation the weight falls and stretches the passive muscle: LM max {lmax:.5} m at \
+         t = {:.3} s, FPE max {:.1} N, FT min {:.2} N after {:.1} s",
+        argmax(fm).1,
+        argmax(ft).1,
+        t.time[i_off],
+        lm[i_off],
+        t.time[ilmax],
+        argmax(fpe).1,
+        (i_off..=n).map(|i| ft[i]).fold(f64::INFINITY, f64::min),
+        t.time[i_off]
+    ));
+    cx.say(format!(
+        "released, end (t = {:.2} s): LM = {:.5} m, L = {:.5} m, FT = {:.2} N, FPE = {:.2} N \
+         (by 4.9 at that LM: {:.2} N); the static end state FPE(LM) = W: LM = {lm_eq:.5} m \
+         (LM - that = {:+.2} mm); last 0.5 s: LM {:.5} .. {:.5} m, FT {:.1} .. {:.1} N; \
+         weight {:.2} mm below the start length",
+        t.time[n],
+        lm[n],
+        l[n],
+        ft[n],
+        fpe[n],
+        m.fpe(lm[n]),
+        1e3 * (lm[n] - lm_eq),
+        lm_range.0,
+        lm_range.1,
+        ft_range.0,
+        ft_range.1,
+        1e3 * (l[n] - l0)
+    ));
     Ok(())
 }
