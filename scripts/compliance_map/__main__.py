@@ -1,0 +1,144 @@
+"""python -m compliance_map [run|bench] ... (scripts/compliance-map.sh is the front end)."""
+import argparse
+import json
+import os
+import sys
+import time
+
+from . import analyze, engine, grid, sim
+
+
+def log(msg):
+    print(f"[compliance-map] {msg}", flush=True)
+
+
+def cmd_run(args):
+    spec = grid.QUICK if args.quick else grid.FULL
+    args.partition_size = args.partition_size or (24 if args.quick else 60)
+    pts = grid.points(spec)
+    if args.limit:
+        pts = pts[:args.limit]
+    h = grid.spec_hash(spec, f"{sim.STEPS}-{sim.AMPLITUDE}-{args.partition_size}-{args.limit}")
+    out = args.out or os.path.join("target", "compliance-map", "quick" if args.quick else "full")
+    os.makedirs(out, exist_ok=True)
+    manifest = os.path.join(out, "grid.json")
+    if os.path.exists(manifest):
+        old = json.load(open(manifest))
+        if old.get("hash") != h:
+            sys.exit(f"{out} holds the results of another grid ({old.get('hash')} != {h}); "
+                     "use another --out or remove it")
+    else:
+        with open(manifest, "w") as f:
+            json.dump(dict(hash=h, spec=spec, steps=sim.STEPS, amplitude=sim.AMPLITUDE,
+                           partition_size=args.partition_size, points=len(pts)), f, indent=1)
+    parts = grid.partitions(pts, args.partition_size)
+    client, cluster = engine.connect(args.scheduler, args.workers)
+    try:
+        stats = engine.run(client, args.fmu, out, parts, log=log, key_prefix=f"cm-{h}")
+    finally:
+        client.close()
+        if cluster is not None:
+            cluster.close()
+    df = engine.collect(out, len(parts))
+    dup = df.point_id.duplicated().sum()
+    if dup or len(df) != len(pts):
+        sys.exit(f"{len(df)} rows for {len(pts)} points, {dup} duplicated")
+    df.sort_values("point_id").to_parquet(os.path.join(out, "results.parquet"), index=False)
+    df.sort_values("point_id").to_csv(os.path.join(out, "results.csv.gz"), index=False)
+    bench = None
+    bpath = os.path.join(out, "..", "bench.md")
+    if os.path.exists(bpath):
+        bench = open(bpath).read()
+    analyze.report(df, out, bench=bench)
+    n_err = int((df.status != "ok").sum())
+    log(f"{len(df)} points ({2 * len(df)} pairs, {len(sim.MODES) * len(df)} simulations), "
+        f"{n_err} with errors; this run: {stats['sims']} simulations in {stats['wall']:.1f} s "
+        f"on {stats['workers']} workers; {out}/report.md")
+
+
+def cmd_bench(args):
+    """Throughput with 1, 2, ... workers on the first N points of the full grid."""
+    args.partition_size = args.partition_size or 60
+    pts = grid.points(grid.FULL)[:args.points]
+    parts = grid.partitions(pts, args.partition_size)
+    rows = []
+    for n in args.workers_list:
+        out = os.path.join(args.out, f"bench-{n}w-{int(time.time())}")
+        client, cluster = engine.connect(None, n)
+        try:
+            # warm-up: every worker loads the FMU (one partition each, not timed)
+            warm = os.path.join(out, "warm")
+            engine.run(client, args.fmu, warm, grid.partitions(pts[:n * 4], 4), log=lambda m: None,
+                       key_prefix=f"warm-{n}")
+            s = engine.run(client, args.fmu, out, parts, log=log, key_prefix=f"bench-{n}")
+            ovh = engine.scheduler_overhead(client)
+        finally:
+            client.close()
+            cluster.close()
+        rows.append(dict(workers=n, sims=s["sims"], wall=s["wall"], rate=s["sims"] / s["wall"],
+                         per_sim_ms=1000 * s["task_seconds"] / s["sims"],
+                         per_task_ms=1000 * s["task_seconds"] / s["partitions"],
+                         overhead_ms=1000 * ovh,
+                         efficiency=s["task_seconds"] / (s["wall"] * n)))
+        log(f"{n} workers: {rows[-1]['rate']:.0f} simulations/s")
+    sims_per_task = args.partition_size * len(sim.MODES)
+    r1 = rows[0]
+    lines = [f"Measured on this machine ({os.cpu_count()} cores), first {len(pts)} grid points of "
+             f"the full grid, partitions of {args.partition_size} points ({sims_per_task} "
+             "simulations per task), FMU loaded once per worker (warm-up not timed).", "",
+             "| workers | simulations | wall [s] | simulations/s | per simulation [ms] | per task [ms] | "
+             "scheduler round trip per no-op task [ms] | busy fraction |",
+             "|---|---|---|---|---|---|---|---|"]
+    for r in rows:
+        lines.append(f"| {r['workers']} | {r['sims']} | {r['wall']:.2f} | {r['rate']:.0f} | "
+                     f"{r['per_sim_ms']:.3f} | {r['per_task_ms']:.1f} | {r['overhead_ms']:.2f} | "
+                     f"{r['efficiency']:.2f} |")
+    per_sim = r1["per_sim_ms"] / 1000
+    task = r1["per_task_ms"] / 1000
+    ovh = min(r["overhead_ms"] for r in rows) / 1000
+    ideal = 100 / per_sim
+    sched_cap = sims_per_task / ovh
+    lines += ["", f"On paper, 100 workers: 100 / {per_sim * 1000:.3f} ms = {ideal:.0f} simulations/s "
+              f"if the workers were the limit; the scheduler hands out at most about 1 / "
+              f"{ovh * 1000:.2f} ms = {1 / ovh:.0f} tasks/s, i.e. {sched_cap:.0f} simulations/s at "
+              f"{sims_per_task} simulations per task, so 100 workers would give about "
+              f"{min(ideal, sched_cap):.0f} simulations/s "
+              f"({'worker-bound' if ideal < sched_cap else 'scheduler-bound: use larger partitions'}); "
+              f"a task of {task * 1000:.0f} ms keeps the scheduler's share at "
+              f"{100 * ovh / task:.1f} % per worker, and the 32,400 simulations of the full grid "
+              f"take about {32400 / min(ideal, sched_cap):.1f} s plus start-up."]
+    text = "\n".join(lines) + "\n"
+    with open(os.path.join(args.out, "bench.md"), "w") as f:
+        f.write(text)
+    print(text)
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(prog="compliance_map")
+    sub = ap.add_subparsers(dest="cmd")
+    r = sub.add_parser("run")
+    b = sub.add_parser("bench")
+    for p in (r, b):
+        p.add_argument("--fmu", default="target/fmu/fmi2/HillMuscle.fmu")
+        p.add_argument("--partition-size", type=int, default=0,
+                       help="grid points per task (default 60; 24 with --quick)")
+    r.add_argument("--quick", action="store_true")
+    r.add_argument("--scheduler")
+    r.add_argument("--workers", type=int)
+    r.add_argument("--out")
+    r.add_argument("--limit", type=int, default=0, help="only the first N grid points")
+    b.add_argument("--points", type=int, default=1800)
+    b.add_argument("--workers-list", type=lambda s: [int(x) for x in s.split(",")],
+                   default=[1, 2])
+    b.add_argument("--out", default=os.path.join("target", "compliance-map"))
+    args = ap.parse_args(argv)
+    if args.cmd == "bench":
+        cmd_bench(args)
+    else:
+        if args.cmd is None:
+            args = r.parse_args(argv or [])
+        cmd_run(args)
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,122 @@
+"""Tests of the compliance map's engine (bash scripts/compliance-map.sh --test).
+
+Needs the packaged FMU (target/fmu/fmi2/HillMuscle.fmu) and the venv of
+scripts/compliance_map/requirements.txt."""
+import os
+import signal
+import threading
+import time
+
+import numpy as np
+import pytest
+
+from compliance_map import engine, grid, sim
+
+ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", "..", ".."))
+FMU = os.path.join(ROOT, "target", "fmu", "fmi2", "HillMuscle.fmu")
+pytestmark = pytest.mark.skipif(not os.path.exists(FMU), reason="FMU not packaged")
+
+
+def small_points(n):
+    return grid.points(grid.QUICK)[:n]
+
+
+def test_modified_r2_matches_the_curl_definition():
+    x = np.linspace(0, 1, 50)
+    assert sim.modified_r2(np.sin(x), np.sin(x) + 3.0) == pytest.approx(1.0)
+    e, r = np.sin(x), np.sin(x) * 0.9
+    ee, rr = e - e.mean(), r - r.mean()
+    assert sim.modified_r2(e, r) == pytest.approx(1 - np.sum((ee - rr) ** 2) / np.sum(ee**2))
+
+
+def test_a_point_runs_and_the_rigid_loaded_tendon_starts_equal():
+    p = dict(point_id=0, lts_ratio=5.0, eps0=0.049, duration=2.0, activation=1.0,
+             direction="shortening")
+    row = sim.simulate_point(FMU, p)
+    assert row["status"] == "ok", row["error"]
+    assert row["lm0"] == pytest.approx(1.1 * sim.model.LMOPT, rel=1e-3)
+    assert row["rigidLoaded_r2_lm"] > 0.99
+    assert abs(row["rigidLoaded_work_diff_pct"]) < abs(row["rigidLTs_work_diff_pct"])
+
+
+def test_a_failed_simulation_is_recorded_not_dropped(tmp_path):
+    pts = small_points(3)
+    pts[1] = dict(pts[1], eps0=-1.0)  # refused by the FMU when set
+    out = str(tmp_path)
+    engine.run_partition(FMU, out, 0, pts)
+    df = engine.collect(out, 1)
+    assert list(df.point_id) == [p["point_id"] for p in pts]
+    bad = df[df.point_id == pts[1]["point_id"]].iloc[0]
+    assert bad.status == "error"
+    assert "tendonStrainAtMaxForce" in bad.error or "fmi2SetReal" in bad.error
+    assert (df[df.point_id != pts[1]["point_id"]].status == "ok").all()
+    # the instance that failed was replaced: the next point runs again
+    assert sim.simulate_point(FMU, pts[2])["status"] == "ok"
+
+
+def test_partition_files_are_atomic_and_a_rerun_skips_them(tmp_path):
+    pts = small_points(8)
+    parts = grid.partitions(pts, 4)
+    out = str(tmp_path)
+    r = engine.run_partition(FMU, out, 0, parts[0])
+    assert not r["skipped"]
+    assert not [f for f in os.listdir(os.path.join(out, "parts")) if ".tmp" in f]
+    mtime = os.path.getmtime(engine.part_path(out, 0))
+    assert engine.run_partition(FMU, out, 0, parts[0])["skipped"]
+    assert os.path.getmtime(engine.part_path(out, 0)) == mtime
+
+
+@pytest.fixture
+def client():
+    c, cluster = engine.connect(None, 2)
+    yield c
+    c.close()
+    cluster.close()
+
+
+def test_killed_worker_partitions_are_retried_nothing_lost_or_duplicated(client, tmp_path):
+    pts = small_points(48)
+    parts = grid.partitions(pts, 4)          # 12 partitions
+    out = str(tmp_path)
+    attempts = os.path.join(out, "attempts")
+    pids = client.run(os.getpid)             # {worker address: process id}
+    killed = {}
+
+    def killer():
+        # wait until a worker is inside a partition (its attempt marker exists and its
+        # file does not), then SIGKILL that worker process
+        deadline = time.time() + 60
+        while time.time() < deadline and not killed:
+            if os.path.isdir(attempts):
+                for m in sorted(os.listdir(attempts)):
+                    pid, wpid = int(m.split("-")[0]), int(m.split("-")[1])
+                    if wpid in pids.values() and not os.path.exists(engine.part_path(out, pid)) \
+                            and os.path.getmtime(os.path.join(attempts, m)) > 0 and pid >= 2:
+                        os.kill(wpid, signal.SIGKILL)
+                        killed.update(partition=pid, worker=wpid)
+                        return
+            time.sleep(0.01)
+
+    t = threading.Thread(target=killer)
+    t.start()
+    # a delay per point keeps each partition running ~0.4 s, so the kill lands mid-task
+    stats = engine.run(client, FMU, out, parts, delay=0.1, log=print, key_prefix="killtest")
+    t.join()
+    assert killed, "no worker was killed"
+    df = engine.collect(out, len(parts))
+    assert sorted(df.point_id) == [p["point_id"] for p in pts]     # nothing lost
+    assert not df.point_id.duplicated().any()                      # nothing duplicated
+    assert (df.status == "ok").all()
+    # the partition whose worker was killed was run again by another worker process
+    redone = df[df.partition == killed["partition"]].worker_pid.unique()
+    assert list(redone) != [killed["worker"]]
+    starts = [m for m in os.listdir(attempts) if int(m.split("-")[0]) == killed["partition"]]
+    assert len(starts) >= 2, starts
+    # (a kill that lands just after the file's rename leaves a finished partition: its
+    # retry finds the file and skips it, by design)
+    assert stats["partitions"] >= len(parts) - 1
+    print(f"killed worker {killed['worker']} in partition {killed['partition']}: "
+          f"retried by {list(redone)}, {len(df)} rows, 0 lost, 0 duplicated")
+    # a rerun finds every partition finished and runs nothing
+    again = engine.run(client, FMU, out, parts, log=print, key_prefix="killtest-rerun")
+    assert again["partitions"] == 0
