@@ -16,7 +16,7 @@ use harness::system::System;
 use harness::{Error, Result, Table};
 
 #[path = "experiments/biceps_curl.rs"]
-mod biceps_curl;
+pub(crate) mod biceps_curl;
 #[path = "experiments/curl_dynamic.rs"]
 mod curl_dynamic;
 #[path = "experiments/curl_thesis.rs"]

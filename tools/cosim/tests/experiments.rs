@@ -123,7 +123,34 @@ fn isotonic_lifts_only_while_active() {
     let dir = tempfile::tempdir().unwrap();
     let summary = experiment("isotonic", dir.path(), 2);
     assert!(summary.contains("quasi-static"), "{summary}");
-    let t = table(dir.path(), "isotonic");
+    // The run with the support released at lift-off: the weight then stretches the passive
+    // muscle after deactivation until FPE = W.
+    let r = table(dir.path(), "isotonic");
+    let (rel, lm, fpe_r, ft_r) = (
+        c(&r, "load.released"),
+        c(&r, "muscle.muscleLength"),
+        c(&r, "muscle.passiveForce"),
+        c(&r, "muscle.tendonForce"),
+    );
+    let n = r.time.len() - 1;
+    let i_rel = rel.iter().position(|&x| x > 0.5).expect("never released");
+    assert!(
+        r.time[i_rel] > 1.0 && r.time[i_rel] < 1.01,
+        "released at {}",
+        r.time[i_rel]
+    );
+    assert!(rel[i_rel..].iter().all(|&x| x > 0.5));
+    assert!(ft_r.iter().all(|f| f.is_finite()));
+    assert!(lm[n] > 0.17 && lm[n] < 0.19, "end LM {}", lm[n]);
+    assert!((fpe_r[n] - 100.0).abs() < 0.01, "end FPE {}", fpe_r[n]);
+    assert!(
+        (fpe(lm[n]) - 100.0).abs() < 0.01,
+        "FPE(LM) by (4.9) {}",
+        fpe(lm[n])
+    );
+    assert!((ft_r[n] - 100.0).abs() < 0.01);
+    // The supported run (the scenario as `cosim run` runs it).
+    let t = Table::read_csv(dir.path().join("isotonic/isotonic-support.csv")).unwrap();
     let (a, l, on, ft, fpe) = (
         c(&t, "muscle.activation"),
         c(&t, "load.totalLength"),
@@ -155,6 +182,130 @@ fn isotonic_lifts_only_while_active() {
     assert!(on[on.len() - 1] > 0.5 && (l[l.len() - 1] - l0).abs() < 1e-12);
     let study = std::fs::read_to_string(dir.path().join("isotonic/coupling.csv")).unwrap();
     assert!(study.lines().count() >= 8);
+}
+
+/// FPE (docs/model.md 4.9) with the default parameters (docs/parameters.md), independent
+/// of the FMU.
+fn fpe(lm: f64) -> f64 {
+    let (c1, c2, lmopt) = (2.01937, 0.531673, 0.123);
+    let l = lm / lmopt;
+    if l < 1.0 {
+        return 0.0;
+    }
+    2.0 * c1 * l / lmopt * (l * l - 1.0) * (c2 * (l * l - 1.0).powi(2)).exp()
+}
+
+#[test]
+fn isotonic_quasistatic_holds_the_weight() {
+    if !fmus_present() {
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let summary = experiment("isotonic-quasistatic", dir.path(), 2);
+    assert!(summary.contains("FPE(LM) = W"), "{summary}");
+    let t = table(dir.path(), "isotonic-quasistatic");
+    let (a, l, lm, lt, ft, fm, fpe_c) = (
+        c(&t, "muscle.activation"),
+        c(&t, "muscle.totalLength"),
+        c(&t, "muscle.muscleLength"),
+        c(&t, "muscle.tendonLength"),
+        c(&t, "muscle.tendonForce"),
+        c(&t, "muscle.activeForce"),
+        c(&t, "muscle.passiveForce"),
+    );
+    assert_eq!(t.time[0], 0.0);
+    assert!((t.time[t.time.len() - 1] - 4.0).abs() < 1e-12);
+    // FT = W = 100 N exactly (the master's secant tolerance, 1e-9 N; stated: 1e-6 N) in
+    // every row, L = LM + LT.
+    for i in 0..t.time.len() {
+        assert!(
+            (ft[i] - 100.0).abs() < 1e-6,
+            "FT = {} at t = {}",
+            ft[i],
+            t.time[i]
+        );
+        assert!((l[i] - lm[i] - lt[i]).abs() < 1e-12);
+        let active = t.time[i] > 0.9995 && t.time[i] < 2.2005;
+        assert_eq!(a[i] > 0.5, active, "a at t = {}", t.time[i]);
+    }
+    // LM starts at LMopt; the onset force is the quasi-static 209.7 N.
+    let i1 = idx(&t, 1.0);
+    assert!((lm[i1] - 0.123).abs() < 1e-9, "LM(1 s) = {}", lm[i1]);
+    assert!((fm[i1] - 209.72).abs() < 0.01, "onset FM {}", fm[i1]);
+    // The hold: F0 fL(LM) = W on the ascending limb.
+    let lm_hold = 0.123 - 0.025125 * (2.0f64 * (289.0f64 / 100.0).ln()).sqrt();
+    let ih = idx(&t, 2.2);
+    assert!((lm[ih] - lm_hold).abs() < 1e-5, "hold LM {}", lm[ih]);
+    // The end: the passive muscle carries W, FPE(LM) = W by (4.9).
+    let n = lm.len() - 1;
+    assert!(
+        (fpe(lm[n]) - 100.0).abs() < 1e-3,
+        "FPE(LM_end) = {}",
+        fpe(lm[n])
+    );
+    assert!((fpe_c[n] - 100.0).abs() < 1e-3 && fm[n].abs() < 1e-9);
+}
+
+#[test]
+fn curl_ascent_and_descent_from_a_given_force() {
+    if !fmus_present() {
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    // (name, given force, rigid LM at the start and the end, sign of the FOH work
+    // difference rigid - elastic)
+    for (name, f_given, lm0, lm1, sign) in [
+        ("curl-ascent", 262.58831832631796, 0.112, 0.094, 1.0),
+        ("curl-descent", 184.36368916314146, 0.150, 0.143, -1.0),
+    ] {
+        let summary = experiment(name, dir.path(), 2);
+        assert!(summary.contains("given tendon force"), "{summary}");
+        for file in [format!("{name}.csv"), format!("{name}-foh.csv")] {
+            let t = Table::read_csv(dir.path().join(name).join(&file)).unwrap();
+            let n = t.time.len() - 1;
+            assert_eq!(n, 100, "{file}");
+            // The elastic muscle starts at the given force.
+            let ft = c(&t, "elastic.tendonForce");
+            assert!((ft[0] - f_given).abs() < 1e-6, "{file}: FT(0) = {}", ft[0]);
+            let lr = c(&t, "rigid_lts.muscleLength");
+            assert!((lr[0] - lm0).abs() < 1e-9 && (lr[n] - lm1).abs() < 1e-9);
+            // The loaded rigid tendon keeps the elastic tendon's length at the start.
+            let (lt_e, lt_r) = (
+                c(&t, "elastic.tendonLength"),
+                c(&t, "rigid_loaded.tendonLength"),
+            );
+            assert!((lt_e[0] - lt_r[0]).abs() < 1e-12);
+            assert!(lt_r.iter().all(|&x| (x - lt_r[0]).abs() < 1e-15));
+            let l = c(&t, "elastic.totalLength");
+            let lm = c(&t, "elastic.muscleLength");
+            for i in 0..=n {
+                assert!((l[i] - lm[i] - lt_e[i]).abs() < 1e-12);
+            }
+        }
+        let report: Vec<Vec<String>> =
+            std::fs::read_to_string(dir.path().join(name).join("report.csv"))
+                .unwrap()
+                .lines()
+                .skip(1)
+                .map(|l| l.split(',').map(str::to_string).collect())
+                .collect();
+        assert_eq!(report.len(), 8, "{name}: report rows");
+        for row in &report {
+            let r2_lm: f64 = row[3].parse().unwrap();
+            assert!(r2_lm > 0.999 && r2_lm <= 1.0, "{name}: {row:?}");
+            let dw: f64 = row[8].parse().unwrap();
+            if row[0] == "foh" {
+                assert_eq!(dw.signum(), sign, "{name}: {row:?}");
+            }
+        }
+        // FOH: the loaded-length convention is nearer the elastic work than LT = LTs.
+        let foh: Vec<f64> = report
+            .iter()
+            .filter(|r| r[0] == "foh" && r[1] == "10")
+            .map(|r| r[8].parse::<f64>().unwrap().abs())
+            .collect();
+        assert!(foh[1] < foh[0], "{name}: {foh:?}");
+    }
 }
 
 #[test]

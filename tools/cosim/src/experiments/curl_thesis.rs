@@ -1,6 +1,330 @@
-//! stub
-use super::Context;
-use harness::Result;
-pub fn run(_cx: &mut Context) -> Result<()> {
+//! The thesis' general contraction runs (section 4.4, 5.2.1): `curl-ascent` and
+//! `curl-descent`, 1 s each over the thesis' LM ranges, an elastic muscle and a rigid one in
+//! both conventions (LT = LTs, LT = its loaded length at the start) on the same L(t),
+//! started from a given tendon force (`initialization = 2`). L(t) is held constant within
+//! each sample (zero-order hold, as the thesis' MATLAB loop) and, beside it, interpolated
+//! linearly (first-order hold: `totalLengthRate` = the slope to the next sample), both at
+//! the sample step and at a ten times smaller one. The measures are biceps-curl's.
+
+use super::biceps_curl::{modified_r2, work};
+use super::{col, figure, instance, over_time, panel, parameter, Context};
+use harness::plot::Series;
+use harness::system::System;
+use harness::{Error, Result, Table};
+
+/// The muscles of the scenario: the elastic reference and the two rigid conventions.
+const ELASTIC: &str = "elastic";
+const RIGID: [(&str, &str); 2] = [
+    ("rigid_lts", "rigid, LT = LTs"),
+    ("rigid_loaded", "rigid, LT = loaded LT(0)"),
+];
+
+/// One run: hold and step.
+struct Run {
+    foh: bool,
+    step: f64,
+    table: Table,
+}
+
+impl Run {
+    fn label(&self) -> String {
+        format!(
+            "{} h = {} ms",
+            if self.foh { "FOH" } else { "ZOH" },
+            self.step * 1e3
+        )
+    }
+}
+
+/// One run, stepped here (Jacobi: every muscle gets the same L): at each communication
+/// point t_k the lengths L(t_k) (the table, linearly interpolated between its samples) are
+/// set, with FOH also `totalLengthRate` = the slope to L(t_k + h), and the outputs are
+/// recorded right after setting them, before the step: the thesis' sampling (its LM(i) and
+/// LMdot(i) are the values at the start of the interval over which Lmt(i) is held). The
+/// last row is the stop time with the last length set. With ZOH the rigid muscles take
+/// dL/dt as the backward difference (L(t_k) - L(t_k - h)) / h (docs/model.md section 1).
+fn simulate(system: &System, lengths: &Table, foh: bool, step: f64) -> Result<Table> {
+    let (t0, stop) = (system.file.start_time, system.file.stop_time);
+    let names: Vec<String> = system.file.fmus.iter().map(|f| f.name.clone()).collect();
+    let mut insts = Vec::new();
+    for n in &names {
+        let c = lengths
+            .names
+            .iter()
+            .position(|c| *c == format!("{n}.totalLength"))
+            .ok_or_else(|| Error::Config(format!("length table has no {n}.totalLength")))?;
+        insts.push((c, instance(system, n, n, &[])?));
+    }
+    let vars = system.file.output.variables.clone();
+    let mut table = Table::new(vars.clone());
+    let steps = ((stop - t0) / step).round() as u64;
+    let time = |k: u64| t0 + k as f64 * step;
+    for (c, i) in &mut insts {
+        i.enter_initialization_mode(system.file.tolerance, t0, Some(stop))?;
+        i.set("totalLength", lengths.value(*c, t0))?;
+        i.exit_initialization_mode()?;
+    }
+    for k in 0..=steps {
+        let t = time(k);
+        for (c, i) in &mut insts {
+            let l = lengths.value(*c, t);
+            i.set("totalLength", l)?;
+            if foh {
+                let rate = if k < steps {
+                    (lengths.value(*c, time(k + 1)) - l) / step
+                } else {
+                    0.0
+                };
+                i.set("totalLengthRate", rate)?;
+            }
+        }
+        let mut row = Vec::with_capacity(vars.len());
+        for v in &vars {
+            let (who, var) = v
+                .split_once('.')
+                .ok_or_else(|| Error::Config(format!("output {v}: write instance.variable")))?;
+            let (_, i) = insts
+                .iter_mut()
+                .find(|(_, i)| i.instance_name() == who)
+                .ok_or_else(|| Error::Config(format!("output {v}: no instance {who}")))?;
+            row.push(i.get(var)?);
+        }
+        table.push(t, &row);
+        if k < steps {
+            for (_, i) in &mut insts {
+                i.do_step(t, step, true)?;
+            }
+        }
+    }
+    for (_, i) in &mut insts {
+        i.terminate()?;
+    }
+    Ok(table)
+}
+
+/// The measures of one rigid convention against the elastic muscle in one run.
+struct Measures {
+    r2_lm: f64,
+    r2_v: f64,
+    r2_fm: f64,
+    work_e: f64,
+    work_r: f64,
+    dfm_max: f64,
+    dlm_mean: f64,
+}
+
+fn measures(t: &Table, rigid: &str) -> Result<Measures> {
+    let c = |i: &str, v: &str| col(t, &format!("{i}.{v}"));
+    let (lm_e, lm_r) = (c(ELASTIC, "muscleLength")?, c(rigid, "muscleLength")?);
+    let (fm_e, fm_r) = (c(ELASTIC, "activeForce")?, c(rigid, "activeForce")?);
+    let n = lm_e.len() as f64;
+    Ok(Measures {
+        r2_lm: modified_r2(lm_e, lm_r),
+        r2_v: modified_r2(c(ELASTIC, "muscleVelocity")?, c(rigid, "muscleVelocity")?),
+        r2_fm: modified_r2(fm_e, fm_r),
+        work_e: work(lm_e, fm_e),
+        work_r: work(lm_r, fm_r),
+        dfm_max: fm_e
+            .iter()
+            .zip(fm_r)
+            .map(|(a, b)| (a - b).abs())
+            .fold(0.0, f64::max),
+        dlm_mean: lm_r.iter().zip(lm_e).map(|(r, e)| r - e).sum::<f64>() / n,
+    })
+}
+
+pub fn run(cx: &mut Context) -> Result<()> {
+    let name = cx
+        .scenario
+        .file_stem()
+        .and_then(|s| s.to_str())
+        .unwrap_or("curl")
+        .to_string();
+    let system = cx.system()?;
+    let input = system
+        .file
+        .inputs
+        .first()
+        .ok_or_else(|| Error::Config(format!("{name}: no length input")))?;
+    let lengths = Table::read_csv(system.resolve(&input.file))?;
+    let h = system.file.step;
+    let f_given = parameter(&system, ELASTIC, "initialTendonForce")?;
+
+    let mut runs = Vec::new();
+    for step in [h, h / 10.0] {
+        for foh in [false, true] {
+            let table = simulate(&system, &lengths, foh, step)?;
+            runs.push(Run { foh, step, table });
+        }
+    }
+    cx.write_csv(&runs[0].table, &format!("{name}.csv"))?;
+    cx.write_csv(&runs[1].table, &format!("{name}-foh.csv"))?;
+
+    // Start: the given force.
+    let t0 = &runs[0].table;
+    let first = |i: &str, v: &str| -> Result<f64> { Ok(col(t0, &format!("{i}.{v}"))?[0]) };
+    let lm = col(t0, "elastic.muscleLength")?;
+    cx.say(format!(
+        "L from {:.5} m to {:.5} m in {} s (curl-{}: {} samples), a = 1; given tendon force \
+         {f_given:.3} N",
+        lengths.columns[0][0],
+        lengths.columns[0][lengths.time.len() - 1],
+        system.file.stop_time - system.file.start_time,
+        name.trim_start_matches("curl-"),
+        lengths.time.len()
+    ));
+    cx.say(format!(
+        "t = 0: elastic FT = {:.6} N, LM = {:.6} m, LT = {:.6} m; rigid (LT = LTs) FT = {:.3} N, \
+         LM = {:.6} m; rigid (loaded LT) FT = {:.3} N, LM = {:.6} m, LT = {:.6} m",
+        first(ELASTIC, "tendonForce")?,
+        lm[0],
+        first(ELASTIC, "tendonLength")?,
+        first("rigid_lts", "tendonForce")?,
+        first("rigid_lts", "muscleLength")?,
+        first("rigid_loaded", "tendonForce")?,
+        first("rigid_loaded", "muscleLength")?,
+        first("rigid_loaded", "tendonLength")?
+    ));
+    let lm_min = lm.iter().copied().fold(f64::INFINITY, f64::min);
+    let lm_max = lm.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    cx.say(format!(
+        "elastic LM range (ZOH h = {} ms) {lm_min:.5} .. {lm_max:.5} m; FT {:.1} -> {:.1} N",
+        h * 1e3,
+        first(ELASTIC, "tendonForce")?,
+        col(t0, "elastic.tendonForce")?[lm.len() - 1]
+    ));
+
+    // The report: every run, both conventions.
+    let mut md = format!(
+        "# {name}: elastic vs rigid tendon, zero- and first-order hold, both rigid \
+         conventions\n\n`cosim experiment {name}` (FMI {}.0). Modified R^2 (thesis \
+         section 4.4.1, elastic as the reference), muscle work `abs(trapz(LM, FM))` \
+         (section 4.4.2); ZOH: totalLength set at each communication point and held, FOH: \
+         with totalLengthRate = the slope to the next sample. Given tendon force {f_given:.3} \
+         N at t = 0.\n\n| hold | rigid convention | R^2 LM | R^2 dLM/dt | R^2 FM | work \
+         elastic [J] | work rigid [J] | (rigid - elastic) / elastic [%] | max abs dFM [N] | \
+         mean LM rigid - elastic [mm] |\n|---|---|---|---|---|---|---|---|---|---|\n",
+        cx.fmi
+    );
+    let mut csv = "hold,step_ms,rigid,r2_lm,r2_dlm,r2_fm,work_elastic_J,work_rigid_J,\
+                   work_diff_pct,max_dfm_N,mean_dlm_mm\n"
+        .to_string();
+    cx.say(format!(
+        "{:<14} {:<26} {:>9} {:>9} {:>9} {:>9} {:>9} {:>8} {:>8}",
+        "hold",
+        "rigid convention",
+        "R2 LM",
+        "R2 dLM",
+        "R2 FM",
+        "W el [J]",
+        "W ri [J]",
+        "dW [%]",
+        "dFM [N]"
+    ));
+    for r in &runs {
+        for (inst, label) in RIGID {
+            let m = measures(&r.table, inst)?;
+            let dw = 100.0 * (m.work_r - m.work_e) / m.work_e;
+            md.push_str(&format!(
+                "| {} | {label} | {:.6} | {:.6} | {:.6} | {:.6} | {:.6} | {:+.3} | {:.3} | \
+                 {:+.4} |\n",
+                r.label(),
+                m.r2_lm,
+                m.r2_v,
+                m.r2_fm,
+                m.work_e,
+                m.work_r,
+                dw,
+                m.dfm_max,
+                1e3 * m.dlm_mean
+            ));
+            csv.push_str(&format!(
+                "{},{},{inst},{:.9},{:.9},{:.9},{:.9},{:.9},{:.6},{:.6},{:.6}\n",
+                if r.foh { "foh" } else { "zoh" },
+                r.step * 1e3,
+                m.r2_lm,
+                m.r2_v,
+                m.r2_fm,
+                m.work_e,
+                m.work_r,
+                dw,
+                m.dfm_max,
+                1e3 * m.dlm_mean
+            ));
+            cx.say(format!(
+                "{:<14} {label:<26} {:>9.6} {:>9.6} {:>9.6} {:>9.5} {:>9.5} {:>+8.3} {:>8.3}",
+                r.label(),
+                m.r2_lm,
+                m.r2_v,
+                m.r2_fm,
+                m.work_e,
+                m.work_r,
+                dw,
+                m.dfm_max
+            ));
+        }
+    }
+    cx.write_text("report.md", &md)?;
+    cx.write_text("report.csv", &csv)?;
+
+    // The figure: the sample-step runs, ZOH and FOH.
+    let (z, f) = (&runs[0].table, &runs[1].table);
+    let five = |v: &str| -> Result<Vec<Series>> {
+        Ok(vec![
+            over_time(z, &format!("{ELASTIC}.{v}"), "elastic, ZOH")?,
+            over_time(f, &format!("{ELASTIC}.{v}"), "elastic, FOH")?,
+            over_time(z, &format!("rigid_lts.{v}"), "rigid LTs, ZOH")?,
+            over_time(f, &format!("rigid_lts.{v}"), "rigid LTs, FOH")?,
+            over_time(f, &format!("rigid_loaded.{v}"), "rigid loaded, FOH")?,
+        ])
+    };
+    let xy = |t: &Table, inst: &str, label: &str| -> Result<Series> {
+        Ok(Series::new(
+            label,
+            col(t, &format!("{inst}.muscleLength"))?.to_vec(),
+            col(t, &format!("{inst}.activeForce"))?.to_vec(),
+        ))
+    };
+    let fig = figure(
+        &format!(
+            "{name}: L(t) over the thesis' LM range, a = 1, from FT = {f_given:.1} N, \
+             h = {} ms",
+            h * 1e3
+        ),
+        2,
+        vec![
+            panel(
+                "muscle length LM",
+                "time [s]",
+                "LM [m]",
+                five("muscleLength")?,
+            ),
+            panel(
+                "muscle (clutch) force FM",
+                "time [s]",
+                "FM [N]",
+                five("activeForce")?,
+            ),
+            panel(
+                "tendon force FT",
+                "time [s]",
+                "FT [N]",
+                five("tendonForce")?,
+            ),
+            panel(
+                "FM over LM (thesis Fig. 5.6 / 5.7)",
+                "LM [m]",
+                "FM [N]",
+                vec![
+                    xy(z, ELASTIC, "elastic, ZOH")?,
+                    xy(f, ELASTIC, "elastic, FOH")?,
+                    xy(z, "rigid_lts", "rigid LTs, ZOH")?,
+                    xy(f, "rigid_lts", "rigid LTs, FOH")?,
+                    xy(f, "rigid_loaded", "rigid loaded, FOH")?,
+                ],
+            ),
+        ],
+    );
+    cx.save(&fig, &format!("{name}.png"))?;
     Ok(())
 }

@@ -102,14 +102,6 @@ impl Muscle {
         let d = self.lts * self.eps0;
         self.lts + d * (1.0 + ft / self.f0 * (self.jt.exp() - 1.0)).ln() / self.jt
     }
-    /// FT (4.6) at tendon length `lt`.
-    pub fn ft_of_lt(&self, lt: f64) -> f64 {
-        if lt <= self.lts {
-            return 0.0;
-        }
-        let d = self.lts * self.eps0;
-        self.f0 / (self.jt.exp() - 1.0) * ((self.jt * (lt - self.lts) / d).exp() - 1.0)
-    }
     /// The muscle length where the passive force (4.9) equals `f` (bisection; > LMopt).
     pub fn fpe_inverse(&self, f: f64) -> f64 {
         let (mut lo, mut hi) = (self.lmopt, self.lmopt);
