@@ -10,6 +10,7 @@ rm -rf "$out"
 start=$(date +%s)
 bash scripts/compliance-map.sh --quick --workers 2 --out "$out"
 test -s "$out/report.md" && test -s "$out/results.parquet" && ls "$out"/heatmap-*.png >/dev/null
-bash scripts/compliance-map.sh --quick --workers 2 --out "$out" | grep -q "12 already done"
+again=$(bash scripts/compliance-map.sh --quick --workers 2 --out "$out")
+grep -q "12 already done, 0 to run" <<<"$again" || { echo "$again"; echo "rerun did not skip" >&2; exit 1; }
 bash scripts/compliance-map.sh --test
 echo "compliance-map smoke: $(( $(date +%s) - start )) s"
