@@ -610,11 +610,19 @@ def cmd_run(args):
     rep = simulate("rigid", args.fmu, rows, T, dt, fmi=args.fmi, replay=runs["native"])
     rep0 = simulate("rigid", args.fmu, rows, T, dt, fmi=args.fmi, replay=runs["native"], static=True)
     fstat = native_static_force(runs["native"], rows)
-    halving = []
+    # sensitivity: the same pattern on a co-contracted leg (BASE 0.3, full amplitudes)
+    global BASE, AMP_SCALE
+    saved = BASE, AMP_SCALE
+    BASE, AMP_SCALE = 0.3, 1.0
+    cc = {v: simulate(v, args.fmu, rows, T, dt, fmi=args.fmi) for v in ("native", "rigid")}
+    BASE, AMP_SCALE = saved
+    ccs = diff_stats(cc["native"], cc["rigid"], rows)
+    halving, halving_r = [], []
     if not args.no_halving:
-        for H in (4 * dt, 2 * dt, dt):
-            halving.append(simulate("elastic", args.fmu, rows, args.halving_duration, dt / 2, H=H / 2, fmi=args.fmi))
-            print("myoleg: halving H = %g ms, wall %.2f s, RTF %.2f" % (1e3 * H / 2, halving[-1]["wall"], halving[-1]["rtf"]))
+        for H in (2 * dt, dt, dt / 2):
+            halving.append(simulate("elastic", args.fmu, rows, args.halving_duration, dt / 2, H=H, fmi=args.fmi))
+            halving_r.append(simulate("rigid", args.fmu, rows, args.halving_duration, dt / 2, H=H, fmi=args.fmi))
+            print("myoleg: halving H = %g ms, RTF elastic %.2f, rigid %.2f" % (1e3 * H, halving[-1]["rtf"], halving_r[-1]["rtf"]))
         nat = [simulate("native", args.fmu, rows, args.halving_duration, dt_) for dt_ in (dt, dt / 2)]
     nr = diff_stats(runs["native"], runs["rigid"], rows)
     er = diff_stats(runs["rigid"], runs["elastic"], rows)
@@ -649,6 +657,10 @@ def cmd_run(args):
     L += md_table(["joint", "range native [deg]", "max rigid-native", "RMS rigid-native", "max elastic-rigid", "RMS elastic-rigid"],
                   [[n, "%.1f" % nr["q_range"][j], "%.2f" % nr["q_max"][j], "%.2f" % nr["q_rms"][j],
                     "%.2f" % er["q_max"][j], "%.2f" % er["q_rms"][j]] for j, n in enumerate(JOINTS)])
+    L += ["", "Co-contracted variant (excitation base 0.3, amplitudes x2), FMU rigid vs native: max joint-angle "
+          "difference %s deg, RMS %s deg (joints as above); force RMS median %.1f %% of peak, sum %.1f %%." % (
+              "/".join("%.1f" % x for x in ccs["q_max"]), "/".join("%.1f" % x for x in ccs["q_rms"]),
+              np.median(ccs["f_rms_pct_peak"]), ccs["sum_f_rms_pct"])]
     L += ["", "Forces: RMS difference over the run per muscle, in % of that muscle's peak force in the reference "
           "run and in % of F0; 'sum' is the RMS difference of the sum of all 80 forces relative to its RMS.", ""]
     L += md_table(["comparison", "median % peak", "max % peak (muscle)", "median % F0", "max % F0 (muscle)", "sum %"],
@@ -666,15 +678,17 @@ def cmd_run(args):
                     "%.1f (%.1f)" % (er["f_rms"][j], er["f_rms_pct_peak"][j]), "%.2f" % (rows[j]["LTs"] / rows[j]["L0"])]
                    for j in big[:12]])
     if halving:
-        L += ["", "Step halving (elastic FMU, T = %g s, MuJoCo dt = %g ms, force held between communication points):" % (
+        L += ["", "Step halving (T = %g s, MuJoCo dt = %g ms for all, force held between communication points):" % (
             args.halving_duration, 1e3 * dt / 2), ""]
         hr = []
-        for a, b in zip(halving[:-1], halving[1:]):
-            hr.append(["%g vs %g" % (1e3 * a["H"], 1e3 * b["H"]), "%.4f" % np.abs(a["q"] - b["q"]).max(),
-                       "%.4f" % np.sqrt(((a["q"] - b["q"]) ** 2).mean()), "%.2f" % np.abs(a["f"] - b["f"]).max(),
-                       "%.2f" % a["rtf"]])
-        hr.append(["%g" % (1e3 * halving[-1]["H"]), "", "", "", "%.2f" % halving[-1]["rtf"]])
-        L += md_table(["H [ms]", "max joint-angle diff [deg]", "RMS joint-angle diff [deg]", "max force diff [N]", "RTF"], hr)
+        for v, hv in (("elastic", halving), ("rigid", halving_r)):
+            for a, b in zip(hv[:-1], hv[1:]):
+                hr.append([v, "%g vs %g" % (1e3 * a["H"], 1e3 * b["H"]), "%.4f" % np.abs(a["q"] - b["q"]).max(),
+                           "%.4f" % np.sqrt(((a["q"] - b["q"]) ** 2).mean()), "%.2f" % np.abs(a["f"] - b["f"]).max(),
+                           "%.3f" % np.sqrt(((a["f"] - b["f"]) ** 2).mean()), "%.2f" % a["rtf"]])
+            hr.append([v, "%g" % (1e3 * hv[-1]["H"]), "", "", "", "", "%.2f" % hv[-1]["rtf"]])
+        L += md_table(["variant", "H [ms]", "max joint-angle diff [deg]", "RMS joint-angle diff [deg]",
+                       "max force diff [N]", "RMS force diff [N]", "RTF"], hr)
         L += ["", "MuJoCo's own time-step error for scale (native, dt %g ms vs %g ms): max joint-angle diff %.4f deg, "
               "max force diff %.2f N." % (1e3 * dt, 1e3 * dt / 2, np.abs(nat[0]["q"] - nat[1]["q"][::2]).max(),
                                          np.abs(nat[0]["f"] - nat[1]["f"][::2]).max())]
@@ -717,7 +731,7 @@ def main(argv=None):
     a = sub.add_parser("table"); a.add_argument("out")
     a = sub.add_parser("run"); a.add_argument("fmu"); a.add_argument("outdir")
     a.add_argument("--duration", type=float, default=9.0); a.add_argument("--fmi", choices=["2", "3"], default="2")
-    a.add_argument("--no-halving", action="store_true"); a.add_argument("--dt", type=float, default=0.001)
+    a.add_argument("--no-halving", action="store_true"); a.add_argument("--dt", type=float, default=0.0005)
     a.add_argument("--halving-duration", type=float, default=5.0)
     a = sub.add_parser("errors"); a.add_argument("fmu")
     args = p.parse_args(argv)
