@@ -29,13 +29,21 @@ use fmu_export::fmi2 as f2;
 use fmu_export::fmi3 as f3;
 use fmu_export::{Causality, Model, VarType};
 
-/// The model under test: exactly one of the features `hill` (default), `limb`, `load`.
+/// The model under test: exactly one of the features `hill` (default), `limb`, `load`,
+/// `set` (the muscle-set FMU of its default muscle file, Gait10dof18musc).
 #[cfg(feature = "hill")]
 pub type Fuzzed = ::HillMuscle::HillMuscle;
 #[cfg(all(feature = "limb", not(feature = "hill")))]
 pub type Fuzzed = ::Limb::Limb;
 #[cfg(all(feature = "load", not(feature = "hill"), not(feature = "limb")))]
 pub type Fuzzed = ::HangingLoad::HangingLoad;
+#[cfg(all(
+    feature = "set",
+    not(feature = "hill"),
+    not(feature = "limb"),
+    not(feature = "load")
+))]
+pub type Fuzzed = ::MuscleSet::MuscleSet;
 
 const OK: i32 = 0;
 
