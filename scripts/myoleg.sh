@@ -21,6 +21,10 @@ mkdir -p "$OUT"
 "$VENV/bin/python" scripts/myoleg/myoleg.py table "$OUT/MyoLeg.toml"
 cargo run --release -q -p package -- --muscles "$OUT/MyoLeg.toml" --name MyoLeg
 FMU=target/fmu/fmi2/MyoLeg.fmu
-for a in "$@"; do [ "$a" = "3" ] && FMU=target/fmu/fmi3/MyoLeg.fmu; done
+prev=""
+for a in "$@"; do
+  if [ "$prev" = "--fmi" ] && [ "$a" = "3" ] || [ "$a" = "--fmi=3" ]; then FMU=target/fmu/fmi3/MyoLeg.fmu; fi
+  prev=$a
+done
 "$VENV/bin/python" scripts/myoleg/myoleg.py errors "$FMU"
 "$VENV/bin/python" scripts/myoleg/myoleg.py run "$FMU" "$OUT" "$@"

@@ -275,7 +275,7 @@ class MuscleSetFMU:
             self.f.instantiate()
             self.f.enterInitializationMode(tolerance=tol, startTime=0.0)
             self._set, self._get = self.f.setFloat64, self.f.getFloat64
-            self._seti = lambda v, x: self.f.setInt32(v, x)
+            self._seti = lambda v, x: self.f.setInt64(v, x)  # FMI 3 enumerations are Int64
         else:
             from fmpy.fmi2 import FMU2Slave
             self.f = FMU2Slave(guid=md.guid, unzipDirectory=unzip,
@@ -390,7 +390,7 @@ def simulate(variant, fmu_path, rows, T, dt, H=None, fmi="2", length_hook=None, 
             fmu.set_inputs(Lk, vk, u, t)
             force = fmu.forces()
             ctrl[ids] = -force  # MuJoCo: positive actuator force lengthens; a muscle pulls
-            act = fmu.activation() if k % 1 == 0 else None
+            act = fmu.activation()
         if variant == "native":
             d.ctrl[ids] = u
         else:
