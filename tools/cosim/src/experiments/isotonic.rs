@@ -7,7 +7,7 @@ use super::{
 };
 use harness::import::Instance;
 use harness::master::Scheme;
-use harness::plot::Series;
+use harness::plot::{Panel, Series};
 use harness::system::System;
 use harness::{Error, Result, Table};
 
@@ -306,6 +306,33 @@ fn release_run(system: &System) -> Result<(Table, Option<f64>)> {
     Ok((table, released))
 }
 
+/// The thesis' Fig. 5.4 panel: FM, FPE and FT over time (shared by the isotonic runs).
+pub(super) fn force_panel(t: &Table) -> Result<Panel> {
+    Ok(panel(
+        "muscle force and parallel element force (thesis Fig. 5.4), tendon force",
+        "time [s]",
+        "FM, FPE, FT [N]",
+        vec![
+            over_time(t, "muscle.activeForce", "FM")?,
+            over_time(t, "muscle.passiveForce", "FPE")?,
+            over_time(t, "muscle.tendonForce", "FT")?,
+        ],
+    ))
+}
+
+/// The thesis' Fig. 5.3 panel: LM and the total length (column `l_col`) over time.
+pub(super) fn length_panel(t: &Table, l_col: &str) -> Result<Panel> {
+    Ok(panel(
+        "muscle length and total length (thesis Fig. 5.3)",
+        "time [s]",
+        "LM, L [m]",
+        vec![
+            over_time(t, "muscle.muscleLength", "LM")?,
+            over_time(t, l_col, "L")?,
+        ],
+    ))
+}
+
 pub fn run(cx: &mut Context) -> Result<()> {
     let system = cx.system()?;
     let w = parameter(&system, "load", "weight")?;
@@ -334,25 +361,8 @@ pub fn run(cx: &mut Context) -> Result<()> {
         ),
         1,
         vec![
-            panel(
-                "muscle length and total length (thesis Fig. 5.3)",
-                "time [s]",
-                "LM, L [m]",
-                vec![
-                    over_time(&t, "muscle.muscleLength", "LM")?,
-                    over_time(&t, "load.totalLength", "L")?,
-                ],
-            ),
-            panel(
-                "muscle force and parallel element force (thesis Fig. 5.4), tendon force",
-                "time [s]",
-                "FM, FPE, FT [N]",
-                vec![
-                    over_time(&t, "muscle.activeForce", "FM")?,
-                    over_time(&t, "muscle.passiveForce", "FPE")?,
-                    over_time(&t, "muscle.tendonForce", "FT")?,
-                ],
-            ),
+            length_panel(&t, "load.totalLength")?,
+            force_panel(&t)?,
             panel(
                 "activation, weight on the support",
                 "time [s]",
@@ -592,16 +602,7 @@ fn release_summary(
                     over_time(sup, "load.totalLength", "L, support kept")?,
                 ],
             ),
-            panel(
-                "muscle force and parallel element force (thesis Fig. 5.4), tendon force",
-                "time [s]",
-                "FM, FPE, FT [N]",
-                vec![
-                    over_time(&t, "muscle.activeForce", "FM")?,
-                    over_time(&t, "muscle.passiveForce", "FPE")?,
-                    over_time(&t, "muscle.tendonForce", "FT")?,
-                ],
-            ),
+            force_panel(&t)?,
             panel(
                 "activation, weight on the support, support released",
                 "time [s]",

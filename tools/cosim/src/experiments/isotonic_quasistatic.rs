@@ -9,7 +9,7 @@
 //! restoring the state before every retry. So L is continuous and piecewise linear, and
 //! FT = W at every communication point to the solver's tolerance.
 
-use super::isotonic::Muscle;
+use super::isotonic::{force_panel, length_panel, Muscle};
 use super::{argmax, argmin, at, col, figure, instance, over_time, panel, parameter, Context};
 use harness::plot::Series;
 use harness::{Error, Result, Table};
@@ -170,25 +170,8 @@ pub fn run(cx: &mut Context) -> Result<()> {
         ),
         1,
         vec![
-            panel(
-                "muscle length and total length (thesis Fig. 5.3)",
-                "time [s]",
-                "LM, L [m]",
-                vec![
-                    over_time(&table, "muscle.muscleLength", "LM")?,
-                    over_time(&table, "muscle.totalLength", "L")?,
-                ],
-            ),
-            panel(
-                "muscle force, parallel element force (thesis Fig. 5.4), tendon force",
-                "time [s]",
-                "FM, FPE, FT [N]",
-                vec![
-                    over_time(&table, "muscle.activeForce", "FM")?,
-                    over_time(&table, "muscle.passiveForce", "FPE")?,
-                    over_time(&table, "muscle.tendonForce", "FT")?,
-                ],
-            ),
+            length_panel(&table, "muscle.totalLength")?,
+            force_panel(&table)?,
             panel(
                 "activation; FT - W at the communication points [mN]",
                 "time [s]",
