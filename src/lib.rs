@@ -98,21 +98,12 @@ impl Model for HillMuscle {
         (version == 1).then(|| self.load_v1(r))
     }
 
-    /// Each parameter was checked as a set call checks it; the set as a whole only for
-    /// an initialised instance: before ExitInitializationMode a state may hold
-    /// parameters that are valid one by one but not yet together.
+    /// Each parameter was checked as a set call checks it; the set as a whole here.
     fn validate_loaded(&mut self) -> Result<(), StateError> {
-        self.unit.refresh();
-        if self.unit.initialized {
-            self.unit
-                .params
-                .validate()
-                .map_err(|e| StateError::Invalid {
-                    field: e.name,
-                    reason: format!("{} = {}: {}", e.name, e.value, e.reason),
-                })?;
-        }
-        Ok(())
+        self.unit.revalidate().map_err(|e| StateError::Invalid {
+            field: e.name,
+            reason: format!("{} = {}: {}", e.name, e.value, e.reason),
+        })
     }
 }
 
@@ -163,14 +154,7 @@ impl OutputDerivatives for HillMuscle {
     fn get_output_derivative(&mut self, var: &VariableInfo, _order: i32) -> Result<f64, String> {
         match var.value_reference {
             vr::TENDON_FORCE => Ok(self.unit.tendon_force_rate()),
-            vr::MUSCLE_ACTIVATION => Ok(match self.unit.activation.mode {
-                muscle_unit::ActivationDynamics::FirstOrder => {
-                    muscle_unit::activation_rate(&self.unit.activation, self.unit.act, self.unit.u)
-                        .0
-                }
-                // the activation input is held within a step
-                muscle_unit::ActivationDynamics::None => 0.0,
-            }),
+            vr::MUSCLE_ACTIVATION => Ok(self.unit.activation_rate_now()),
             _ => Err("not an output".into()),
         }
     }

@@ -623,11 +623,7 @@ impl ModelTable {
                         "bind needs model.rust_type (the type the binding is generated for)".into(),
                     );
                 }
-                if b.is_empty()
-                    || !b
-                        .chars()
-                        .all(|ch| ch.is_ascii_alphanumeric() || "_.[]".contains(ch))
-                {
+                if !is_field_path(b) {
                     bad(format!("bind {b:?} must be a field path like `params.f0`"));
                 }
                 if v.causality == C::Independent {
@@ -772,11 +768,7 @@ impl ModelTable {
             p.push("capabilities.can_interpolate_inputs is true but no input declares derivative or derivative_bind".into());
         }
         for path in &self.model.state {
-            if path.is_empty()
-                || !path
-                    .chars()
-                    .all(|ch| ch.is_ascii_alphanumeric() || "_.[]".contains(ch))
-            {
+            if !is_field_path(path) {
                 p.push(format!(
                     "model.state: {path:?} must be a field path like `integration`"
                 ));
@@ -792,6 +784,14 @@ impl ModelTable {
         }
         p
     }
+}
+
+/// A Rust field path relative to `self` as the generated binding writes it
+/// (`params.f0`, `muscles[3].lm`).
+fn is_field_path(s: &str) -> bool {
+    !s.is_empty()
+        && s.chars()
+            .all(|ch| ch.is_ascii_alphanumeric() || "_.[]".contains(ch))
 }
 
 fn is_c_identifier(s: &str) -> bool {

@@ -365,6 +365,27 @@ impl Unit {
         Ok(stats.is_some())
     }
 
+    /// da/dt now: the activation dynamics with the excitation held, 0 when the
+    /// activation is the (held) input (the output derivative of muscleActivation).
+    pub fn activation_rate_now(&self) -> f64 {
+        match self.activation.mode {
+            ActivationDynamics::FirstOrder => activation_rate(&self.activation, self.act, self.u).0,
+            ActivationDynamics::None => 0.0,
+        }
+    }
+
+    /// After a serialised state was loaded: the derived constants refreshed; the
+    /// parameters checked together for an initialised unit (before
+    /// ExitInitializationMode a state may hold parameters that are valid one by one but
+    /// not yet together).
+    pub fn revalidate(&mut self) -> Result<(), ParamError> {
+        self.refresh();
+        if self.initialized {
+            self.params.validate()?;
+        }
+        Ok(())
+    }
+
     /// dFT/dt at the current point (the output derivative of tendonForce).
     pub fn tendon_force_rate(&self) -> f64 {
         let s = self.out;

@@ -122,13 +122,10 @@ impl Model for MuscleSet {
 
     fn validate_loaded(&mut self) -> Result<(), StateError> {
         for (u, name) in self.muscles.iter_mut().zip(MUSCLE_NAMES) {
-            u.refresh();
-            if u.initialized {
-                u.params.validate().map_err(|e| StateError::Invalid {
-                    field: e.name,
-                    reason: format!("{name}.{} = {}: {}", e.name, e.value, e.reason),
-                })?;
-            }
+            u.revalidate().map_err(|e| StateError::Invalid {
+                field: e.name,
+                reason: format!("{name}.{} = {}: {}", e.name, e.value, e.reason),
+            })?;
         }
         Ok(())
     }
@@ -140,12 +137,7 @@ impl OutputDerivatives for MuscleSet {
         let u = &self.muscles[i];
         match local {
             TENDON_FORCE => Ok(u.tendon_force_rate()),
-            MUSCLE_ACTIVATION => Ok(match u.activation.mode {
-                muscle_unit::ActivationDynamics::FirstOrder => {
-                    muscle_unit::activation_rate(&u.activation, u.act, u.u).0
-                }
-                muscle_unit::ActivationDynamics::None => 0.0,
-            }),
+            MUSCLE_ACTIVATION => Ok(u.activation_rate_now()),
             _ => Err("not an output".into()),
         }
     }
