@@ -194,16 +194,22 @@ pub fn parameter(system: &System, instance: &str, name: &str) -> Result<f64> {
         };
     }
     let fmu = harness::import::Fmu::load(system.resolve(&e.path))?;
+    start_value(&fmu, name, &format!("{instance}.{name}"))
+}
+
+/// The start value of variable `name` in the FMU's model description, as a number;
+/// `label` names it in the error.
+pub fn start_value(fmu: &harness::import::Fmu, name: &str, label: &str) -> Result<f64> {
     let v = fmu
         .model_description()
         .variables
         .iter()
         .find(|v| v.name == name)
         .and_then(|v| v.start.clone())
-        .ok_or_else(|| Error::Config(format!("{instance}.{name}: no start value")))?;
+        .ok_or_else(|| Error::Config(format!("{label}: no start value")))?;
     v.trim()
         .parse()
-        .map_err(|_| Error::Config(format!("{instance}.{name} start \"{v}\" is not a number")))
+        .map_err(|_| Error::Config(format!("{label} start \"{v}\" is not a number")))
 }
 
 /// An initialised-to-be instance of the scenario's FMU entry `name`: loaded, instantiated

@@ -49,16 +49,7 @@ struct Muscle {
 }
 
 fn start_value(fmu: &Fmu, name: &str) -> Result<f64> {
-    let v = fmu
-        .model_description()
-        .variables
-        .iter()
-        .find(|v| v.name == name)
-        .and_then(|v| v.start.clone())
-        .ok_or_else(|| Error::Config(format!("the FMU has no start value for {name}")))?;
-    v.trim()
-        .parse()
-        .map_err(|_| Error::Config(format!("{name}: start \"{v}\" is not a number")))
+    super::start_value(fmu, name, name)
 }
 
 /// The muscles of the set FMU: every input `<muscle>.totalLength`, in FMU order.

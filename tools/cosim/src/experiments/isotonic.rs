@@ -217,17 +217,7 @@ fn release_run(system: &System) -> Result<(Table, Option<f64>)> {
         system.file.step,
     );
     let tol = system.file.tolerance;
-    let input = system
-        .file
-        .inputs
-        .first()
-        .ok_or_else(|| Error::Config("isotonic: no activation input".into()))?;
-    let act = Table::read_csv(system.resolve(&input.file))?;
-    let ac = act
-        .names
-        .iter()
-        .position(|n| n == "muscle.activation")
-        .ok_or_else(|| Error::Config("activation table has no column muscle.activation".into()))?;
+    let (act, ac) = activation_input(system, "isotonic")?;
     let a_at = |t: f64| act.value(ac, t + 1e-9 * h);
     let mut mu = instance(system, "muscle", "muscle", &[])?;
     let mut load = instance(system, "load", "load", &[])?;
@@ -304,6 +294,22 @@ fn release_run(system: &System) -> Result<(Table, Option<f64>)> {
     mu.terminate()?;
     load.terminate()?;
     Ok((table, released))
+}
+
+/// The scenario's activation input table and its `muscle.activation` column.
+pub(super) fn activation_input(system: &System, experiment: &str) -> Result<(Table, usize)> {
+    let input = system
+        .file
+        .inputs
+        .first()
+        .ok_or_else(|| Error::Config(format!("{experiment}: no activation input")))?;
+    let act = Table::read_csv(system.resolve(&input.file))?;
+    let ac = act
+        .names
+        .iter()
+        .position(|n| n == "muscle.activation")
+        .ok_or_else(|| Error::Config("activation table has no column muscle.activation".into()))?;
+    Ok((act, ac))
 }
 
 /// The thesis' Fig. 5.4 panel: FM, FPE and FT over time (shared by the isotonic runs).

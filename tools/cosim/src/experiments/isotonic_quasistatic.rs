@@ -9,7 +9,7 @@
 //! restoring the state before every retry. So L is continuous and piecewise linear, and
 //! FT = W at every communication point to the solver's tolerance.
 
-use super::isotonic::{force_panel, length_panel, Muscle};
+use super::isotonic::{activation_input, force_panel, length_panel, Muscle};
 use super::{argmax, argmin, at, col, figure, instance, over_time, panel, parameter, Context};
 use harness::plot::Series;
 use harness::{Error, Result, Table};
@@ -35,17 +35,7 @@ pub fn run(cx: &mut Context) -> Result<()> {
     let m = Muscle::of(&system, "muscle")?;
     let w = parameter(&system, "muscle", "initialTendonForce")?;
     let (h, stop) = (system.file.step, system.file.stop_time);
-    let input = system
-        .file
-        .inputs
-        .first()
-        .ok_or_else(|| Error::Config("isotonic-quasistatic: no activation input".into()))?;
-    let act = Table::read_csv(system.resolve(&input.file))?;
-    let ac = act
-        .names
-        .iter()
-        .position(|n| n == "muscle.activation")
-        .ok_or_else(|| Error::Config("activation table has no column muscle.activation".into()))?;
+    let (act, ac) = activation_input(&system, "isotonic-quasistatic")?;
     let a_at = |t: f64| act.value(ac, t + 1e-9 * h);
     // Activation onset: the first table time with a > 0.
     let t_on = (0..act.time.len())
