@@ -22,6 +22,36 @@
     </Unit>
   </UnitDefinitions>
   <TypeDefinitions>
+    <SimpleType name="s">
+      <Real unit="s"/>
+    </SimpleType>
+    <SimpleType name="m, nominal 0.1">
+      <Real unit="m" nominal="0.1"/>
+    </SimpleType>
+    <SimpleType name="m/s, nominal 0.1">
+      <Real unit="m/s" nominal="0.1"/>
+    </SimpleType>
+    <SimpleType name="1">
+      <Real unit="1"/>
+    </SimpleType>
+    <SimpleType name="N, nominal 100">
+      <Real unit="N" nominal="100"/>
+    </SimpleType>
+    <SimpleType name="m, nominal 0.01">
+      <Real unit="m" nominal="0.01"/>
+    </SimpleType>
+    <SimpleType name="m/s">
+      <Real unit="m/s"/>
+    </SimpleType>
+    <SimpleType name="N">
+      <Real unit="N"/>
+    </SimpleType>
+    <SimpleType name="m">
+      <Real unit="m"/>
+    </SimpleType>
+    <SimpleType name="J">
+      <Real unit="J"/>
+    </SimpleType>
     <SimpleType name="TendonModel" description="How the tendon length is obtained">
       <Enumeration>
         <Item name="elastic" value="1" description="Elastic tendon: LM follows the evolution law (3.38)"/>
@@ -63,59 +93,59 @@
   <ModelVariables>
     <!-- index 1 -->
     <ScalarVariable name="time" valueReference="0" description="Simulation time" causality="independent" variability="continuous">
-      <Real unit="s"/>
+      <Real declaredType="s"/>
     </ScalarVariable>
     <!-- index 2 -->
     <ScalarVariable name="totalLength" valueReference="1" description="Musculotendon length L = LM + LT at the start of the communication step" causality="input" variability="continuous">
-      <Real unit="m" min="0" max="1e30" nominal="0.1" start="0.14145"/>
+      <Real declaredType="m, nominal 0.1" min="0" max="1e30" start="0.14145"/>
     </ScalarVariable>
     <!-- index 3 -->
     <ScalarVariable name="totalLengthRate" valueReference="2" description="dL/dt; within a step L(t) = totalLength + totalLengthRate (t - t_k)" causality="input" variability="continuous">
-      <Real unit="m/s" min="-1e30" max="1e30" nominal="0.1" start="0"/>
+      <Real declaredType="m/s, nominal 0.1" min="-1e30" max="1e30" start="0"/>
     </ScalarVariable>
     <!-- index 4 -->
     <ScalarVariable name="activation" valueReference="3" description="Muscle activation a in [0, 1]" causality="input" variability="continuous">
-      <Real unit="1" min="0" max="1" start="0"/>
+      <Real declaredType="1" min="0" max="1" start="0"/>
     </ScalarVariable>
     <!-- index 5 -->
     <ScalarVariable name="excitation" valueReference="4" description="Neural excitation u in [0, 1]: drives the activation when activationDynamics = firstOrder (held constant within a step); ignored otherwise" causality="input" variability="continuous">
-      <Real unit="1" min="0" max="1" start="0"/>
+      <Real declaredType="1" min="0" max="1" start="0"/>
     </ScalarVariable>
     <!-- index 6 -->
     <ScalarVariable name="tendonForce" valueReference="10" description="Tendon force FT (4.6); in rigid mode FT = max(0, FPE + tau)" causality="output" variability="continuous" initial="calculated">
-      <Real unit="N" nominal="100"/>
+      <Real declaredType="N, nominal 100"/>
     </ScalarVariable>
     <!-- index 7 -->
     <ScalarVariable name="muscleLength" valueReference="11" description="Muscle (fibre) length LM" causality="output" variability="continuous" initial="calculated">
-      <Real unit="m" nominal="0.1"/>
+      <Real declaredType="m, nominal 0.1"/>
     </ScalarVariable>
     <!-- index 8 -->
     <ScalarVariable name="tendonLength" valueReference="12" description="Tendon length LT = L - LM" causality="output" variability="continuous" initial="calculated">
-      <Real unit="m" nominal="0.01"/>
+      <Real declaredType="m, nominal 0.01"/>
     </ScalarVariable>
     <!-- index 9 -->
     <ScalarVariable name="muscleActivation" valueReference="13" description="The activation in force: the activation input (activationDynamics = none) or the activation state a (firstOrder), da/dt = (u - a)/tau(a, u)" causality="output" variability="continuous" initial="calculated">
-      <Real unit="1"/>
+      <Real declaredType="1"/>
     </ScalarVariable>
     <!-- index 10 -->
     <ScalarVariable name="muscleVelocity" valueReference="20" description="dLM/dt (3.38)" causality="local" variability="continuous" initial="calculated">
-      <Real unit="m/s"/>
+      <Real declaredType="m/s"/>
     </ScalarVariable>
     <!-- index 11 -->
     <ScalarVariable name="tendonVelocity" valueReference="21" description="dLT/dt = dL/dt - dLM/dt" causality="local" variability="continuous" initial="calculated">
-      <Real unit="m/s"/>
+      <Real declaredType="m/s"/>
     </ScalarVariable>
     <!-- index 12 -->
     <ScalarVariable name="activeForce" valueReference="22" description="Clutch force FM (3.26)" causality="local" variability="continuous" initial="calculated">
-      <Real unit="N"/>
+      <Real declaredType="N"/>
     </ScalarVariable>
     <!-- index 13 -->
     <ScalarVariable name="passiveForce" valueReference="23" description="Parallel elastic force FPE (4.9)" causality="local" variability="continuous" initial="calculated">
-      <Real unit="N"/>
+      <Real declaredType="N"/>
     </ScalarVariable>
     <!-- index 14 -->
     <ScalarVariable name="dampingForce" valueReference="24" description="Damper force FD = FT - FPE - FM" causality="local" variability="continuous" initial="calculated">
-      <Real unit="N"/>
+      <Real declaredType="N"/>
     </ScalarVariable>
     <!-- index 15 -->
     <ScalarVariable name="tendonModel" valueReference="100" description="1 = elastic tendon (evolution law), 2 = rigid tendon" causality="parameter" variability="fixed" initial="exact">
@@ -123,7 +153,7 @@
     </ScalarVariable>
     <!-- index 16 -->
     <ScalarVariable name="relativeTolerance" valueReference="101" description="Integrator tolerance: local error of LM &lt;= relativeTolerance * (LT0 - LTs), i.e. relative to the tendon force; if not set, the master&apos;s experiment tolerance is used when given" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="1" min="1e-14" max="0.1" start="1e-6"/>
+      <Real declaredType="1" min="1e-14" max="0.1" start="1e-6"/>
     </ScalarVariable>
     <!-- index 17 -->
     <ScalarVariable name="activationDynamics" valueReference="102" description="1 = none (the activation input is used), 2 = firstOrder (activation dynamics from the excitation)" causality="parameter" variability="fixed" initial="exact">
@@ -143,59 +173,59 @@
     </ScalarVariable>
     <!-- index 21 -->
     <ScalarVariable name="maxIsometricForce" valueReference="110" description="F0: maximum isometric force (&gt; 0)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="N" min="0.001" max="10000000" start="289"/>
+      <Real declaredType="N" min="0.001" max="10000000" start="289"/>
     </ScalarVariable>
     <!-- index 22 -->
     <ScalarVariable name="optimalMuscleLength" valueReference="111" description="LMopt: optimal muscle fibre length (&gt; 0)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="m" min="0.0001" max="10" start="0.123"/>
+      <Real declaredType="m" min="0.0001" max="10" start="0.123"/>
     </ScalarVariable>
     <!-- index 23 -->
     <ScalarVariable name="tendonSlackLength" valueReference="112" description="LTs: tendon slack length (&gt; 0)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="m" min="0.0001" max="10" start="0.01845"/>
+      <Real declaredType="m" min="0.0001" max="10" start="0.01845"/>
     </ScalarVariable>
     <!-- index 24 -->
     <ScalarVariable name="tendonStrainAtMaxForce" valueReference="113" description="eps0: tendon strain at F0, LT0 = LTs (1 + eps0) (&gt; 0)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="1" min="0.0001" max="10" start="0.053"/>
+      <Real declaredType="1" min="0.0001" max="10" start="0.053"/>
     </ScalarVariable>
     <!-- index 25 -->
     <ScalarVariable name="tendonShapeFactor" valueReference="114" description="JT: tendon shape factor (&gt; 0)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="1" min="0.001" max="10000" start="3"/>
+      <Real declaredType="1" min="0.001" max="10000" start="3"/>
     </ScalarVariable>
     <!-- index 26 -->
     <ScalarVariable name="maxContractionVelocity" valueReference="115" description="vmax: maximum contraction velocity (&gt; 0)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="m/s" min="0.0001" max="1000" start="1.23"/>
+      <Real declaredType="m/s" min="0.0001" max="1000" start="1.23"/>
     </ScalarVariable>
     <!-- index 27 -->
     <ScalarVariable name="hillCurvature" valueReference="116" description="k: Hill curvature, alpha = k F0, beta = k vmax (&gt; 0)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="1" min="0.001" max="100" start="0.25"/>
+      <Real declaredType="1" min="0.001" max="100" start="0.25"/>
     </ScalarVariable>
     <!-- index 28 -->
     <ScalarVariable name="forceLengthCenter" valueReference="117" description="mu: centre of the Gaussian force-length curve (&gt; 0)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="m" min="0.0001" max="10" start="0.123"/>
+      <Real declaredType="m" min="0.0001" max="10" start="0.123"/>
     </ScalarVariable>
     <!-- index 29 -->
     <ScalarVariable name="forceLengthWidth" valueReference="118" description="sigma: width of the Gaussian force-length curve (&gt; 0)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="m" min="1e-5" max="10" start="0.025125"/>
+      <Real declaredType="m" min="1e-5" max="10" start="0.025125"/>
     </ScalarVariable>
     <!-- index 30 -->
     <ScalarVariable name="passiveC1" valueReference="119" description="C1: Holzapfel parallel-element energy scale (&gt;= 0), FPE = 2 C1 lambda/LMopt (lambda^2-1) exp(C2 (lambda^2-1)^2)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="J" min="0" max="10000" start="2.01937"/>
+      <Real declaredType="J" min="0" max="10000" start="2.01937"/>
     </ScalarVariable>
     <!-- index 31 -->
     <ScalarVariable name="passiveC2" valueReference="120" description="C2: Holzapfel parallel-element exponent (&gt;= 0)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="1" min="0" max="10000" start="0.531673"/>
+      <Real declaredType="1" min="0" max="10000" start="0.531673"/>
     </ScalarVariable>
     <!-- index 32 -->
     <ScalarVariable name="activationTimeConstant" valueReference="121" description="tau_act: activation time constant, tau = tau_act (0.5 + 1.5 a) while u &gt; a (Thelen 2003; OpenSim&apos;s default)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="s" min="0.0001" max="10" start="0.01"/>
+      <Real declaredType="s" min="0.0001" max="10" start="0.01"/>
     </ScalarVariable>
     <!-- index 33 -->
     <ScalarVariable name="deactivationTimeConstant" valueReference="122" description="tau_deact: deactivation time constant, tau = tau_deact / (0.5 + 1.5 a) while u &lt;= a (Thelen 2003; OpenSim&apos;s default)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="s" min="0.0001" max="10" start="0.04"/>
+      <Real declaredType="s" min="0.0001" max="10" start="0.04"/>
     </ScalarVariable>
     <!-- index 34 -->
     <ScalarVariable name="initialTendonForce" valueReference="123" description="FT at initialisation when initialization = tendonForce (&gt;= 0; refused at ExitInitializationMode if the tendon would be longer than totalLength)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="N" min="0" max="10000000" start="0"/>
+      <Real declaredType="N" min="0" max="10000000" start="0"/>
     </ScalarVariable>
   </ModelVariables>
   <ModelStructure>

@@ -22,6 +22,16 @@
     </Unit>
   </UnitDefinitions>
   <TypeDefinitions>
+    <Float64Type name="s" unit="s"/>
+    <Float64Type name="m, nominal 0.1" unit="m" nominal="0.1"/>
+    <Float64Type name="m/s, nominal 0.1" unit="m/s" nominal="0.1"/>
+    <Float64Type name="1" unit="1"/>
+    <Float64Type name="N, nominal 100" unit="N" nominal="100"/>
+    <Float64Type name="m, nominal 0.01" unit="m" nominal="0.01"/>
+    <Float64Type name="m/s" unit="m/s"/>
+    <Float64Type name="N" unit="N"/>
+    <Float64Type name="m" unit="m"/>
+    <Float64Type name="J" unit="J"/>
     <EnumerationType name="TendonModel" description="How the tendon length is obtained">
       <Item name="elastic" value="1" description="Elastic tendon: LM follows the evolution law (3.38)"/>
       <Item name="rigid" value="2" description="Rigid tendon: LT = LTs, dLT/dt = 0 (the classical assumption)"/>
@@ -51,40 +61,40 @@
   </LogCategories>
   <DefaultExperiment startTime="0" stopTime="0.3" tolerance="1e-6" stepSize="0.001"/>
   <ModelVariables>
-    <Float64 name="time" valueReference="0" description="Simulation time" causality="independent" variability="continuous" unit="s"/>
-    <Float64 name="totalLength" valueReference="1" description="Musculotendon length L = LM + LT at the start of the communication step" causality="input" variability="continuous" unit="m" min="0" max="1e30" nominal="0.1" start="0.14145"/>
-    <Float64 name="totalLengthRate" valueReference="2" description="dL/dt; within a step L(t) = totalLength + totalLengthRate (t - t_k)" causality="input" variability="continuous" unit="m/s" min="-1e30" max="1e30" nominal="0.1" start="0"/>
-    <Float64 name="activation" valueReference="3" description="Muscle activation a in [0, 1]" causality="input" variability="continuous" unit="1" min="0" max="1" start="0"/>
-    <Float64 name="excitation" valueReference="4" description="Neural excitation u in [0, 1]: drives the activation when activationDynamics = firstOrder (held constant within a step); ignored otherwise" causality="input" variability="continuous" unit="1" min="0" max="1" start="0"/>
-    <Float64 name="tendonForce" valueReference="10" description="Tendon force FT (4.6); in rigid mode FT = max(0, FPE + tau)" causality="output" variability="continuous" initial="calculated" unit="N" nominal="100"/>
-    <Float64 name="muscleLength" valueReference="11" description="Muscle (fibre) length LM" causality="output" variability="continuous" initial="calculated" unit="m" nominal="0.1"/>
-    <Float64 name="tendonLength" valueReference="12" description="Tendon length LT = L - LM" causality="output" variability="continuous" initial="calculated" unit="m" nominal="0.01"/>
-    <Float64 name="muscleActivation" valueReference="13" description="The activation in force: the activation input (activationDynamics = none) or the activation state a (firstOrder), da/dt = (u - a)/tau(a, u)" causality="output" variability="continuous" initial="calculated" unit="1"/>
-    <Float64 name="muscleVelocity" valueReference="20" description="dLM/dt (3.38)" causality="local" variability="continuous" initial="calculated" unit="m/s"/>
-    <Float64 name="tendonVelocity" valueReference="21" description="dLT/dt = dL/dt - dLM/dt" causality="local" variability="continuous" initial="calculated" unit="m/s"/>
-    <Float64 name="activeForce" valueReference="22" description="Clutch force FM (3.26)" causality="local" variability="continuous" initial="calculated" unit="N"/>
-    <Float64 name="passiveForce" valueReference="23" description="Parallel elastic force FPE (4.9)" causality="local" variability="continuous" initial="calculated" unit="N"/>
-    <Float64 name="dampingForce" valueReference="24" description="Damper force FD = FT - FPE - FM" causality="local" variability="continuous" initial="calculated" unit="N"/>
+    <Float64 name="time" valueReference="0" description="Simulation time" causality="independent" variability="continuous" declaredType="s"/>
+    <Float64 name="totalLength" valueReference="1" description="Musculotendon length L = LM + LT at the start of the communication step" causality="input" variability="continuous" declaredType="m, nominal 0.1" min="0" max="1e30" start="0.14145"/>
+    <Float64 name="totalLengthRate" valueReference="2" description="dL/dt; within a step L(t) = totalLength + totalLengthRate (t - t_k)" causality="input" variability="continuous" declaredType="m/s, nominal 0.1" min="-1e30" max="1e30" start="0"/>
+    <Float64 name="activation" valueReference="3" description="Muscle activation a in [0, 1]" causality="input" variability="continuous" declaredType="1" min="0" max="1" start="0"/>
+    <Float64 name="excitation" valueReference="4" description="Neural excitation u in [0, 1]: drives the activation when activationDynamics = firstOrder (held constant within a step); ignored otherwise" causality="input" variability="continuous" declaredType="1" min="0" max="1" start="0"/>
+    <Float64 name="tendonForce" valueReference="10" description="Tendon force FT (4.6); in rigid mode FT = max(0, FPE + tau)" causality="output" variability="continuous" initial="calculated" declaredType="N, nominal 100"/>
+    <Float64 name="muscleLength" valueReference="11" description="Muscle (fibre) length LM" causality="output" variability="continuous" initial="calculated" declaredType="m, nominal 0.1"/>
+    <Float64 name="tendonLength" valueReference="12" description="Tendon length LT = L - LM" causality="output" variability="continuous" initial="calculated" declaredType="m, nominal 0.01"/>
+    <Float64 name="muscleActivation" valueReference="13" description="The activation in force: the activation input (activationDynamics = none) or the activation state a (firstOrder), da/dt = (u - a)/tau(a, u)" causality="output" variability="continuous" initial="calculated" declaredType="1"/>
+    <Float64 name="muscleVelocity" valueReference="20" description="dLM/dt (3.38)" causality="local" variability="continuous" initial="calculated" declaredType="m/s"/>
+    <Float64 name="tendonVelocity" valueReference="21" description="dLT/dt = dL/dt - dLM/dt" causality="local" variability="continuous" initial="calculated" declaredType="m/s"/>
+    <Float64 name="activeForce" valueReference="22" description="Clutch force FM (3.26)" causality="local" variability="continuous" initial="calculated" declaredType="N"/>
+    <Float64 name="passiveForce" valueReference="23" description="Parallel elastic force FPE (4.9)" causality="local" variability="continuous" initial="calculated" declaredType="N"/>
+    <Float64 name="dampingForce" valueReference="24" description="Damper force FD = FT - FPE - FM" causality="local" variability="continuous" initial="calculated" declaredType="N"/>
     <Enumeration name="tendonModel" valueReference="100" description="1 = elastic tendon (evolution law), 2 = rigid tendon" causality="parameter" variability="fixed" initial="exact" declaredType="TendonModel" min="1" max="2" start="1"/>
-    <Float64 name="relativeTolerance" valueReference="101" description="Integrator tolerance: local error of LM &lt;= relativeTolerance * (LT0 - LTs), i.e. relative to the tendon force; if not set, the master&apos;s experiment tolerance is used when given" causality="parameter" variability="fixed" initial="exact" unit="1" min="1e-14" max="0.1" start="1e-6"/>
+    <Float64 name="relativeTolerance" valueReference="101" description="Integrator tolerance: local error of LM &lt;= relativeTolerance * (LT0 - LTs), i.e. relative to the tendon force; if not set, the master&apos;s experiment tolerance is used when given" causality="parameter" variability="fixed" initial="exact" declaredType="1" min="1e-14" max="0.1" start="1e-6"/>
     <Enumeration name="activationDynamics" valueReference="102" description="1 = none (the activation input is used), 2 = firstOrder (activation dynamics from the excitation)" causality="parameter" variability="fixed" initial="exact" declaredType="ActivationDynamics" min="1" max="2" start="1"/>
     <Enumeration name="initialization" valueReference="103" description="1 = static equilibrium (dLM/dt = 0), 2 = from initialTendonForce: LM = L - LT(FT)" causality="parameter" variability="fixed" initial="exact" declaredType="Initialization" min="1" max="2" start="1"/>
     <Enumeration name="rigidTendonLength" valueReference="104" description="Rigid mode: 1 = LT = LTs, 2 = LT = its length at initialisation (loaded)" causality="parameter" variability="fixed" initial="exact" declaredType="RigidTendonLength" min="1" max="2" start="1"/>
     <Enumeration name="clutchLaw" valueReference="105" description="1 = linear clutch (3.26), 2 = cubic clutch (3.27); changes activeForce and dampingForce only (docs/clutch-law.md)" causality="parameter" variability="fixed" initial="exact" declaredType="ClutchLaw" min="1" max="2" start="1"/>
-    <Float64 name="maxIsometricForce" valueReference="110" description="F0: maximum isometric force (&gt; 0)" causality="parameter" variability="fixed" initial="exact" unit="N" min="0.001" max="10000000" start="289"/>
-    <Float64 name="optimalMuscleLength" valueReference="111" description="LMopt: optimal muscle fibre length (&gt; 0)" causality="parameter" variability="fixed" initial="exact" unit="m" min="0.0001" max="10" start="0.123"/>
-    <Float64 name="tendonSlackLength" valueReference="112" description="LTs: tendon slack length (&gt; 0)" causality="parameter" variability="fixed" initial="exact" unit="m" min="0.0001" max="10" start="0.01845"/>
-    <Float64 name="tendonStrainAtMaxForce" valueReference="113" description="eps0: tendon strain at F0, LT0 = LTs (1 + eps0) (&gt; 0)" causality="parameter" variability="fixed" initial="exact" unit="1" min="0.0001" max="10" start="0.053"/>
-    <Float64 name="tendonShapeFactor" valueReference="114" description="JT: tendon shape factor (&gt; 0)" causality="parameter" variability="fixed" initial="exact" unit="1" min="0.001" max="10000" start="3"/>
-    <Float64 name="maxContractionVelocity" valueReference="115" description="vmax: maximum contraction velocity (&gt; 0)" causality="parameter" variability="fixed" initial="exact" unit="m/s" min="0.0001" max="1000" start="1.23"/>
-    <Float64 name="hillCurvature" valueReference="116" description="k: Hill curvature, alpha = k F0, beta = k vmax (&gt; 0)" causality="parameter" variability="fixed" initial="exact" unit="1" min="0.001" max="100" start="0.25"/>
-    <Float64 name="forceLengthCenter" valueReference="117" description="mu: centre of the Gaussian force-length curve (&gt; 0)" causality="parameter" variability="fixed" initial="exact" unit="m" min="0.0001" max="10" start="0.123"/>
-    <Float64 name="forceLengthWidth" valueReference="118" description="sigma: width of the Gaussian force-length curve (&gt; 0)" causality="parameter" variability="fixed" initial="exact" unit="m" min="1e-5" max="10" start="0.025125"/>
-    <Float64 name="passiveC1" valueReference="119" description="C1: Holzapfel parallel-element energy scale (&gt;= 0), FPE = 2 C1 lambda/LMopt (lambda^2-1) exp(C2 (lambda^2-1)^2)" causality="parameter" variability="fixed" initial="exact" unit="J" min="0" max="10000" start="2.01937"/>
-    <Float64 name="passiveC2" valueReference="120" description="C2: Holzapfel parallel-element exponent (&gt;= 0)" causality="parameter" variability="fixed" initial="exact" unit="1" min="0" max="10000" start="0.531673"/>
-    <Float64 name="activationTimeConstant" valueReference="121" description="tau_act: activation time constant, tau = tau_act (0.5 + 1.5 a) while u &gt; a (Thelen 2003; OpenSim&apos;s default)" causality="parameter" variability="fixed" initial="exact" unit="s" min="0.0001" max="10" start="0.01"/>
-    <Float64 name="deactivationTimeConstant" valueReference="122" description="tau_deact: deactivation time constant, tau = tau_deact / (0.5 + 1.5 a) while u &lt;= a (Thelen 2003; OpenSim&apos;s default)" causality="parameter" variability="fixed" initial="exact" unit="s" min="0.0001" max="10" start="0.04"/>
-    <Float64 name="initialTendonForce" valueReference="123" description="FT at initialisation when initialization = tendonForce (&gt;= 0; refused at ExitInitializationMode if the tendon would be longer than totalLength)" causality="parameter" variability="fixed" initial="exact" unit="N" min="0" max="10000000" start="0"/>
+    <Float64 name="maxIsometricForce" valueReference="110" description="F0: maximum isometric force (&gt; 0)" causality="parameter" variability="fixed" initial="exact" declaredType="N" min="0.001" max="10000000" start="289"/>
+    <Float64 name="optimalMuscleLength" valueReference="111" description="LMopt: optimal muscle fibre length (&gt; 0)" causality="parameter" variability="fixed" initial="exact" declaredType="m" min="0.0001" max="10" start="0.123"/>
+    <Float64 name="tendonSlackLength" valueReference="112" description="LTs: tendon slack length (&gt; 0)" causality="parameter" variability="fixed" initial="exact" declaredType="m" min="0.0001" max="10" start="0.01845"/>
+    <Float64 name="tendonStrainAtMaxForce" valueReference="113" description="eps0: tendon strain at F0, LT0 = LTs (1 + eps0) (&gt; 0)" causality="parameter" variability="fixed" initial="exact" declaredType="1" min="0.0001" max="10" start="0.053"/>
+    <Float64 name="tendonShapeFactor" valueReference="114" description="JT: tendon shape factor (&gt; 0)" causality="parameter" variability="fixed" initial="exact" declaredType="1" min="0.001" max="10000" start="3"/>
+    <Float64 name="maxContractionVelocity" valueReference="115" description="vmax: maximum contraction velocity (&gt; 0)" causality="parameter" variability="fixed" initial="exact" declaredType="m/s" min="0.0001" max="1000" start="1.23"/>
+    <Float64 name="hillCurvature" valueReference="116" description="k: Hill curvature, alpha = k F0, beta = k vmax (&gt; 0)" causality="parameter" variability="fixed" initial="exact" declaredType="1" min="0.001" max="100" start="0.25"/>
+    <Float64 name="forceLengthCenter" valueReference="117" description="mu: centre of the Gaussian force-length curve (&gt; 0)" causality="parameter" variability="fixed" initial="exact" declaredType="m" min="0.0001" max="10" start="0.123"/>
+    <Float64 name="forceLengthWidth" valueReference="118" description="sigma: width of the Gaussian force-length curve (&gt; 0)" causality="parameter" variability="fixed" initial="exact" declaredType="m" min="1e-5" max="10" start="0.025125"/>
+    <Float64 name="passiveC1" valueReference="119" description="C1: Holzapfel parallel-element energy scale (&gt;= 0), FPE = 2 C1 lambda/LMopt (lambda^2-1) exp(C2 (lambda^2-1)^2)" causality="parameter" variability="fixed" initial="exact" declaredType="J" min="0" max="10000" start="2.01937"/>
+    <Float64 name="passiveC2" valueReference="120" description="C2: Holzapfel parallel-element exponent (&gt;= 0)" causality="parameter" variability="fixed" initial="exact" declaredType="1" min="0" max="10000" start="0.531673"/>
+    <Float64 name="activationTimeConstant" valueReference="121" description="tau_act: activation time constant, tau = tau_act (0.5 + 1.5 a) while u &gt; a (Thelen 2003; OpenSim&apos;s default)" causality="parameter" variability="fixed" initial="exact" declaredType="s" min="0.0001" max="10" start="0.01"/>
+    <Float64 name="deactivationTimeConstant" valueReference="122" description="tau_deact: deactivation time constant, tau = tau_deact / (0.5 + 1.5 a) while u &lt;= a (Thelen 2003; OpenSim&apos;s default)" causality="parameter" variability="fixed" initial="exact" declaredType="s" min="0.0001" max="10" start="0.04"/>
+    <Float64 name="initialTendonForce" valueReference="123" description="FT at initialisation when initialization = tendonForce (&gt;= 0; refused at ExitInitializationMode if the tendon would be longer than totalLength)" causality="parameter" variability="fixed" initial="exact" declaredType="N" min="0" max="10000000" start="0"/>
   </ModelVariables>
   <ModelStructure>
     <Output valueReference="10" dependencies="1 2 3"/>

@@ -272,6 +272,26 @@ impl Variable {
         }
     }
 
+    /// The Float64 type definition this variable is declared with (`declaredType`):
+    /// named after its unit and nominal, e.g. `m`, `N`, `m, nominal 0.1`, `nominal 100`.
+    /// The unit and nominal are written only on that type, not on the variable
+    /// (fmi-sim's FMI 3 reader refuses them there); min, max and start stay on the
+    /// variable. `None` for other types and for Float64 variables with neither.
+    pub fn float_type_name(&self) -> Option<String> {
+        if self.var_type != VarType::Float64 {
+            return None;
+        }
+        let nominal = self
+            .nominal
+            .map(|n| format!("nominal {}", crate::xml::fmt_real(n)));
+        match (&self.unit, nominal) {
+            (None, None) => None,
+            (Some(u), None) => Some(u.clone()),
+            (None, Some(n)) => Some(n),
+            (Some(u), Some(n)) => Some(format!("{u}, {n}")),
+        }
+    }
+
     /// SCREAMING_SNAKE_CASE Rust identifier of the name (`totalLengthRate` ->
     /// `TOTAL_LENGTH_RATE`, `passiveC1` -> `PASSIVE_C1`).
     pub fn const_name(&self) -> String {
@@ -403,6 +423,20 @@ impl ModelTable {
         self.variables
             .iter()
             .filter(|v| v.causality == Causality::Output)
+    }
+
+    /// The Float64 type definitions (name, unit, nominal) the variables are declared
+    /// with ([`Variable::float_type_name`]), each once, in order of first use.
+    pub(crate) fn float_types(&self) -> Vec<(String, Option<&str>, Option<f64>)> {
+        let mut out: Vec<(String, Option<&str>, Option<f64>)> = Vec::new();
+        for v in &self.variables {
+            if let Some(name) = v.float_type_name() {
+                if !out.iter().any(|t| t.0 == name) {
+                    out.push((name, v.unit.as_deref(), v.nominal));
+                }
+            }
+        }
+        out
     }
 
     /// Unknowns of Initialization Mode: outputs with initial calculated.
@@ -757,6 +791,13 @@ impl ModelTable {
                         Some(_) => {}
                     }
                 }
+            }
+        }
+        for (name, _, _) in self.float_types() {
+            if self.enumeration(&name).is_some() {
+                p.push(format!(
+                    "enumeration {name:?} has the name of the generated Float64 type of unit/nominal {name:?}"
+                ));
             }
         }
         if self.capabilities.can_interpolate_inputs

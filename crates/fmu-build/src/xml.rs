@@ -173,20 +173,68 @@ impl ModelTable {
         }
     }
 
-    /// Value attributes (declaredType, unit, min, max, nominal, start) in the
-    /// schema's order for FMI 2 type elements; FMI 3 accepts any order.
+    /// Value attributes (declaredType, min, max, start) in the schema's order for
+    /// FMI 2 type elements; FMI 3 accepts any order. A Float64 variable's unit and
+    /// nominal are on its declared type ([`Variable::float_type_name`]).
     fn value_attrs(v: &Variable, a: &mut Vec<(&'static str, String)>) {
         let num = |x: f64| match v.var_type {
             VarType::Float64 => fmt_real(x),
             VarType::Boolean => (x != 0.0).to_string(),
             _ => fmt_int(x),
         };
-        opt(a, "declaredType", v.declared_type.clone());
-        opt(a, "unit", v.unit.clone());
+        opt(
+            a,
+            "declaredType",
+            v.declared_type.clone().or(v.float_type_name()),
+        );
         opt(a, "min", v.min.map(num));
         opt(a, "max", v.max.map(num));
-        opt(a, "nominal", v.nominal.map(fmt_real));
         opt(a, "start", v.start.map(num));
+    }
+
+    /// `<TypeDefinitions>`: the Float64 types of the variables' units and nominals
+    /// (FMI 2 `<SimpleType><Real/>`, FMI 3 `<Float64Type/>`), then the enumerations.
+    fn write_type_definitions(&self, x: &mut Xml, fmi3: bool) {
+        let floats = self.float_types();
+        if floats.is_empty() && self.enumerations.is_empty() {
+            return;
+        }
+        x.start("TypeDefinitions", &[]);
+        for (name, unit, nominal) in floats {
+            let mut a = Vec::new();
+            opt(&mut a, "unit", unit);
+            opt(&mut a, "nominal", nominal.map(fmt_real));
+            if fmi3 {
+                a.insert(0, ("name", name));
+                x.empty("Float64Type", &a);
+            } else {
+                x.start("SimpleType", &[("name", name)]);
+                x.empty("Real", &a);
+                x.end("SimpleType");
+            }
+        }
+        for e in &self.enumerations {
+            let mut a = vec![("name", e.name.clone())];
+            opt(&mut a, "description", e.description.clone());
+            let items = if fmi3 {
+                x.start("EnumerationType", &a);
+                "EnumerationType"
+            } else {
+                x.start("SimpleType", &a);
+                x.start("Enumeration", &[]);
+                "Enumeration"
+            };
+            for it in &e.items {
+                let mut a = vec![("name", it.name.clone()), ("value", it.value.to_string())];
+                opt(&mut a, "description", it.description.clone());
+                x.empty("Item", &a);
+            }
+            x.end(items);
+            if !fmi3 {
+                x.end("SimpleType");
+            }
+        }
+        x.end("TypeDefinitions");
     }
 
     /// FMI 2.0 Co-Simulation modelDescription.xml.
@@ -221,24 +269,7 @@ impl ModelTable {
         );
 
         self.write_units(&mut x);
-
-        if !self.enumerations.is_empty() {
-            x.start("TypeDefinitions", &[]);
-            for e in &self.enumerations {
-                let mut a = vec![("name", e.name.clone())];
-                opt(&mut a, "description", e.description.clone());
-                x.start("SimpleType", &a);
-                x.start("Enumeration", &[]);
-                for it in &e.items {
-                    let mut a = vec![("name", it.name.clone()), ("value", it.value.to_string())];
-                    opt(&mut a, "description", it.description.clone());
-                    x.empty("Item", &a);
-                }
-                x.end("Enumeration");
-                x.end("SimpleType");
-            }
-            x.end("TypeDefinitions");
-        }
+        self.write_type_definitions(&mut x, false);
 
         self.write_log_categories(&mut x);
         self.write_default_experiment(&mut x);
@@ -358,22 +389,7 @@ impl ModelTable {
         );
 
         self.write_units(&mut x);
-
-        if !self.enumerations.is_empty() {
-            x.start("TypeDefinitions", &[]);
-            for e in &self.enumerations {
-                let mut a = vec![("name", e.name.clone())];
-                opt(&mut a, "description", e.description.clone());
-                x.start("EnumerationType", &a);
-                for it in &e.items {
-                    let mut a = vec![("name", it.name.clone()), ("value", it.value.to_string())];
-                    opt(&mut a, "description", it.description.clone());
-                    x.empty("Item", &a);
-                }
-                x.end("EnumerationType");
-            }
-            x.end("TypeDefinitions");
-        }
+        self.write_type_definitions(&mut x, true);
 
         self.write_log_categories(&mut x);
         self.write_default_experiment(&mut x);

@@ -192,6 +192,15 @@ fn unknown_unit_and_field() {
 }
 
 #[test]
+fn float_type_name_not_an_enumeration_name() {
+    assert_problem(
+        "name = \"Mode\"",
+        "name = \"m\"",
+        "enumeration \"m\" has the name of the generated Float64 type",
+    );
+}
+
+#[test]
 fn all_problems_reported_at_once() {
     let text = MINIMAL
         .replacen("vr = 2", "vr = 1", 1)
@@ -372,9 +381,22 @@ fn fmi2_xml_structure() {
         .unwrap();
     assert_eq!(attr(en, "declaredType"), Some("TendonModel"));
     assert_eq!(attr(en, "start"), Some("1"));
+    // Unit and nominal on the declared type, min/max/start on the variable.
     assert!(
-        xml.contains(r#"<Real unit="m" min="0" max="1e30" nominal="0.1" start="0.14145"/>"#),
+        xml.contains(r#"<Real declaredType="m, nominal 0.1" min="0" max="1e30" start="0.14145"/>"#),
         "{xml}"
+    );
+    assert!(
+        xml.contains(
+            "<SimpleType name=\"m, nominal 0.1\">\n      <Real unit=\"m\" nominal=\"0.1\"/>"
+        ),
+        "{xml}"
+    );
+    assert_eq!(
+        els.iter()
+            .filter(|e| e.0 == "Real" && attr(e, "unit").is_some())
+            .count(),
+        els.iter().filter(|e| e.0 == "SimpleType").count() - t.enumerations.len()
     );
     // InitialUnknowns lists exactly the outputs (all initial="calculated").
     let unknowns: Vec<_> = els.iter().filter(|e| e.0 == "Unknown").collect();
@@ -409,13 +431,43 @@ fn fmi3_xml_structure() {
         })
         .collect();
     assert_eq!(vars.len(), t.variables.len());
+    // fmi-sim's FMI 3 reader refuses unit and nominal on a variable: they are on the
+    // Float64Type the variable declares.
+    let types: Vec<_> = els.iter().filter(|e| e.0 == "Float64Type").collect();
     for (e, v) in vars.iter().zip(&t.variables) {
         assert_eq!(attr(e, "name"), Some(v.name.as_str()));
         assert_eq!(attr(e, "valueReference"), Some(v.vr.to_string().as_str()));
-        assert_eq!(attr(e, "unit"), v.unit.as_deref(), "{}", v.name);
+        assert_eq!(attr(e, "unit"), None, "{}", v.name);
+        assert_eq!(attr(e, "nominal"), None, "{}", v.name);
+        if e.0 == "Float64" {
+            let ty = attr(e, "declaredType").map(|d| {
+                *types
+                    .iter()
+                    .find(|t| attr(t, "name") == Some(d))
+                    .unwrap_or_else(|| panic!("{}: no Float64Type {d}", v.name))
+            });
+            assert_eq!(
+                ty.and_then(|t| attr(t, "unit")),
+                v.unit.as_deref(),
+                "{}",
+                v.name
+            );
+            assert_eq!(
+                ty.and_then(|t| attr(t, "nominal"))
+                    .map(|n| n.parse::<f64>().unwrap()),
+                v.nominal,
+                "{}",
+                v.name
+            );
+        }
     }
     assert_eq!(
-        xml.matches("<Float64 name=\"time\" valueReference=\"0\" description=\"Simulation time\" causality=\"independent\" variability=\"continuous\" unit=\"s\"/>").count(),
+        xml.matches("<Float64 name=\"time\" valueReference=\"0\" description=\"Simulation time\" causality=\"independent\" variability=\"continuous\" declaredType=\"s\"/>").count(),
+        1
+    );
+    assert_eq!(
+        xml.matches("<Float64Type name=\"N, nominal 100\" unit=\"N\" nominal=\"100\"/>")
+            .count(),
         1
     );
     let outputs: Vec<_> = els.iter().filter(|e| e.0 == "Output").collect();

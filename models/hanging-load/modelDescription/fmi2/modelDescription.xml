@@ -28,6 +28,39 @@
     </Unit>
   </UnitDefinitions>
   <TypeDefinitions>
+    <SimpleType name="s">
+      <Real unit="s"/>
+    </SimpleType>
+    <SimpleType name="N, nominal 100">
+      <Real unit="N" nominal="100"/>
+    </SimpleType>
+    <SimpleType name="m, nominal 0.1">
+      <Real unit="m" nominal="0.1"/>
+    </SimpleType>
+    <SimpleType name="m/s, nominal 0.1">
+      <Real unit="m/s" nominal="0.1"/>
+    </SimpleType>
+    <SimpleType name="m/s2">
+      <Real unit="m/s2"/>
+    </SimpleType>
+    <SimpleType name="N">
+      <Real unit="N"/>
+    </SimpleType>
+    <SimpleType name="kg">
+      <Real unit="kg"/>
+    </SimpleType>
+    <SimpleType name="1">
+      <Real unit="1"/>
+    </SimpleType>
+    <SimpleType name="N.s/m">
+      <Real unit="N.s/m"/>
+    </SimpleType>
+    <SimpleType name="m">
+      <Real unit="m"/>
+    </SimpleType>
+    <SimpleType name="m/s">
+      <Real unit="m/s"/>
+    </SimpleType>
     <SimpleType name="Support" description="Whether a support under the weight limits the musculotendon length">
       <Enumeration>
         <Item name="none" value="1" description="The weight hangs freely on the tendon"/>
@@ -46,27 +79,27 @@
   <ModelVariables>
     <!-- index 1 -->
     <ScalarVariable name="time" valueReference="0" description="Simulation time" causality="independent" variability="continuous">
-      <Real unit="s"/>
+      <Real declaredType="s"/>
     </ScalarVariable>
     <!-- index 2 -->
     <ScalarVariable name="tendonForce" valueReference="1" description="Tendon force FT pulling the weight up (from HillMuscle). Held over a step (or ramped by an FMI 2 input derivative)" causality="input" variability="continuous">
-      <Real unit="N" nominal="100" start="0"/>
+      <Real declaredType="N, nominal 100" start="0"/>
     </ScalarVariable>
     <!-- index 3 -->
     <ScalarVariable name="totalLength" valueReference="10" description="Musculotendon length L = x, the position of the weight (positive downwards)" causality="output" variability="continuous" initial="calculated">
-      <Real unit="m" nominal="0.1"/>
+      <Real declaredType="m, nominal 0.1"/>
     </ScalarVariable>
     <!-- index 4 -->
     <ScalarVariable name="totalLengthRate" valueReference="11" description="dL/dt = x&apos; (positive = the weight moves down, lengthening the muscle)" causality="output" variability="continuous" initial="calculated">
-      <Real unit="m/s" nominal="0.1"/>
+      <Real declaredType="m/s, nominal 0.1"/>
     </ScalarVariable>
     <!-- index 5 -->
     <ScalarVariable name="acceleration" valueReference="20" description="x&apos;&apos; = (W - FT - c x&apos; - supportForce) / m with the current tendonForce" causality="local" variability="continuous" initial="calculated">
-      <Real unit="m/s2"/>
+      <Real declaredType="m/s2"/>
     </ScalarVariable>
     <!-- index 6 -->
     <ScalarVariable name="supportForce" valueReference="21" description="Force of the support on the weight (upwards), W - FT while resting, else 0" causality="local" variability="continuous" initial="calculated">
-      <Real unit="N"/>
+      <Real declaredType="N"/>
     </ScalarVariable>
     <!-- index 7 -->
     <ScalarVariable name="onSupport" valueReference="22" description="true while the weight rests on the support" causality="local" variability="discrete" initial="calculated">
@@ -74,7 +107,7 @@
     </ScalarVariable>
     <!-- index 8 -->
     <ScalarVariable name="mass" valueReference="23" description="m = weight / gravity" causality="local" variability="fixed" initial="calculated">
-      <Real unit="kg"/>
+      <Real declaredType="kg"/>
     </ScalarVariable>
     <!-- index 9 -->
     <ScalarVariable name="support" valueReference="100" description="1 = none (free hanging), 2 = rigid support at supportLength (default: the muscle is not overstretched before activation)" causality="parameter" variability="fixed" initial="exact">
@@ -82,31 +115,31 @@
     </ScalarVariable>
     <!-- index 10 -->
     <ScalarVariable name="relativeTolerance" valueReference="101" description="Relative tolerance of the internal integrator (absolute: relativeTolerance * 0.1 m and * 0.1 m/s)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="1" min="1e-14" max="0.1" start="1e-6"/>
+      <Real declaredType="1" min="1e-14" max="0.1" start="1e-6"/>
     </ScalarVariable>
     <!-- index 11 -->
     <ScalarVariable name="weight" valueReference="110" description="W: weight of the hanging load (&gt; 0); the thesis&apos; isotonic experiment uses 100 N" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="N" min="0" start="100"/>
+      <Real declaredType="N" min="0" start="100"/>
     </ScalarVariable>
     <!-- index 12 -->
     <ScalarVariable name="gravity" valueReference="111" description="g (&gt; 0); the mass is W / g" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="m/s2" min="0" start="9.81"/>
+      <Real declaredType="m/s2" min="0" start="9.81"/>
     </ScalarVariable>
     <!-- index 13 -->
     <ScalarVariable name="damping" valueReference="112" description="Optional viscous damping c of the weight&apos;s motion, force -c x&apos;" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="N.s/m" min="0" start="0"/>
+      <Real declaredType="N.s/m" min="0" start="0"/>
     </ScalarVariable>
     <!-- index 14 -->
     <ScalarVariable name="initialLength" valueReference="113" description="x at the start (default: HillMuscle&apos;s totalLength start LMopt + LTs); must not exceed supportLength with the support on" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="m" min="0" start="0.14145"/>
+      <Real declaredType="m" min="0" start="0.14145"/>
     </ScalarVariable>
     <!-- index 15 -->
     <ScalarVariable name="initialVelocity" valueReference="114" description="x&apos; at the start (must not be &gt; 0 when starting on the support)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="m/s" start="0"/>
+      <Real declaredType="m/s" start="0"/>
     </ScalarVariable>
     <!-- index 16 -->
     <ScalarVariable name="supportLength" valueReference="115" description="Position of the support (support = rigid): x cannot exceed it" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="m" min="0" start="0.14145"/>
+      <Real declaredType="m" min="0" start="0.14145"/>
     </ScalarVariable>
   </ModelVariables>
   <ModelStructure>

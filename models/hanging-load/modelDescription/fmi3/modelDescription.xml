@@ -28,6 +28,17 @@
     </Unit>
   </UnitDefinitions>
   <TypeDefinitions>
+    <Float64Type name="s" unit="s"/>
+    <Float64Type name="N, nominal 100" unit="N" nominal="100"/>
+    <Float64Type name="m, nominal 0.1" unit="m" nominal="0.1"/>
+    <Float64Type name="m/s, nominal 0.1" unit="m/s" nominal="0.1"/>
+    <Float64Type name="m/s2" unit="m/s2"/>
+    <Float64Type name="N" unit="N"/>
+    <Float64Type name="kg" unit="kg"/>
+    <Float64Type name="1" unit="1"/>
+    <Float64Type name="N.s/m" unit="N.s/m"/>
+    <Float64Type name="m" unit="m"/>
+    <Float64Type name="m/s" unit="m/s"/>
     <EnumerationType name="Support" description="Whether a support under the weight limits the musculotendon length">
       <Item name="none" value="1" description="The weight hangs freely on the tendon"/>
       <Item name="rigid" value="2" description="A rigid support at supportLength: x &lt;= supportLength; the weight rests on it (inelastic contact) until the tendon force exceeds W"/>
@@ -42,22 +53,22 @@
   </LogCategories>
   <DefaultExperiment startTime="0" stopTime="4" tolerance="1e-6" stepSize="0.001"/>
   <ModelVariables>
-    <Float64 name="time" valueReference="0" description="Simulation time" causality="independent" variability="continuous" unit="s"/>
-    <Float64 name="tendonForce" valueReference="1" description="Tendon force FT pulling the weight up (from HillMuscle). Held over a step (or ramped by an FMI 2 input derivative)" causality="input" variability="continuous" unit="N" nominal="100" start="0"/>
-    <Float64 name="totalLength" valueReference="10" description="Musculotendon length L = x, the position of the weight (positive downwards)" causality="output" variability="continuous" initial="calculated" unit="m" nominal="0.1"/>
-    <Float64 name="totalLengthRate" valueReference="11" description="dL/dt = x&apos; (positive = the weight moves down, lengthening the muscle)" causality="output" variability="continuous" initial="calculated" unit="m/s" nominal="0.1"/>
-    <Float64 name="acceleration" valueReference="20" description="x&apos;&apos; = (W - FT - c x&apos; - supportForce) / m with the current tendonForce" causality="local" variability="continuous" initial="calculated" unit="m/s2"/>
-    <Float64 name="supportForce" valueReference="21" description="Force of the support on the weight (upwards), W - FT while resting, else 0" causality="local" variability="continuous" initial="calculated" unit="N"/>
+    <Float64 name="time" valueReference="0" description="Simulation time" causality="independent" variability="continuous" declaredType="s"/>
+    <Float64 name="tendonForce" valueReference="1" description="Tendon force FT pulling the weight up (from HillMuscle). Held over a step (or ramped by an FMI 2 input derivative)" causality="input" variability="continuous" declaredType="N, nominal 100" start="0"/>
+    <Float64 name="totalLength" valueReference="10" description="Musculotendon length L = x, the position of the weight (positive downwards)" causality="output" variability="continuous" initial="calculated" declaredType="m, nominal 0.1"/>
+    <Float64 name="totalLengthRate" valueReference="11" description="dL/dt = x&apos; (positive = the weight moves down, lengthening the muscle)" causality="output" variability="continuous" initial="calculated" declaredType="m/s, nominal 0.1"/>
+    <Float64 name="acceleration" valueReference="20" description="x&apos;&apos; = (W - FT - c x&apos; - supportForce) / m with the current tendonForce" causality="local" variability="continuous" initial="calculated" declaredType="m/s2"/>
+    <Float64 name="supportForce" valueReference="21" description="Force of the support on the weight (upwards), W - FT while resting, else 0" causality="local" variability="continuous" initial="calculated" declaredType="N"/>
     <Boolean name="onSupport" valueReference="22" description="true while the weight rests on the support" causality="local" variability="discrete" initial="calculated"/>
-    <Float64 name="mass" valueReference="23" description="m = weight / gravity" causality="local" variability="fixed" initial="calculated" unit="kg"/>
+    <Float64 name="mass" valueReference="23" description="m = weight / gravity" causality="local" variability="fixed" initial="calculated" declaredType="kg"/>
     <Enumeration name="support" valueReference="100" description="1 = none (free hanging), 2 = rigid support at supportLength (default: the muscle is not overstretched before activation)" causality="parameter" variability="fixed" initial="exact" declaredType="Support" min="1" max="2" start="2"/>
-    <Float64 name="relativeTolerance" valueReference="101" description="Relative tolerance of the internal integrator (absolute: relativeTolerance * 0.1 m and * 0.1 m/s)" causality="parameter" variability="fixed" initial="exact" unit="1" min="1e-14" max="0.1" start="1e-6"/>
-    <Float64 name="weight" valueReference="110" description="W: weight of the hanging load (&gt; 0); the thesis&apos; isotonic experiment uses 100 N" causality="parameter" variability="fixed" initial="exact" unit="N" min="0" start="100"/>
-    <Float64 name="gravity" valueReference="111" description="g (&gt; 0); the mass is W / g" causality="parameter" variability="fixed" initial="exact" unit="m/s2" min="0" start="9.81"/>
-    <Float64 name="damping" valueReference="112" description="Optional viscous damping c of the weight&apos;s motion, force -c x&apos;" causality="parameter" variability="fixed" initial="exact" unit="N.s/m" min="0" start="0"/>
-    <Float64 name="initialLength" valueReference="113" description="x at the start (default: HillMuscle&apos;s totalLength start LMopt + LTs); must not exceed supportLength with the support on" causality="parameter" variability="fixed" initial="exact" unit="m" min="0" start="0.14145"/>
-    <Float64 name="initialVelocity" valueReference="114" description="x&apos; at the start (must not be &gt; 0 when starting on the support)" causality="parameter" variability="fixed" initial="exact" unit="m/s" start="0"/>
-    <Float64 name="supportLength" valueReference="115" description="Position of the support (support = rigid): x cannot exceed it" causality="parameter" variability="fixed" initial="exact" unit="m" min="0" start="0.14145"/>
+    <Float64 name="relativeTolerance" valueReference="101" description="Relative tolerance of the internal integrator (absolute: relativeTolerance * 0.1 m and * 0.1 m/s)" causality="parameter" variability="fixed" initial="exact" declaredType="1" min="1e-14" max="0.1" start="1e-6"/>
+    <Float64 name="weight" valueReference="110" description="W: weight of the hanging load (&gt; 0); the thesis&apos; isotonic experiment uses 100 N" causality="parameter" variability="fixed" initial="exact" declaredType="N" min="0" start="100"/>
+    <Float64 name="gravity" valueReference="111" description="g (&gt; 0); the mass is W / g" causality="parameter" variability="fixed" initial="exact" declaredType="m/s2" min="0" start="9.81"/>
+    <Float64 name="damping" valueReference="112" description="Optional viscous damping c of the weight&apos;s motion, force -c x&apos;" causality="parameter" variability="fixed" initial="exact" declaredType="N.s/m" min="0" start="0"/>
+    <Float64 name="initialLength" valueReference="113" description="x at the start (default: HillMuscle&apos;s totalLength start LMopt + LTs); must not exceed supportLength with the support on" causality="parameter" variability="fixed" initial="exact" declaredType="m" min="0" start="0.14145"/>
+    <Float64 name="initialVelocity" valueReference="114" description="x&apos; at the start (must not be &gt; 0 when starting on the support)" causality="parameter" variability="fixed" initial="exact" declaredType="m/s" start="0"/>
+    <Float64 name="supportLength" valueReference="115" description="Position of the support (support = rigid): x cannot exceed it" causality="parameter" variability="fixed" initial="exact" declaredType="m" min="0" start="0.14145"/>
   </ModelVariables>
   <ModelStructure>
     <Output valueReference="10" dependencies=""/>

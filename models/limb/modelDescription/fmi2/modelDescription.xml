@@ -46,6 +46,54 @@
     </Unit>
   </UnitDefinitions>
   <TypeDefinitions>
+    <SimpleType name="s">
+      <Real unit="s"/>
+    </SimpleType>
+    <SimpleType name="N, nominal 100">
+      <Real unit="N" nominal="100"/>
+    </SimpleType>
+    <SimpleType name="m, nominal 0.1">
+      <Real unit="m" nominal="0.1"/>
+    </SimpleType>
+    <SimpleType name="m/s, nominal 0.1">
+      <Real unit="m/s" nominal="0.1"/>
+    </SimpleType>
+    <SimpleType name="rad">
+      <Real unit="rad"/>
+    </SimpleType>
+    <SimpleType name="rad/s">
+      <Real unit="rad/s"/>
+    </SimpleType>
+    <SimpleType name="rad/s2">
+      <Real unit="rad/s2"/>
+    </SimpleType>
+    <SimpleType name="N.m">
+      <Real unit="N.m"/>
+    </SimpleType>
+    <SimpleType name="N">
+      <Real unit="N"/>
+    </SimpleType>
+    <SimpleType name="kg.m2">
+      <Real unit="kg.m2"/>
+    </SimpleType>
+    <SimpleType name="1">
+      <Real unit="1"/>
+    </SimpleType>
+    <SimpleType name="kg">
+      <Real unit="kg"/>
+    </SimpleType>
+    <SimpleType name="m">
+      <Real unit="m"/>
+    </SimpleType>
+    <SimpleType name="N.m.s/rad">
+      <Real unit="N.m.s/rad"/>
+    </SimpleType>
+    <SimpleType name="m/s2">
+      <Real unit="m/s2"/>
+    </SimpleType>
+    <SimpleType name="N.m/rad">
+      <Real unit="N.m/rad"/>
+    </SimpleType>
     <SimpleType name="MotionMode" description="Where the elbow angle comes from">
       <Enumeration>
         <Item name="dynamic" value="1" description="Elbow angle from the equation of motion driven by tendonForce"/>
@@ -63,51 +111,51 @@
   <ModelVariables>
     <!-- index 1 -->
     <ScalarVariable name="time" valueReference="0" description="Simulation time" causality="independent" variability="continuous">
-      <Real unit="s"/>
+      <Real declaredType="s"/>
     </ScalarVariable>
     <!-- index 2 -->
     <ScalarVariable name="tendonForce" valueReference="1" description="Flexor tendon force FT (from HillMuscle); flexion torque momentArm * FT. Held over a step (or ramped by an FMI 2 input derivative)" causality="input" variability="continuous">
-      <Real unit="N" min="-1000000" max="1000000" nominal="100" start="0"/>
+      <Real declaredType="N, nominal 100" min="-1000000" max="1000000" start="0"/>
     </ScalarVariable>
     <!-- index 3 -->
     <ScalarVariable name="totalLength" valueReference="10" description="Musculotendon length L = lengthAtReferenceAngle - momentArm (theta - referenceAngle)" causality="output" variability="continuous" initial="calculated">
-      <Real unit="m" nominal="0.1"/>
+      <Real declaredType="m, nominal 0.1"/>
     </ScalarVariable>
     <!-- index 4 -->
     <ScalarVariable name="totalLengthRate" valueReference="11" description="dL/dt = -momentArm * elbowAngularVelocity (exact, also in prescribed mode)" causality="output" variability="continuous" initial="calculated">
-      <Real unit="m/s" nominal="0.1"/>
+      <Real declaredType="m/s, nominal 0.1"/>
     </ScalarVariable>
     <!-- index 5 -->
     <ScalarVariable name="elbowAngle" valueReference="12" description="Elbow flexion angle theta (0 = full extension, positive = flexion)" causality="output" variability="continuous" initial="calculated">
-      <Real unit="rad"/>
+      <Real declaredType="rad"/>
     </ScalarVariable>
     <!-- index 6 -->
     <ScalarVariable name="elbowAngularVelocity" valueReference="13" description="d theta / dt" causality="output" variability="continuous" initial="calculated">
-      <Real unit="rad/s"/>
+      <Real declaredType="rad/s"/>
     </ScalarVariable>
     <!-- index 7 -->
     <ScalarVariable name="elbowAngularAcceleration" valueReference="20" description="d2 theta / dt2 (dynamic: from the equation of motion with the current tendonForce)" causality="local" variability="continuous" initial="calculated">
-      <Real unit="rad/s2"/>
+      <Real declaredType="rad/s2"/>
     </ScalarVariable>
     <!-- index 8 -->
     <ScalarVariable name="muscleTorque" valueReference="21" description="Flexion torque of the muscle, momentArm * tendonForce" causality="local" variability="continuous" initial="calculated">
-      <Real unit="N.m"/>
+      <Real declaredType="N.m"/>
     </ScalarVariable>
     <!-- index 9 -->
     <ScalarVariable name="gravityTorque" valueReference="22" description="Gravity torque about the elbow, -(forearmMass forearmComDistance + handLoadMass handLoadDistance) gravity sin(theta + shoulderAngle)" causality="local" variability="continuous" initial="calculated">
-      <Real unit="N.m"/>
+      <Real declaredType="N.m"/>
     </ScalarVariable>
     <!-- index 10 -->
     <ScalarVariable name="limitTorque" valueReference="23" description="Joint-limit (penalty) torque, non-zero only outside [minAngle, maxAngle]" causality="local" variability="continuous" initial="calculated">
-      <Real unit="N.m"/>
+      <Real declaredType="N.m"/>
     </ScalarVariable>
     <!-- index 11 -->
     <ScalarVariable name="requiredTendonForce" valueReference="24" description="Tendon force that would produce the current angular acceleration (inverse dynamics; the load the prescribed motion demands)" causality="local" variability="continuous" initial="calculated">
-      <Real unit="N"/>
+      <Real declaredType="N"/>
     </ScalarVariable>
     <!-- index 12 -->
     <ScalarVariable name="momentOfInertia" valueReference="25" description="I = forearmInertia + forearmMass forearmComDistance^2 + handLoadMass handLoadDistance^2 (about the elbow)" causality="local" variability="fixed" initial="calculated">
-      <Real unit="kg.m2"/>
+      <Real declaredType="kg.m2"/>
     </ScalarVariable>
     <!-- index 13 -->
     <ScalarVariable name="motionMode" valueReference="100" description="1 = dynamic (equation of motion), 2 = prescribed (minimum-jerk flexion)" causality="parameter" variability="fixed" initial="exact">
@@ -115,87 +163,87 @@
     </ScalarVariable>
     <!-- index 14 -->
     <ScalarVariable name="relativeTolerance" valueReference="101" description="Relative tolerance of the internal integrator (absolute: relativeTolerance rad and relativeTolerance rad/s)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="1" min="1e-14" max="0.1" start="1e-6"/>
+      <Real declaredType="1" min="1e-14" max="0.1" start="1e-6"/>
     </ScalarVariable>
     <!-- index 15 -->
     <ScalarVariable name="forearmMass" valueReference="110" description="Forearm + hand mass (&gt; 0): 0.022 x 75 kg body mass (Winter 2009, Table 4.1, Dempster 1955 data)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="kg" min="1e-6" max="1000000" start="1.65"/>
+      <Real declaredType="kg" min="1e-6" max="1000000" start="1.65"/>
     </ScalarVariable>
     <!-- index 16 -->
     <ScalarVariable name="forearmComDistance" valueReference="111" description="Elbow to forearm+hand centre of mass: 0.682 x 0.2555 m segment length (0.146 x 1.75 m height) (Winter 2009)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="m" min="0" max="1000000" start="0.174"/>
+      <Real declaredType="m" min="0" max="1000000" start="0.174"/>
     </ScalarVariable>
     <!-- index 17 -->
     <ScalarVariable name="forearmInertia" valueReference="112" description="Forearm + hand moment of inertia about its centre of mass: m (0.468 x 0.2555 m)^2 (Winter 2009 radius of gyration)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="kg.m2" min="0" max="1000000" start="0.0236"/>
+      <Real declaredType="kg.m2" min="0" max="1000000" start="0.0236"/>
     </ScalarVariable>
     <!-- index 18 -->
     <ScalarVariable name="handLoadMass" valueReference="113" description="Optional point mass held in the hand (e.g. a dumbbell)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="kg" min="0" max="1000000" start="0"/>
+      <Real declaredType="kg" min="0" max="1000000" start="0"/>
     </ScalarVariable>
     <!-- index 19 -->
     <ScalarVariable name="handLoadDistance" valueReference="114" description="Elbow to the hand load: forearm length 0.2555 m + 0.506 x 0.189 m hand centre of mass (Winter 2009)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="m" min="0" max="1000000" start="0.35"/>
+      <Real declaredType="m" min="0" max="1000000" start="0.35"/>
     </ScalarVariable>
     <!-- index 20 -->
     <ScalarVariable name="jointDamping" valueReference="115" description="Viscous joint damping c, torque -c omega (chosen; order of passive elbow viscosity, see docs/partners.md)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="N.m.s/rad" min="0" max="1000000" start="0.1"/>
+      <Real declaredType="N.m.s/rad" min="0" max="1000000" start="0.1"/>
     </ScalarVariable>
     <!-- index 21 -->
     <ScalarVariable name="momentArm" valueReference="116" description="Constant flexor moment arm r_m (&gt; 0): brachialis ~0.016 m at extension to ~0.028 m at 90 deg (Ettema et al. 1998, Murray et al. 2000)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="m" min="1e-6" max="1000000" start="0.025"/>
+      <Real declaredType="m" min="1e-6" max="1000000" start="0.025"/>
     </ScalarVariable>
     <!-- index 22 -->
     <ScalarVariable name="gravity" valueReference="117" description="Gravitational acceleration g" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="m/s2" min="0" max="1000000" start="9.81"/>
+      <Real declaredType="m/s2" min="0" max="1000000" start="9.81"/>
     </ScalarVariable>
     <!-- index 23 -->
     <ScalarVariable name="shoulderAngle" valueReference="118" description="Upper-arm angle from the downward vertical, in the flexion plane (0: arm hanging along the trunk)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="rad" min="-3.141592653589793" max="3.141592653589793" start="0"/>
+      <Real declaredType="rad" min="-3.141592653589793" max="3.141592653589793" start="0"/>
     </ScalarVariable>
     <!-- index 24 -->
     <ScalarVariable name="referenceAngle" valueReference="119" description="theta0: angle at which the musculotendon length is lengthAtReferenceAngle" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="rad" min="-1000000" max="1000000" start="0"/>
+      <Real declaredType="rad" min="-1000000" max="1000000" start="0"/>
     </ScalarVariable>
     <!-- index 25 -->
     <ScalarVariable name="lengthAtReferenceAngle" valueReference="120" description="L0 = L(theta0) (&gt; 0); default = HillMuscle&apos;s totalLength start LMopt + LTs, so L(initialAngle) = 0.14145 m" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="m" min="1e-6" max="1000000" start="0.14145"/>
+      <Real declaredType="m" min="1e-6" max="1000000" start="0.14145"/>
     </ScalarVariable>
     <!-- index 26 -->
     <ScalarVariable name="initialAngle" valueReference="121" description="theta at the start (dynamic mode) and start angle of the prescribed flexion" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="rad" min="-1000000" max="1000000" start="0"/>
+      <Real declaredType="rad" min="-1000000" max="1000000" start="0"/>
     </ScalarVariable>
     <!-- index 27 -->
     <ScalarVariable name="initialAngularVelocity" valueReference="122" description="omega at the start (dynamic mode)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="rad/s" min="-1000000" max="1000000" start="0"/>
+      <Real declaredType="rad/s" min="-1000000" max="1000000" start="0"/>
     </ScalarVariable>
     <!-- index 28 -->
     <ScalarVariable name="minAngle" valueReference="123" description="Extension limit (full extension, dynamic mode): penalty torque below it" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="rad" min="-1000000" max="1000000" start="0"/>
+      <Real declaredType="rad" min="-1000000" max="1000000" start="0"/>
     </ScalarVariable>
     <!-- index 29 -->
     <ScalarVariable name="maxAngle" valueReference="124" description="Flexion limit (&gt; minAngle, dynamic mode): ~143 deg, the active elbow flexion range of motion (Boone and Azen 1979: ~140-145 deg)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="rad" min="-1000000" max="1000000" start="2.5"/>
+      <Real declaredType="rad" min="-1000000" max="1000000" start="2.5"/>
     </ScalarVariable>
     <!-- index 30 -->
     <ScalarVariable name="limitStiffness" valueReference="125" description="Stiffness of the joint-limit penalty torque (0 disables the limits)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="N.m/rad" min="0" max="1000000" start="1000"/>
+      <Real declaredType="N.m/rad" min="0" max="1000000" start="1000"/>
     </ScalarVariable>
     <!-- index 31 -->
     <ScalarVariable name="limitDamping" valueReference="126" description="Damping of the joint-limit penalty torque (the limit torque only pushes back, never pulls)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="N.m.s/rad" min="0" max="1000000" start="10"/>
+      <Real declaredType="N.m.s/rad" min="0" max="1000000" start="10"/>
     </ScalarVariable>
     <!-- index 32 -->
     <ScalarVariable name="finalAngle" valueReference="130" description="Prescribed mode: angle at the end of the flexion (default 90 deg)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="rad" min="-1000000" max="1000000" start="1.5707963267948966"/>
+      <Real declaredType="rad" min="-1000000" max="1000000" start="1.5707963267948966"/>
     </ScalarVariable>
     <!-- index 33 -->
     <ScalarVariable name="motionStartTime" valueReference="131" description="Prescribed mode: time at which the flexion starts (theta = initialAngle before)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="s" min="-1000000" max="1000000" start="0"/>
+      <Real declaredType="s" min="-1000000" max="1000000" start="0"/>
     </ScalarVariable>
     <!-- index 34 -->
     <ScalarVariable name="motionDuration" valueReference="132" description="Prescribed mode: duration T of the minimum-jerk flexion (&gt; 0); theta = finalAngle after" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="s" min="1e-6" max="1000000" start="1"/>
+      <Real declaredType="s" min="1e-6" max="1000000" start="1"/>
     </ScalarVariable>
   </ModelVariables>
   <ModelStructure>
