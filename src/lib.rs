@@ -9,10 +9,10 @@
 #![allow(non_snake_case)]
 
 use fmu_export::{
-    check_loaded_f64, check_loaded_int, Causality, Log, Model, ModelError, OutputDerivatives,
-    StateError, StateReader, Tolerance, VariableInfo,
+    check_loaded_f64, check_loaded_int, Causality, DirectionalDerivatives, Interface, Log, Model,
+    ModelError, ModelExchange, OutputDerivatives, StateError, StateReader, Tolerance, VariableInfo,
 };
-use muscle_unit::{InitError, StepError, Tendon, Unit};
+use muscle_unit::{InitError, Known, StepError, Tendon, Unit, Unknown};
 use stiff_ode::Stats;
 
 include!(concat!(env!("OUT_DIR"), "/model_info.rs"));
@@ -61,6 +61,10 @@ impl Model for HillMuscle {
 
     fn update_outputs(&mut self) {
         self.unit.update_outputs();
+    }
+
+    fn set_interface(&mut self, interface: Interface) {
+        self.unit.me = interface == Interface::ModelExchange;
     }
 
     fn exit_initialization(&mut self, log: &Log) -> Result<(), ModelError> {
@@ -156,6 +160,31 @@ impl OutputDerivatives for HillMuscle {
             vr::TENDON_FORCE => Ok(self.unit.tendon_force_rate()),
             vr::MUSCLE_ACTIVATION => Ok(self.unit.activation_rate_now()),
             _ => Err("not an output".into()),
+        }
+    }
+}
+
+/// Model Exchange: the states (LM, a) of the unit (docs/model-exchange.md).
+impl ModelExchange for HillMuscle {
+    fn get_continuous_states(&self, x: &mut [f64]) {
+        x.copy_from_slice(&self.unit.continuous_states());
+    }
+    fn check_continuous_states(&self, x: &[f64]) -> Result<(), (usize, String)> {
+        self.unit.check_continuous_states(&[x[0], x[1]])
+    }
+    fn set_continuous_states(&mut self, x: &[f64]) {
+        self.unit.set_continuous_states(&[x[0], x[1]]);
+    }
+    fn get_nominals(&self, x: &mut [f64]) {
+        x.copy_from_slice(&self.unit.nominals());
+    }
+}
+
+impl DirectionalDerivatives for HillMuscle {
+    fn partial_derivative(&self, unknown: u32, known: u32) -> Result<f64, String> {
+        match (Unknown::from_hill_vr(unknown), Known::from_hill_vr(known)) {
+            (Some(u), Some(k)) => Ok(self.unit.partial(u, k)),
+            _ => Err("no partial derivative for this pair".into()),
         }
     }
 }

@@ -1,6 +1,7 @@
 <?xml version="1.0" encoding="UTF-8"?>
 <fmiModelDescription fmiVersion="2.0" modelName="HillMuscle" guid="{8c4e2b1a-5f3d-4e6a-9b7c-1d2e3f4a5b6c}" description="Hill-type musculotendon unit with an elastic tendon governed by an evolution law for the muscle length (Linkoping 2019 thesis); defaults: brachialis" author="HillMuscle developers" version="0.1.0" generationTool="HillMuscle fmu-build" variableNamingConvention="flat" numberOfEventIndicators="0">
-  <CoSimulation modelIdentifier="HillMuscle" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="true" maxOutputDerivativeOrder="1" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
+  <ModelExchange modelIdentifier="HillMuscle" completedIntegratorStepNotNeeded="true" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="true"/>
+  <CoSimulation modelIdentifier="HillMuscle" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="true" maxOutputDerivativeOrder="1" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="true"/>
   <UnitDefinitions>
     <Unit name="m">
       <BaseUnit m="1"/>
@@ -19,6 +20,9 @@
     </Unit>
     <Unit name="1">
       <BaseUnit/>
+    </Unit>
+    <Unit name="1/s">
+      <BaseUnit s="-1"/>
     </Unit>
   </UnitDefinitions>
   <TypeDefinitions>
@@ -45,6 +49,9 @@
     </SimpleType>
     <SimpleType name="N">
       <Real unit="N"/>
+    </SimpleType>
+    <SimpleType name="1/s">
+      <Real unit="1/s"/>
     </SimpleType>
     <SimpleType name="m">
       <Real unit="m"/>
@@ -116,7 +123,7 @@
       <Real declaredType="N, nominal 100"/>
     </ScalarVariable>
     <!-- index 7 -->
-    <ScalarVariable name="muscleLength" valueReference="11" description="Muscle (fibre) length LM" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="muscleLength" valueReference="11" description="Muscle (fibre) length LM; the first continuous state in Model Exchange" causality="output" variability="continuous" initial="calculated">
       <Real declaredType="m, nominal 0.1"/>
     </ScalarVariable>
     <!-- index 8 -->
@@ -128,8 +135,8 @@
       <Real declaredType="1"/>
     </ScalarVariable>
     <!-- index 10 -->
-    <ScalarVariable name="muscleVelocity" valueReference="20" description="dLM/dt (3.38)" causality="local" variability="continuous" initial="calculated">
-      <Real declaredType="m/s"/>
+    <ScalarVariable name="muscleVelocity" valueReference="20" description="dLM/dt (3.38); der(muscleLength) in Model Exchange (rigid tendon: dL/dt)" causality="local" variability="continuous" initial="calculated">
+      <Real declaredType="m/s" derivative="7"/>
     </ScalarVariable>
     <!-- index 11 -->
     <ScalarVariable name="tendonVelocity" valueReference="21" description="dLT/dt = dL/dt - dLM/dt" causality="local" variability="continuous" initial="calculated">
@@ -148,98 +155,113 @@
       <Real declaredType="N"/>
     </ScalarVariable>
     <!-- index 15 -->
+    <ScalarVariable name="activationState" valueReference="25" description="The activation state a of the activation dynamics (firstOrder); the second continuous state in Model Exchange (unused with activationDynamics = none: its derivative is 0)" causality="local" variability="continuous" initial="calculated">
+      <Real declaredType="1"/>
+    </ScalarVariable>
+    <!-- index 16 -->
+    <ScalarVariable name="activationRate" valueReference="26" description="da/dt = (u - a)/tau(a, u) (Thelen 2003); der(activationState) in Model Exchange; 0 with activationDynamics = none" causality="local" variability="continuous" initial="calculated">
+      <Real declaredType="1/s" derivative="15"/>
+    </ScalarVariable>
+    <!-- index 17 -->
     <ScalarVariable name="tendonModel" valueReference="100" description="1 = elastic tendon (evolution law), 2 = rigid tendon" causality="parameter" variability="fixed" initial="exact">
       <Enumeration declaredType="TendonModel" min="1" max="2" start="1"/>
     </ScalarVariable>
-    <!-- index 16 -->
+    <!-- index 18 -->
     <ScalarVariable name="relativeTolerance" valueReference="101" description="Integrator tolerance: local error of LM &lt;= relativeTolerance * (LT0 - LTs), i.e. relative to the tendon force; if not set, the master&apos;s experiment tolerance is used when given" causality="parameter" variability="fixed" initial="exact">
       <Real declaredType="1" min="1e-14" max="0.1" start="1e-6"/>
     </ScalarVariable>
-    <!-- index 17 -->
+    <!-- index 19 -->
     <ScalarVariable name="activationDynamics" valueReference="102" description="1 = none (the activation input is used), 2 = firstOrder (activation dynamics from the excitation)" causality="parameter" variability="fixed" initial="exact">
       <Enumeration declaredType="ActivationDynamics" min="1" max="2" start="1"/>
     </ScalarVariable>
-    <!-- index 18 -->
+    <!-- index 20 -->
     <ScalarVariable name="initialization" valueReference="103" description="1 = static equilibrium (dLM/dt = 0), 2 = from initialTendonForce: LM = L - LT(FT)" causality="parameter" variability="fixed" initial="exact">
       <Enumeration declaredType="Initialization" min="1" max="2" start="1"/>
     </ScalarVariable>
-    <!-- index 19 -->
+    <!-- index 21 -->
     <ScalarVariable name="rigidTendonLength" valueReference="104" description="Rigid mode: 1 = LT = LTs, 2 = LT = its length at initialisation (loaded)" causality="parameter" variability="fixed" initial="exact">
       <Enumeration declaredType="RigidTendonLength" min="1" max="2" start="1"/>
     </ScalarVariable>
-    <!-- index 20 -->
+    <!-- index 22 -->
     <ScalarVariable name="clutchLaw" valueReference="105" description="1 = linear clutch (3.26), 2 = cubic clutch (3.27); changes activeForce and dampingForce only (docs/clutch-law.md)" causality="parameter" variability="fixed" initial="exact">
       <Enumeration declaredType="ClutchLaw" min="1" max="2" start="1"/>
     </ScalarVariable>
-    <!-- index 21 -->
+    <!-- index 23 -->
     <ScalarVariable name="maxIsometricForce" valueReference="110" description="F0: maximum isometric force (&gt; 0)" causality="parameter" variability="fixed" initial="exact">
       <Real declaredType="N" min="0.001" max="10000000" start="289"/>
     </ScalarVariable>
-    <!-- index 22 -->
+    <!-- index 24 -->
     <ScalarVariable name="optimalMuscleLength" valueReference="111" description="LMopt: optimal muscle fibre length (&gt; 0)" causality="parameter" variability="fixed" initial="exact">
       <Real declaredType="m" min="0.0001" max="10" start="0.123"/>
     </ScalarVariable>
-    <!-- index 23 -->
+    <!-- index 25 -->
     <ScalarVariable name="tendonSlackLength" valueReference="112" description="LTs: tendon slack length (&gt; 0)" causality="parameter" variability="fixed" initial="exact">
       <Real declaredType="m" min="0.0001" max="10" start="0.01845"/>
     </ScalarVariable>
-    <!-- index 24 -->
+    <!-- index 26 -->
     <ScalarVariable name="tendonStrainAtMaxForce" valueReference="113" description="eps0: tendon strain at F0, LT0 = LTs (1 + eps0) (&gt; 0)" causality="parameter" variability="fixed" initial="exact">
       <Real declaredType="1" min="0.0001" max="10" start="0.053"/>
     </ScalarVariable>
-    <!-- index 25 -->
+    <!-- index 27 -->
     <ScalarVariable name="tendonShapeFactor" valueReference="114" description="JT: tendon shape factor (&gt; 0)" causality="parameter" variability="fixed" initial="exact">
       <Real declaredType="1" min="0.001" max="10000" start="3"/>
     </ScalarVariable>
-    <!-- index 26 -->
+    <!-- index 28 -->
     <ScalarVariable name="maxContractionVelocity" valueReference="115" description="vmax: maximum contraction velocity (&gt; 0)" causality="parameter" variability="fixed" initial="exact">
       <Real declaredType="m/s" min="0.0001" max="1000" start="1.23"/>
     </ScalarVariable>
-    <!-- index 27 -->
+    <!-- index 29 -->
     <ScalarVariable name="hillCurvature" valueReference="116" description="k: Hill curvature, alpha = k F0, beta = k vmax (&gt; 0)" causality="parameter" variability="fixed" initial="exact">
       <Real declaredType="1" min="0.001" max="100" start="0.25"/>
     </ScalarVariable>
-    <!-- index 28 -->
+    <!-- index 30 -->
     <ScalarVariable name="forceLengthCenter" valueReference="117" description="mu: centre of the Gaussian force-length curve (&gt; 0)" causality="parameter" variability="fixed" initial="exact">
       <Real declaredType="m" min="0.0001" max="10" start="0.123"/>
     </ScalarVariable>
-    <!-- index 29 -->
+    <!-- index 31 -->
     <ScalarVariable name="forceLengthWidth" valueReference="118" description="sigma: width of the Gaussian force-length curve (&gt; 0)" causality="parameter" variability="fixed" initial="exact">
       <Real declaredType="m" min="1e-5" max="10" start="0.025125"/>
     </ScalarVariable>
-    <!-- index 30 -->
+    <!-- index 32 -->
     <ScalarVariable name="passiveC1" valueReference="119" description="C1: Holzapfel parallel-element energy scale (&gt;= 0), FPE = 2 C1 lambda/LMopt (lambda^2-1) exp(C2 (lambda^2-1)^2)" causality="parameter" variability="fixed" initial="exact">
       <Real declaredType="J" min="0" max="10000" start="2.01937"/>
     </ScalarVariable>
-    <!-- index 31 -->
+    <!-- index 33 -->
     <ScalarVariable name="passiveC2" valueReference="120" description="C2: Holzapfel parallel-element exponent (&gt;= 0)" causality="parameter" variability="fixed" initial="exact">
       <Real declaredType="1" min="0" max="10000" start="0.531673"/>
     </ScalarVariable>
-    <!-- index 32 -->
+    <!-- index 34 -->
     <ScalarVariable name="activationTimeConstant" valueReference="121" description="tau_act: activation time constant, tau = tau_act (0.5 + 1.5 a) while u &gt; a (Thelen 2003; OpenSim&apos;s default)" causality="parameter" variability="fixed" initial="exact">
       <Real declaredType="s" min="0.0001" max="10" start="0.01"/>
     </ScalarVariable>
-    <!-- index 33 -->
+    <!-- index 35 -->
     <ScalarVariable name="deactivationTimeConstant" valueReference="122" description="tau_deact: deactivation time constant, tau = tau_deact / (0.5 + 1.5 a) while u &lt;= a (Thelen 2003; OpenSim&apos;s default)" causality="parameter" variability="fixed" initial="exact">
       <Real declaredType="s" min="0.0001" max="10" start="0.04"/>
     </ScalarVariable>
-    <!-- index 34 -->
+    <!-- index 36 -->
     <ScalarVariable name="initialTendonForce" valueReference="123" description="FT at initialisation when initialization = tendonForce (&gt;= 0; refused at ExitInitializationMode if the tendon would be longer than totalLength)" causality="parameter" variability="fixed" initial="exact">
       <Real declaredType="N" min="0" max="10000000" start="0"/>
     </ScalarVariable>
   </ModelVariables>
   <ModelStructure>
     <Outputs>
-      <Unknown index="6" dependencies="2 3 4"/>
-      <Unknown index="7" dependencies="2"/>
-      <Unknown index="8" dependencies="2"/>
-      <Unknown index="9" dependencies="4"/>
+      <Unknown index="6" dependencies="2 3 4 7 15"/>
+      <Unknown index="7" dependencies="2 7" dependenciesKind="fixed constant"/>
+      <Unknown index="8" dependencies="2 7" dependenciesKind="fixed fixed"/>
+      <Unknown index="9" dependencies="4 15" dependenciesKind="fixed fixed"/>
     </Outputs>
+    <Derivatives>
+      <Unknown index="10" dependencies="2 3 4 7 15"/>
+      <Unknown index="16" dependencies="5 15"/>
+    </Derivatives>
     <InitialUnknowns>
       <Unknown index="6"/>
       <Unknown index="7"/>
       <Unknown index="8"/>
       <Unknown index="9"/>
+      <Unknown index="10"/>
+      <Unknown index="15"/>
+      <Unknown index="16"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

@@ -1,6 +1,7 @@
 <?xml version="1.0" encoding="UTF-8"?>
 <fmiModelDescription fmiVersion="3.0" modelName="HillMuscle" description="Hill-type musculotendon unit with an elastic tendon governed by an evolution law for the muscle length (Linkoping 2019 thesis); defaults: brachialis" instantiationToken="{8c4e2b1a-5f3d-4e6a-9b7c-1d2e3f4a5b6c}" author="HillMuscle developers" version="0.1.0" generationTool="HillMuscle fmu-build" variableNamingConvention="flat">
-  <CoSimulation modelIdentifier="HillMuscle" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="false" providesAdjointDerivatives="false" maxOutputDerivativeOrder="1" providesIntermediateUpdate="false" canHandleVariableCommunicationStepSize="true" hasEventMode="false"/>
+  <ModelExchange modelIdentifier="HillMuscle" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="true" providesAdjointDerivatives="true" needsCompletedIntegratorStep="false" providesEvaluateDiscreteStates="false"/>
+  <CoSimulation modelIdentifier="HillMuscle" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="true" providesAdjointDerivatives="true" maxOutputDerivativeOrder="1" providesIntermediateUpdate="false" canHandleVariableCommunicationStepSize="true" hasEventMode="false"/>
   <UnitDefinitions>
     <Unit name="m">
       <BaseUnit m="1"/>
@@ -20,6 +21,9 @@
     <Unit name="1">
       <BaseUnit/>
     </Unit>
+    <Unit name="1/s">
+      <BaseUnit s="-1"/>
+    </Unit>
   </UnitDefinitions>
   <TypeDefinitions>
     <Float64Type name="s" unit="s"/>
@@ -30,6 +34,7 @@
     <Float64Type name="m, nominal 0.01" unit="m" nominal="0.01"/>
     <Float64Type name="m/s" unit="m/s"/>
     <Float64Type name="N" unit="N"/>
+    <Float64Type name="1/s" unit="1/s"/>
     <Float64Type name="m" unit="m"/>
     <Float64Type name="J" unit="J"/>
     <EnumerationType name="TendonModel" description="How the tendon length is obtained">
@@ -67,14 +72,16 @@
     <Float64 name="activation" valueReference="3" description="Muscle activation a in [0, 1]" causality="input" variability="continuous" declaredType="1" min="0" max="1" start="0"/>
     <Float64 name="excitation" valueReference="4" description="Neural excitation u in [0, 1]: drives the activation when activationDynamics = firstOrder (held constant within a step); ignored otherwise" causality="input" variability="continuous" declaredType="1" min="0" max="1" start="0"/>
     <Float64 name="tendonForce" valueReference="10" description="Tendon force FT (4.6); in rigid mode FT = max(0, FPE + tau)" causality="output" variability="continuous" initial="calculated" declaredType="N, nominal 100"/>
-    <Float64 name="muscleLength" valueReference="11" description="Muscle (fibre) length LM" causality="output" variability="continuous" initial="calculated" declaredType="m, nominal 0.1"/>
+    <Float64 name="muscleLength" valueReference="11" description="Muscle (fibre) length LM; the first continuous state in Model Exchange" causality="output" variability="continuous" initial="calculated" declaredType="m, nominal 0.1"/>
     <Float64 name="tendonLength" valueReference="12" description="Tendon length LT = L - LM" causality="output" variability="continuous" initial="calculated" declaredType="m, nominal 0.01"/>
     <Float64 name="muscleActivation" valueReference="13" description="The activation in force: the activation input (activationDynamics = none) or the activation state a (firstOrder), da/dt = (u - a)/tau(a, u)" causality="output" variability="continuous" initial="calculated" declaredType="1"/>
-    <Float64 name="muscleVelocity" valueReference="20" description="dLM/dt (3.38)" causality="local" variability="continuous" initial="calculated" declaredType="m/s"/>
+    <Float64 name="muscleVelocity" valueReference="20" description="dLM/dt (3.38); der(muscleLength) in Model Exchange (rigid tendon: dL/dt)" causality="local" variability="continuous" initial="calculated" declaredType="m/s" derivative="11"/>
     <Float64 name="tendonVelocity" valueReference="21" description="dLT/dt = dL/dt - dLM/dt" causality="local" variability="continuous" initial="calculated" declaredType="m/s"/>
     <Float64 name="activeForce" valueReference="22" description="Clutch force FM (3.26)" causality="local" variability="continuous" initial="calculated" declaredType="N"/>
     <Float64 name="passiveForce" valueReference="23" description="Parallel elastic force FPE (4.9)" causality="local" variability="continuous" initial="calculated" declaredType="N"/>
     <Float64 name="dampingForce" valueReference="24" description="Damper force FD = FT - FPE - FM" causality="local" variability="continuous" initial="calculated" declaredType="N"/>
+    <Float64 name="activationState" valueReference="25" description="The activation state a of the activation dynamics (firstOrder); the second continuous state in Model Exchange (unused with activationDynamics = none: its derivative is 0)" causality="local" variability="continuous" initial="calculated" declaredType="1"/>
+    <Float64 name="activationRate" valueReference="26" description="da/dt = (u - a)/tau(a, u) (Thelen 2003); der(activationState) in Model Exchange; 0 with activationDynamics = none" causality="local" variability="continuous" initial="calculated" declaredType="1/s" derivative="25"/>
     <Enumeration name="tendonModel" valueReference="100" description="1 = elastic tendon (evolution law), 2 = rigid tendon" causality="parameter" variability="fixed" initial="exact" declaredType="TendonModel" min="1" max="2" start="1"/>
     <Float64 name="relativeTolerance" valueReference="101" description="Integrator tolerance: local error of LM &lt;= relativeTolerance * (LT0 - LTs), i.e. relative to the tendon force; if not set, the master&apos;s experiment tolerance is used when given" causality="parameter" variability="fixed" initial="exact" declaredType="1" min="1e-14" max="0.1" start="1e-6"/>
     <Enumeration name="activationDynamics" valueReference="102" description="1 = none (the activation input is used), 2 = firstOrder (activation dynamics from the excitation)" causality="parameter" variability="fixed" initial="exact" declaredType="ActivationDynamics" min="1" max="2" start="1"/>
@@ -97,13 +104,18 @@
     <Float64 name="initialTendonForce" valueReference="123" description="FT at initialisation when initialization = tendonForce (&gt;= 0; refused at ExitInitializationMode if the tendon would be longer than totalLength)" causality="parameter" variability="fixed" initial="exact" declaredType="N" min="0" max="10000000" start="0"/>
   </ModelVariables>
   <ModelStructure>
-    <Output valueReference="10" dependencies="1 2 3"/>
-    <Output valueReference="11" dependencies="1"/>
-    <Output valueReference="12" dependencies="1"/>
-    <Output valueReference="13" dependencies="3"/>
+    <Output valueReference="10" dependencies="1 2 3 11 25"/>
+    <Output valueReference="11" dependencies="1 11" dependenciesKind="fixed constant"/>
+    <Output valueReference="12" dependencies="1 11" dependenciesKind="fixed fixed"/>
+    <Output valueReference="13" dependencies="3 25" dependenciesKind="fixed fixed"/>
+    <ContinuousStateDerivative valueReference="20" dependencies="1 2 3 11 25"/>
+    <ContinuousStateDerivative valueReference="26" dependencies="4 25"/>
     <InitialUnknown valueReference="10"/>
     <InitialUnknown valueReference="11"/>
     <InitialUnknown valueReference="12"/>
     <InitialUnknown valueReference="13"/>
+    <InitialUnknown valueReference="20"/>
+    <InitialUnknown valueReference="25"/>
+    <InitialUnknown valueReference="26"/>
   </ModelStructure>
 </fmiModelDescription>

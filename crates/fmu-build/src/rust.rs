@@ -221,6 +221,22 @@ impl ModelTable {
             "    default_tolerance: {},",
             f64_lit(self.default_experiment.tolerance.unwrap_or(1e-6))
         );
+        let states: Vec<String> = self
+            .continuous_states()
+            .iter()
+            .map(|(s, d)| format!("({}, {})", s.vr, d.vr))
+            .collect();
+        let _ = writeln!(o, "    continuous_states: &[{}],", states.join(", "));
+        let _ = writeln!(
+            o,
+            "    model_exchange: {},",
+            self.capabilities.model_exchange
+        );
+        let _ = writeln!(
+            o,
+            "    directional_derivatives: {},",
+            self.capabilities.provides_directional_derivatives
+        );
         let _ = writeln!(o, "}};");
         if self.model.rust_type.is_some() {
             self.binding(&mut o);
@@ -511,6 +527,25 @@ impl ModelTable {
             let _ = writeln!(o, "        <Self as ::fmu_export::OutputDerivatives>::get_output_derivative(self, var, order)");
         } else {
             let _ = writeln!(o, "        let _ = order;\n        Err(format!(\"output derivatives are not available for '{{}}' (maxOutputDerivativeOrder = 0)\", var.name))");
+        }
+        let _ = writeln!(o, "    }}");
+        // Model Exchange and directional derivatives: the model's trait objects when
+        // the table declares them (a model that lacks the impl does not compile).
+        let _ = writeln!(
+            o,
+            "    fn model_exchange(&mut self) -> Option<&mut dyn ::fmu_export::ModelExchange> {{"
+        );
+        if c.model_exchange {
+            let _ = writeln!(o, "        Some(self)");
+        } else {
+            let _ = writeln!(o, "        None");
+        }
+        let _ = writeln!(o, "    }}");
+        let _ = writeln!(o, "    fn directional_derivatives(&self) -> Option<&dyn ::fmu_export::DirectionalDerivatives> {{");
+        if c.provides_directional_derivatives {
+            let _ = writeln!(o, "        Some(self)");
+        } else {
+            let _ = writeln!(o, "        None");
         }
         let _ = writeln!(o, "    }}");
         let _ = writeln!(o, "}}");

@@ -96,6 +96,15 @@ pub struct Capabilities {
     pub can_get_and_set_fmu_state: bool,
     #[serde(default)]
     pub can_serialize_fmu_state: bool,
+    /// Also a Model Exchange FMU (`<ModelExchange>`): the continuous states are the
+    /// variables with `state_derivative`; the model implements
+    /// `fmu_export::ModelExchange` (checked by the compiler).
+    #[serde(default)]
+    pub model_exchange: bool,
+    /// `fmi*GetDirectionalDerivative` (and FMI 3's adjoint): the model implements
+    /// `fmu_export::DirectionalDerivatives` (checked by the compiler).
+    #[serde(default)]
+    pub provides_directional_derivatives: bool,
 }
 
 /// FMI `initial` attribute, derived from causality, variability and start.
@@ -251,6 +260,12 @@ pub struct Variable {
     /// Inputs: the field the first time derivative is stored in; outputs: the field
     /// that holds the output's first time derivative.
     pub derivative_bind: Option<String>,
+    /// A continuous state (Model Exchange): the name of the local Float64 variable
+    /// that is its time derivative.
+    pub state_derivative: Option<String>,
+    /// `dependenciesKind` of each `depends_on` entry (FMI: dependent, constant, fixed,
+    /// tunable, discrete); absent: not declared (= dependent).
+    pub dependencies_kind: Option<Vec<String>>,
 }
 
 impl Variable {
@@ -439,10 +454,41 @@ impl ModelTable {
         out
     }
 
-    /// Unknowns of Initialization Mode: outputs with initial calculated.
+    /// Unknowns of Initialization Mode: outputs with initial calculated, and for Model
+    /// Exchange the continuous states and their derivatives (calculated), in table
+    /// order.
     pub fn initial_unknowns(&self) -> impl Iterator<Item = &Variable> {
-        self.outputs()
-            .filter(|v| v.initial() == Some(Initial::Calculated))
+        let me = self.capabilities.model_exchange;
+        self.variables.iter().filter(move |v| {
+            v.initial() == Some(Initial::Calculated)
+                && (v.causality == Causality::Output
+                    || (me && (v.state_derivative.is_some() || self.is_state_derivative(v))))
+        })
+    }
+
+    /// The continuous states with their derivatives, in table order (Model Exchange).
+    pub fn continuous_states(&self) -> Vec<(&Variable, &Variable)> {
+        self.variables
+            .iter()
+            .filter_map(|v| {
+                let d = self.variable(v.state_derivative.as_deref()?)?;
+                Some((v, d))
+            })
+            .collect()
+    }
+
+    /// Is `v` the derivative of a continuous state?
+    pub fn is_state_derivative(&self, v: &Variable) -> bool {
+        self.variables
+            .iter()
+            .any(|s| s.state_derivative.as_deref() == Some(v.name.as_str()))
+    }
+
+    /// The state whose derivative `v` is.
+    pub fn state_of_derivative(&self, v: &Variable) -> Option<&Variable> {
+        self.variables
+            .iter()
+            .find(|s| s.state_derivative.as_deref() == Some(v.name.as_str()))
     }
 
     /// Every rule the table breaks (empty when valid).
@@ -773,9 +819,50 @@ impl ModelTable {
                 _ => {}
             }
 
+            if let Some(sd) = &v.state_derivative {
+                if !self.capabilities.model_exchange {
+                    bad("state_derivative needs capabilities.model_exchange".into());
+                }
+                if v.var_type != VarType::Float64
+                    || v.variability != V::Continuous
+                    || !matches!(v.causality, C::Output | C::Local)
+                {
+                    bad("a continuous state must be a continuous Float64 output or local".into());
+                }
+                match self.variable(sd) {
+                    Some(d)
+                        if d.var_type == VarType::Float64
+                            && d.variability == V::Continuous
+                            && d.causality == C::Local
+                            && d.state_derivative.is_none() => {}
+                    _ => bad(format!(
+                        "state_derivative names {sd:?}, which is not a continuous Float64 local (that is not a state itself)"
+                    )),
+                }
+                if self
+                    .variables
+                    .iter()
+                    .filter(|o| o.state_derivative.as_deref() == Some(sd.as_str()))
+                    .count()
+                    > 1
+                {
+                    bad(format!("{sd:?} is the derivative of more than one state"));
+                }
+            }
+            if let Some(kinds) = &v.dependencies_kind {
+                const KINDS: [&str; 5] = ["dependent", "constant", "fixed", "tunable", "discrete"];
+                if v.depends_on.as_ref().map(Vec::len) != Some(kinds.len()) {
+                    bad("dependencies_kind needs one entry per depends_on entry".into());
+                }
+                for k in kinds {
+                    if !KINDS.contains(&k.as_str()) {
+                        bad(format!("dependencies_kind {k:?} is not one of {KINDS:?}"));
+                    }
+                }
+            }
             if let Some(deps) = &v.depends_on {
-                if v.causality != C::Output {
-                    bad("depends_on is only for outputs".into());
+                if v.causality != C::Output && !self.is_state_derivative(v) {
+                    bad("depends_on is only for outputs and state derivatives".into());
                 }
                 let mut seen = HashSet::new();
                 for d in deps {
@@ -784,10 +871,14 @@ impl ModelTable {
                     }
                     match self.variable(d) {
                         None => bad(format!("depends_on names {d:?}, which is not a variable")),
-                        Some(dv) if dv.causality != C::Input => bad(format!(
-                            "depends_on names {d:?}, which is a {} (only inputs are allowed)",
-                            dv.causality.as_str()
-                        )),
+                        Some(dv)
+                            if dv.causality != C::Input && dv.state_derivative.is_none() =>
+                        {
+                            bad(format!(
+                                "depends_on names {d:?}, which is a {} (only inputs and continuous states are allowed)",
+                                dv.causality.as_str()
+                            ))
+                        }
                         Some(_) => {}
                     }
                 }

@@ -248,6 +248,22 @@ impl ModelTable {
         let id = self.model.model_identifier.clone();
         let c = &self.capabilities;
         let b = |x: bool| x.to_string();
+        if c.model_exchange {
+            x.empty(
+                "ModelExchange",
+                &[
+                    ("modelIdentifier", id.clone()),
+                    ("completedIntegratorStepNotNeeded", b(true)),
+                    ("canNotUseMemoryManagementFunctions", b(true)),
+                    ("canGetAndSetFMUstate", b(c.can_get_and_set_fmu_state)),
+                    ("canSerializeFMUstate", b(c.can_serialize_fmu_state)),
+                    (
+                        "providesDirectionalDerivative",
+                        b(c.provides_directional_derivatives),
+                    ),
+                ],
+            );
+        }
         x.empty(
             "CoSimulation",
             &[
@@ -264,7 +280,10 @@ impl ModelTable {
                 ("canNotUseMemoryManagementFunctions", b(true)),
                 ("canGetAndSetFMUstate", b(c.can_get_and_set_fmu_state)),
                 ("canSerializeFMUstate", b(c.can_serialize_fmu_state)),
-                ("providesDirectionalDerivative", b(false)),
+                (
+                    "providesDirectionalDerivative",
+                    b(c.provides_directional_derivatives),
+                ),
             ],
         );
 
@@ -288,6 +307,12 @@ impl ModelTable {
             x.start("ScalarVariable", &a);
             let mut ta = Vec::new();
             Self::value_attrs(v, &mut ta);
+            if let Some(s) = self.state_of_derivative(v) {
+                ta.push((
+                    "derivative",
+                    self.fmi2_index(&s.name).unwrap_or(0).to_string(),
+                ));
+            }
             // The table admits only types FMI 2 has (Float64, Int32, Boolean, Enumeration).
             let elem = v.var_type.fmi2_element().unwrap_or("Real");
             x.empty(elem, &ta);
@@ -305,10 +330,23 @@ impl ModelTable {
                         .expect("output in table")
                         .to_string(),
                 )];
-                opt(&mut a, "dependencies", self.fmi2_dependencies(v));
+                self.dependency_attrs(v, false, &mut a);
                 x.empty("Unknown", &a);
             }
             x.end("Outputs");
+        }
+        let states = self.continuous_states();
+        if !states.is_empty() {
+            x.start("Derivatives", &[]);
+            for (_, d) in &states {
+                let mut a = vec![(
+                    "index",
+                    self.fmi2_index(&d.name).expect("in table").to_string(),
+                )];
+                self.dependency_attrs(d, false, &mut a);
+                x.empty("Unknown", &a);
+            }
+            x.end("Derivatives");
         }
         if self.initial_unknowns().next().is_some() {
             x.start("InitialUnknowns", &[]);
@@ -330,6 +368,35 @@ impl ModelTable {
 
         x.end("fmiModelDescription");
         x.finish()
+    }
+
+    /// `dependencies` (and `dependenciesKind`, when the table declares them) of `v`:
+    /// FMI 2 indices or FMI 3 value references, ascending.
+    fn dependency_attrs(&self, v: &Variable, fmi3: bool, a: &mut Vec<(&'static str, String)>) {
+        let Some(deps) = &v.depends_on else {
+            return;
+        };
+        let mut keyed: Vec<(usize, &str)> = deps
+            .iter()
+            .enumerate()
+            .filter_map(|(i, d)| {
+                let key = if fmi3 {
+                    self.variable(d)?.vr as usize
+                } else {
+                    self.fmi2_index(d)?
+                };
+                let kind = v.dependencies_kind.as_ref().map_or("", |k| k[i].as_str());
+                Some((key, kind))
+            })
+            .collect();
+        keyed.sort_unstable();
+        let join = |f: &dyn Fn(&(usize, &str)) -> String| {
+            keyed.iter().map(f).collect::<Vec<_>>().join(" ")
+        };
+        a.push(("dependencies", join(&|e| e.0.to_string())));
+        if v.dependencies_kind.is_some() {
+            a.push(("dependenciesKind", join(&|e| e.1.to_string())));
+        }
     }
 
     /// Space-separated 1-based indices of `depends_on`, ascending (FMI 2 wants
@@ -367,14 +434,29 @@ impl ModelTable {
 
         let c = &self.capabilities;
         let b = |x: bool| x.to_string();
+        let dd = c.provides_directional_derivatives;
+        if c.model_exchange {
+            x.empty(
+                "ModelExchange",
+                &[
+                    ("modelIdentifier", self.model.model_identifier.clone()),
+                    ("canGetAndSetFMUState", b(c.can_get_and_set_fmu_state)),
+                    ("canSerializeFMUState", b(c.can_serialize_fmu_state)),
+                    ("providesDirectionalDerivatives", b(dd)),
+                    ("providesAdjointDerivatives", b(dd)),
+                    ("needsCompletedIntegratorStep", b(false)),
+                    ("providesEvaluateDiscreteStates", b(false)),
+                ],
+            );
+        }
         x.empty(
             "CoSimulation",
             &[
                 ("modelIdentifier", self.model.model_identifier.clone()),
                 ("canGetAndSetFMUState", b(c.can_get_and_set_fmu_state)),
                 ("canSerializeFMUState", b(c.can_serialize_fmu_state)),
-                ("providesDirectionalDerivatives", b(false)),
-                ("providesAdjointDerivatives", b(false)),
+                ("providesDirectionalDerivatives", b(dd)),
+                ("providesAdjointDerivatives", b(dd)),
                 (
                     "maxOutputDerivativeOrder",
                     c.max_output_derivative_order.to_string(),
@@ -405,6 +487,9 @@ impl ModelTable {
             a.push(("variability", v.variability.as_str().into()));
             opt(&mut a, "initial", v.initial().map(|i| i.as_str()));
             Self::value_attrs(v, &mut a);
+            if let Some(s) = self.state_of_derivative(v) {
+                a.push(("derivative", s.vr.to_string()));
+            }
             let elem = v.var_type.fmi3_element();
             x.empty(elem, &a);
         }
@@ -413,8 +498,13 @@ impl ModelTable {
         x.start("ModelStructure", &[]);
         for v in self.outputs() {
             let mut a = vec![("valueReference", v.vr.to_string())];
-            opt(&mut a, "dependencies", self.fmi3_dependencies(v));
+            self.dependency_attrs(v, true, &mut a);
             x.empty("Output", &a);
+        }
+        for (_, d) in self.continuous_states() {
+            let mut a = vec![("valueReference", d.vr.to_string())];
+            self.dependency_attrs(d, true, &mut a);
+            x.empty("ContinuousStateDerivative", &a);
         }
         for v in self.initial_unknowns() {
             x.empty("InitialUnknown", &[("valueReference", v.vr.to_string())]);

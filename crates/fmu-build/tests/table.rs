@@ -90,7 +90,19 @@ fn minimal_table_is_valid() {
 fn hill_muscle_table_is_valid() {
     let t = hill_muscle();
     assert_eq!(t.model_identifier(), "HillMuscle");
-    assert_eq!(t.variables.len(), 34);
+    assert_eq!(t.variables.len(), 36);
+    let states: Vec<(&str, &str)> = t
+        .continuous_states()
+        .iter()
+        .map(|(s, d)| (s.name.as_str(), d.name.as_str()))
+        .collect();
+    assert_eq!(
+        states,
+        [
+            ("muscleLength", "muscleVelocity"),
+            ("activationState", "activationRate")
+        ]
+    );
 }
 
 #[test]
@@ -223,15 +235,17 @@ fn fmi2_indices_are_one_based_positions() {
     assert_eq!(t.fmi2_index("activation"), Some(4));
     assert_eq!(t.fmi2_index("excitation"), Some(5));
     let ft = t.variable("tendonForce").unwrap();
-    assert_eq!(t.fmi2_dependencies(ft).as_deref(), Some("2 3 4"));
-    assert_eq!(t.fmi3_dependencies(ft).as_deref(), Some("1 2 3"));
+    assert_eq!(t.fmi2_dependencies(ft).as_deref(), Some("2 3 4 7 15"));
+    assert_eq!(t.fmi3_dependencies(ft).as_deref(), Some("1 2 3 11 25"));
     let xml = t.fmi2_model_description();
     assert!(
-        xml.contains(r#"<Unknown index="6" dependencies="2 3 4"/>"#),
+        xml.contains(r#"<Unknown index="6" dependencies="2 3 4 7 15"/>"#),
         "{xml}"
     );
     assert!(
-        xml.contains(r#"<Unknown index="7" dependencies="2"/>"#),
+        xml.contains(
+            r#"<Unknown index="7" dependencies="2 7" dependenciesKind="fixed constant"/>"#
+        ),
         "{xml}"
     );
     assert!(xml.contains(r#"<!-- index 6 -->"#));
@@ -398,12 +412,29 @@ fn fmi2_xml_structure() {
             .count(),
         els.iter().filter(|e| e.0 == "SimpleType").count() - t.enumerations.len()
     );
-    // InitialUnknowns lists exactly the outputs (all initial="calculated").
+    // Outputs, Derivatives (muscleVelocity, activationRate), then InitialUnknowns: the
+    // outputs, the states and their derivatives (all initial="calculated").
     let unknowns: Vec<_> = els.iter().filter(|e| e.0 == "Unknown").collect();
-    assert_eq!(unknowns.len(), 8);
+    assert_eq!(unknowns.len(), 13);
     let idx: Vec<_> = unknowns.iter().map(|e| attr(e, "index").unwrap()).collect();
-    assert_eq!(idx, ["6", "7", "8", "9", "6", "7", "8", "9"]);
-    assert_eq!(attr(unknowns[4], "dependencies"), None);
+    assert_eq!(
+        idx,
+        ["6", "7", "8", "9", "10", "16", "6", "7", "8", "9", "10", "15", "16"]
+    );
+    assert_eq!(attr(unknowns[5], "dependencies"), Some("5 15"));
+    assert_eq!(attr(unknowns[6], "dependencies"), None);
+    // derivative="index of the state" on the derivatives' <Real>
+    let ders: Vec<_> = els
+        .iter()
+        .filter(|e| e.0 == "Real" && attr(e, "derivative").is_some())
+        .map(|e| attr(e, "derivative").unwrap())
+        .collect();
+    assert_eq!(ders, ["7", "15"]);
+    let me = els
+        .iter()
+        .find(|e| e.0 == "ModelExchange")
+        .expect("ModelExchange");
+    assert_eq!(attr(me, "providesDirectionalDerivative"), Some("true"));
 }
 
 #[test]
@@ -473,14 +504,32 @@ fn fmi3_xml_structure() {
     let outputs: Vec<_> = els.iter().filter(|e| e.0 == "Output").collect();
     assert_eq!(outputs.len(), 4);
     assert_eq!(attr(outputs[0], "valueReference"), Some("10"));
-    assert_eq!(attr(outputs[0], "dependencies"), Some("1 2 3"));
-    assert_eq!(attr(outputs[1], "dependencies"), Some("1"));
+    assert_eq!(attr(outputs[0], "dependencies"), Some("1 2 3 11 25"));
+    assert_eq!(attr(outputs[1], "dependencies"), Some("1 11"));
+    assert_eq!(attr(outputs[1], "dependenciesKind"), Some("fixed constant"));
     let iu: Vec<_> = els
         .iter()
         .filter(|e| e.0 == "InitialUnknown")
         .map(|e| attr(e, "valueReference").unwrap())
         .collect();
-    assert_eq!(iu, ["10", "11", "12", "13"]);
+    assert_eq!(iu, ["10", "11", "12", "13", "20", "25", "26"]);
+    let csd: Vec<_> = els
+        .iter()
+        .filter(|e| e.0 == "ContinuousStateDerivative")
+        .map(|e| attr(e, "valueReference").unwrap())
+        .collect();
+    assert_eq!(csd, ["20", "26"]);
+    let ders: Vec<_> = els
+        .iter()
+        .filter(|e| e.0 == "Float64" && attr(e, "derivative").is_some())
+        .map(|e| (attr(e, "name").unwrap(), attr(e, "derivative").unwrap()))
+        .collect();
+    assert_eq!(ders, [("muscleVelocity", "11"), ("activationRate", "25")]);
+    let me = els
+        .iter()
+        .find(|e| e.0 == "ModelExchange")
+        .expect("ModelExchange");
+    assert_eq!(attr(me, "providesAdjointDerivatives"), Some("true"));
 }
 
 #[test]

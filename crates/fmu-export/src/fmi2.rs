@@ -8,7 +8,7 @@ use crate::ffi::{c_str, call, guard, slice, slice_mut};
 use crate::instance::{FmiVersion, Instance, Phase, Refusal};
 use crate::log::{Callback, Log};
 use crate::state_abi;
-use crate::{Experiment, Model, Status, VarType};
+use crate::{Experiment, Interface, Model, Status, VarType};
 
 pub type Fmi2Component = *mut c_void;
 pub type Fmi2FmuState = *mut c_void;
@@ -17,6 +17,7 @@ pub type Fmi2Boolean = c_int;
 pub type Fmi2String = *const c_char;
 pub type Fmi2Vr = c_uint;
 
+const FMI2_MODEL_EXCHANGE: c_int = 0;
 const FMI2_CO_SIMULATION: c_int = 1;
 // fmi2StatusKind
 const FMI2_DO_STEP_STATUS: c_int = 0;
@@ -72,12 +73,22 @@ pub unsafe fn fmi2Instantiate<M: Model>(
         if name.is_empty() {
             return fail("instanceName is NULL or empty".into());
         }
-        if fmu_type != FMI2_CO_SIMULATION {
-            return fail(format!(
-                "fmuType {fmu_type} requested, but {} supports only fmi2CoSimulation (1)",
-                M::info().model_identifier
-            ));
-        }
+        let interface = match fmu_type {
+            FMI2_CO_SIMULATION => Interface::CoSimulation,
+            FMI2_MODEL_EXCHANGE if M::info().model_exchange => Interface::ModelExchange,
+            _ if M::info().model_exchange => {
+                return fail(format!(
+                    "fmuType {fmu_type} requested, but {} supports fmi2ModelExchange (0) and fmi2CoSimulation (1)",
+                    M::info().model_identifier
+                ))
+            }
+            _ => {
+                return fail(format!(
+                    "fmuType {fmu_type} requested, but {} supports only fmi2CoSimulation (1)",
+                    M::info().model_identifier
+                ))
+            }
+        };
         // SAFETY: as above.
         match unsafe { c_str(guid, "fmuGUID") } {
             Ok(g) if g == M::info().instantiation_token => {}
@@ -89,7 +100,13 @@ pub unsafe fn fmi2Instantiate<M: Model>(
             }
             Err(r) => return fail(r.message),
         }
-        let inst = Instance::<M>::new(FmiVersion::Fmi2, cname, callback, logging_on != 0);
+        let inst = Instance::<M>::new(
+            FmiVersion::Fmi2,
+            interface,
+            cname,
+            callback,
+            logging_on != 0,
+        );
         Box::into_raw(Box::new(inst)) as Fmi2Component
     })
 }
@@ -502,5 +519,159 @@ pub unsafe fn unsupported<M: Model>(
 ) -> Fmi2Status {
     st(call::<M>(c, func, |_| {
         Err(Refusal::error(format!("{func}: not supported: {reason}")))
+    }))
+}
+
+/// `fmi2EventInfo`.
+#[repr(C)]
+pub struct Fmi2EventInfo {
+    pub new_discrete_states_needed: Fmi2Boolean,
+    pub terminate_simulation: Fmi2Boolean,
+    pub nominals_of_continuous_states_changed: Fmi2Boolean,
+    pub values_of_continuous_states_changed: Fmi2Boolean,
+    pub next_event_time_defined: Fmi2Boolean,
+    pub next_event_time: f64,
+}
+
+pub unsafe fn fmi2SetTime<M: Model>(c: Fmi2Component, t: f64) -> Fmi2Status {
+    st(call::<M>(c, "fmi2SetTime", |inst| {
+        inst.set_time("fmi2SetTime", t)
+    }))
+}
+
+pub unsafe fn fmi2EnterEventMode<M: Model>(c: Fmi2Component) -> Fmi2Status {
+    st(call::<M>(c, "fmi2EnterEventMode", |inst| {
+        inst.enter_event_mode("fmi2EnterEventMode")
+    }))
+}
+
+pub unsafe fn fmi2NewDiscreteStates<M: Model>(
+    c: Fmi2Component,
+    info: *mut Fmi2EventInfo,
+) -> Fmi2Status {
+    st(call::<M>(c, "fmi2NewDiscreteStates", |inst| {
+        const F: &str = "fmi2NewDiscreteStates";
+        if info.is_null() {
+            return Err(Refusal::error(format!("{F}: eventInfo is NULL")));
+        }
+        let r = inst.update_discrete_states(F)?;
+        // SAFETY: non-NULL pointer to the importer's fmi2EventInfo.
+        let e = unsafe { &mut *info };
+        e.new_discrete_states_needed = r.new_discrete_states_needed.into();
+        e.terminate_simulation = r.terminate_simulation.into();
+        e.nominals_of_continuous_states_changed = r.nominals_changed.into();
+        e.values_of_continuous_states_changed = r.values_changed.into();
+        e.next_event_time_defined = r.next_event_time.is_some().into();
+        e.next_event_time = r.next_event_time.unwrap_or(0.0);
+        Ok(())
+    }))
+}
+
+pub unsafe fn fmi2EnterContinuousTimeMode<M: Model>(c: Fmi2Component) -> Fmi2Status {
+    st(call::<M>(c, "fmi2EnterContinuousTimeMode", |inst| {
+        inst.enter_continuous_time_mode("fmi2EnterContinuousTimeMode")
+    }))
+}
+
+pub unsafe fn fmi2CompletedIntegratorStep<M: Model>(
+    c: Fmi2Component,
+    _no_set_prior: Fmi2Boolean,
+    enter_event_mode: *mut Fmi2Boolean,
+    terminate: *mut Fmi2Boolean,
+) -> Fmi2Status {
+    st(call::<M>(c, "fmi2CompletedIntegratorStep", |inst| {
+        let (event, stop) = inst.completed_integrator_step("fmi2CompletedIntegratorStep")?;
+        // SAFETY: the importer passes pointers to its own variables (NULL tolerated).
+        unsafe {
+            if let Some(e) = enter_event_mode.as_mut() {
+                *e = event.into();
+            }
+            if let Some(t) = terminate.as_mut() {
+                *t = stop.into();
+            }
+        }
+        Ok(())
+    }))
+}
+
+pub unsafe fn fmi2SetContinuousStates<M: Model>(
+    c: Fmi2Component,
+    x: *const f64,
+    nx: usize,
+) -> Fmi2Status {
+    st(call::<M>(c, "fmi2SetContinuousStates", |inst| {
+        // SAFETY: importer passes nx values.
+        let x = unsafe { slice(x, nx, "x") }?;
+        inst.set_continuous_states("fmi2SetContinuousStates", x)
+    }))
+}
+
+pub unsafe fn fmi2GetContinuousStates<M: Model>(
+    c: Fmi2Component,
+    x: *mut f64,
+    nx: usize,
+) -> Fmi2Status {
+    st(call::<M>(c, "fmi2GetContinuousStates", |inst| {
+        // SAFETY: importer passes room for nx values.
+        let x = unsafe { slice_mut(x, nx, "x") }?;
+        inst.get_continuous_states("fmi2GetContinuousStates", x)
+    }))
+}
+
+pub unsafe fn fmi2GetDerivatives<M: Model>(
+    c: Fmi2Component,
+    dx: *mut f64,
+    nx: usize,
+) -> Fmi2Status {
+    st(call::<M>(c, "fmi2GetDerivatives", |inst| {
+        // SAFETY: importer passes room for nx values.
+        let dx = unsafe { slice_mut(dx, nx, "derivatives") }?;
+        inst.get_derivatives("fmi2GetDerivatives", dx)
+    }))
+}
+
+pub unsafe fn fmi2GetNominalsOfContinuousStates<M: Model>(
+    c: Fmi2Component,
+    x: *mut f64,
+    nx: usize,
+) -> Fmi2Status {
+    st(call::<M>(c, "fmi2GetNominalsOfContinuousStates", |inst| {
+        // SAFETY: importer passes room for nx values.
+        let x = unsafe { slice_mut(x, nx, "x_nominal") }?;
+        inst.get_nominals("fmi2GetNominalsOfContinuousStates", x)
+    }))
+}
+
+pub unsafe fn fmi2GetEventIndicators<M: Model>(
+    c: Fmi2Component,
+    _z: *mut f64,
+    ni: usize,
+) -> Fmi2Status {
+    st(call::<M>(c, "fmi2GetEventIndicators", |inst| {
+        inst.get_event_indicators("fmi2GetEventIndicators", ni)
+    }))
+}
+
+pub unsafe fn fmi2GetDirectionalDerivative<M: Model>(
+    c: Fmi2Component,
+    unknown: *const Fmi2Vr,
+    n_unknown: usize,
+    known: *const Fmi2Vr,
+    n_known: usize,
+    dv_known: *const f64,
+    dv_unknown: *mut f64,
+) -> Fmi2Status {
+    st(call::<M>(c, "fmi2GetDirectionalDerivative", |inst| {
+        // SAFETY: importer passes nUnknown/nKnown references, nKnown seeds and room
+        // for nUnknown results.
+        let (u, k, seed, out) = unsafe {
+            (
+                slice(unknown, n_unknown, "vUnknown_ref")?,
+                slice(known, n_known, "vKnown_ref")?,
+                slice(dv_known, n_known, "dvKnown")?,
+                slice_mut(dv_unknown, n_unknown, "dvUnknown")?,
+            )
+        };
+        inst.directional_derivative("fmi2GetDirectionalDerivative", u, k, seed, out, false)
     }))
 }

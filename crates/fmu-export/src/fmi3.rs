@@ -8,7 +8,7 @@ use crate::ffi::{c_str, call, guard, slice, slice_mut};
 use crate::instance::{CallResult, FmiVersion, Instance, Phase, Refusal};
 use crate::log::{Callback, Fmi3Logger, Log};
 use crate::state_abi;
-use crate::{Experiment, Model, Status, VarType};
+use crate::{Experiment, Interface, Model, Status, VarType};
 
 pub type Fmi3Instance = *mut c_void;
 pub type Fmi3FmuState = *mut c_void;
@@ -88,21 +88,71 @@ pub unsafe fn fmi3InstantiateCoSimulation<M: Model>(
                 "eventModeUsed = true, but this FMU declares hasEventMode = false",
             );
         }
-        let callback = match logger {
-            Some(logger) => Callback::Fmi3 { logger, env },
-            None => Callback::None,
-        };
-        let inst = Instance::<M>::new(
-            FmiVersion::Fmi3,
-            CString::new(name).unwrap_or_default(),
-            callback,
-            logging_on,
-        );
-        Box::into_raw(Box::new(inst)) as Fmi3Instance
+        new_instance::<M>(Interface::CoSimulation, name, logging_on, env, logger)
     })
 }
 
-/// Model Exchange and Scheduled Execution are not offered: log and return NULL.
+fn new_instance<M: Model>(
+    interface: Interface,
+    name: &str,
+    logging_on: bool,
+    env: *mut c_void,
+    logger: Option<Fmi3Logger>,
+) -> Fmi3Instance {
+    let callback = match logger {
+        Some(logger) => Callback::Fmi3 { logger, env },
+        None => Callback::None,
+    };
+    let inst = Instance::<M>::new(
+        FmiVersion::Fmi3,
+        interface,
+        CString::new(name).unwrap_or_default(),
+        callback,
+        logging_on,
+    );
+    Box::into_raw(Box::new(inst)) as Fmi3Instance
+}
+
+pub unsafe fn fmi3InstantiateModelExchange<M: Model>(
+    instance_name: Fmi3String,
+    token: Fmi3String,
+    _resource_path: Fmi3String,
+    _visible: bool,
+    logging_on: bool,
+    env: *mut c_void,
+    logger: Option<Fmi3Logger>,
+) -> Fmi3Instance {
+    guard(std::ptr::null_mut(), || {
+        const F: &str = "fmi3InstantiateModelExchange";
+        // SAFETY: NUL-terminated strings from the importer (NULL refused).
+        let name = unsafe { c_str(instance_name, "instanceName") }.unwrap_or("");
+        if !M::info().model_exchange {
+            let msg = format!(
+                "{} implements only FMI 3.0 Co-Simulation",
+                M::info().model_identifier
+            );
+            return refuse_instantiation(logger, env, name, F, &msg);
+        }
+        if name.is_empty() {
+            return refuse_instantiation(logger, env, name, F, "instanceName is NULL or empty");
+        }
+        // SAFETY: as above.
+        match unsafe { c_str(token, "instantiationToken") } {
+            Ok(t) if t == M::info().instantiation_token => {}
+            Ok(t) => {
+                let msg = format!(
+                    "instantiationToken '{t}' does not match '{}'",
+                    M::info().instantiation_token
+                );
+                return refuse_instantiation(logger, env, name, F, &msg);
+            }
+            Err(r) => return refuse_instantiation(logger, env, name, F, &r.message),
+        }
+        new_instance::<M>(Interface::ModelExchange, name, logging_on, env, logger)
+    })
+}
+
+/// Scheduled Execution is not offered: log and return NULL.
 pub unsafe fn refuse_interface<M: Model>(
     instance_name: Fmi3String,
     env: *mut c_void,
@@ -113,8 +163,13 @@ pub unsafe fn refuse_interface<M: Model>(
         // SAFETY: NUL-terminated string from the importer or NULL.
         let name = unsafe { c_str(instance_name, "instanceName") }.unwrap_or("");
         let msg = format!(
-            "{} implements only FMI 3.0 Co-Simulation",
-            M::info().model_identifier
+            "{} implements FMI 3.0 {}",
+            M::info().model_identifier,
+            if M::info().model_exchange {
+                "Model Exchange and Co-Simulation only"
+            } else {
+                "Co-Simulation only"
+            }
         );
         refuse_instantiation(logger, env, name, func, &msg)
     })
@@ -512,5 +567,195 @@ pub unsafe fn unsupported<M: Model>(
 ) -> Fmi3Status {
     st(call::<M>(c, func, |_| {
         Err(Refusal::error(format!("{func}: not supported: {reason}")))
+    }))
+}
+
+/// Writes `value` through an importer's out-pointer (NULL tolerated).
+///
+/// # Safety
+/// `p` is NULL or points to a writable `T` of the importer.
+unsafe fn put<T>(p: *mut T, value: T) {
+    // SAFETY: by the contract above.
+    if let Some(r) = unsafe { p.as_mut() } {
+        *r = value;
+    }
+}
+
+pub unsafe fn fmi3EnterEventMode<M: Model>(c: Fmi3Instance) -> Fmi3Status {
+    st(call::<M>(c, "fmi3EnterEventMode", |inst| {
+        inst.enter_event_mode("fmi3EnterEventMode")
+    }))
+}
+
+#[allow(clippy::too_many_arguments)]
+pub unsafe fn fmi3UpdateDiscreteStates<M: Model>(
+    c: Fmi3Instance,
+    update_needed: *mut bool,
+    terminate: *mut bool,
+    nominals_changed: *mut bool,
+    values_changed: *mut bool,
+    next_defined: *mut bool,
+    next_time: *mut f64,
+) -> Fmi3Status {
+    st(call::<M>(c, "fmi3UpdateDiscreteStates", |inst| {
+        let r = inst.update_discrete_states("fmi3UpdateDiscreteStates")?;
+        // SAFETY: the importer passes pointers to its own variables (NULL tolerated).
+        unsafe {
+            put(update_needed, r.new_discrete_states_needed);
+            put(terminate, r.terminate_simulation);
+            put(nominals_changed, r.nominals_changed);
+            put(values_changed, r.values_changed);
+            put(next_defined, r.next_event_time.is_some());
+            put(next_time, r.next_event_time.unwrap_or(0.0));
+        }
+        Ok(())
+    }))
+}
+
+pub unsafe fn fmi3EnterContinuousTimeMode<M: Model>(c: Fmi3Instance) -> Fmi3Status {
+    st(call::<M>(c, "fmi3EnterContinuousTimeMode", |inst| {
+        inst.enter_continuous_time_mode("fmi3EnterContinuousTimeMode")
+    }))
+}
+
+pub unsafe fn fmi3CompletedIntegratorStep<M: Model>(
+    c: Fmi3Instance,
+    _no_set_prior: bool,
+    enter_event_mode: *mut bool,
+    terminate: *mut bool,
+) -> Fmi3Status {
+    st(call::<M>(c, "fmi3CompletedIntegratorStep", |inst| {
+        let (event, stop) = inst.completed_integrator_step("fmi3CompletedIntegratorStep")?;
+        // SAFETY: the importer passes pointers to its own variables (NULL tolerated).
+        unsafe {
+            put(enter_event_mode, event);
+            put(terminate, stop);
+        }
+        Ok(())
+    }))
+}
+
+pub unsafe fn fmi3SetTime<M: Model>(c: Fmi3Instance, t: f64) -> Fmi3Status {
+    st(call::<M>(c, "fmi3SetTime", |inst| {
+        inst.set_time("fmi3SetTime", t)
+    }))
+}
+
+pub unsafe fn fmi3SetContinuousStates<M: Model>(
+    c: Fmi3Instance,
+    x: *const f64,
+    n: usize,
+) -> Fmi3Status {
+    st(call::<M>(c, "fmi3SetContinuousStates", |inst| {
+        // SAFETY: importer passes n values.
+        let x = unsafe { slice(x, n, "continuousStates") }?;
+        inst.set_continuous_states("fmi3SetContinuousStates", x)
+    }))
+}
+
+pub unsafe fn fmi3GetContinuousStates<M: Model>(
+    c: Fmi3Instance,
+    x: *mut f64,
+    n: usize,
+) -> Fmi3Status {
+    st(call::<M>(c, "fmi3GetContinuousStates", |inst| {
+        // SAFETY: importer passes room for n values.
+        let x = unsafe { slice_mut(x, n, "continuousStates") }?;
+        inst.get_continuous_states("fmi3GetContinuousStates", x)
+    }))
+}
+
+pub unsafe fn fmi3GetContinuousStateDerivatives<M: Model>(
+    c: Fmi3Instance,
+    dx: *mut f64,
+    n: usize,
+) -> Fmi3Status {
+    st(call::<M>(c, "fmi3GetContinuousStateDerivatives", |inst| {
+        // SAFETY: importer passes room for n values.
+        let dx = unsafe { slice_mut(dx, n, "derivatives") }?;
+        inst.get_derivatives("fmi3GetContinuousStateDerivatives", dx)
+    }))
+}
+
+pub unsafe fn fmi3GetNominalsOfContinuousStates<M: Model>(
+    c: Fmi3Instance,
+    x: *mut f64,
+    n: usize,
+) -> Fmi3Status {
+    st(call::<M>(c, "fmi3GetNominalsOfContinuousStates", |inst| {
+        // SAFETY: importer passes room for n values.
+        let x = unsafe { slice_mut(x, n, "nominals") }?;
+        inst.get_nominals("fmi3GetNominalsOfContinuousStates", x)
+    }))
+}
+
+pub unsafe fn fmi3GetEventIndicators<M: Model>(
+    c: Fmi3Instance,
+    _z: *mut f64,
+    n: usize,
+) -> Fmi3Status {
+    st(call::<M>(c, "fmi3GetEventIndicators", |inst| {
+        inst.get_event_indicators("fmi3GetEventIndicators", n)
+    }))
+}
+
+pub unsafe fn fmi3GetNumberOfContinuousStates<M: Model>(
+    c: Fmi3Instance,
+    n: *mut usize,
+) -> Fmi3Status {
+    st(call::<M>(c, "fmi3GetNumberOfContinuousStates", |inst| {
+        const F: &str = "fmi3GetNumberOfContinuousStates";
+        inst.require_interface(F, Interface::ModelExchange)?;
+        if n.is_null() {
+            return Err(Refusal::error(format!("{F}: nContinuousStates is NULL")));
+        }
+        // SAFETY: non-NULL pointer to the importer's size_t.
+        unsafe { put(n, M::info().continuous_states.len()) };
+        Ok(())
+    }))
+}
+
+pub unsafe fn fmi3GetNumberOfEventIndicators<M: Model>(
+    c: Fmi3Instance,
+    n: *mut usize,
+) -> Fmi3Status {
+    st(call::<M>(c, "fmi3GetNumberOfEventIndicators", |inst| {
+        const F: &str = "fmi3GetNumberOfEventIndicators";
+        inst.require_interface(F, Interface::ModelExchange)?;
+        if n.is_null() {
+            return Err(Refusal::error(format!("{F}: nEventIndicators is NULL")));
+        }
+        // SAFETY: non-NULL pointer to the importer's size_t.
+        unsafe { put(n, 0) };
+        Ok(())
+    }))
+}
+
+/// fmi3GetDirectionalDerivative (`adjoint = false`) and fmi3GetAdjointDerivative.
+#[allow(clippy::too_many_arguments)]
+pub unsafe fn partial_derivatives<M: Model>(
+    c: Fmi3Instance,
+    func: &'static str,
+    unknowns: *const Fmi3Vr,
+    n_unknowns: usize,
+    knowns: *const Fmi3Vr,
+    n_knowns: usize,
+    seed: *const f64,
+    n_seed: usize,
+    sensitivity: *mut f64,
+    n_sensitivity: usize,
+    adjoint: bool,
+) -> Fmi3Status {
+    st(call::<M>(c, func, |inst| {
+        // SAFETY: importer passes the announced number of entries in each array.
+        let (u, k, s, out) = unsafe {
+            (
+                slice(unknowns, n_unknowns, "unknowns")?,
+                slice(knowns, n_knowns, "knowns")?,
+                slice(seed, n_seed, "seed")?,
+                slice_mut(sensitivity, n_sensitivity, "sensitivity")?,
+            )
+        };
+        inst.directional_derivative(func, u, k, s, out, adjoint)
     }))
 }

@@ -9,7 +9,7 @@
 use std::ffi::CString;
 
 use crate::log::{Callback, Log};
-use crate::model::{ErrorStatus, Experiment, Model, ModelError};
+use crate::model::{ErrorStatus, Experiment, Interface, Model, ModelError};
 use crate::state::{self, StateError, StateReader, StateWriter};
 use crate::variables::{Causality, VarType, Variability, VariableInfo};
 use crate::Status;
@@ -24,13 +24,20 @@ pub enum FmiVersion {
     Fmi3,
 }
 
-/// Co-simulation states common to FMI 2.0 and FMI 3.0 (FMI 3's event and configuration
-/// modes are not offered: `hasEventMode = false`, no structural parameters).
+/// The states of FMI 2.0 and FMI 3.0 common to both: Co-Simulation's Step Mode, Model
+/// Exchange's Event and Continuous-Time Modes (FMI 3's configuration modes and
+/// Co-Simulation event mode are not offered: `hasEventMode = false`, no structural
+/// parameters).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Phase {
     Instantiated,
     Initialization,
+    /// Co-Simulation.
     Step,
+    /// Model Exchange.
+    Event,
+    /// Model Exchange.
+    ContinuousTime,
     Terminated,
     /// A panic was caught inside a call: the model may be half-updated, so only
     /// Reset and FreeInstance are accepted.
@@ -45,6 +52,8 @@ impl Phase {
             Phase::Initialization => 1,
             Phase::Step => 2,
             Phase::Terminated => 3,
+            Phase::Event => 4,
+            Phase::ContinuousTime => 5,
             Phase::Poisoned => 255,
         }
     }
@@ -55,6 +64,8 @@ impl Phase {
             1 => Phase::Initialization,
             2 => Phase::Step,
             3 => Phase::Terminated,
+            4 => Phase::Event,
+            5 => Phase::ContinuousTime,
             _ => return None,
         })
     }
@@ -64,6 +75,8 @@ impl Phase {
             Phase::Instantiated => "Instantiated",
             Phase::Initialization => "Initialization Mode",
             Phase::Step => "Step Mode",
+            Phase::Event => "Event Mode",
+            Phase::ContinuousTime => "Continuous-Time Mode",
             Phase::Terminated => "Terminated",
             Phase::Poisoned => "Poisoned (after an internal error)",
         }
@@ -114,6 +127,8 @@ pub struct Snapshot<M: Model> {
     /// initialisation must not leave the instance in Step Mode with an uninitialised
     /// model (and vice versa).
     phase: Phase,
+    /// A state of a Model Exchange instance only restores into one (and CS alike).
+    interface: Interface,
     time: f64,
     model: M,
 }
@@ -125,24 +140,29 @@ impl<M: Model> Snapshot<M> {
     pub(crate) fn invalidate(&mut self) {
         self.magic = 0;
     }
+    pub(crate) fn interface(&self) -> Interface {
+        self.interface
+    }
 }
 
 pub struct Instance<M: Model> {
     magic: u64,
     pub(crate) version: FmiVersion,
     pub(crate) log: Log,
+    pub(crate) interface: Interface,
     pub(crate) phase: Phase,
     pub(crate) time: f64,
     pub(crate) model: M,
     /// The model's outputs must be recomputed before the next get.
-    stale: bool,
+    pub(crate) stale: bool,
     /// The current call logged itself with its arguments (`logCalls`).
     pub(crate) call_logged: bool,
 }
 
 /// A new model with every start value applied (and announced through `after_set`).
-fn fresh<M: Model>() -> M {
+fn fresh<M: Model>(interface: Interface) -> M {
     let mut m = M::default();
+    m.set_interface(interface);
     m.apply_starts();
     for var in M::info().variables {
         if var.causality == Causality::Parameter {
@@ -155,6 +175,7 @@ fn fresh<M: Model>() -> M {
 impl<M: Model> Instance<M> {
     pub(crate) fn new(
         version: FmiVersion,
+        interface: Interface,
         name: CString,
         callback: Callback,
         logging_on: bool,
@@ -171,16 +192,17 @@ impl<M: Model> Instance<M> {
                 enabled: u64::MAX,
                 categories,
             },
+            interface,
             phase: Phase::Instantiated,
             time: 0.0,
-            model: fresh(),
+            model: fresh(interface),
             stale: true,
             call_logged: false,
         }
     }
 
     /// `logCalls` with the call's arguments (formatted only when enabled).
-    fn log_call(&mut self, func: &str, args: impl FnOnce() -> String) {
+    pub(crate) fn log_call(&mut self, func: &str, args: impl FnOnce() -> String) {
         self.call_logged = true;
         if self.log.enabled_name("logCalls") {
             let msg = format!("{func}({})", args());
@@ -188,7 +210,7 @@ impl<M: Model> Instance<M> {
         }
     }
 
-    fn fresh_outputs(&mut self) {
+    pub(crate) fn fresh_outputs(&mut self) {
         if self.stale {
             self.model.update_outputs();
             self.stale = false;
@@ -216,7 +238,11 @@ impl<M: Model> Instance<M> {
         }
     }
 
-    fn variable(vr: u32, expected: &[VarType], func: &str) -> CallResult<&'static VariableInfo> {
+    pub(crate) fn variable(
+        vr: u32,
+        expected: &[VarType],
+        func: &str,
+    ) -> CallResult<&'static VariableInfo> {
         let var = M::info()
             .variable(vr)
             .ok_or_else(|| Refusal::error(format!("{func}: unknown value reference {vr}")))?;
@@ -235,14 +261,19 @@ impl<M: Model> Instance<M> {
         Ok(var)
     }
 
-    /// May `var` be set now? (FMI 2.0 §4.2.4 / FMI 3.0 §2.3.4 tables, co-simulation.)
+    /// May `var` be set now? (FMI 2.0 §3.2.3, §4.2.4 / FMI 3.0 §2.3.4 tables.)
     fn check_settable(&self, var: &VariableInfo, func: &str) -> CallResult {
+        use Phase::*;
         let ok = match (var.causality, var.variability) {
+            (Causality::Input, Variability::Continuous) => matches!(
+                self.phase,
+                Instantiated | Initialization | Step | Event | ContinuousTime
+            ),
             (Causality::Input, _) => {
-                matches!(self.phase, Phase::Instantiated | Phase::Initialization | Phase::Step)
+                matches!(self.phase, Instantiated | Initialization | Step | Event)
             }
             (Causality::Parameter, Variability::Tunable) => {
-                matches!(self.phase, Phase::Instantiated | Phase::Initialization | Phase::Step)
+                matches!(self.phase, Instantiated | Initialization | Step | Event)
             }
             (Causality::Parameter, Variability::Fixed) => {
                 matches!(self.phase, Phase::Instantiated | Phase::Initialization)
@@ -289,7 +320,13 @@ impl<M: Model> Instance<M> {
         ))
     }
 
-    const GET_PHASES: &'static [Phase] = &[Phase::Initialization, Phase::Step, Phase::Terminated];
+    const GET_PHASES: &'static [Phase] = &[
+        Phase::Initialization,
+        Phase::Step,
+        Phase::Event,
+        Phase::ContinuousTime,
+        Phase::Terminated,
+    ];
 
     pub(crate) fn get_f64(&mut self, func: &str, vrs: &[u32], out: &mut [f64]) -> CallResult {
         self.require(func, Self::GET_PHASES)?;
@@ -316,7 +353,7 @@ impl<M: Model> Instance<M> {
         Self::check_finite(func, vrs, out)
     }
 
-    fn check_finite(func: &str, vrs: &[u32], values: &[f64]) -> CallResult {
+    pub(crate) fn check_finite(func: &str, vrs: &[u32], values: &[f64]) -> CallResult {
         match vrs.iter().zip(values).find(|(_, v)| !v.is_finite()) {
             None => Ok(()),
             Some((vr, v)) => {
@@ -501,12 +538,33 @@ impl<M: Model> Instance<M> {
             .exit_initialization(&self.log)
             .map_err(Refusal::from)?;
         self.model = trial;
-        self.phase = Phase::Step;
+        self.phase = match self.interface {
+            Interface::CoSimulation => Phase::Step,
+            Interface::ModelExchange => Phase::Event,
+        };
         self.stale = true;
         Ok(())
     }
 
+    /// Refuses a call of the other interface (a Co-Simulation function on a Model
+    /// Exchange instance or vice versa).
+    pub(crate) fn require_interface(&self, func: &str, interface: Interface) -> CallResult {
+        if self.interface == interface {
+            return Ok(());
+        }
+        let name = |i: Interface| match i {
+            Interface::CoSimulation => "Co-Simulation",
+            Interface::ModelExchange => "Model Exchange",
+        };
+        Err(Refusal::error(format!(
+            "illegal call sequence: {func} is a {} function, but this instance was instantiated for {}",
+            name(interface),
+            name(self.interface)
+        )))
+    }
+
     pub(crate) fn do_step(&mut self, func: &str, t: f64, h: f64) -> CallResult {
+        self.require_interface(func, Interface::CoSimulation)?;
         self.require(func, &[Phase::Step])?;
         if !t.is_finite() {
             return Err(Refusal::error(format!(
@@ -548,7 +606,13 @@ impl<M: Model> Instance<M> {
     pub(crate) fn terminate(&mut self, func: &str) -> CallResult {
         self.require(
             func,
-            &[Phase::Initialization, Phase::Step, Phase::Terminated],
+            &[
+                Phase::Initialization,
+                Phase::Step,
+                Phase::Event,
+                Phase::ContinuousTime,
+                Phase::Terminated,
+            ],
         )?;
         self.phase = Phase::Terminated;
         Ok(())
@@ -556,7 +620,7 @@ impl<M: Model> Instance<M> {
 
     /// Back to the state right after instantiation, with every start value.
     pub(crate) fn reset(&mut self) {
-        self.model = fresh();
+        self.model = fresh(self.interface);
         self.time = 0.0;
         self.phase = Phase::Instantiated;
         self.stale = true;
@@ -593,6 +657,8 @@ impl<M: Model> Instance<M> {
         Phase::Instantiated,
         Phase::Initialization,
         Phase::Step,
+        Phase::Event,
+        Phase::ContinuousTime,
         Phase::Terminated,
     ];
 
@@ -601,6 +667,7 @@ impl<M: Model> Instance<M> {
         Ok(Snapshot {
             magic: SNAPSHOT_MAGIC,
             phase: self.phase,
+            interface: self.interface,
             time: self.time,
             model: self.model.clone(),
         })
@@ -610,6 +677,7 @@ impl<M: Model> Instance<M> {
     pub(crate) fn snapshot_into(&self, func: &str, target: &mut Snapshot<M>) -> CallResult {
         self.require(func, Self::STATE_PHASES)?;
         target.phase = self.phase;
+        target.interface = self.interface;
         target.time = self.time;
         target.model.clone_from(&self.model);
         Ok(())
@@ -617,16 +685,26 @@ impl<M: Model> Instance<M> {
 
     pub(crate) fn restore(&mut self, func: &str, snap: &Snapshot<M>) -> CallResult {
         self.require(func, Self::STATE_PHASES)?;
+        if snap.interface != self.interface {
+            return Err(Refusal::error(format!(
+                "{func}: the FMU state was taken from a {:?} instance, this instance is {:?}; instance unchanged",
+                snap.interface, self.interface
+            )));
+        }
         self.phase = snap.phase;
         self.time = snap.time;
         self.model.clone_from(&snap.model);
+        self.model.set_interface(self.interface);
         self.stale = true;
         Ok(())
     }
 
     pub(crate) fn serialize(snap: &Snapshot<M>) -> Vec<u8> {
         let mut w = StateWriter::new();
-        w.u8(snap.phase.code());
+        // The interface rides in the phase byte's high bit (states written before Model
+        // Exchange existed are Co-Simulation states with that bit clear).
+        let me = u8::from(snap.interface == Interface::ModelExchange) << 7;
+        w.u8(snap.phase.code() | me);
         w.f64(snap.time);
         w.u32(M::STATE_VERSION);
         snap.model.save_bound(&mut w);
@@ -637,14 +715,25 @@ impl<M: Model> Instance<M> {
     pub(crate) fn deserialize(bytes: &[u8]) -> CallResult<Snapshot<M>> {
         let payload = state::open(M::info().instantiation_token, bytes)?;
         let mut r = StateReader::new(payload);
-        let code = r.u8("phase")?;
-        let phase = Phase::from_code(code).ok_or_else(|| StateError::Invalid {
-            field: "phase",
-            reason: format!("unknown state-machine code {code}"),
-        })?;
+        let byte = r.u8("phase")?;
+        let interface = if byte & 0x80 != 0 {
+            Interface::ModelExchange
+        } else {
+            Interface::CoSimulation
+        };
+        let code = byte & 0x7f;
+        let phase = Phase::from_code(code)
+            .filter(|p| match interface {
+                Interface::CoSimulation => !matches!(p, Phase::Event | Phase::ContinuousTime),
+                Interface::ModelExchange => *p != Phase::Step,
+            })
+            .ok_or_else(|| StateError::Invalid {
+                field: "phase",
+                reason: format!("unknown state-machine code {byte}"),
+            })?;
         let time = r.finite_f64("time")?;
         let version = r.u32("model state version")?;
-        let mut model: M = fresh();
+        let mut model: M = fresh(interface);
         if version == M::STATE_VERSION {
             model.load_bound(&mut r)?;
             model.load_fields(&mut r)?;
@@ -662,6 +751,7 @@ impl<M: Model> Instance<M> {
         Ok(Snapshot {
             magic: SNAPSHOT_MAGIC,
             phase,
+            interface,
             time,
             model,
         })
@@ -674,6 +764,7 @@ impl<M: Model> Instance<M> {
         orders: &[i32],
         values: &[f64],
     ) -> CallResult {
+        self.require_interface(func, Interface::CoSimulation)?;
         self.require(
             func,
             &[Phase::Instantiated, Phase::Initialization, Phase::Step],
@@ -732,6 +823,7 @@ impl<M: Model> Instance<M> {
         orders: &[i32],
         out: &mut [f64],
     ) -> CallResult {
+        self.require_interface(func, Interface::CoSimulation)?;
         self.require(func, &[Phase::Step, Phase::Terminated])?;
         self.fresh_outputs();
         for ((vr, order), o) in vrs.iter().zip(orders).zip(out.iter_mut()) {

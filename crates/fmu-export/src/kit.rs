@@ -229,7 +229,7 @@ impl<M: Model> Default for Direct<M> {
 impl<M: Model> Clone for Direct<M> {
     /// A second instance in the same state (through an FMU state snapshot).
     fn clone(&self) -> Self {
-        let mut d = Self::new();
+        let mut d = Self::with_interface(self.inst.interface);
         if let Ok(snap) = self.inst.snapshot("getFMUState") {
             let _ = d.inst.restore("setFMUState", &snap);
         }
@@ -238,12 +238,69 @@ impl<M: Model> Clone for Direct<M> {
 }
 
 impl<M: Model> Direct<M> {
+    /// A Co-Simulation instance.
     pub fn new() -> Self {
+        Self::with_interface(crate::Interface::CoSimulation)
+    }
+    /// A Model Exchange instance (after `exit_initialization` it is in Event Mode).
+    pub fn new_model_exchange() -> Self {
+        Self::with_interface(crate::Interface::ModelExchange)
+    }
+    fn with_interface(interface: crate::Interface) -> Self {
         let name = std::ffi::CString::new("direct").unwrap_or_default();
-        let mut inst = Instance::new(FmiVersion::Fmi3, name, Callback::None, false);
+        let mut inst = Instance::new(FmiVersion::Fmi3, interface, name, Callback::None, false);
         // Instantiated -> Initialization Mode cannot be refused.
         let _ = inst.enter_initialization("enterInitializationMode");
         Self { inst }
+    }
+    /// Model Exchange: Event Mode -> Continuous-Time Mode.
+    pub fn enter_continuous_time_mode(&mut self) -> Result<(), String> {
+        self.inst
+            .enter_continuous_time_mode("enterContinuousTimeMode")
+            .map_err(|r| r.message)
+    }
+    pub fn set_time(&mut self, t: f64) -> Result<(), String> {
+        self.inst.set_time("setTime", t).map_err(|r| r.message)
+    }
+    pub fn set_continuous_states(&mut self, x: &[f64]) -> Result<(), String> {
+        self.inst
+            .set_continuous_states("setContinuousStates", x)
+            .map_err(|r| r.message)
+    }
+    pub fn get_continuous_states(&mut self, x: &mut [f64]) -> Result<(), String> {
+        self.inst
+            .get_continuous_states("getContinuousStates", x)
+            .map_err(|r| r.message)
+    }
+    pub fn get_derivatives(&mut self, dx: &mut [f64]) -> Result<(), String> {
+        self.inst
+            .get_derivatives("getDerivatives", dx)
+            .map_err(|r| r.message)
+    }
+    pub fn get_nominals(&mut self, x: &mut [f64]) -> Result<(), String> {
+        self.inst
+            .get_nominals("getNominals", x)
+            .map_err(|r| r.message)
+    }
+    /// d unknowns / d knowns · seed (`adjoint`: seed · d unknowns / d knowns).
+    pub fn directional_derivative(
+        &mut self,
+        unknowns: &[u32],
+        knowns: &[u32],
+        seed: &[f64],
+        out: &mut [f64],
+        adjoint: bool,
+    ) -> Result<(), String> {
+        self.inst
+            .directional_derivative(
+                "getDirectionalDerivative",
+                unknowns,
+                knowns,
+                seed,
+                out,
+                adjoint,
+            )
+            .map_err(|r| r.message)
     }
     /// The experiment's start time and tolerance (before `exit_initialization`).
     pub fn setup_experiment(&mut self, start: f64, tolerance: Option<f64>) -> Result<(), String> {
@@ -332,10 +389,11 @@ impl<M: Model> Direct<M> {
             Err(_) => Vec::new(),
         }
     }
-    /// An instance restored from a serialised state.
+    /// An instance restored from a serialised state (of the interface it was taken
+    /// from).
     pub fn deserialize(bytes: &[u8]) -> Result<Self, String> {
         let snap = Instance::<M>::deserialize(bytes).map_err(|r| r.message)?;
-        let mut d = Self::new();
+        let mut d = Self::with_interface(snap.interface());
         d.inst
             .restore("setFMUState", &snap)
             .map_err(|r| r.message)?;

@@ -7,6 +7,7 @@
 //! exported function runs inside `catch_unwind`, so a panic becomes an Error status
 //! with a log message, never an unwind into the importer.
 
+pub mod exchange;
 pub(crate) mod ffi;
 pub mod fmi2;
 pub mod fmi3;
@@ -22,7 +23,8 @@ pub mod variables;
 pub use kit::{check_loaded_f64, check_loaded_int, Direct, Integration, Persist};
 pub use log::{Category, Log};
 pub use model::{
-    Binding, Capabilities, ErrorStatus, Experiment, Model, ModelError, OutputDerivatives,
+    Binding, Capabilities, DirectionalDerivatives, ErrorStatus, Experiment, Interface, Model,
+    ModelError, ModelExchange, OutputDerivatives,
 };
 pub use state::{StateError, StateReader, StateWriter};
 pub use tolerance::Tolerance;
@@ -57,9 +59,6 @@ macro_rules! export_fmu {
             type I3 = *mut c_void;
             type Vr3 = *const u32;
             type L3 = Option<$crate::log::Fmi3Logger>;
-            const NO_ME: &str = "this FMU implements Co-Simulation only";
-            const NO_DD: &str =
-                "directional derivatives are not provided (providesDirectionalDerivative = false)";
 
             // ---------------- FMI 2.0 ----------------
             #[no_mangle]
@@ -220,75 +219,74 @@ macro_rules! export_fmu {
             #[no_mangle]
             pub unsafe extern "C" fn fmi2GetDirectionalDerivative(
                 c: C2,
-                _u: Vr2,
-                _nu: usize,
-                _k: Vr2,
-                _nk: usize,
-                _dk: *const f64,
-                _du: *mut f64,
+                u: Vr2,
+                nu: usize,
+                k: Vr2,
+                nk: usize,
+                dk: *const f64,
+                du: *mut f64,
             ) -> c_int {
-                unsafe { f2::unsupported::<M>(c, "fmi2GetDirectionalDerivative", NO_DD) }
+                unsafe { f2::fmi2GetDirectionalDerivative::<M>(c, u, nu, k, nk, dk, du) }
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi2EnterEventMode(c: C2) -> c_int {
-                unsafe { f2::unsupported::<M>(c, "fmi2EnterEventMode", NO_ME) }
+                unsafe { f2::fmi2EnterEventMode::<M>(c) }
             }
             #[no_mangle]
-            pub unsafe extern "C" fn fmi2NewDiscreteStates(c: C2, _e: *mut c_void) -> c_int {
-                unsafe { f2::unsupported::<M>(c, "fmi2NewDiscreteStates", NO_ME) }
+            pub unsafe extern "C" fn fmi2NewDiscreteStates(
+                c: C2,
+                e: *mut f2::Fmi2EventInfo,
+            ) -> c_int {
+                unsafe { f2::fmi2NewDiscreteStates::<M>(c, e) }
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi2EnterContinuousTimeMode(c: C2) -> c_int {
-                unsafe { f2::unsupported::<M>(c, "fmi2EnterContinuousTimeMode", NO_ME) }
+                unsafe { f2::fmi2EnterContinuousTimeMode::<M>(c) }
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi2CompletedIntegratorStep(
                 c: C2,
-                _n: c_int,
-                _e: *mut c_int,
-                _t: *mut c_int,
+                n: c_int,
+                e: *mut c_int,
+                t: *mut c_int,
             ) -> c_int {
-                unsafe { f2::unsupported::<M>(c, "fmi2CompletedIntegratorStep", NO_ME) }
+                unsafe { f2::fmi2CompletedIntegratorStep::<M>(c, n, e, t) }
             }
             #[no_mangle]
-            pub unsafe extern "C" fn fmi2SetTime(c: C2, _t: f64) -> c_int {
-                unsafe { f2::unsupported::<M>(c, "fmi2SetTime", NO_ME) }
+            pub unsafe extern "C" fn fmi2SetTime(c: C2, t: f64) -> c_int {
+                unsafe { f2::fmi2SetTime::<M>(c, t) }
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi2SetContinuousStates(
                 c: C2,
-                _x: *const f64,
-                _n: usize,
+                x: *const f64,
+                n: usize,
             ) -> c_int {
-                unsafe { f2::unsupported::<M>(c, "fmi2SetContinuousStates", NO_ME) }
+                unsafe { f2::fmi2SetContinuousStates::<M>(c, x, n) }
             }
             #[no_mangle]
-            pub unsafe extern "C" fn fmi2GetDerivatives(c: C2, _x: *mut f64, _n: usize) -> c_int {
-                unsafe { f2::unsupported::<M>(c, "fmi2GetDerivatives", NO_ME) }
+            pub unsafe extern "C" fn fmi2GetDerivatives(c: C2, x: *mut f64, n: usize) -> c_int {
+                unsafe { f2::fmi2GetDerivatives::<M>(c, x, n) }
             }
             #[no_mangle]
-            pub unsafe extern "C" fn fmi2GetEventIndicators(
-                c: C2,
-                _x: *mut f64,
-                _n: usize,
-            ) -> c_int {
-                unsafe { f2::unsupported::<M>(c, "fmi2GetEventIndicators", NO_ME) }
+            pub unsafe extern "C" fn fmi2GetEventIndicators(c: C2, z: *mut f64, n: usize) -> c_int {
+                unsafe { f2::fmi2GetEventIndicators::<M>(c, z, n) }
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi2GetContinuousStates(
                 c: C2,
-                _x: *mut f64,
-                _n: usize,
+                x: *mut f64,
+                n: usize,
             ) -> c_int {
-                unsafe { f2::unsupported::<M>(c, "fmi2GetContinuousStates", NO_ME) }
+                unsafe { f2::fmi2GetContinuousStates::<M>(c, x, n) }
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi2GetNominalsOfContinuousStates(
                 c: C2,
-                _x: *mut f64,
-                _n: usize,
+                x: *mut f64,
+                n: usize,
             ) -> c_int {
-                unsafe { f2::unsupported::<M>(c, "fmi2GetNominalsOfContinuousStates", NO_ME) }
+                unsafe { f2::fmi2GetNominalsOfContinuousStates::<M>(c, x, n) }
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi2SetRealInputDerivatives(
@@ -360,15 +358,15 @@ macro_rules! export_fmu {
             #[no_mangle]
             pub unsafe extern "C" fn fmi3InstantiateModelExchange(
                 name: S2,
-                _tok: S2,
-                _res: S2,
-                _vis: bool,
-                _log: bool,
+                tok: S2,
+                res: S2,
+                vis: bool,
+                log: bool,
                 env: *mut c_void,
                 logger: L3,
             ) -> I3 {
                 unsafe {
-                    f3::refuse_interface::<M>(name, env, logger, "fmi3InstantiateModelExchange")
+                    f3::fmi3InstantiateModelExchange::<M>(name, tok, res, vis, log, env, logger)
                 }
             }
             #[no_mangle]
@@ -435,7 +433,7 @@ macro_rules! export_fmu {
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi3EnterEventMode(c: I3) -> i32 {
-                unsafe { f3::unsupported::<M>(c, "fmi3EnterEventMode", NO_EV) }
+                unsafe { f3::fmi3EnterEventMode::<M>(c) }
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi3Terminate(c: I3) -> i32 {
@@ -656,34 +654,56 @@ macro_rules! export_fmu {
             #[no_mangle]
             pub unsafe extern "C" fn fmi3GetDirectionalDerivative(
                 c: I3,
-                _u: Vr3,
-                _nu: usize,
-                _k: Vr3,
-                _nk: usize,
-                _s: *const f64,
-                _ns: usize,
-                _r: *mut f64,
-                _nr: usize,
+                u: Vr3,
+                nu: usize,
+                k: Vr3,
+                nk: usize,
+                s: *const f64,
+                ns: usize,
+                r: *mut f64,
+                nr: usize,
             ) -> i32 {
-                unsafe { f3::unsupported::<M>(c, "fmi3GetDirectionalDerivative", NO_DD) }
+                unsafe {
+                    f3::partial_derivatives::<M>(
+                        c,
+                        "fmi3GetDirectionalDerivative",
+                        u,
+                        nu,
+                        k,
+                        nk,
+                        s,
+                        ns,
+                        r,
+                        nr,
+                        false,
+                    )
+                }
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi3GetAdjointDerivative(
                 c: I3,
-                _u: Vr3,
-                _nu: usize,
-                _k: Vr3,
-                _nk: usize,
-                _s: *const f64,
-                _ns: usize,
-                _r: *mut f64,
-                _nr: usize,
+                u: Vr3,
+                nu: usize,
+                k: Vr3,
+                nk: usize,
+                s: *const f64,
+                ns: usize,
+                r: *mut f64,
+                nr: usize,
             ) -> i32 {
                 unsafe {
-                    f3::unsupported::<M>(
+                    f3::partial_derivatives::<M>(
                         c,
                         "fmi3GetAdjointDerivative",
-                        "adjoint derivatives are not provided (providesAdjointDerivatives = false)",
+                        u,
+                        nu,
+                        k,
+                        nk,
+                        s,
+                        ns,
+                        r,
+                        nr,
+                        true,
                     )
                 }
             }
@@ -780,75 +800,71 @@ macro_rules! export_fmu {
             #[no_mangle]
             pub unsafe extern "C" fn fmi3UpdateDiscreteStates(
                 c: I3,
-                _a: *mut bool,
-                _b: *mut bool,
-                _d: *mut bool,
-                _e: *mut bool,
-                _f: *mut bool,
-                _g: *mut f64,
+                a: *mut bool,
+                b: *mut bool,
+                d: *mut bool,
+                e: *mut bool,
+                f: *mut bool,
+                g: *mut f64,
             ) -> i32 {
-                unsafe { f3::unsupported::<M>(c, "fmi3UpdateDiscreteStates", NO_EV) }
+                unsafe { f3::fmi3UpdateDiscreteStates::<M>(c, a, b, d, e, f, g) }
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi3EnterContinuousTimeMode(c: I3) -> i32 {
-                unsafe { f3::unsupported::<M>(c, "fmi3EnterContinuousTimeMode", NO_ME) }
+                unsafe { f3::fmi3EnterContinuousTimeMode::<M>(c) }
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi3CompletedIntegratorStep(
                 c: I3,
-                _n: bool,
-                _e: *mut bool,
-                _t: *mut bool,
+                n: bool,
+                e: *mut bool,
+                t: *mut bool,
             ) -> i32 {
-                unsafe { f3::unsupported::<M>(c, "fmi3CompletedIntegratorStep", NO_ME) }
+                unsafe { f3::fmi3CompletedIntegratorStep::<M>(c, n, e, t) }
             }
             #[no_mangle]
-            pub unsafe extern "C" fn fmi3SetTime(c: I3, _t: f64) -> i32 {
-                unsafe { f3::unsupported::<M>(c, "fmi3SetTime", NO_ME) }
+            pub unsafe extern "C" fn fmi3SetTime(c: I3, t: f64) -> i32 {
+                unsafe { f3::fmi3SetTime::<M>(c, t) }
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi3SetContinuousStates(
                 c: I3,
-                _x: *const f64,
-                _n: usize,
+                x: *const f64,
+                n: usize,
             ) -> i32 {
-                unsafe { f3::unsupported::<M>(c, "fmi3SetContinuousStates", NO_ME) }
+                unsafe { f3::fmi3SetContinuousStates::<M>(c, x, n) }
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi3GetContinuousStateDerivatives(
                 c: I3,
-                _x: *mut f64,
-                _n: usize,
+                x: *mut f64,
+                n: usize,
             ) -> i32 {
-                unsafe { f3::unsupported::<M>(c, "fmi3GetContinuousStateDerivatives", NO_ME) }
+                unsafe { f3::fmi3GetContinuousStateDerivatives::<M>(c, x, n) }
             }
             #[no_mangle]
-            pub unsafe extern "C" fn fmi3GetEventIndicators(c: I3, _x: *mut f64, _n: usize) -> i32 {
-                unsafe { f3::unsupported::<M>(c, "fmi3GetEventIndicators", NO_ME) }
+            pub unsafe extern "C" fn fmi3GetEventIndicators(c: I3, x: *mut f64, n: usize) -> i32 {
+                unsafe { f3::fmi3GetEventIndicators::<M>(c, x, n) }
             }
             #[no_mangle]
-            pub unsafe extern "C" fn fmi3GetContinuousStates(
-                c: I3,
-                _x: *mut f64,
-                _n: usize,
-            ) -> i32 {
-                unsafe { f3::unsupported::<M>(c, "fmi3GetContinuousStates", NO_ME) }
+            pub unsafe extern "C" fn fmi3GetContinuousStates(c: I3, x: *mut f64, n: usize) -> i32 {
+                unsafe { f3::fmi3GetContinuousStates::<M>(c, x, n) }
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi3GetNominalsOfContinuousStates(
                 c: I3,
-                _x: *mut f64,
-                _n: usize,
+                x: *mut f64,
+                n: usize,
             ) -> i32 {
-                unsafe { f3::unsupported::<M>(c, "fmi3GetNominalsOfContinuousStates", NO_ME) }
+                unsafe { f3::fmi3GetNominalsOfContinuousStates::<M>(c, x, n) }
             }
             #[no_mangle]
-            pub unsafe extern "C" fn fmi3GetNumberOfEventIndicators(c: I3, _n: *mut usize) -> i32 {
-                unsafe { f3::unsupported::<M>(c, "fmi3GetNumberOfEventIndicators", NO_ME) }
+            pub unsafe extern "C" fn fmi3GetNumberOfEventIndicators(c: I3, n: *mut usize) -> i32 {
+                unsafe { f3::fmi3GetNumberOfEventIndicators::<M>(c, n) }
             }
             #[no_mangle]
-            pub unsafe extern "C" fn fmi3GetNumberOfContinuousStates(c: I3, _n: *mut usize) -> i32 {
-                unsafe { f3::unsupported::<M>(c, "fmi3GetNumberOfContinuousStates", NO_ME) }
+            pub unsafe extern "C" fn fmi3GetNumberOfContinuousStates(c: I3, n: *mut usize) -> i32 {
+                unsafe { f3::fmi3GetNumberOfContinuousStates::<M>(c, n) }
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi3EnterStepMode(c: I3) -> i32 {

@@ -123,6 +123,47 @@ pub trait Binding: Sized {
     /// `max_output_derivative_order`, refuses otherwise.
     fn dispatch_output_derivative(&mut self, var: &VariableInfo, order: i32)
         -> Result<f64, String>;
+    /// The model's [`ModelExchange`] hooks (`capabilities.model_exchange`), else None.
+    fn model_exchange(&mut self) -> Option<&mut dyn ModelExchange>;
+    /// The model's [`DirectionalDerivatives`]
+    /// (`capabilities.provides_directional_derivatives`), else None.
+    fn directional_derivatives(&self) -> Option<&dyn DirectionalDerivatives>;
+}
+
+/// The FMU instance is used through Model Exchange or Co-Simulation. Handed to
+/// [`Model::set_interface`] whenever the layer creates or restores the model.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Interface {
+    #[default]
+    CoSimulation,
+    ModelExchange,
+}
+
+/// Model Exchange (`capabilities.model_exchange`): the continuous state vector. The
+/// derivatives are the state-derivative variables of the table, read like any
+/// variable after [`Model::update_outputs`]; the inputs are as the importer set them
+/// (no hold).
+pub trait ModelExchange {
+    /// Writes the states, in the order of `ModelInfo::continuous_states`.
+    fn get_continuous_states(&self, x: &mut [f64]);
+    /// Checks a state vector (the layer has checked its length and that every value
+    /// is finite): `Err((i, reason))` refuses `x[i]`. Must not change the model.
+    fn check_continuous_states(&self, x: &[f64]) -> Result<(), (usize, String)> {
+        let _ = x;
+        Ok(())
+    }
+    /// Sets the states (already checked).
+    fn set_continuous_states(&mut self, x: &[f64]);
+    /// The nominal magnitudes of the states (for the importer's error control).
+    fn get_nominals(&self, x: &mut [f64]);
+}
+
+/// Directional derivatives: the partial derivative of `unknown` with respect to
+/// `known` at the current point (outputs fresh). The layer has checked that
+/// `unknown` is an output (or, in Model Exchange, a state derivative) and `known` an
+/// input (or, in Model Exchange, a continuous state).
+pub trait DirectionalDerivatives {
+    fn partial_derivative(&self, unknown: u32, known: u32) -> Result<f64, String>;
 }
 
 /// A co-simulation model's physics. Value references and values passed to the hooks
@@ -177,6 +218,12 @@ pub trait Model: Binding + Default + Clone + Send + 'static {
     fn load_older(&mut self, version: u32, r: &mut StateReader) -> Option<Result<(), StateError>> {
         let _ = (version, r);
         None
+    }
+
+    /// Tells the model through which interface it is used (after instantiation, reset
+    /// and every restored state).
+    fn set_interface(&mut self, interface: Interface) {
+        let _ = interface;
     }
 
     /// After a serialised state was loaded (every bound value already passed the

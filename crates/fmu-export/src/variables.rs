@@ -42,11 +42,28 @@ pub struct ModelInfo {
     pub by_vr: &'static [(u32, u32)],
     /// DefaultExperiment tolerance.
     pub default_tolerance: f64,
+    /// Model Exchange: `(state, derivative)` value references of the continuous
+    /// states, in the order of the state vector.
+    pub continuous_states: &'static [(u32, u32)],
+    /// The FMU offers Model Exchange (`<ModelExchange>`).
+    pub model_exchange: bool,
+    /// `providesDirectionalDerivative(s)`.
+    pub directional_derivatives: bool,
 }
 
 impl ModelInfo {
     pub fn variable(&self, vr: u32) -> Option<&'static VariableInfo> {
         let i = self.by_vr.binary_search_by_key(&vr, |e| e.0).ok()?;
         self.variables.get(self.by_vr[i].1 as usize)
+    }
+
+    /// Position of `vr` in the state vector, if it is a continuous state.
+    pub fn state_index(&self, vr: u32) -> Option<usize> {
+        self.continuous_states.iter().position(|s| s.0 == vr)
+    }
+
+    /// Is `vr` the derivative of a continuous state?
+    pub fn is_state_derivative(&self, vr: u32) -> bool {
+        self.continuous_states.iter().any(|s| s.1 == vr)
     }
 }

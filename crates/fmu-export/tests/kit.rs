@@ -7,7 +7,10 @@
 use std::ffi::{c_char, c_int, c_void, CStr, CString};
 use std::sync::Mutex;
 
-use fmu_export::{Direct, Log, Model, ModelError, OutputDerivatives, VariableInfo};
+use fmu_export::{
+    Direct, DirectionalDerivatives, Log, Model, ModelError, ModelExchange, OutputDerivatives,
+    VariableInfo,
+};
 
 include!(concat!(env!("OUT_DIR"), "/model_info.rs"));
 
@@ -70,7 +73,121 @@ impl OutputDerivatives for Counter {
     }
 }
 
+/// Model Exchange: the one state x, dx/dt = -rate x (xRate).
+impl ModelExchange for Counter {
+    fn get_continuous_states(&self, x: &mut [f64]) {
+        x[0] = if self.initialized { self.x } else { self.x0 };
+    }
+    fn set_continuous_states(&mut self, x: &[f64]) {
+        self.x = x[0];
+    }
+    fn get_nominals(&self, x: &mut [f64]) {
+        x[0] = 1.0;
+    }
+}
+
+impl DirectionalDerivatives for Counter {
+    fn partial_derivative(&self, unknown: u32, known: u32) -> Result<f64, String> {
+        Ok(match (unknown, known) {
+            (vr::X, vr::X) => 1.0,
+            (vr::X_RATE, vr::X) if self.mode == Mode::Decay => -self.rate,
+            _ => 0.0,
+        })
+    }
+}
+
 fmu_export::export_fmu!(Counter);
+
+#[test]
+fn model_exchange_state_machine_states_and_derivatives() {
+    let mut m = Direct::<Counter>::new_model_exchange();
+    m.set_f64(vr::RATE, 2.0).unwrap();
+    let mut x = [0.0];
+    m.get_continuous_states(&mut x).unwrap();
+    assert_eq!(x, [1.0], "x0 before initialisation");
+    m.exit_initialization().unwrap();
+    // Event Mode: no states may be set, no Co-Simulation step taken
+    let e = m.set_continuous_states(&[0.5]).unwrap_err();
+    assert!(e.contains("not allowed in Event Mode"), "{e}");
+    let e = m.do_step(0.0, 0.1).unwrap_err();
+    assert!(
+        e.contains("Co-Simulation function") && e.contains("Model Exchange"),
+        "{e}"
+    );
+    m.enter_continuous_time_mode().unwrap();
+    let mut dx = [0.0];
+    m.get_derivatives(&mut dx).unwrap();
+    assert_eq!(dx, [-2.0]);
+    m.set_time(0.25).unwrap();
+    assert_eq!(m.time(), 0.25);
+    m.set_continuous_states(&[0.5]).unwrap();
+    m.get_derivatives(&mut dx).unwrap();
+    assert_eq!(dx, [-1.0]);
+    assert_eq!(m.get_f64(vr::X), 0.5, "the state variable reads the state");
+    // refused calls name the state and change nothing
+    let e = m.set_continuous_states(&[f64::NAN]).unwrap_err();
+    assert!(e.contains("'x'") && e.contains("not finite"), "{e}");
+    let e = m.set_continuous_states(&[1.0, 2.0]).unwrap_err();
+    assert!(
+        e.contains("nx = 2") && e.contains("1 continuous states (x)"),
+        "{e}"
+    );
+    let e = m.get_derivatives(&mut [0.0; 3]).unwrap_err();
+    assert!(e.contains("nx = 3"), "{e}");
+    assert!(m.set_time(f64::INFINITY).is_err());
+    assert_eq!(m.time(), 0.25);
+    m.get_continuous_states(&mut x).unwrap();
+    assert_eq!(x, [0.5]);
+    // a round trip through a serialised state keeps the mode and the state
+    let mut b = Direct::<Counter>::deserialize(&m.serialize()).unwrap();
+    b.get_derivatives(&mut dx).unwrap();
+    assert_eq!(dx, [-1.0]);
+    b.set_continuous_states(&[0.25]).unwrap();
+}
+
+#[test]
+fn directional_derivatives_by_interface() {
+    let mut me = Direct::<Counter>::new_model_exchange();
+    me.set_f64(vr::RATE, 3.0).unwrap();
+    me.exit_initialization().unwrap();
+    let mut out = [0.0; 2];
+    me.directional_derivative(&[vr::X_RATE, vr::X], &[vr::X], &[2.0], &mut out, false)
+        .unwrap();
+    assert_eq!(out, [-6.0, 2.0]);
+    let mut adj = [0.0];
+    me.directional_derivative(&[vr::X_RATE, vr::X], &[vr::X], &[1.0, 1.0], &mut adj, true)
+        .unwrap();
+    assert_eq!(adj, [-2.0]);
+    let e = me
+        .directional_derivative(&[vr::X], &[vr::RATE], &[1.0], &mut [0.0], false)
+        .unwrap_err();
+    assert!(
+        e.contains("'rate'") && e.contains("not a continuous input or a continuous state"),
+        "{e}"
+    );
+    // Co-Simulation: outputs by inputs only
+    let mut cs = Direct::<Counter>::new();
+    cs.exit_initialization().unwrap();
+    let e = cs
+        .directional_derivative(&[vr::X], &[vr::X], &[1.0], &mut [0.0], false)
+        .unwrap_err();
+    assert!(
+        e.contains("known 'x'") && e.contains("(Co-Simulation)"),
+        "{e}"
+    );
+    let e = cs
+        .directional_derivative(&[vr::X_RATE], &[vr::INPUT], &[1.0], &mut [0.0], false)
+        .unwrap_err();
+    assert!(e.contains("unknown 'xRate'"), "{e}");
+    let mut d = [9.0];
+    cs.directional_derivative(&[vr::X], &[vr::INPUT], &[1.0], &mut d, false)
+        .unwrap();
+    assert_eq!(d, [0.0]);
+    let e = cs
+        .directional_derivative(&[vr::X], &[vr::INPUT], &[f64::NAN], &mut d, false)
+        .unwrap_err();
+    assert!(e.contains("seed[0]"), "{e}");
+}
 
 #[test]
 fn steps_follow_the_exact_decay_and_max_steps_is_an_error() {

@@ -204,6 +204,18 @@ impl Kernel {
         )
     }
 
+    /// d(dLM/dt)/da at (lm, l, a): tau0 = F0 fL a (3.35) enters (3.38) through the
+    /// numerator only, so the partial is -beta F0 fL / D(tau + alpha); 0 where the
+    /// activation is clamped (outside [0, 1]).
+    #[inline]
+    pub fn velocity_partial_activation(&self, lm: f64, l: f64, a: f64) -> f64 {
+        if !(0.0..=1.0).contains(&a) {
+            return 0.0;
+        }
+        let e = self.evolution(lm, l, a);
+        -self.beta * self.f0 * e.fl / e.denom_reg
+    }
+
     /// All outputs, as [`crate::elastic_state`] (`p`: the parameters of [`Kernel::new`]).
     pub fn elastic_state(&self, p: &Params, lm: f64, l: f64, l_dot: f64, a: f64) -> MuscleState {
         state_of(p, &self.evolution(lm, l, a), l_dot)

@@ -61,7 +61,8 @@ pub use passive::{
     PASSIVE_LAMBDA_MAX,
 };
 pub use rigid::{
-    rigid_regions, rigid_regions_at, rigid_state, rigid_state_at, rigid_tau, RIGID_POLE_FRACTION,
+    rigid_force_partials, rigid_regions, rigid_regions_at, rigid_state, rigid_state_at, rigid_tau,
+    rigid_tau_dtau0, RIGID_POLE_FRACTION,
 };
 pub use tendon::{
     tendon_cap_strain, tendon_force, tendon_length_at_force, tendon_stiffness, TENDON_EXP_CAP,

@@ -14,7 +14,10 @@
 //! LM <= 0 (L <= LTs) is computed by the same laws (fL is tiny, FPE = 0), never NaN.
 
 use crate::{
-    clamp_act, clamp_len, clamp_vel, evolution::clutch_force, force_length, passive::passive_force,
+    clamp_act, clamp_len, clamp_vel,
+    evolution::clutch_force,
+    force_length, force_length_and_slope,
+    passive::{passive_force, passive_force_and_stiffness},
     MuscleState, Params, Regions,
 };
 
@@ -35,6 +38,42 @@ pub fn rigid_tau(p: &Params, tau0: f64, v: f64) -> (f64, f64) {
         let (tc, dtc) = exact(vc);
         (tc + dtc * (v - vc), dtc)
     }
+}
+
+/// d tau / d tau0 of [`rigid_tau`] (the exact branch b/(b - v), its linearisation's
+/// slope beyond the pole fraction).
+pub fn rigid_tau_dtau0(p: &Params, v: f64) -> f64 {
+    let b = p.beta();
+    let vc = RIGID_POLE_FRACTION * b;
+    if v <= vc {
+        b / (b - v)
+    } else {
+        let q = b - vc;
+        b / q + b * (v - vc) / (q * q)
+    }
+}
+
+/// Partial derivatives of the rigid-mode tendon force FT = max(0, FPE + tau) with
+/// respect to the muscle length LM, its speed v and the activation a:
+/// `(dFT/dLM, dFT/dv, dFT/da)`, 0 where FT is clipped at 0 or an input is clamped.
+pub fn rigid_force_partials(p: &Params, lm: f64, v: f64, a: f64) -> (f64, f64, f64) {
+    let vc = clamp_vel(v);
+    let ac = clamp_act(a);
+    let (fl, fl_slope) = force_length_and_slope(p, lm);
+    let tau0 = p.f0 * fl * ac;
+    let (tau, dtau_dv) = rigid_tau(p, tau0, vc);
+    let (fpe, kpe) = passive_force_and_stiffness(p, lm);
+    if fpe + tau <= 0.0 {
+        return (0.0, 0.0, 0.0);
+    }
+    let dtau_dtau0 = rigid_tau_dtau0(p, vc);
+    let da = if (0.0..=1.0).contains(&a) { 1.0 } else { 0.0 };
+    let dv = if vc == v { 1.0 } else { 0.0 };
+    (
+        kpe + dtau_dtau0 * p.f0 * ac * fl_slope,
+        dtau_dv * dv,
+        dtau_dtau0 * p.f0 * fl * da,
+    )
 }
 
 /// All outputs in rigid mode for total length `l`, rate `l_dot`, activation `a`.

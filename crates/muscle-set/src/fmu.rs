@@ -125,8 +125,10 @@ pub fn fmu_table(set: &MuscleSet, id: &str) -> Result<String, String> {
                     w.insert(key.into(), Value::from(rebind(b, i)));
                 }
             }
-            if let Some(d) = v.get("derivative").and_then(Value::as_str) {
-                w.insert("derivative".into(), Value::from(format!("{}.{d}", m.name)));
+            for key in ["derivative", "state_derivative"] {
+                if let Some(d) = v.get(key).and_then(Value::as_str) {
+                    w.insert(key.into(), Value::from(format!("{}.{d}", m.name)));
+                }
             }
             if let Some(deps) = v.get("depends_on").and_then(Value::as_array) {
                 let deps = deps

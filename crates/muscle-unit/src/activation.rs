@@ -46,3 +46,16 @@ pub fn activation_rate(p: &ActivationParams, a: f64, u: f64) -> (f64, f64) {
         (f, df)
     }
 }
+
+/// d(da/dt)/du, the partial of [`activation_rate`] with respect to the excitation:
+/// 1/(tau_act g) while u > a, g/tau_deact otherwise (g = 0.5 + 1.5 a, a clamped);
+/// at u = a the two sides differ (the rate is continuous, its slope in u is not), the
+/// deactivation side is returned as `activation_rate` takes it there.
+pub fn activation_rate_du(p: &ActivationParams, a: f64, u: f64) -> f64 {
+    let g = 0.5 + 1.5 * a.clamp(0.0, 1.0);
+    if u > a {
+        1.0 / (p.tau_act * g)
+    } else {
+        g / p.tau_deact
+    }
+}

@@ -19,9 +19,11 @@ use hill_physics::{
 use stiff_ode::{integrate, Options, SolverError};
 
 mod activation;
+mod exchange;
 mod ode;
 
-pub use activation::{activation_rate, ActivationParams};
+pub use activation::{activation_rate, activation_rate_du, ActivationParams};
+pub use exchange::{Known, Unknown};
 use ode::{ActivationOde, ElasticActivationOde, ElasticOde};
 
 /// Which tendon law is in force (`tendonModel`).
@@ -150,6 +152,12 @@ pub struct Unit {
     pub out: MuscleState,
     /// The activation in force (`muscleActivation`).
     pub out_activation: f64,
+    /// da/dt of the activation state (`activationRate`; 0 without activation dynamics).
+    pub out_activation_rate: f64,
+    /// Used through Model Exchange (docs/model-exchange.md): the inputs are as set
+    /// (no hold, dL/dt is `l_dot`), and with the rigid tendon LM is a state too,
+    /// moving at dL/dt. Not part of the FMU state: the FMU layer sets it.
+    pub me: bool,
 }
 
 impl Unit {
@@ -187,11 +195,13 @@ impl Unit {
         }
     }
 
-    /// The muscle length in force now: the state after initialisation, the static
-    /// equilibrium of the current inputs before.
+    /// The muscle length in force now: the state after initialisation, before it the
+    /// static equilibrium of the current inputs (elastic) or L - LT (rigid).
     pub fn current_lm(&self) -> f64 {
         if self.initialized {
             self.lm
+        } else if self.tendon == Tendon::Rigid {
+            self.l - self.rigid_tendon_length()
         } else {
             self.initial_lm().unwrap_or(f64::NAN)
         }
@@ -238,11 +248,20 @@ impl Unit {
     pub fn update_outputs(&mut self) {
         let a = self.current_activation();
         self.out_activation = a;
+        self.out_activation_rate = self.activation_rate_now();
         self.out = match self.tendon {
             Tendon::Elastic => {
                 self.kernel
                     .elastic_state(&self.params, self.current_lm(), self.l, self.l_dot, a)
             }
+            // Model Exchange: LM is the state, LT = L - LM, the fibre moves at dL/dt.
+            Tendon::Rigid if self.me => rigid_state_at(
+                &self.params,
+                self.l - self.current_lm(),
+                self.l,
+                self.l_dot,
+                a,
+            ),
             Tendon::Rigid => rigid_state_at(
                 &self.params,
                 self.rigid_tendon_length(),
@@ -287,6 +306,10 @@ impl Unit {
             RigidTendonLength::Slack => self.params.lts,
             RigidTendonLength::InitialLoaded => self.l - lm,
         };
+        if self.tendon == Tendon::Rigid {
+            // the rigid fibre's length (Model Exchange integrates it at dL/dt)
+            self.lm = self.l - self.lt_rigid;
+        }
         self.initialized = true;
         self.integration.solver = Default::default();
         self.l_step_start = self.l;

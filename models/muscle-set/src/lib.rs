@@ -8,9 +8,10 @@
 #![allow(non_snake_case)]
 
 use fmu_export::{
-    Causality, Log, Model, ModelError, OutputDerivatives, StateError, Tolerance, VariableInfo,
+    Causality, DirectionalDerivatives, Interface, Log, Model, ModelError, ModelExchange,
+    OutputDerivatives, StateError, Tolerance, VariableInfo,
 };
-use muscle_unit::{StepError, Unit};
+use muscle_unit::{Known, StepError, Unit, Unknown};
 
 include!(concat!(env!("OUT_DIR"), "/model_info.rs"));
 include!(concat!(env!("OUT_DIR"), "/muscles.rs"));
@@ -90,6 +91,12 @@ impl Model for MuscleSet {
         }
     }
 
+    fn set_interface(&mut self, interface: Interface) {
+        for u in &mut self.muscles {
+            u.me = interface == Interface::ModelExchange;
+        }
+    }
+
     fn exit_initialization(&mut self, log: &Log) -> Result<(), ModelError> {
         for (u, name) in self.muscles.iter_mut().zip(MUSCLE_NAMES) {
             u.initialize().map_err(|e| {
@@ -139,6 +146,46 @@ impl OutputDerivatives for MuscleSet {
             TENDON_FORCE => Ok(u.tendon_force_rate()),
             MUSCLE_ACTIVATION => Ok(u.activation_rate_now()),
             _ => Err("not an output".into()),
+        }
+    }
+}
+
+/// Model Exchange: muscle i's states (LM, a) are x[2 i], x[2 i + 1] (the table order).
+impl ModelExchange for MuscleSet {
+    fn get_continuous_states(&self, x: &mut [f64]) {
+        for (u, x) in self.muscles.iter().zip(x.chunks_exact_mut(2)) {
+            x.copy_from_slice(&u.continuous_states());
+        }
+    }
+    fn check_continuous_states(&self, x: &[f64]) -> Result<(), (usize, String)> {
+        for (i, (u, x)) in self.muscles.iter().zip(x.chunks_exact(2)).enumerate() {
+            u.check_continuous_states(&[x[0], x[1]])
+                .map_err(|(j, r)| (2 * i + j, r))?;
+        }
+        Ok(())
+    }
+    fn set_continuous_states(&mut self, x: &[f64]) {
+        for (u, x) in self.muscles.iter_mut().zip(x.chunks_exact(2)) {
+            u.set_continuous_states(&[x[0], x[1]]);
+        }
+    }
+    fn get_nominals(&self, x: &mut [f64]) {
+        for (u, x) in self.muscles.iter().zip(x.chunks_exact_mut(2)) {
+            x.copy_from_slice(&u.nominals());
+        }
+    }
+}
+
+/// Each muscle depends on its own inputs and states only.
+impl DirectionalDerivatives for MuscleSet {
+    fn partial_derivative(&self, unknown: u32, known: u32) -> Result<f64, String> {
+        let (Some((i, u)), Some((j, k))) = (muscle_of(unknown), muscle_of(known)) else {
+            return Err("not a variable of a muscle".into());
+        };
+        match (Unknown::from_hill_vr(u), Known::from_hill_vr(k)) {
+            (Some(u), Some(k)) if i == j => Ok(self.muscles[i].partial(u, k)),
+            (Some(_), Some(_)) => Ok(0.0),
+            _ => Err("no partial derivative for this pair".into()),
         }
     }
 }
