@@ -499,3 +499,196 @@ def sine_excitation_steps(p: Params, h: float = 1e-3, t_stop: float = 1.0,
     for t0, level in steps:
         u[k * h >= t0 - h * 1e-6] = level
     return Schedule(s.times, s.L, s.Ldot, s.a, u=u, init_u=float(u[0]))
+
+
+# --- Model Exchange right-hand side and its partial derivatives ------------------------
+#
+# Written by hand from the laws of docs/model.md section 1 (not from the FMU, not by
+# differencing): the Model Exchange view of the model has the states
+# x = (muscleLength LM, activationState aS) and the inputs totalLength L,
+# totalLengthRate Ldot, activation a_in and excitation u.
+#
+#   elastic (tendon_model 1): dLM/dt = f1(LM, L, a)  (3.38), a = a_in (activation
+#       dynamics none) or aS (firstOrder); LT = L - LM; FT = FT(LT) (4.6).
+#   rigid (tendon_model 2):   dLM/dt = Ldot (the fibre moves with the path); LT = L - LM;
+#       FT = max(0, FPE(LM) + tau(Ldot, LM, a)), tau = (beta tau0 + alpha v)/(beta - v).
+#   activation state:         daS/dt = (u - aS)/tau(aS, u) (firstOrder), 0 (none).
+#
+# The partials hold where the laws are smooth (not at the kinks LT = LTs, LM = LMopt,
+# u = aS, nor where the FMU regularises); the tests pick states away from them.
+
+ME_STATES = ("muscleLength", "activationState")
+ME_DERIVATIVES = ("muscleVelocity", "activationRate")
+ME_INPUTS = ("totalLength", "totalLengthRate", "activation", "excitation")
+ME_UNKNOWNS = ("tendonForce", "muscleLength", "tendonLength", "muscleActivation",
+               "muscleVelocity", "activationRate")
+ME_KNOWNS = ("totalLength", "totalLengthRate", "activation", "excitation", "muscleLength",
+             "activationState")
+CS_UNKNOWNS = ("tendonForce", "muscleLength", "tendonLength", "muscleActivation")
+CS_KNOWNS = ME_INPUTS
+
+
+def tendon_stiffness(m: "Muscle", LT: float) -> float:
+    """dFT/dLT of (4.6): F0 JT / ((e^JT - 1)(LT0 - LTs)) exp(JT (LT - LTs)/(LT0 - LTs));
+    0 below the slack length."""
+    p = m.p
+    if LT < p.LTs:
+        return 0.0
+    d = m.LT0 - p.LTs
+    return p.F0 / math.expm1(p.JT) * p.JT / d * math.exp(p.JT * (LT - p.LTs) / d)
+
+
+def passive_stiffness(m: "Muscle", LM: float) -> float:
+    """dFPE/dLM of (4.9): with lambda = LM/LMopt, s = lambda^2 - 1,
+    FPE = 2 C1/LMopt lambda s e^(C2 s^2), so
+    dFPE/dLM = 2 C1/LMopt^2 e^(C2 s^2) (s + 2 lambda^2 + 4 C2 lambda^2 s^2)."""
+    p = m.p
+    lam = LM / p.LMopt
+    if lam < 1.0:
+        return 0.0
+    s = lam * lam - 1.0
+    return 2.0 * p.C1 / p.LMopt ** 2 * math.exp(p.C2 * s * s) * (
+        s + 2.0 * lam * lam + 4.0 * p.C2 * lam * lam * s * s)
+
+
+def force_length_slope(m: "Muscle", LM: float) -> float:
+    """dfL/dLM of (3.7): -(LM - mu)/sigma^2 fL."""
+    p = m.p
+    return -(LM - p.mu) / p.sigma ** 2 * m.fL(LM)
+
+
+def velocity_partials(m: "Muscle", LM: float, L: float, a: float) -> Dict[str, float]:
+    """Partials of f1 = dLM/dt = beta (tau - tau0)/(tau + alpha) (3.38) with
+    tau = FT(L - LM) - FPE(LM), tau0 = F0 fL(LM) a:
+    df1/dtau = beta (alpha + tau0)/(tau + alpha)^2, df1/dtau0 = -beta/(tau + alpha),
+    dtau/dLM = -FT' - FPE', dtau/dL = FT', dtau0/dLM = F0 a fL', dtau0/da = F0 fL."""
+    p = m.p
+    FT = m.tendon_force(L - LM)
+    tau = FT - m.passive_force(LM)
+    tau0 = p.F0 * m.fL(LM) * a
+    den = tau + m.alpha
+    if den < 0.1 * m.alpha:
+        raise SingularRegion(f"tau + alpha = {den:g} N: the FMU regularises here")
+    d_tau = m.beta * (m.alpha + tau0) / den ** 2
+    d_tau0 = -m.beta / den
+    kT = tendon_stiffness(m, L - LM)
+    kP = passive_stiffness(m, LM)
+    return dict(LM=d_tau * (-kT - kP) + d_tau0 * p.F0 * a * force_length_slope(m, LM),
+                L=d_tau * kT, a=d_tau0 * p.F0 * m.fL(LM))
+
+
+def rigid_force(m: "Muscle", LM: float, v: float, a: float) -> float:
+    """The rigid fibre's force FT = max(0, FPE + tau), tau = (beta tau0 + alpha v)/(beta - v)
+    at fibre length LM (docs/model.md section 1, rigid mode), v <= 0.9 beta."""
+    p = m.p
+    if v >= 0.9 * m.beta:
+        raise SingularRegion(f"rigid mode: v = {v:g} near the pole beta = {m.beta:g}")
+    tau0 = p.F0 * m.fL(LM) * a
+    tau = (m.beta * tau0 + m.alpha * v) / (m.beta - v)
+    return max(0.0, m.passive_force(LM) + tau)
+
+
+def rigid_force_partials(m: "Muscle", LM: float, v: float, a: float) -> Dict[str, float]:
+    """Partials of the rigid fibre's force where FPE + tau > 0:
+    dFT/dLM = FPE' + beta/(beta - v) F0 a fL', dFT/dv = beta (alpha + tau0)/(beta - v)^2,
+    dFT/da = beta F0 fL/(beta - v)."""
+    p = m.p
+    if rigid_force(m, LM, v, a) <= 0.0:
+        raise SingularRegion("rigid force clipped at 0: no derivative")
+    tau0 = p.F0 * m.fL(LM) * a
+    q = m.beta / (m.beta - v)
+    return dict(LM=passive_stiffness(m, LM) + q * p.F0 * a * force_length_slope(m, LM),
+                v=m.beta * (m.alpha + tau0) / (m.beta - v) ** 2,
+                a=q * p.F0 * m.fL(LM))
+
+
+def activation_rate_partials(m: "Muscle", a: float, u: float) -> Dict[str, float]:
+    """Partials of g = (u - a)/tau(a, u) (Thelen): activating (u > a),
+    tau = tau_act (0.5 + 1.5 a): dg/da = -(tau + 1.5 tau_act (u - a))/tau^2, dg/du = 1/tau;
+    deactivating (u < a), g = (u - a)(0.5 + 1.5 a)/tau_deact:
+    dg/da = (1.5 (u - a) - (0.5 + 1.5 a))/tau_deact, dg/du = (0.5 + 1.5 a)/tau_deact."""
+    p = m.p
+    if u > a:
+        tau = p.tau_act * (0.5 + 1.5 * a)
+        return dict(a=-(tau + 1.5 * p.tau_act * (u - a)) / tau ** 2, u=1.0 / tau)
+    if u < a:
+        c = 0.5 + 1.5 * a
+        return dict(a=(1.5 * (u - a) - c) / p.tau_deact, u=c / p.tau_deact)
+    raise SingularRegion("u = a: the activation law switches its time constant here")
+
+
+def me_values(m: "Muscle", x: Sequence[float], inputs: Dict[str, float], tendon_model: int,
+              activation_dynamics: int) -> Dict[str, float]:
+    """The Model Exchange unknowns (ME_UNKNOWNS) at states x = (LM, aS) and the inputs."""
+    LM, aS = float(x[0]), float(x[1])
+    L, Ldot = inputs["totalLength"], inputs["totalLengthRate"]
+    first = activation_dynamics == ACTIVATION_FIRST_ORDER
+    a = aS if first else inputs["activation"]
+    out = dict(muscleLength=LM, tendonLength=L - LM, muscleActivation=a,
+               activationRate=m.activation_rate(aS, inputs["excitation"]) if first else 0.0)
+    if tendon_model == 1:
+        out["tendonForce"] = m.tendon_force(L - LM)
+        out["muscleVelocity"] = m.velocity(LM, L, a)
+    else:
+        out["tendonForce"] = rigid_force(m, LM, Ldot, a)
+        out["muscleVelocity"] = Ldot
+    return out
+
+
+def me_jacobian(m: "Muscle", x: Sequence[float], inputs: Dict[str, float], tendon_model: int,
+                activation_dynamics: int) -> np.ndarray:
+    """d(ME_UNKNOWNS)/d(ME_KNOWNS) (rows, columns) from the hand-derived partials."""
+    LM, aS = float(x[0]), float(x[1])
+    L, Ldot, u = inputs["totalLength"], inputs["totalLengthRate"], inputs["excitation"]
+    first = activation_dynamics == ACTIVATION_FIRST_ORDER
+    a = aS if first else inputs["activation"]
+    a_col = "activationState" if first else "activation"
+    J = {(r, c): 0.0 for r in ME_UNKNOWNS for c in ME_KNOWNS}
+    J["muscleLength", "muscleLength"] = 1.0
+    J["tendonLength", "totalLength"] = 1.0
+    J["tendonLength", "muscleLength"] = -1.0
+    J["muscleActivation", a_col] = 1.0
+    if tendon_model == 1:
+        kT = tendon_stiffness(m, L - LM)
+        J["tendonForce", "totalLength"] = kT
+        J["tendonForce", "muscleLength"] = -kT
+        d = velocity_partials(m, LM, L, a)
+        J["muscleVelocity", "muscleLength"] = d["LM"]
+        J["muscleVelocity", "totalLength"] = d["L"]
+        J["muscleVelocity", a_col] = d["a"]
+    else:
+        d = rigid_force_partials(m, LM, Ldot, a)
+        J["tendonForce", "muscleLength"] = d["LM"]
+        J["tendonForce", "totalLengthRate"] = d["v"]
+        J["tendonForce", a_col] = d["a"]
+        J["muscleVelocity", "totalLengthRate"] = 1.0
+    if first:
+        g = activation_rate_partials(m, aS, u)
+        J["activationRate", "activationState"] = g["a"]
+        J["activationRate", "excitation"] = g["u"]
+    return np.array([[J[r, c] for c in ME_KNOWNS] for r in ME_UNKNOWNS])
+
+
+def cs_jacobian(m: "Muscle", LM: float, aS: float, inputs: Dict[str, float], tendon_model: int,
+                activation_dynamics: int, lt_rigid: Optional[float] = None) -> np.ndarray:
+    """d(CS_UNKNOWNS)/d(CS_KNOWNS) at the current state of a Co-Simulation instance:
+    elastic, the state LM is held (FT = FT(L - LM)); rigid, LM = L - LT_rigid follows L
+    (LT_rigid = LTs unless given), FT is the rigid fibre's force at v = Ldot."""
+    L, Ldot = inputs["totalLength"], inputs["totalLengthRate"]
+    first = activation_dynamics == ACTIVATION_FIRST_ORDER
+    a = aS if first else inputs["activation"]
+    J = {(r, c): 0.0 for r in CS_UNKNOWNS for c in CS_KNOWNS}
+    if not first:
+        J["muscleActivation", "activation"] = 1.0
+    if tendon_model == 1:
+        J["tendonForce", "totalLength"] = tendon_stiffness(m, L - LM)
+        J["tendonLength", "totalLength"] = 1.0
+    else:
+        lt = m.p.LTs if lt_rigid is None else lt_rigid
+        d = rigid_force_partials(m, L - lt, Ldot, a)
+        J["tendonForce", "totalLength"] = d["LM"]
+        J["tendonForce", "totalLengthRate"] = d["v"]
+        if not first:
+            J["tendonForce", "activation"] = d["a"]
+        J["muscleLength", "totalLength"] = 1.0
+    return np.array([[J[r, c] for c in CS_KNOWNS] for r in CS_UNKNOWNS])
