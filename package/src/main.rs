@@ -6,6 +6,10 @@
 //! target/fmu/fmi3/<Id>.fmu   modelDescription.xml, binaries/x86_64-linux/<Id>.so, documentation/index.html
 //! ```
 //!
+//! With `--windows` every FMU also carries the Windows x86-64 DLL
+//! (`binaries/win64/<Id>.dll`, `binaries/x86_64-windows/<Id>.dll`), cross-built with
+//! Debian's Rust and MinGW-w64 (see [`windows`] and docs/windows.md).
+//!
 //! `target/fmu` is under the workspace root whatever `CARGO_TARGET_DIR` says
 //! (masters, scripts and tests rely on that path); the cdylibs are taken from
 //! cargo's real target directory. Every zip entry carries the same timestamp
@@ -18,6 +22,8 @@ use std::process::Command;
 
 use clap::Parser;
 use fmu_build::ModelTable;
+
+mod windows;
 
 /// One FMU to package. A partner model (limb, load) is one more entry.
 struct ModelSpec {
@@ -69,6 +75,11 @@ struct Args {
     /// Model identifier of the `--muscles` FMU (default: from the file name).
     #[arg(long, value_name = "ID", requires = "muscles")]
     name: Option<String>,
+    /// Also cross-build the Windows x86-64 DLLs (x86_64-pc-windows-gnu, in
+    /// target/windows) and add them to every FMU (binaries/win64, binaries/x86_64-windows).
+    /// Needs the Debian packages rustc-web, cargo-web, rust-web-src, gcc-mingw-w64-x86-64.
+    #[arg(long)]
+    windows: bool,
 }
 
 /// The muscle-set FMU built by default: OpenSim's Gait10dof18musc (data/opensim/).
@@ -89,8 +100,17 @@ fn identifier(stem: &str) -> String {
     id
 }
 
+/// A built muscle set: its table, the Linux library (and its path), the Windows DLL.
+struct BuiltSet {
+    table: ModelTable,
+    lib: Vec<u8>,
+    lib_path: PathBuf,
+    dll: Option<Vec<u8>>,
+}
+
 /// Builds the muscle-set cdylib for `file` as model `id` (the set is compiled in:
-/// its muscle count and variable table) and returns it with the set's table.
+/// its muscle count and variable table), and its Windows DLL with `win`, and returns
+/// them with the set's table.
 fn build_set(
     debug: bool,
     no_build: bool,
@@ -98,7 +118,8 @@ fn build_set(
     lib_dir: &Path,
     file: &Path,
     id: &str,
-) -> Result<(ModelTable, Vec<u8>, PathBuf)> {
+    win: Option<&windows::Tools>,
+) -> Result<BuiltSet> {
     // The model crate's build script reads the file from its own folder: absolute.
     let file = &std::fs::canonicalize(file).map_err(|e| format!("{}: {e}", file.display()))?;
     let set = muscle_set::read_file(file).map_err(|e| e.to_string())?;
@@ -134,7 +155,27 @@ fn build_set(
     }
     let lib_path = lib_dir.join("libMuscleSet.so");
     let lib = std::fs::read(&lib_path).map_err(|e| format!("{}: {e}", lib_path.display()))?;
-    Ok((table, lib, lib_path))
+    // The set is compiled into the library: its DLL is built (and read) right here,
+    // before the next set's build overwrites MuscleSet.dll.
+    let dll = match win {
+        Some(tools) => {
+            let env = [
+                ("HILLMUSCLE_MUSCLES", file.as_os_str()),
+                ("HILLMUSCLE_MUSCLE_SET_ID", std::ffi::OsStr::new(id)),
+            ];
+            if !no_build {
+                tools.build(root, debug, &["muscle-set-fmu"], &env)?;
+            }
+            Some(tools.dll(root, debug, "MuscleSet", id)?)
+        }
+        None => None,
+    };
+    Ok(BuiltSet {
+        table,
+        lib,
+        lib_path,
+        dll,
+    })
 }
 
 type Result<T> = std::result::Result<T, String>;
@@ -265,6 +306,8 @@ fn zip_time(t: i64) -> zip::DateTime {
 struct Fmi {
     dir: &'static str,
     platform: &'static str,
+    /// The binaries folder of the Windows x86-64 DLL (`--windows`).
+    windows_platform: &'static str,
     xml: fn(&ModelTable) -> String,
     /// A function every FMU of this version exports (sanity check of the cdylib).
     probe: &'static str,
@@ -274,12 +317,14 @@ const FMI_VERSIONS: [Fmi; 2] = [
     Fmi {
         dir: "fmi2",
         platform: "linux64",
+        windows_platform: "win64",
         xml: ModelTable::fmi2_model_description,
         probe: "fmi2DoStep",
     },
     Fmi {
         dir: "fmi3",
         platform: "x86_64-linux",
+        windows_platform: "x86_64-windows",
         xml: ModelTable::fmi3_model_description,
         probe: "fmi3DoStep",
     },
@@ -330,15 +375,25 @@ fn run(args: Args) -> Result<()> {
     check_platform()?;
     let meta = metadata()?;
     let root = &meta.workspace_root;
+    let t = timestamp(root);
+    // Checked first, so a machine without the tools fails before the long build.
+    let win = if args.windows {
+        Some(windows::Tools::find(t)?)
+    } else {
+        None
+    };
     if !args.no_build {
         build(args.debug, root)?;
+        if let Some(tools) = &win {
+            let packages: Vec<&str> = MODELS.iter().map(|m| m.package).collect();
+            tools.build(root, args.debug, &packages, &[])?;
+        }
     }
     let lib_dir = args.lib_dir.clone().unwrap_or_else(|| {
         meta.target_directory
             .join(if args.debug { "debug" } else { "release" })
     });
     let out = args.out.clone().unwrap_or_else(|| root.join("target/fmu"));
-    let t = timestamp(root);
     let ztime = zip_time(t);
 
     for m in MODELS {
@@ -355,7 +410,14 @@ fn run(args: Args) -> Result<()> {
                 }
             )
         })?;
-        write_model(&table, &lib, &lib_path, &out, ztime)?;
+        let dll = match &win {
+            Some(tools) => {
+                let stem = m.cdylib.trim_start_matches("lib").trim_end_matches(".so");
+                Some(tools.dll(root, args.debug, stem, table.model_identifier())?)
+            }
+            None => None,
+        };
+        write_model(&table, &lib, &lib_path, dll.as_deref(), &out, ztime)?;
     }
 
     let mut sets = vec![(root.join(DEFAULT_SET.0), DEFAULT_SET.1.to_string())];
@@ -367,18 +429,34 @@ fn run(args: Args) -> Result<()> {
         sets.push((file.clone(), id));
     }
     for (file, id) in sets {
-        let (table, lib, lib_path) =
-            build_set(args.debug, args.no_build, root, &lib_dir, &file, &id)?;
-        write_model(&table, &lib, &lib_path, &out, ztime)?;
+        let set = build_set(
+            args.debug,
+            args.no_build,
+            root,
+            &lib_dir,
+            &file,
+            &id,
+            win.as_ref(),
+        )?;
+        write_model(
+            &set.table,
+            &set.lib,
+            &set.lib_path,
+            set.dll.as_deref(),
+            &out,
+            ztime,
+        )?;
     }
     Ok(())
 }
 
-/// Zips one model's FMI 2.0 and FMI 3.0 FMUs into `out/fmi{2,3}/<id>.fmu`.
+/// Zips one model's FMI 2.0 and FMI 3.0 FMUs into `out/fmi{2,3}/<id>.fmu`, with the
+/// Windows DLL `dll` beside the Linux library when given.
 fn write_model(
     table: &ModelTable,
     lib: &[u8],
     lib_path: &Path,
+    dll: Option<&[u8]>,
     out: &Path,
     ztime: zip::DateTime,
 ) -> Result<()> {
@@ -397,7 +475,7 @@ fn write_model(
                     fmi.probe
                 ));
             }
-            let entries = vec![
+            let mut entries = vec![
                 (
                     "modelDescription.xml".to_string(),
                     (fmi.xml)(table).into_bytes(),
@@ -408,12 +486,25 @@ fn write_model(
                     lib.to_vec(),
                     0o755,
                 ),
-                (
-                    "documentation/index.html".to_string(),
-                    html.clone().into_bytes(),
-                    0o644,
-                ),
             ];
+            if let Some(dll) = dll {
+                if !mentions(dll, fmi.probe) {
+                    return Err(format!(
+                        "the Windows DLL of {id} does not export {}",
+                        fmi.probe
+                    ));
+                }
+                entries.push((
+                    format!("binaries/{}/{id}.dll", fmi.windows_platform),
+                    dll.to_vec(),
+                    0o755,
+                ));
+            }
+            entries.push((
+                "documentation/index.html".to_string(),
+                html.clone().into_bytes(),
+                0o644,
+            ));
             let path = out.join(fmi.dir).join(format!("{id}.fmu"));
             write_fmu(&path, &entries, ztime)?;
             println!("{}", path.display());

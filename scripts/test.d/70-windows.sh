@@ -1,0 +1,178 @@
+#!/usr/bin/env bash
+# Windows binaries of the FMUs, tested under wine (docs/windows.md).
+#
+# 1. Installs its Debian packages (Rust 1.96 with its std sources, MinGW-w64, wine) and
+#    builds the FMUs with `cargo run --release -p package -- --windows`.
+# 2. Every FMU's DLL (HillMuscle, Limb, HangingLoad, Gait10dof18musc; FMI 2 win64 and
+#    FMI 3 x86_64-windows) exports every fmi2*/fmi3* function its Linux .so exports.
+# 3. scripts/windows/driver.c, built for Linux (gcc) and Windows (MinGW-w64), runs the
+#    isometric twitch (LTs = 0.0615 m, L = 0.1845 m, activation 1 from 0.1 s to 0.13 s,
+#    300 steps of 1 ms) through FMI 2 CS and FMI 3 CS of HillMuscle, and a twitch of one
+#    muscle of Gait10dof18musc (all 18 tendon forces printed); the Windows build under
+#    wine, loading the DLL out of the FMU, must print exactly what the Linux build prints
+#    with the .so (%.17g: the same doubles).
+# About 2 minutes from a clean target/windows on 2 cores (the Rust std and the crates
+# are compiled for Windows once), under 30 s when cached.
+set -euo pipefail
+cd "$(dirname "$0")/../.."
+root=$(pwd)
+start=$SECONDS
+fail() {
+  echo "70-windows: FAIL: $*" >&2
+  exit 1
+}
+elapsed() { echo "70-windows: $1 ($((SECONDS - start)) s so far)"; }
+
+packages=(rustc-web cargo-web rust-web-src gcc-mingw-w64-x86-64 wine64 wine)
+installed() { dpkg-query -W -f='${Status}' "$1" 2>/dev/null | grep -q 'install ok installed'; }
+need=()
+for pkg in "${packages[@]}"; do
+  installed "$pkg" || need+=("$pkg")
+done
+if [ ${#need[@]} -gt 0 ]; then
+  if command -v apt-get >/dev/null 2>&1 && [ "$(id -u)" = 0 ]; then
+    apt-get update -qq || true
+    DEBIAN_FRONTEND=noninteractive apt-get -o DPkg::Lock::Timeout=600 install -y -qq "${need[@]}" \
+      >target/windows-apt.log 2>&1 || {
+      tail -20 target/windows-apt.log >&2
+      fail "apt-get could not install ${need[*]} (see target/windows-apt.log)"
+    }
+  else
+    fail "missing Debian packages ${need[*]}; install them as root: apt-get install ${packages[*]}"
+  fi
+fi
+elapsed "packages: ${packages[*]}"
+
+# 1. The FMUs with their Windows DLLs.
+pkg_start=$SECONDS
+cargo run --release -p package -- --windows >target/windows-package.log 2>&1 || {
+  tail -40 target/windows-package.log >&2
+  fail "cargo run --release -p package -- --windows (log: target/windows-package.log)"
+}
+elapsed "package --windows took $((SECONDS - pkg_start)) s"
+
+work=target/windows/test
+rm -rf "$work"
+mkdir -p "$work/bin"
+cflags=(-O2 -std=c99 -Wall -Wextra -Werror)
+cc "${cflags[@]}" -o "$work/bin/driver" scripts/windows/driver.c -ldl
+x86_64-w64-mingw32-gcc "${cflags[@]}" -o "$work/bin/driver.exe" scripts/windows/driver.c
+# Test-only: wine 8 has no bcryptprimitives.dll (Rust's std imports ProcessPrng from it).
+# Beside driver.exe, the loader finds it when the FMU's DLL is loaded; never in an FMU.
+x86_64-w64-mingw32-gcc "${cflags[@]}" -shared -o "$work/bin/bcryptprimitives.dll" \
+  scripts/windows/bcryptprimitives.c -ladvapi32
+
+# Extract FMU $1 into directory $2.
+extract() {
+  python3 -c 'import sys, zipfile; zipfile.ZipFile(sys.argv[1]).extractall(sys.argv[2])' "$1" "$2"
+}
+# md XML QUERY...: the instantiation token ("token"), the value reference of a variable
+# ("vr NAME"), or the name prefix of the first muscle of a set ("first-muscle").
+md() {
+  python3 - "$@" <<'PY'
+import sys
+import xml.etree.ElementTree as ET
+root = ET.parse(sys.argv[1]).getroot()
+query = sys.argv[2]
+names = {v.get("name"): v.get("valueReference")
+         for v in root.find("ModelVariables") if v.get("name")}
+if query == "token":
+    print(root.get("guid") or root.get("instantiationToken"))
+elif query == "vr":
+    print(",".join(names[n] for n in sys.argv[3:]))
+elif query == "muscles":
+    print(" ".join(n[: -len(".tendonForce")] for n in names if n.endswith(".tendonForce")))
+PY
+}
+
+# 2. Export tables: every fmi2*/fmi3* function of the .so is exported by the DLL.
+missing_total=0
+for fmi in 2 3; do
+  if [ "$fmi" = 2 ]; then lin=linux64 win=win64; else lin=x86_64-linux win=x86_64-windows; fi
+  for id in HillMuscle Limb HangingLoad Gait10dof18musc; do
+    dir="$work/$id-fmi$fmi"
+    extract "target/fmu/fmi$fmi/$id.fmu" "$dir"
+    so="$dir/binaries/$lin/$id.so"
+    dll="$dir/binaries/$win/$id.dll"
+    [ -f "$dll" ] || fail "$id.fmu (FMI $fmi) has no binaries/$win/$id.dll"
+    nm -D --defined-only "$so" | awk '{print $NF}' | grep -E '^fmi[23]' | sort -u >"$dir/so-exports.txt"
+    x86_64-w64-mingw32-objdump -p "$dll" |
+      awk '/^\[Ordinal\/Name Pointer\] Table/ {f = 1; next}
+           f && /^[[:space:]]*\[ *[0-9]+\]/ {print $NF; next}
+           f {f = 0}' | sort -u >"$dir/dll-exports.txt"
+    missing=$(comm -23 "$dir/so-exports.txt" "$dir/dll-exports.txt")
+    n_so=$(wc -l <"$dir/so-exports.txt")
+    n_dll=$(wc -l <"$dir/dll-exports.txt")
+    if [ -n "$missing" ]; then
+      echo "70-windows: $id FMI $fmi: the DLL lacks $(echo "$missing" | wc -l) of the .so's $n_so fmi* exports:" >&2
+      echo "$missing" | sed 's/^/  /' >&2
+      missing_total=$((missing_total + 1))
+    else
+      echo "70-windows: $id FMI $fmi: exports ok (.so $n_so fmi2*/fmi3*, DLL $n_dll exports," \
+        "$(stat -c %s "$dll") bytes)"
+    fi
+  done
+done
+[ "$missing_total" = 0 ] || fail "$missing_total DLL(s) miss exports of their .so (listed above)"
+
+# 3. The same runs on Linux (.so) and under wine (.dll).
+export WINEPREFIX=$root/target/windows/wineprefix WINEDEBUG=-all WINEDLLOVERRIDES="mscoree,mshtml="
+unset DISPLAY WAYLAND_DISPLAY
+if command -v wine >/dev/null 2>&1; then wine=wine; else wine=/usr/lib/wine/wine64; fi
+if [ ! -f "$WINEPREFIX/system.reg" ]; then
+  timeout 120 "$wine" wineboot --init >target/windows-wineboot.log 2>&1 || {
+    cat target/windows-wineboot.log >&2
+    fail "wineboot --init (WINEPREFIX=$WINEPREFIX)"
+  }
+  elapsed "wine prefix created"
+fi
+
+# compare NAME FMI ID DRIVER-ARGS...: run both builds on FMU ID (FMI version FMI).
+compare() {
+  local name=$1 fmi=$2 id=$3
+  shift 3
+  local dir="$work/$id-fmi$fmi" lin win
+  if [ "$fmi" = 2 ]; then lin=linux64 win=win64; else lin=x86_64-linux win=x86_64-windows; fi
+  local token
+  token=$(md "$dir/modelDescription.xml" token)
+  "$work/bin/driver" "$fmi" "$dir/binaries/$lin/$id.so" "$token" "$@" \
+    >"$work/$name.linux.txt" 2>"$work/$name.linux.err" || {
+    cat "$work/$name.linux.err" >&2
+    fail "$name: the Linux driver failed"
+  }
+  # Windows path of the DLL inside the extracted FMU (wine maps / to Z:).
+  local wdll="Z:${root//\//\\}\\${dir//\//\\}\\binaries\\$win\\$id.dll"
+  timeout 120 "$wine" "$work/bin/driver.exe" "$fmi" "$wdll" "$token" "$@" \
+    >"$work/$name.wine.txt" 2>"$work/$name.wine.err" || {
+    cat "$work/$name.wine.err" >&2
+    fail "$name: the Windows driver under wine failed"
+  }
+  if cmp -s "$work/$name.linux.txt" "$work/$name.wine.txt"; then
+    echo "70-windows: $name: wine (DLL) = Linux (.so), $(wc -l <"$work/$name.linux.txt") rows" \
+      "x $(awk '{print NF; exit}' "$work/$name.linux.txt") columns, identical to the last digit"
+  else
+    diff "$work/$name.linux.txt" "$work/$name.wine.txt" | head -20 >&2
+    fail "$name: the wine output differs from the Linux output ($work/$name.{linux,wine}.txt)"
+  fi
+}
+
+# HillMuscle, isometric twitch: h = 1 ms, 300 steps, activation 1 in steps 100..129;
+# tendonSlackLength = 0.0615, totalLength = 0.1845; outputs tendonForce, muscleLength.
+for fmi in 2 3; do
+  xml="$work/HillMuscle-fmi$fmi/modelDescription.xml"
+  compare "HillMuscle-fmi$fmi-twitch" "$fmi" HillMuscle 1e-3 300 100 130 \
+    "$(md "$xml" vr activation)" "$(md "$xml" vr tendonForce muscleLength)" \
+    "$(md "$xml" vr tendonSlackLength)=0.0615" "$(md "$xml" vr totalLength)=0.1845"
+done
+# Gait10dof18musc: its first muscle twitches (start values otherwise); outputs every
+# muscle's tendon force, then the driven muscle's muscle length.
+for fmi in 2 3; do
+  xml="$work/Gait10dof18musc-fmi$fmi/modelDescription.xml"
+  read -r -a muscles <<<"$(md "$xml" muscles)"
+  [ ${#muscles[@]} -gt 0 ] || fail "Gait10dof18musc FMI $fmi: no <muscle>.tendonForce found"
+  m=${muscles[0]}
+  forces=$(md "$xml" vr "${muscles[@]/%/.tendonForce}")
+  compare "Gait10dof18musc-fmi$fmi-$m" "$fmi" Gait10dof18musc 1e-3 200 50 80 \
+    "$(md "$xml" vr "$m.activation")" "$forces,$(md "$xml" vr "$m.muscleLength")"
+done
+elapsed "ok"

@@ -1,0 +1,220 @@
+/* A minimal FMI 2.0 / FMI 3.0 Co-Simulation driver in plain C, for the Windows test
+ * (scripts/test.d/70-windows.sh, docs/windows.md). The same file is compiled for Linux
+ * (gcc, dlopen) and for Windows (x86_64-w64-mingw32-gcc, LoadLibrary), so both builds
+ * of an FMU's library run the same call sequence and their outputs can be compared
+ * byte for byte.
+ *
+ *   driver FMI LIB TOKEN H N ON OFF VR_IN VR_OUT[,VR_OUT...] [VR=VALUE ...]
+ *
+ * FMI 2 or 3; LIB the FMU's shared library; TOKEN its guid / instantiationToken.
+ * Each VR=VALUE sets a Float64 (Real) variable after instantiation. Then N steps of
+ * H seconds from t = 0 (tolerance not set: the FMU's default); before step i the input
+ * VR_IN is set to 1 if ON <= i < OFF, else 0 (a pulse; e.g. the isometric twitch,
+ * activation 1 from 0.1 s to 0.13 s, is H = 1e-3, ON = 100, OFF = 130). After
+ * initialisation and after every step it prints t and the outputs VR_OUT, each %.17g
+ * (enough digits to identify the double exactly). Exits 1 on any failed call.
+ *
+ * The FMI types are declared here from the standards' C headers (only what is called).
+ */
+#ifdef _WIN32
+#define __USE_MINGW_ANSI_STDIO 1 /* C99 printf, not msvcrt's */
+#include <fcntl.h>
+#include <io.h>
+#include <windows.h>
+#else
+#include <dlfcn.h>
+#endif
+#include <stdarg.h>
+#include <stdbool.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+static void *lib;
+
+static void *load(const char *path) {
+#ifdef _WIN32
+    return (void *)LoadLibraryA(path);
+#else
+    return dlopen(path, RTLD_NOW | RTLD_LOCAL);
+#endif
+}
+
+static void *sym(const char *name) {
+#ifdef _WIN32
+    void *f = (void *)GetProcAddress((HMODULE)lib, name);
+#else
+    void *f = dlsym(lib, name);
+#endif
+    if (!f) {
+        fprintf(stderr, "driver: the library does not export %s\n", name);
+        exit(1);
+    }
+    return f;
+}
+
+static void check(int status, const char *call) {
+    if (status != 0) {
+        fprintf(stderr, "driver: %s returned status %d\n", call, status);
+        exit(1);
+    }
+}
+
+/* ---- FMI 2.0 ---- */
+typedef void (*fmi2Logger)(void *, const char *, int, const char *, const char *, ...);
+typedef struct {
+    fmi2Logger logger;
+    void *(*allocateMemory)(size_t, size_t);
+    void (*freeMemory)(void *);
+    void (*stepFinished)(void *, int);
+    void *componentEnvironment;
+} fmi2CallbackFunctions;
+
+static void logger2(void *env, const char *name, int status, const char *category,
+                 const char *message, ...) {
+    va_list ap;
+    (void)env;
+    fprintf(stderr, "[%s] %d %s: ", name, status, category);
+    va_start(ap, message);
+    vfprintf(stderr, message, ap);
+    va_end(ap);
+    fputc('\n', stderr);
+}
+
+/* ---- FMI 3.0 ---- */
+static void logger3(void *env, int status, const char *category, const char *message) {
+    (void)env;
+    fprintf(stderr, "[fmi3] %d %s: %s\n", status, category, message);
+}
+
+static int n_out;
+static unsigned out_vr[64];
+
+static void print_row(double t, const double *y) {
+    int k;
+    printf("%.17g", t);
+    for (k = 0; k < n_out; k++) printf(" %.17g", y[k]);
+    printf("\n");
+}
+
+int main(int argc, char **argv) {
+    int fmi, n, on, off, i, k, n_par;
+    double h, y[64], par_value[64];
+    unsigned vr_in, par_vr[64];
+    const char *token;
+    char *s;
+    if (argc < 10) {
+        fprintf(stderr,
+                "usage: driver FMI LIB TOKEN H N ON OFF VR_IN VR_OUT[,VR_OUT...] [VR=VALUE ...]\n");
+        return 2;
+    }
+    fmi = atoi(argv[1]);
+    token = argv[3];
+    h = strtod(argv[4], NULL);
+    n = atoi(argv[5]);
+    on = atoi(argv[6]);
+    off = atoi(argv[7]);
+    vr_in = (unsigned)strtoul(argv[8], NULL, 10);
+    for (s = argv[9]; *s && n_out < 64;) {
+        out_vr[n_out++] = (unsigned)strtoul(s, &s, 10);
+        if (*s == ',') s++;
+    }
+    n_par = 0;
+    for (k = 10; k < argc && n_par < 64; k++) {
+        char *eq = strchr(argv[k], '=');
+        if (!eq) {
+            fprintf(stderr, "driver: bad parameter %s (VR=VALUE)\n", argv[k]);
+            return 2;
+        }
+        par_vr[n_par] = (unsigned)strtoul(argv[k], NULL, 10);
+        par_value[n_par++] = strtod(eq + 1, NULL);
+    }
+#ifdef _WIN32
+    _setmode(_fileno(stdout), _O_BINARY); /* "\n", not "\r\n": the outputs compare byte for byte */
+#endif
+    lib = load(argv[2]);
+    if (!lib) {
+#ifdef _WIN32
+        fprintf(stderr, "driver: cannot load %s (error %lu)\n", argv[2], GetLastError());
+#else
+        fprintf(stderr, "driver: cannot load %s: %s\n", argv[2], dlerror());
+#endif
+        return 1;
+    }
+
+    if (fmi == 2) {
+        typedef void *(*Inst)(const char *, int, const char *, const char *,
+                              const fmi2CallbackFunctions *, int, int);
+        typedef int (*Setup)(void *, int, double, double, int, double);
+        typedef int (*Mode)(void *);
+        typedef int (*RealIO)(void *, const unsigned *, size_t, double *);
+        typedef int (*Step)(void *, double, double, int);
+        typedef void (*Free)(void *);
+        fmi2CallbackFunctions cb = {logger2, calloc, free, NULL, NULL};
+        Inst inst = (Inst)sym("fmi2Instantiate");
+        RealIO set = (RealIO)sym("fmi2SetReal"), get = (RealIO)sym("fmi2GetReal");
+        Step step = (Step)sym("fmi2DoStep");
+        void *c = inst("driver", 1 /* fmi2CoSimulation */, token, "file:///unused/resources",
+                       &cb, 0, 0);
+        if (!c) {
+            fprintf(stderr, "driver: fmi2Instantiate returned NULL\n");
+            return 1;
+        }
+        if (n_par) check(set(c, par_vr, (size_t)n_par, par_value), "fmi2SetReal (parameters)");
+        check(((Setup)sym("fmi2SetupExperiment"))(c, 0, 0.0, 0.0, 0, 0.0),
+              "fmi2SetupExperiment");
+        check(((Mode)sym("fmi2EnterInitializationMode"))(c), "fmi2EnterInitializationMode");
+        check(((Mode)sym("fmi2ExitInitializationMode"))(c), "fmi2ExitInitializationMode");
+        check(get(c, out_vr, (size_t)n_out, y), "fmi2GetReal");
+        print_row(0.0, y);
+        for (i = 0; i < n; i++) {
+            double a = (i >= on && i < off) ? 1.0 : 0.0;
+            check(set(c, &vr_in, 1, &a), "fmi2SetReal (input)");
+            check(step(c, i * h, h, 1), "fmi2DoStep");
+            check(get(c, out_vr, (size_t)n_out, y), "fmi2GetReal");
+            print_row((i + 1) * h, y);
+        }
+        check(((Mode)sym("fmi2Terminate"))(c), "fmi2Terminate");
+        ((Free)sym("fmi2FreeInstance"))(c);
+    } else if (fmi == 3) {
+        typedef void *(*Inst)(const char *, const char *, const char *, bool, bool, bool, bool,
+                              const unsigned *, size_t, void *,
+                              void (*)(void *, int, const char *, const char *), void *);
+        typedef int (*Enter)(void *, bool, double, double, bool, double);
+        typedef int (*Mode)(void *);
+        typedef int (*F64IO)(void *, const unsigned *, size_t, double *, size_t);
+        typedef int (*Step)(void *, double, double, bool, bool *, bool *, bool *, double *);
+        typedef void (*Free)(void *);
+        Inst inst = (Inst)sym("fmi3InstantiateCoSimulation");
+        F64IO set = (F64IO)sym("fmi3SetFloat64"), get = (F64IO)sym("fmi3GetFloat64");
+        Step step = (Step)sym("fmi3DoStep");
+        void *c = inst("driver", token, "/unused/resources/", false, false, false, false, NULL,
+                       0, NULL, logger3, NULL);
+        if (!c) {
+            fprintf(stderr, "driver: fmi3InstantiateCoSimulation returned NULL\n");
+            return 1;
+        }
+        if (n_par)
+            check(set(c, par_vr, (size_t)n_par, par_value, (size_t)n_par),
+                  "fmi3SetFloat64 (parameters)");
+        check(((Enter)sym("fmi3EnterInitializationMode"))(c, false, 0.0, 0.0, false, 0.0),
+              "fmi3EnterInitializationMode");
+        check(((Mode)sym("fmi3ExitInitializationMode"))(c), "fmi3ExitInitializationMode");
+        check(get(c, out_vr, (size_t)n_out, y, (size_t)n_out), "fmi3GetFloat64");
+        print_row(0.0, y);
+        for (i = 0; i < n; i++) {
+            double a = (i >= on && i < off) ? 1.0 : 0.0, last = 0.0;
+            bool event = false, terminate = false, early = false;
+            check(set(c, &vr_in, 1, &a, 1), "fmi3SetFloat64 (input)");
+            check(step(c, i * h, h, true, &event, &terminate, &early, &last), "fmi3DoStep");
+            check(get(c, out_vr, (size_t)n_out, y, (size_t)n_out), "fmi3GetFloat64");
+            print_row((i + 1) * h, y);
+        }
+        check(((Mode)sym("fmi3Terminate"))(c), "fmi3Terminate");
+        ((Free)sym("fmi3FreeInstance"))(c);
+    } else {
+        fprintf(stderr, "driver: FMI must be 2 or 3\n");
+        return 2;
+    }
+    return 0;
+}
