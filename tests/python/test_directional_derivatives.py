@@ -361,3 +361,40 @@ def test_reference_partials_against_reference_differences():
                         F[:, j] = (vals[0] - vals[1]) / (2 * h[k])
                     err = _rel(F, J, R.ME_UNKNOWNS, R.ME_KNOWNS, p).max()
                     assert err <= LIMIT_FD, (tendon, dynamics, x, inputs, J, F)
+
+
+def test_muscle_set_partials(fmu_path):
+    """Gait10dof18musc: each muscle's partials are HillMuscle's (analytic reference), and a
+    muscle's unknowns do not depend on another muscle's knowns."""
+    from conftest import FMU_DIR, _require
+    path = _require(FMU_DIR / ("fmi2" if "fmi2" in fmu_path else "fmi3") / "Gait10dof18musc.fmu")
+    hillme.require_me(path)
+    hillme.require_directional(path, "ModelExchange")
+    md = hillfmu.model_description(path)
+    by = {v.name: v for v in md.modelVariables}
+    names = dict(R.PARAM_NAMES, **R.ACTIVATION_PARAM_NAMES)
+    muscles = ("soleus_r", "vasti_l")
+    rng = np.random.default_rng(2)
+    with hillme.MEInstance(path, logging_on=True) as inst:
+        inst.initialize(dict(**{f"{m}.activationDynamics": 2 for m in muscles}), {})
+        x = inst.states()
+        order = [d.variable.derivative.name for d in md.derivatives]
+        states = {}
+        for m in muscles:
+            p = R.Params(**{attr: float(by[f"{m}.{n}"].start) for n, attr in names.items()})
+            xs, inputs = _random_state(p, rng, 1, 2)
+            states[m] = (p, xs, inputs)
+            for i, s in enumerate(R.ME_STATES):
+                x[order.index(f"{m}.{s}")] = xs[i]
+            inst.set(**{f"{m}.{k}": v for k, v in inputs.items()})
+        inst.set_states(x)
+        for m in muscles:
+            p, xs, inputs = states[m]
+            other = [o for o in muscles if o != m][0]
+            unknowns = [f"{m}.{u}" for u in R.ME_UNKNOWNS]
+            J = hillme.jacobian(inst, unknowns, [f"{m}.{k}" for k in R.ME_KNOWNS])
+            J_ref = R.me_jacobian(R.Muscle(p), xs, inputs, 1, 2)
+            err = _rel(J, J_ref, R.ME_UNKNOWNS, R.ME_KNOWNS, p).max()
+            assert err <= LIMIT_ANALYTIC, (m, err, J, J_ref)
+            cross = hillme.jacobian(inst, unknowns, [f"{other}.{k}" for k in R.ME_KNOWNS])
+            assert np.all(cross == 0.0), (m, other, cross)

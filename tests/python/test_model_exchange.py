@@ -727,3 +727,57 @@ def test_muscle_set_model_exchange_twitch(set_path, figures):
               f"{cFT:.3e} N = {cFT / c.p.F0:.2e} F0 (limit {lim_ft:.2e} N)")
         assert ref["tendonForce"].max() > 0.1 * c.p.F0, m  # the twitch produces force
         assert dFT <= lim_ft and cFT <= lim_ft and dLM <= CVODE_SAFETY * tol_lm, key
+
+
+def test_set_states_outside_continuous_time_mode(me_path):
+    """SetContinuousStates only in Continuous-Time Mode (docs/model-exchange.md)."""
+    p = cases.base_params(me_path)
+    with hillme.MEInstance(me_path, logging_on=True) as inst:
+        inst.messages.clear()
+        _expect_error(lambda: inst.set_states([p.LMopt, 0.2]), "in Instantiated")
+        _assert_logged(inst, "not allowed in Instantiated")
+        inst.enter_init()
+        inst.set(totalLength=p.LMopt + p.LTs)
+        inst.exit_init()
+        x0 = hillme.bits(inst.states())  # Event Mode after the initialisation
+        inst.messages.clear()
+        _expect_error(lambda: inst.set_states([p.LMopt, 0.2]), "in Event Mode")
+        _assert_logged(inst, "not allowed in Event Mode")
+        assert hillme.bits(inst.states()) == x0
+        inst.event_iteration()
+        inst.fmu.enterContinuousTimeMode()
+        inst.set_states([p.LMopt, 0.2])  # now allowed
+        assert list(inst.states()) == [p.LMopt, 0.2]
+
+
+@pytest.mark.parametrize("lm", [0.0, -0.01])
+def test_nonpositive_muscle_length_refused(me_path, lm):
+    with _running(me_path) as inst:
+        before = _snapshot(inst)
+        inst.messages.clear()
+        _expect_error(lambda: inst.set_states([lm, 0.3]), f"LM = {lm}")
+        _assert_logged(inst, "'muscleLength' (x[0])")
+        assert _snapshot(inst) == before
+
+
+def test_state_of_the_other_interface_refused(me_path):
+    """An FMU state restores only into an instance of the interface it was taken from."""
+    p = cases.base_params(me_path)
+    with _running(me_path) as me:
+        me_data = me.serialize(me.get_state())
+        me_before = _snapshot(me)
+        with hillfmu.Instance(me_path, logging_on=True) as cs:
+            cs.initialize({}, dict(totalLength=p.LMopt + p.LTs, activation=0.5))
+            cs.do_step(0.0, 0.01)
+            cs_data = cs.serialize(cs.get_state())
+            cs_before = hillme.bits(list(cs.outputs().values()))
+            for inst, foreign, before, snap in [
+                    (cs, me_data, cs_before, lambda: hillme.bits(list(cs.outputs().values()))),
+                    (me, cs_data, me_before, lambda: _snapshot(me))]:
+                inst.messages.clear()
+                with pytest.raises(FMICallException) as e:
+                    inst.set_state(inst.deserialize(foreign))
+                assert e.value.status == hillme.FMI_ERROR
+                text = _error_text(me) + _error_text(cs)  # FMI 2's logger proxy is shared
+                assert "ModelExchange" in text and "CoSimulation" in text, text
+                assert snap() == before
