@@ -270,13 +270,14 @@ fn null_pointers_and_refused_instantiation() {
             .any(|m| m.status == ERROR && m.message.contains("{not-the-guid}")),
         "no message for the wrong GUID: {msgs:?}"
     );
-    // Model Exchange is not offered.
-    let (inst, msgs) = Slave2::try_instantiate(fmu, "me", 0, &fmu.desc.guid, false);
-    assert!(inst.is_none(), "fmi2Instantiate accepted fmi2ModelExchange");
+    // Model Exchange (0) and Co-Simulation (1) are offered, nothing else.
+    let (inst, msgs) = Slave2::try_instantiate(fmu, "me", 2, &fmu.desc.guid, false);
+    assert!(inst.is_none(), "fmi2Instantiate accepted fmuType 2");
     assert!(
-        msgs.iter()
-            .any(|m| m.status == ERROR && m.message.contains("fmuType")),
-        "no message for fmuType ModelExchange: {msgs:?}"
+        msgs.iter().any(|m| m.status == ERROR
+            && m.message.contains("fmuType 2")
+            && m.message.contains("fmi2ModelExchange (0)")),
+        "no message for fmuType 2: {msgs:?}"
     );
     // Empty instance name.
     let (inst, msgs) = Slave2::try_instantiate(fmu, "", 1, &fmu.desc.guid, false);

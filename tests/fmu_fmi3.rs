@@ -272,28 +272,41 @@ fn null_pointers_and_refused_instantiation() {
         sink: sink.clone(),
     };
     let name = CString::new("me").unwrap();
-    let token = CString::new(fmu.desc.guid.clone()).unwrap();
-    // SAFETY: valid strings; the sink outlives the call.
-    let c = unsafe {
-        (api.instantiate_model_exchange.unwrap())(
-            name.as_ptr(),
-            token.as_ptr(),
-            std::ptr::null(),
-            false,
-            false,
-            log.as_env(),
-            Some(common::fmi3_log_callback()),
-        )
+    let instantiate = |token: &str| {
+        let token = CString::new(token).unwrap();
+        // SAFETY: valid strings; the sink outlives the call.
+        unsafe {
+            (api.instantiate_model_exchange.unwrap())(
+                name.as_ptr(),
+                token.as_ptr(),
+                std::ptr::null(),
+                false,
+                false,
+                log.as_env(),
+                Some(common::fmi3_log_callback()),
+            )
+        }
     };
+    // Model Exchange is offered, with the same token check as Co-Simulation.
+    let c = instantiate("{not-the-token}");
     assert!(
         c.is_null(),
-        "fmi3InstantiateModelExchange returned an instance"
+        "fmi3InstantiateModelExchange accepted a wrong token"
     );
     let msgs = sink.take();
     assert!(
-        msgs.iter().any(|m| m.status == ERROR),
+        msgs.iter()
+            .any(|m| m.status == ERROR && m.message.contains("{not-the-token}")),
         "no message from fmi3InstantiateModelExchange: {msgs:?}"
     );
+    let c = instantiate(&fmu.desc.guid);
+    assert!(
+        !c.is_null(),
+        "fmi3InstantiateModelExchange refused: {:?}",
+        sink.take()
+    );
+    // SAFETY: a live instance, freed once.
+    unsafe { (api.free_instance)(c) };
 }
 
 #[test]
