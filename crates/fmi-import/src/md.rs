@@ -45,11 +45,13 @@ pub struct Variable {
     pub start: Option<String>,
     /// Description.
     pub description: Option<String>,
-    /// Unit (FMI 2: on the `<Real>` element; FMI 3: on the variable).
+    /// Unit (FMI 2: on the `<Real>` element; FMI 3: on the variable), else the unit of
+    /// its `declaredType` (FMI 2 `<SimpleType><Real unit>`, FMI 3 `<Float64Type unit>`).
     pub unit: Option<String>,
     /// FMI 3 array variable (has `<Dimension>` children): not usable by name in the master.
     pub is_array: bool,
-    /// Display unit (FMI 2: on the `<Real>` element; FMI 3: on the variable or alias).
+    /// Display unit (FMI 2: on the `<Real>` element; FMI 3: on the variable or alias),
+    /// else its `declaredType`'s.
     pub display_unit: Option<String>,
     /// FMI 3 `<Alias>` children of this variable.
     pub aliases: Vec<Alias>,
@@ -200,8 +202,18 @@ struct Pending {
     aliases: Vec<Alias>,
 }
 
+/// (unit, displayUnit) of the float type definitions, by type name.
+type FloatTypes = std::collections::HashMap<String, (Option<String>, Option<String>)>;
+
+fn float_type(a: &[(String, String)]) -> (Option<String>, Option<String>) {
+    (
+        get(a, "unit").map(str::to_string),
+        get(a, "displayUnit").map(str::to_string),
+    )
+}
+
 impl Pending {
-    fn finish(self, version: FmiVersion) -> Result<Variable, String> {
+    fn finish(self, version: FmiVersion, types: &FloatTypes) -> Result<Variable, String> {
         let name = get(&self.attrs, "name")
             .ok_or("a variable without a name")?
             .to_string();
@@ -219,13 +231,18 @@ impl Pending {
             FmiVersion::Fmi3 => &self.attrs,
         };
         let start = get(typed, "start").map(str::to_string).or(self.start_child);
+        let declared = get(typed, "declaredType").and_then(|t| types.get(t));
         Ok(Variable {
             causality: causality(get(&self.attrs, "causality"), &name)?,
             variability: variability(get(&self.attrs, "variability"), var_type, &name)?,
             initial: get(&self.attrs, "initial").map(str::to_string),
             description: get(&self.attrs, "description").map(str::to_string),
-            unit: get(typed, "unit").map(str::to_string),
-            display_unit: get(typed, "displayUnit").map(str::to_string),
+            unit: get(typed, "unit")
+                .map(str::to_string)
+                .or_else(|| declared.and_then(|d| d.0.clone())),
+            display_unit: get(typed, "displayUnit")
+                .map(str::to_string)
+                .or_else(|| declared.and_then(|d| d.1.clone())),
             start,
             name,
             value_reference,
@@ -250,6 +267,8 @@ pub fn parse(xml: &str) -> Result<ModelDescription, String> {
     let mut variables = Vec::new();
     let mut stack: Vec<Vec<u8>> = Vec::new();
     let mut pending: Option<Pending> = None;
+    let mut float_types = FloatTypes::new();
+    let mut simple_type: Option<String> = None;
 
     loop {
         let event = reader
@@ -262,7 +281,7 @@ pub fn parse(xml: &str) -> Result<ModelDescription, String> {
                 let closed = stack.pop();
                 if stack.len() == 2 {
                     if let Some(p) = pending.take() {
-                        variables.push(p.finish(version)?);
+                        variables.push(p.finish(version, &float_types)?);
                     }
                 }
                 let _ = closed;
@@ -331,6 +350,21 @@ pub fn parse(xml: &str) -> Result<ModelDescription, String> {
                     step_size: float(&a, "stepSize")?,
                 };
             }
+            (2, b"Float64Type" | b"Float32Type")
+                if stack[1] == b"TypeDefinitions" && version == FmiVersion::Fmi3 =>
+            {
+                if let Some(n) = get(&a, "name") {
+                    float_types.insert(n.to_string(), float_type(&a));
+                }
+            }
+            (2, b"SimpleType") if stack[1] == b"TypeDefinitions" => {
+                simple_type = get(&a, "name").map(str::to_string);
+            }
+            (3, b"Real") if stack[1] == b"TypeDefinitions" && version == FmiVersion::Fmi2 => {
+                if let Some(n) = simple_type.take() {
+                    float_types.insert(n, float_type(&a));
+                }
+            }
             (2, tag) if stack[1] == b"ModelVariables" => match version {
                 FmiVersion::Fmi2 if tag == b"ScalarVariable" => {
                     pending = Some(Pending {
@@ -394,7 +428,7 @@ pub fn parse(xml: &str) -> Result<ModelDescription, String> {
         if empty {
             if depth == 2 {
                 if let Some(p) = pending.take() {
-                    variables.push(p.finish(version)?);
+                    variables.push(p.finish(version, &float_types)?);
                 }
             }
         } else {
@@ -475,6 +509,46 @@ mod tests {
         assert_eq!(md.variable("n").unwrap().var_type, VarType::Int32);
         assert_eq!(md.variable("e").unwrap().var_type, VarType::Enumeration);
         assert_eq!(md.variable("b").unwrap().variability, Variability::Discrete);
+    }
+
+    #[test]
+    fn units_of_declared_types() {
+        // As fmu-build writes them: the unit on the type definition, not the variable.
+        let fmi2 = r#"<fmiModelDescription fmiVersion="2.0" modelName="M" guid="{g}">
+  <CoSimulation modelIdentifier="M"/>
+  <TypeDefinitions>
+    <SimpleType name="m, nominal 0.1"><Real unit="m" displayUnit="mm" nominal="0.1"/></SimpleType>
+    <SimpleType name="T"><Enumeration><Item name="a" value="1"/></Enumeration></SimpleType>
+  </TypeDefinitions>
+  <ModelVariables>
+    <ScalarVariable name="x" valueReference="1" causality="output"><Real declaredType="m, nominal 0.1"/></ScalarVariable>
+    <ScalarVariable name="y" valueReference="2" causality="output"><Real declaredType="m, nominal 0.1" unit="km"/></ScalarVariable>
+    <ScalarVariable name="e" valueReference="3" causality="parameter" variability="fixed"><Enumeration declaredType="T" start="1"/></ScalarVariable>
+  </ModelVariables>
+</fmiModelDescription>"#;
+        let fmi3 = r#"<fmiModelDescription fmiVersion="3.0" modelName="M" instantiationToken="{t}">
+  <CoSimulation modelIdentifier="M"/>
+  <TypeDefinitions>
+    <Float64Type name="m, nominal 0.1" unit="m" displayUnit="mm" nominal="0.1"/>
+    <EnumerationType name="T"><Item name="a" value="1"/></EnumerationType>
+  </TypeDefinitions>
+  <ModelVariables>
+    <Float64 name="x" valueReference="1" causality="output" declaredType="m, nominal 0.1"/>
+    <Float64 name="y" valueReference="2" causality="output" declaredType="m, nominal 0.1" unit="km"/>
+    <Enumeration name="e" valueReference="3" causality="parameter" variability="fixed" declaredType="T" start="1"/>
+  </ModelVariables>
+</fmiModelDescription>"#;
+        for xml in [fmi2, fmi3] {
+            let md = parse(xml).unwrap();
+            let x = md.variable("x").unwrap();
+            assert_eq!(
+                (x.unit.as_deref(), x.display_unit.as_deref()),
+                (Some("m"), Some("mm"))
+            );
+            // the variable's own unit wins
+            assert_eq!(md.variable("y").unwrap().unit.as_deref(), Some("km"));
+            assert_eq!(md.variable("e").unwrap().unit, None);
+        }
     }
 
     #[test]
