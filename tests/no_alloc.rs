@@ -85,3 +85,61 @@ fn do_step_and_get_set_allocate_nothing() {
         );
     }
 }
+
+/// Model Exchange: what an importer's integrator calls per right-hand side (set the
+/// time, the states and the inputs, read the derivatives and outputs, one directional
+/// derivative) allocates nothing either. Explicit Euler at 0.1 ms over 0.1 s.
+fn run_me(tendon_model: i64, activation_dynamics: i64) -> (u64, f64) {
+    let mut m = Direct::<Muscle>::new_model_exchange();
+    let l0 = m.get_f64(vr::TOTAL_LENGTH);
+    m.set_int(vr::TENDON_MODEL, tendon_model).expect("set");
+    m.set_int(vr::ACTIVATION_DYNAMICS, activation_dynamics)
+        .expect("set");
+    m.exit_initialization().expect("initialisation");
+    m.enter_continuous_time_mode()
+        .expect("continuous-time mode");
+    let (h, w) = (1e-4, 2.0 * std::f64::consts::PI);
+    let (mut x, mut dx, mut jac) = ([0.0; 2], [0.0; 2], [0.0; 2]);
+    m.get_continuous_states(&mut x).expect("states");
+    let mut checksum = 0.0;
+    let before = ALLOCATIONS.load(Ordering::Relaxed);
+    MEASURING.with(|m| m.set(true));
+    for k in 0..1000 {
+        let t = k as f64 * h;
+        m.set_time(t).expect("time");
+        m.set_f64(vr::TOTAL_LENGTH, l0 + 0.006 * (w * t).sin())
+            .expect("set");
+        m.set_f64(vr::TOTAL_LENGTH_RATE, 0.006 * w * (w * t).cos())
+            .expect("set");
+        m.set_f64(vr::ACTIVATION, 1.0).expect("set");
+        m.set_f64(vr::EXCITATION, 1.0).expect("set");
+        m.set_continuous_states(&x).expect("states");
+        m.get_derivatives(&mut dx).expect("derivatives");
+        m.directional_derivative(
+            &[vr::MUSCLE_VELOCITY, vr::TENDON_FORCE],
+            &[vr::MUSCLE_LENGTH],
+            &[1.0],
+            &mut jac,
+            false,
+        )
+        .expect("directional derivative");
+        for (xi, d) in x.iter_mut().zip(dx) {
+            *xi += h * d;
+        }
+        checksum += m.get_f64(vr::TENDON_FORCE) + jac[0];
+    }
+    MEASURING.with(|m| m.set(false));
+    (ALLOCATIONS.load(Ordering::Relaxed) - before, checksum)
+}
+
+#[test]
+fn model_exchange_calls_allocate_nothing() {
+    for (model, act) in [(1, 1), (1, 2), (2, 2)] {
+        let (allocs, checksum) = run_me(model, act);
+        assert!(checksum.is_finite());
+        assert_eq!(
+            allocs, 0,
+            "tendonModel {model}, activationDynamics {act}: {allocs} heap allocations in 1000 ME evaluations"
+        );
+    }
+}
