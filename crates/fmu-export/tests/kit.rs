@@ -417,3 +417,106 @@ fn log_calls_carries_the_arguments() {
         "{logged:?}"
     );
 }
+
+/// Fuzz finding (fmi2_me): fmi2GetRealStatus(fmi2LastSuccessfulTime) and
+/// fmi2GetBooleanStatus(fmi2Terminated) are Co-Simulation functions; a Model Exchange
+/// instance answered them with OK.
+#[test]
+fn a_model_exchange_instance_refuses_the_co_simulation_status_functions() {
+    use fmu_export::fmi2 as f2;
+    let name = CString::new("c").unwrap();
+    let token = CString::new(INSTANTIATION_TOKEN).unwrap();
+    let cb = f2::Fmi2CallbackFunctions {
+        logger: None,
+        allocate_memory: None,
+        free_memory: None,
+        step_finished: None,
+        component_environment: std::ptr::null_mut(),
+    };
+    // SAFETY: valid strings and callbacks; the instances are freed below and used only
+    // in between, with pointers to locals.
+    unsafe {
+        for (fmu_type, accepted) in [(0, false), (1, true)] {
+            let c = f2::fmi2Instantiate::<Counter>(
+                name.as_ptr(),
+                fmu_type,
+                token.as_ptr(),
+                std::ptr::null(),
+                &cb,
+                0,
+                0,
+            );
+            assert!(!c.is_null());
+            assert_eq!(f2::fmi2EnterInitializationMode::<Counter>(c), 0);
+            assert_eq!(f2::fmi2ExitInitializationMode::<Counter>(c), 0);
+            let (mut t, mut b) = (-1.0, 7 as c_int);
+            let want = if accepted { 0 } else { 3 };
+            assert_eq!(f2::fmi2GetRealStatus::<Counter>(c, 2, &mut t), want);
+            assert_eq!(f2::fmi2GetBooleanStatus::<Counter>(c, 3, &mut b), want);
+            if !accepted {
+                assert_eq!((t, b), (-1.0, 7), "a refused call writes nothing");
+            }
+            f2::fmi2FreeInstance::<Counter>(c);
+        }
+    }
+}
+
+/// Fuzz finding (state_bytes): a serialised Model Exchange state (the phase byte's
+/// interface bit set) was deserialised by a Co-Simulation instance, which then refused
+/// to restore it; such a state is refused when deserialised (and vice versa).
+#[test]
+fn a_state_of_the_other_interface_is_refused_when_deserialised() {
+    use fmu_export::fmi3 as f3;
+    let name = CString::new("c").unwrap();
+    let token = CString::new(INSTANTIATION_TOKEN).unwrap();
+    let mut me = Direct::<Counter>::new_model_exchange();
+    me.exit_initialization().unwrap();
+    let mut cs = Direct::<Counter>::new();
+    cs.exit_initialization().unwrap();
+    // SAFETY: valid strings; the instances are freed below and used only in between;
+    // the byte arrays are passed with their lengths.
+    unsafe {
+        for (me_instance, foreign, own) in [
+            (false, me.serialize(), cs.serialize()),
+            (true, cs.serialize(), me.serialize()),
+        ] {
+            let c = if me_instance {
+                f3::fmi3InstantiateModelExchange::<Counter>(
+                    name.as_ptr(),
+                    token.as_ptr(),
+                    std::ptr::null(),
+                    false,
+                    false,
+                    std::ptr::null_mut(),
+                    None,
+                )
+            } else {
+                f3::fmi3InstantiateCoSimulation::<Counter>(
+                    name.as_ptr(),
+                    token.as_ptr(),
+                    std::ptr::null(),
+                    false,
+                    false,
+                    false,
+                    false,
+                    std::ptr::null(),
+                    0,
+                    std::ptr::null_mut(),
+                    None,
+                    std::ptr::null_mut(),
+                )
+            };
+            assert!(!c.is_null());
+            let mut s: *mut c_void = std::ptr::null_mut();
+            let st =
+                f3::fmi3DeserializeFMUState::<Counter>(c, foreign.as_ptr(), foreign.len(), &mut s);
+            assert_eq!(st, 3, "a state of the other interface is refused");
+            assert!(s.is_null(), "nothing was allocated");
+            let st = f3::fmi3DeserializeFMUState::<Counter>(c, own.as_ptr(), own.len(), &mut s);
+            assert_eq!(st, 0);
+            assert_eq!(f3::fmi3SetFMUState::<Counter>(c, s), 0);
+            assert_eq!(f3::fmi3FreeFMUState::<Counter>(c, &mut s), 0);
+            f3::fmi3FreeInstance::<Counter>(c);
+        }
+    }
+}
