@@ -239,6 +239,7 @@ def simulate_me(path: str, c: MECase, solver: str, step: Optional[float] = None)
         kw.update(relative_tolerance=CVODE_RTOL, output_interval=H)
     else:
         kw.update(step_size=step, output_interval=step)
+    hillme.live_fmi2_logger()  # fmpy's default FMI 2 callbacks (hillme.live_fmi2_logger)
     return fmpy.simulate_fmu(hillfmu.unzipdir(path), **kw)
 
 
@@ -696,6 +697,7 @@ def test_muscle_set_model_exchange_twitch(set_path, figures):
     table = np.array(rows, dtype=[("time", np.float64)] +
                      [(f"{m}.activation", np.float64) for m in SET_MUSCLES])
     outs = [f"{m}.{n}" for m in SET_MUSCLES for n in ("tendonForce", "muscleLength")]
+    hillme.live_fmi2_logger()
     res = fmpy.simulate_fmu(hillfmu.unzipdir(set_path), fmi_type="ModelExchange",
                             start_time=0.0, stop_time=0.3, solver="CVode",
                             relative_tolerance=CVODE_RTOL, output_interval=H, input=table,
