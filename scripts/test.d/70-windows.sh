@@ -10,7 +10,8 @@
 #    300 steps of 1 ms) through FMI 2 CS and FMI 3 CS of HillMuscle, and a twitch of one
 #    muscle of Gait10dof18musc (all 18 tendon forces printed); the Windows build under
 #    wine, loading the DLL out of the FMU, must print exactly what the Linux build prints
-#    with the .so (%.17g: the same doubles).
+#    with the .so (%.17g: the same doubles); a wrong token is refused with the same log
+#    message on both.
 # About 2 minutes from a clean target/windows on 2 cores (the Rust std and the crates
 # are compiled for Windows once), under 30 s when cached.
 set -euo pipefail
@@ -127,6 +128,12 @@ if [ ! -f "$WINEPREFIX/system.reg" ]; then
   elapsed "wine prefix created"
 fi
 
+# The Windows path of a path relative to the repository (wine maps / to Z:).
+winpath() {
+  local p="$root/$1"
+  echo "Z:${p//\//\\}"
+}
+
 # compare NAME FMI ID DRIVER-ARGS...: run both builds on FMU ID (FMI version FMI).
 compare() {
   local name=$1 fmi=$2 id=$3
@@ -140,8 +147,8 @@ compare() {
     cat "$work/$name.linux.err" >&2
     fail "$name: the Linux driver failed"
   }
-  # Windows path of the DLL inside the extracted FMU (wine maps / to Z:).
-  local wdll="Z:${root//\//\\}\\${dir//\//\\}\\binaries\\$win\\$id.dll"
+  local wdll
+  wdll=$(winpath "$dir/binaries/$win/$id.dll")
   timeout 120 "$wine" "$work/bin/driver.exe" "$fmi" "$wdll" "$token" "$@" \
     >"$work/$name.wine.txt" 2>"$work/$name.wine.err" || {
     cat "$work/$name.wine.err" >&2
@@ -163,6 +170,29 @@ for fmi in 2 3; do
   compare "HillMuscle-fmi$fmi-twitch" "$fmi" HillMuscle 1e-3 300 100 130 \
     "$(md "$xml" vr activation)" "$(md "$xml" vr tendonForce muscleLength)" \
     "$(md "$xml" vr tendonSlackLength)=0.0615" "$(md "$xml" vr totalLength)=0.1845"
+done
+# A refused instantiation (wrong token): NULL, and the FMU's error message reaches the
+# driver's logger callback (variadic in FMI 2) the same on both platforms.
+for fmi in 2 3; do
+  if [ "$fmi" = 2 ]; then lin=linux64 win=win64; else lin=x86_64-linux win=x86_64-windows; fi
+  dir="$work/HillMuscle-fmi$fmi"
+  name="HillMuscle-fmi$fmi-wrong-token"
+  if "$work/bin/driver" "$fmi" "$dir/binaries/$lin/HillMuscle.so" wrong 1e-3 1 0 0 3 10 \
+    >/dev/null 2>"$work/$name.linux.err"; then
+    fail "$name: the Linux driver accepted a wrong token"
+  fi
+  if timeout 120 "$wine" "$work/bin/driver.exe" "$fmi" \
+    "$(winpath "$dir/binaries/$win/HillMuscle.dll")" wrong 1e-3 1 0 0 3 10 \
+    >/dev/null 2>"$work/$name.wine.err"; then
+    fail "$name: the Windows driver accepted a wrong token"
+  fi
+  grep -q "'wrong' does not match" "$work/$name.linux.err" ||
+    fail "$name: no error message from the FMU ($work/$name.linux.err)"
+  cmp -s "$work/$name.linux.err" "$work/$name.wine.err" || {
+    diff "$work/$name.linux.err" "$work/$name.wine.err" >&2
+    fail "$name: the log messages differ"
+  }
+  echo "70-windows: $name: refused on both, same log message: $(head -1 "$work/$name.wine.err")"
 done
 # Gait10dof18musc: its first muscle twitches (start values otherwise); outputs every
 # muscle's tendon force, then the driven muscle's muscle length.

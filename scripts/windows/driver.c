@@ -12,7 +12,8 @@
  * VR_IN is set to 1 if ON <= i < OFF, else 0 (a pulse; e.g. the isometric twitch,
  * activation 1 from 0.1 s to 0.13 s, is H = 1e-3, ON = 100, OFF = 130). After
  * initialisation and after every step it prints t and the outputs VR_OUT, each %.17g
- * (enough digits to identify the double exactly). Exits 1 on any failed call.
+ * (enough digits to identify the double exactly). The FMU's log messages go to stderr
+ * (through the variadic FMI 2 logger or the FMI 3 one). Exits 1 on any failed call.
  *
  * The FMI types are declared here from the standards' C headers (only what is called).
  */
@@ -130,7 +131,9 @@ int main(int argc, char **argv) {
         par_value[n_par++] = strtod(eq + 1, NULL);
     }
 #ifdef _WIN32
-    _setmode(_fileno(stdout), _O_BINARY); /* "\n", not "\r\n": the outputs compare byte for byte */
+    /* "\n", not "\r\n": the outputs compare byte for byte with the Linux build's */
+    _setmode(_fileno(stdout), _O_BINARY);
+    _setmode(_fileno(stderr), _O_BINARY);
 #endif
     lib = load(argv[2]);
     if (!lib) {
