@@ -295,6 +295,10 @@ def test_model_description_declares_model_exchange(me_path):
     assert by["muscleLength"].valueReference == 11 and by["activationState"].valueReference == 25
     assert by["muscleVelocity"].valueReference == 20 and by["activationRate"].valueReference == 26
     assert validate_fmu(me_path) == []
+    with hillme.MEInstance(me_path) as inst:
+        if inst.version == 3:  # FMI 3 asks the instance as well
+            assert inst.fmu.getNumberOfContinuousStates() == 2
+            assert inst.fmu.getNumberOfEventIndicators() == 0
 
 
 # --- accuracy --------------------------------------------------------------------------
