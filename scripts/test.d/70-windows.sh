@@ -2,7 +2,9 @@
 # Windows binaries of the FMUs, tested under wine (docs/windows.md).
 #
 # 1. Installs its Debian packages (Rust 1.96 with its std sources, MinGW-w64, wine) and
-#    builds the FMUs with `cargo run --release -p package -- --windows`.
+#    builds the FMUs with `cargo run --release -p package -- --windows`, into
+#    target/windows/fmu (so target/fmu, which other runs may rewrite meanwhile, is left
+#    as it is).
 # 2. Every FMU's DLL (HillMuscle, Limb, HangingLoad, Gait10dof18musc; FMI 2 win64 and
 #    FMI 3 x86_64-windows) exports every fmi2*/fmi3* function its Linux .so exports.
 # 3. scripts/windows/driver.c, built for Linux (gcc) and Windows (MinGW-w64), runs the
@@ -18,6 +20,7 @@ set -euo pipefail
 cd "$(dirname "$0")/../.."
 root=$(pwd)
 start=$SECONDS
+mkdir -p target
 fail() {
   echo "70-windows: FAIL: $*" >&2
   exit 1
@@ -46,9 +49,10 @@ elapsed "packages: ${packages[*]}"
 
 # 1. The FMUs with their Windows DLLs.
 pkg_start=$SECONDS
-cargo run --release -p package -- --windows >target/windows-package.log 2>&1 || {
+fmus=target/windows/fmu
+cargo run --release -p package -- --windows --out "$fmus" >target/windows-package.log 2>&1 || {
   tail -40 target/windows-package.log >&2
-  fail "cargo run --release -p package -- --windows (log: target/windows-package.log)"
+  fail "cargo run --release -p package -- --windows --out $fmus (log: target/windows-package.log)"
 }
 elapsed "package --windows took $((SECONDS - pkg_start)) s"
 
@@ -92,7 +96,7 @@ for fmi in 2 3; do
   if [ "$fmi" = 2 ]; then lin=linux64 win=win64; else lin=x86_64-linux win=x86_64-windows; fi
   for id in HillMuscle Limb HangingLoad Gait10dof18musc; do
     dir="$work/$id-fmi$fmi"
-    extract "target/fmu/fmi$fmi/$id.fmu" "$dir"
+    extract "$fmus/fmi$fmi/$id.fmu" "$dir"
     so="$dir/binaries/$lin/$id.so"
     dll="$dir/binaries/$win/$id.dll"
     [ -f "$dll" ] || fail "$id.fmu (FMI $fmi) has no binaries/$win/$id.dll"
