@@ -454,6 +454,7 @@ pub unsafe fn fmi2GetRealStatus<M: Model>(
     value: *mut f64,
 ) -> Fmi2Status {
     st(call::<M>(c, "fmi2GetRealStatus", |inst| {
+        inst.require_interface("fmi2GetRealStatus", Interface::CoSimulation)?;
         if kind != FMI2_LAST_SUCCESSFUL_TIME {
             return Err(Refusal::error(format!("fmi2GetRealStatus: status kind {kind} is not provided (only fmi2LastSuccessfulTime)")));
         }
@@ -483,7 +484,8 @@ pub unsafe fn fmi2GetBooleanStatus<M: Model>(
     kind: c_int,
     value: *mut Fmi2Boolean,
 ) -> Fmi2Status {
-    st(call::<M>(c, "fmi2GetBooleanStatus", |_| {
+    st(call::<M>(c, "fmi2GetBooleanStatus", |inst| {
+        inst.require_interface("fmi2GetBooleanStatus", Interface::CoSimulation)?;
         if kind != FMI2_TERMINATED {
             return Err(Refusal::error(format!(
                 "fmi2GetBooleanStatus: status kind {kind} is not provided (only fmi2Terminated)"

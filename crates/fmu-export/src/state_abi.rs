@@ -165,7 +165,7 @@ pub(crate) unsafe fn deserialize<M: Model>(
     state: *mut *mut c_void,
     func: &'static str,
 ) -> Status {
-    call::<M>(c, func, |_| {
+    call::<M>(c, func, |inst| {
         if state.is_null() {
             return Err(Refusal::error(format!(
                 "{func}: pointer to the FMU state is NULL"
@@ -177,6 +177,14 @@ pub(crate) unsafe fn deserialize<M: Model>(
             status: r.status,
             message: format!("{func}: {}", r.message),
         })?;
+        // Only a state of this instance's interface can be restored into it.
+        if snap.interface() != inst.interface {
+            return Err(Refusal::error(format!(
+                "{func}: the serialised FMU state was taken from a {:?} instance, this instance is {:?}; nothing deserialised",
+                snap.interface(),
+                inst.interface
+            )));
+        }
         // SAFETY: state points to the importer's state variable.
         let slot = unsafe { &mut *state };
         if slot.is_null() {
