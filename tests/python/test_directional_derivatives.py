@@ -51,11 +51,15 @@ def error_table(request):
     for iface, z in sorted(_zero.items()):
         lines.append(f"{iface}: structural zeros (reference 0): max scaled |J_fmu| = {z:.1e}")
     text = "\n".join(lines)
-    print(text)
-    tr = request.config.pluginmanager.get_plugin("terminalreporter")
-    if tr is not None:
-        for line in lines:
-            tr.write_line(line)
+    figures_table = {f"{i}/{u}/{k}": dict(vs_analytic=ea, vs_fd=ef)
+                     for (i, u, k), (ea, ef) in _table.items()}
+    request.getfixturevalue("figures")["directional-derivative-errors"] = figures_table
+    capman = request.config.pluginmanager.get_plugin("capturemanager")
+    if capman is not None:  # past pytest's output capture, so that -q shows it too
+        with capman.global_and_fixture_disabled():
+            print(text)
+    else:
+        print(text)
 
 
 def _scales(p: R.Params):
