@@ -39,7 +39,7 @@ _zero = defaultdict(float)  # iface -> max scaled |J_fmu| where the reference is
 
 
 @pytest.fixture(scope="module", autouse=True)
-def error_table(request):
+def error_table(request, figures):
     yield
     if not _table:
         return
@@ -53,7 +53,7 @@ def error_table(request):
     text = "\n".join(lines)
     figures_table = {f"{i}/{u}/{k}": dict(vs_analytic=ea, vs_fd=ef)
                      for (i, u, k), (ea, ef) in _table.items()}
-    request.getfixturevalue("figures")["directional-derivative-errors"] = figures_table
+    figures["directional-derivative-errors"] = figures_table
     capman = request.config.pluginmanager.get_plugin("capturemanager")
     if capman is not None:  # past pytest's output capture, so that -q shows it too
         with capman.global_and_fixture_disabled():
