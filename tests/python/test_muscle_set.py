@@ -113,10 +113,11 @@ def test_set_interface(versions):
             assert f"{m}.{n}" in names, (m, n)
     # soleus_r as in subject01.osim (docs/muscle-set.md)
     assert s.get("soleus_r.maxIsometricForce")["soleus_r.maxIsometricForce"] == 5137.0
-    # each tendonForce depends on its own inputs only
+    # each tendonForce depends on its own inputs and (Model Exchange) its own states only
     ft = next(u for u in s.md.outputs if u.variable.name == "soleus_r.tendonForce")
     deps = {d.name for d in ft.dependencies}
-    assert deps == {"soleus_r.totalLength", "soleus_r.totalLengthRate", "soleus_r.activation"}
+    assert deps == {"soleus_r.totalLength", "soleus_r.totalLengthRate", "soleus_r.activation",
+                    "soleus_r.muscleLength", "soleus_r.activationState"}
     s.free()
 
 
