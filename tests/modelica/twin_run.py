@@ -1,0 +1,71 @@
+"""Simulate the check models of HillMuscleChecks.mo (HillMuscle.Muscle of
+modelica/HillMuscle/package.mo, unchanged) with the pure-Python `modelica` toolchain and
+write the outputs on a 1 ms grid as JSON.  Run by tests/modelica/compare.py inside the
+toolchain's own venv (target/modelica/venv, scripts/test.d/80-modelica.sh).
+
+usage: python twin_run.py OUT.json RTOL ATOL CASE...   (CASE = model name in HillMuscleChecks)
+HILLMUSCLE_MODELICA_PACKAGE=path replaces modelica/HillMuscle/package.mo (the negative
+control of scripts/test.d/80-modelica.sh runs a deliberately altered copy).
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+import time
+import os
+from pathlib import Path
+
+import numpy as np
+from modelica.lang import parse
+from modelica.sim import causalize, flatten, simulate
+
+HERE = Path(__file__).resolve().parent
+PACKAGE = Path(os.environ.get("HILLMUSCLE_MODELICA_PACKAGE",
+                            HERE.parents[1] / "modelica" / "HillMuscle" / "package.mo"))
+CHECKS = HERE / "HillMuscleChecks.mo"
+OUTPUTS = ("muscleLength", "tendonForce", "tendonLength", "muscleActivation")
+STOP = {"Twitch": 0.3, "TwitchRigid": 0.3, "Sine": 1.0, "SineFull": 1.0,
+        "ExcitationTwitch": 0.3, "ExcitationTwitchRigid": 0.3}
+H = 1e-3  # the comparison grid: the FMU's communication points
+
+
+def main(argv: list[str]) -> int:
+    out_path, rtol, atol, cases = argv[0], float(argv[1]), float(argv[2]), argv[3:]
+    program = [parse(PACKAGE.read_text()), parse(CHECKS.read_text())]
+    results = {}
+    for case in cases:
+        t0 = time.perf_counter()
+        system = causalize(flatten(program, f"HillMuscleChecks.{case}"))
+        t1 = time.perf_counter()
+        stop = STOP[case]
+        n = int(round(stop / H))
+        grid = np.arange(n + 1) * H
+        run = simulate(system, stop=stop, times=grid, tolerance=rtol, absolute=atol)
+        t2 = time.perf_counter()
+        # Requested points are added to the solver's own steps, and an event instant
+        # appears twice (before and after): take each grid time's first sample, the
+        # value before an event at that instant (the FMU reports a step's end with the
+        # input of that step).
+        index = np.searchsorted(run.time, grid, side="left")
+        hit = np.abs(run.time[np.minimum(index, len(run.time) - 1)] - grid) <= 1e-12
+        if not hit.all():
+            missing = grid[~hit][:5]
+            raise SystemExit(f"{case}: the run has no sample at t = {missing}")
+        results[case] = {
+            "time": grid.tolist(),
+            "states": list(system.states),
+            "events": [e.time for e in run.events],
+            "build_s": t1 - t0,
+            "simulate_s": t2 - t1,
+            **{name: run[f"muscle.{name}"][index].tolist() for name in OUTPUTS},
+        }
+        print(f"  twin {case}: states {', '.join(system.states)}; "
+              f"{len(run.events)} events; build {t1 - t0:.1f} s, simulate {t2 - t1:.1f} s",
+              flush=True)
+    Path(out_path).write_text(json.dumps(results))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1:]))
