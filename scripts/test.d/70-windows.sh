@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # Windows binaries of the FMUs, tested under wine (docs/windows.md).
 #
-# 1. Installs its Debian packages (Rust 1.96 with its std sources, MinGW-w64, wine) and
+# 1. Installs its Debian packages (Rust 1.96 with its std sources, MinGW-w64, wine; the
+#    package tool takes rustup's x86_64-pc-windows-gnu std instead of Debian's Rust when
+#    it is installed, HILLMUSCLE_WINDOWS_RUST=rustup|debian forces a route) and
 #    builds the FMUs with `cargo run --release -p package -- --windows`, into
 #    target/windows/fmu (so target/fmu, which other runs may rewrite meanwhile, is left
 #    as it is).
@@ -54,7 +56,8 @@ cargo run --release -p package -- --windows --out "$fmus" >target/windows-packag
   tail -40 target/windows-package.log >&2
   fail "cargo run --release -p package -- --windows --out $fmus (log: target/windows-package.log)"
 }
-elapsed "package --windows took $((SECONDS - pkg_start)) s"
+route=$(grep -o '(Windows DLLs, [a-z]* route)' target/windows-package.log | head -1)
+elapsed "package --windows took $((SECONDS - pkg_start)) s $route"
 
 work=target/windows/test
 rm -rf "$work"
