@@ -16,8 +16,9 @@
 #    wine, loading the DLL out of the FMU, must print exactly what the Linux build prints
 #    with the .so (%.17g: the same doubles); a wrong token is refused with the same log
 #    message on both.
-# About 2 minutes from a clean target/windows on 2 cores (the Rust std and the crates
-# are compiled for Windows once), under 30 s when cached.
+# From an empty target/windows on 2 cores (measured at load 5-6, docs/windows.md):
+# about 1.5 min with rustup's std, 3-4.5 min with Debian's (std compiled too); under
+# 30-50 s when cached.
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 root=$(pwd)
@@ -74,8 +75,8 @@ x86_64-w64-mingw32-gcc "${cflags[@]}" -shared -o "$work/bin/bcryptprimitives.dll
 extract() {
   python3 -c 'import sys, zipfile; zipfile.ZipFile(sys.argv[1]).extractall(sys.argv[2])' "$1" "$2"
 }
-# md XML QUERY...: the instantiation token ("token"), the value reference of a variable
-# ("vr NAME"), or the name prefix of the first muscle of a set ("first-muscle").
+# md XML QUERY...: the instantiation token ("token"), the value references of variables
+# ("vr NAME..."), or the muscle names of a set ("muscles": every <muscle>.tendonForce).
 md() {
   python3 - "$@" <<'PY'
 import sys
@@ -103,7 +104,9 @@ for fmi in 2 3; do
     so="$dir/binaries/$lin/$id.so"
     dll="$dir/binaries/$win/$id.dll"
     [ -f "$dll" ] || fail "$id.fmu (FMI $fmi) has no binaries/$win/$id.dll"
-    nm -D --defined-only "$so" | awk '{print $NF}' | grep -E '^fmi[23]' | sort -u >"$dir/so-exports.txt"
+    [ -f "$so" ] || fail "$id.fmu (FMI $fmi) has no binaries/$lin/$id.so"
+    nm -D --defined-only "$so" | awk '$NF ~ /^fmi[23]/ {print $NF}' | sort -u >"$dir/so-exports.txt"
+    [ -s "$dir/so-exports.txt" ] || fail "$so: nm -D finds no fmi2*/fmi3* function"
     x86_64-w64-mingw32-objdump -p "$dll" |
       awk '/^\[Ordinal\/Name Pointer\] Table/ {f = 1; next}
            f && /^[[:space:]]*\[ *[0-9]+\]/ {print $NF; next}
