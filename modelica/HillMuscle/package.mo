@@ -129,23 +129,6 @@ inline functions symbolically accept them, and every other Modelica tool does to
       end if;
     end tendonLengthAtForce;
 
-    function tendonStiffnessAtForce "dFT/dLT of (4.6) where the tendon carries FT >= 0 (taut side at FT = 0)"
-      input Real FT;
-      input Real F0;
-      input Real LTs;
-      input Real eps0;
-      input Real JT;
-      output Real kT "[N/m]";
-    protected
-      Real xc;
-      Real emjt;
-    algorithm
-      xc := tendonCapStrain(JT);
-      emjt := exp(-JT);
-      // exact range: dFT/dLT = JT (FT + F0 exp(-JT)/(1 - exp(-JT)))/(LT0 - LTs); beyond x_c constant
-      kT := JT * (min(max(FT, 0.0), F0 * (exp(JT * (xc - 1)) - emjt) / (1 - emjt)) + F0 * emjt / (1 - emjt)) / (LTs * (1 + eps0) - LTs);
-    end tendonStiffnessAtForce;
-
     function passiveCapStretch "lambda_c = min(3, sqrt(1 + sqrt(10/C2))) (3 for C2 = 0): stretch beyond which (4.9) is linear"
       input Real C2;
       output Real lc;
@@ -182,20 +165,6 @@ inline functions symbolically accept them, and every other Modelica tool does to
       end if;
     end passiveForce;
 
-    function passiveStiffness "dFPE/dLM (right derivative at LM = LMopt)"
-      input Real LM;
-      input Real LMopt;
-      input Real C1;
-      input Real C2;
-      output Real kPE "[N/m]";
-    protected
-      Real l;
-    algorithm
-      l := min(max(clampLength(LM) / LMopt, 1.0), passiveCapStretch(C2));
-      kPE := if noEvent(clampLength(LM) / LMopt < 1) then 0 else
-        2 * C1 / LMopt * (3 * l * l - 1 + 4 * C2 * l * l * (l * l - 1) * (l * l - 1)) * exp(C2 * (l * l - 1) * (l * l - 1)) / LMopt;
-    end passiveStiffness;
-
     function forceLength "fL(LM) = exp(-(LM - mu)^2/(2 sigma^2)), (3.7)"
       input Real LM;
       input Real mu;
@@ -207,18 +176,6 @@ inline functions symbolically accept them, and every other Modelica tool does to
       d := (clampLength(LM) - mu) * (1 / sigma);
       fL := exp(-0.5 * d * d);
     end forceLength;
-
-    function forceLengthSlope "dfL/dLM = -(LM - mu)/sigma^2 fL"
-      input Real LM;
-      input Real mu;
-      input Real sigma;
-      output Real dfL;
-    protected
-      Real d;
-    algorithm
-      d := (clampLength(LM) - mu) * (1 / sigma);
-      dfL := -d * (1 / sigma) * exp(-0.5 * d * d);
-    end forceLengthSlope;
 
     function regularisedDenominator "D(d) = d for d >= d_c, d_c^2/(2 d_c - d) below (C1, > 0): the pole of (3.38) at tau = -alpha"
       input Real d "tau + alpha [N]";
@@ -314,6 +271,9 @@ inline functions symbolically accept them, and every other Modelica tool does to
       Real l0;
       Real lp0;
       Real F1;
+      Real dG0;
+      Real g0;
+      Real Fp;
       Real g1;
       Real LM1;
       Real l1;
@@ -323,17 +283,18 @@ inline functions symbolically accept them, and every other Modelica tool does to
       Real g2;
     algorithm
       // Solved for the tendon force F, with LT(F) the closed-form inverse of (4.6):
-      // phi(F) = F - FPE(LM) - F0 a fL(LM) = 0 with LM = L - LT(F). Start F1: the force
-      // the muscle carries with the tendon just taut (LM = L - LTs), then one Newton step,
-      // phi' = 1 + (dFPE/dLM + F0 a dfL/dLM)/kT. F1 = 0 (inactive, L - LTs <= LMopt)
-      // gives LM = L - LTs exactly, the FMU's convention for the non-unique case. phi is
-      // nearly linear (FPE, fL change little over the tendon's stretch), so the step's
-      // error is quadratic in phi(F1) and far below the solver tolerances in the
-      // physiological range (docs/modelica.md gives the figures). Written as one body,
-      // without loops or inner calls: the pure-Python toolchain inlines functions
-      // symbolically and accepts neither loops nor an expression that grows with
-      // repeated steps. The FMU (crates/hill-physics/src/equilibrium.rs) scans for the
-      // largest root instead; the two can differ only where several roots exist (the
+      // phi(F) = F - G(LM) = 0, G = FPE(LM) + F0 a fL(LM), LM = L - LT(F).
+      // F1 = G(L - LTs): the force of the muscle with the tendon just taut. F1 = 0
+      // (inactive, L - LTs <= LMopt) gives LM = L - LTs exactly, the FMU's convention
+      // for the non-unique case. Then a linear predictor Fp (G linearised at L - LTs, the
+      // tendon's stretch at F1) and one Newton step from Fp, phi' = 1 + G'/kT. phi is
+      // nearly linear (G changes little over the tendon's stretch), so the error is
+      // quadratic in that of Fp: below 1e-12 m in LM for 0.5 <= lambda <= 1.4 and any a
+      // (docs/modelica.md gives the measured figures). Written as one body, without loops
+      // or inner calls: the pure-Python toolchain inlines functions symbolically and
+      // accepts neither loops nor the expression a second Newton step would grow to.
+      // The FMU (crates/hill-physics/src/equilibrium.rs) scans for the largest root and
+      // refines it to 2 ulp; the two can also differ where several roots exist (the
       // descending limb with a compliant tendon).
       Lc := noEvent(min(max(L, -lengthLimit), lengthLimit));
       ac := noEvent(min(max(a, 0.0), 1.0));
@@ -351,18 +312,25 @@ inline functions symbolically accept them, and every other Modelica tool does to
       lp0 := noEvent(min(max(l0, 1.0), lc));
       F1 := 2 * C1 / LMopt * lp0 * (lp0 ^ 2 - 1) * exp(C2 * (lp0 ^ 2 - 1) ^ 2) + dfpec * noEvent(max(l0 - lc, 0.0))
         + F0 * ac * exp(-0.5 * ((Lc - LTs - mu) / sigma) ^ 2);
-      // LM1 = L - LT(F1)
-      g1 := noEvent(max(F1 / F0, 0.0));
+      // predictor: G(LM) = FPE + F0 a fL linearised at L - LTs, the tendon's stretch
+      // linearised at F1: Fp = F1 - G' (LT(F1) - LTs)/(1 + G'/kT(F1))
+      dG0 := (if noEvent(l0 < 1) then 0 else 2 * C1 / LMopt * (3 * lp0 ^ 2 - 1 + 4 * C2 * lp0 ^ 2 * (lp0 ^ 2 - 1) ^ 2) * exp(C2 * (lp0 ^ 2 - 1) ^ 2) / LMopt)
+        - F0 * ac * (Lc - LTs - mu) / sigma ^ 2 * exp(-0.5 * ((Lc - LTs - mu) / sigma) ^ 2);
+      g0 := noEvent(max(F1 / F0, 0.0));
+      Fp := F1 - dG0 * dLT * (noEvent(min(log(1 + min(g0, gc) * (exp(JT) - 1)) / JT, xc)) + noEvent(max(g0 - gc, 0.0)) / dgc)
+        / (1 + dG0 / (JT * (noEvent(min(F1, F0 * (ec - emjt) / (1 - emjt))) + F0 * emjt / (1 - emjt)) / dLT));
+      // LM1 = L - LT(Fp)
+      g1 := noEvent(max(Fp / F0, 0.0));
       LM1 := Lc - LTs - dLT * (noEvent(min(log(1 + min(g1, gc) * (exp(JT) - 1)) / JT, xc)) + noEvent(max(g1 - gc, 0.0)) / dgc);
       l1 := LM1 / LMopt;
       lp1 := noEvent(min(max(l1, 1.0), lc));
       d1 := (LM1 - mu) / sigma;
       // the Newton step; kT = JT (F + F0 exp(-JT)/(1 - exp(-JT)))/(LT0 - LTs) in the exponential range
-      F2 := F1 - (F1 - 2 * C1 / LMopt * lp1 * (lp1 ^ 2 - 1) * exp(C2 * (lp1 ^ 2 - 1) ^ 2) - dfpec * noEvent(max(l1 - lc, 0.0))
+      F2 := Fp - (Fp - 2 * C1 / LMopt * lp1 * (lp1 ^ 2 - 1) * exp(C2 * (lp1 ^ 2 - 1) ^ 2) - dfpec * noEvent(max(l1 - lc, 0.0))
                   - F0 * ac * exp(-0.5 * d1 ^ 2))
         / (1 + ((if noEvent(l1 < 1) then 0 else 2 * C1 / LMopt * (3 * lp1 ^ 2 - 1 + 4 * C2 * lp1 ^ 2 * (lp1 ^ 2 - 1) ^ 2) * exp(C2 * (lp1 ^ 2 - 1) ^ 2) / LMopt)
                 - F0 * ac * d1 / sigma * exp(-0.5 * d1 ^ 2))
-               / (JT * (noEvent(min(F1, F0 * (ec - emjt) / (1 - emjt))) + F0 * emjt / (1 - emjt)) / dLT));
+               / (JT * (noEvent(min(Fp, F0 * (ec - emjt) / (1 - emjt))) + F0 * emjt / (1 - emjt)) / dLT));
       // LM = L - LT(F2), the inverse of (4.6) with its linear continuation
       g2 := noEvent(max(F2 / F0, 0.0));
       LM := Lc - LTs - dLT * (if noEvent(g2 <= gc) then log(1 + g2 * (exp(JT) - 1)) / JT else xc + (g2 - gc) / dgc);

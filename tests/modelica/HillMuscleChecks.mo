@@ -84,4 +84,14 @@ package HillMuscleChecks "The cases of scripts/test.d/80-modelica.sh: HillMuscle
   model ExcitationTwitchRigid "ExcitationTwitch with the rigid tendon"
     extends ExcitationTwitch(tendon = 2);
   end ExcitationTwitchRigid;
+  model Equilibrium "The initial state alone: L and a constant parameters, swept by twin_run.py"
+    parameter Real L0 = 0.123 + 0.01845;
+    parameter Real a0 = 0;
+    HillMuscle.Muscle muscle;
+  equation
+    muscle.totalLength = L0;
+    muscle.totalLengthRate = 0;
+    muscle.activation = a0;
+    muscle.excitation = 0;
+  end Equilibrium;
 end HillMuscleChecks;

@@ -15,6 +15,12 @@ observed differences:
                             oscillator integrated with the same Radau tolerances
   tol_LM = GLOBAL * (rtol_twin * LMmax + atol_twin + rtol_fmu * (LT0 - LTs)) + dL_input
   tol_FT = kT_max * tol_LM,  kT_max = dFT/dLT (4.6) at the largest FT of the run
+The initial state alone (case Equilibrium: LM at t = 0 over lambda = (L - LTs)/LMopt in
+[0.5, 1.6] x a in [0, 1], default parameters): the FMU solves dLM/dt = 0 to 2 ulp, the
+twin by a predictor and one Newton step in closed form (package.mo,
+Functions.equilibriumMuscleLength); required |dLM(0)| <= EQ_TOL = 1e-12 m for
+lambda <= 1.4 (an order below the dynamic tol_LM, so that the start does not use up the
+integration's budget), reported beyond.
 GLOBAL = 10 allows the global error of a contractive stiff ODE (eigenvalue ~ -800 1/s)
 to exceed the local tolerance by an order of magnitude (accumulation over the steps
 inside one relaxation time); it is fixed here, not fitted to the results.
@@ -44,6 +50,8 @@ GLOBAL = 10.0
 H = 1e-3  # communication step of every case
 FINE = 50  # the sine: FMU steps per 1 ms comparison step (h_f = 20 us)
 TWITCH_LTS = 0.0615  # LTs = 0.5 LMopt (docs/model.md section 4)
+EQ_TOL = 1e-12  # [m], the initial state, lambda <= EQ_LAMBDA_MAX
+EQ_LAMBDA_MAX = 1.4
 
 # case -> (tendonModel, activationDynamics, kind, activation level)
 CASES = {
@@ -125,7 +133,7 @@ def main() -> int:
     ap.add_argument("--rtol-twin", type=float, default=1e-10)
     ap.add_argument("--atol-twin", type=float, default=1e-13)
     ap.add_argument("--rtol-fmu", type=float, default=1e-10)
-    ap.add_argument("--cases", nargs="*", default=list(CASES))
+    ap.add_argument("--cases", nargs="*", default=[*CASES, "Equilibrium"])
     ap.add_argument("--markdown", help="write the agreement table here")
     args = ap.parse_args()
 
@@ -140,7 +148,29 @@ def main() -> int:
 
     fmus = {v: str(Path(args.fmu_dir) / v / "HillMuscle.fmu") for v in ("fmi2", "fmi3")}
     rows, failures = [], []
+    eq_rows = []
     for case in args.cases:
+        if case == "Equilibrium":
+            for version, path in fmus.items():
+                p = R.Params.from_model_description(hillfmu.model_description(path))
+                worst = {"in": 0.0, "out": 0.0}
+                worst_at = {"in": None, "out": None}
+                for (L0, a0), lm_twin in zip(twin[case]["points"], twin[case]["muscleLength"]):
+                    with hillfmu.Instance(path) as inst:
+                        inst.initialize(dict(p.fmu_values(), relativeTolerance=args.rtol_fmu),
+                                        dict(totalLength=L0, totalLengthRate=0.0,
+                                             activation=a0, excitation=0.0))
+                        lm_fmu = inst.get("muscleLength")["muscleLength"]
+                    lam = (L0 - p.LTs) / p.LMopt
+                    key = "in" if lam <= EQ_LAMBDA_MAX + 1e-9 else "out"
+                    d = abs(lm_fmu - lm_twin)
+                    if d >= worst[key]:
+                        worst[key], worst_at[key] = d, (lam, a0)
+                ok = worst["in"] <= EQ_TOL
+                eq_rows.append((version, worst, worst_at, ok))
+                if not ok:
+                    failures.append(f"Equilibrium ({version})")
+            continue
         tw = {k: np.asarray(v) for k, v in twin[case].items()
               if k in ("time", "muscleLength", "tendonForce")}
         for version, path in fmus.items():
@@ -189,6 +219,13 @@ def main() -> int:
         lines.append(f"| {LABEL[r['case']]} | {r['version']} | {r['d_lm']:.2e} | {r['tol_lm']:.1e} "
                      f"| {r['d_ft']:.2e} | {r['d_ft_f0']:.1e} | {r['tol_ft']:.1e} "
                      f"| {r['d_lm0']:.1e} | {'ok' if r['ok'] else 'FAIL'} |")
+    for version, worst, at, ok in eq_rows:
+        lines.append(f"| initial state, lambda 0.5-{EQ_LAMBDA_MAX:g} x a 0-1, steps 0.05 x 0.1 | {version} "
+                     f"| {worst['in']:.2e} (lambda {at['in'][0]:.2f}, a {at['in'][1]:.1f}) "
+                     f"| {EQ_TOL:.0e} | | | | | {'ok' if ok else 'FAIL'} |")
+        lines.append(f"| initial state, lambda {EQ_LAMBDA_MAX + 0.05:g}-1.6 (reported) | {version} "
+                     f"| {worst['out']:.2e} (lambda {at['out'][0]:.2f}, a {at['out'][1]:.1f}) "
+                     f"| | | | | | |")
     table = "\n".join(lines)
     print(table)
     total = time.perf_counter() - t_start
@@ -200,7 +237,7 @@ def main() -> int:
     if failures:
         print("twin and FMU disagree beyond tolerance: " + ", ".join(failures), file=sys.stderr)
         return 1
-    print(f"modelica twin: {len(rows)} comparisons within tolerance")
+    print(f"modelica twin: {len(rows) + len(eq_rows)} comparisons within tolerance")
     return 0
 
 

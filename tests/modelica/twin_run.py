@@ -18,7 +18,8 @@ from pathlib import Path
 
 import numpy as np
 from modelica.lang import parse
-from modelica.sim import causalize, flatten, simulate
+from modelica.sim import build, causalize, flatten, simulate
+from modelica.sim.sweep import vector
 
 HERE = Path(__file__).resolve().parent
 PACKAGE = Path(os.environ.get("HILLMUSCLE_MODELICA_PACKAGE",
@@ -28,6 +29,30 @@ OUTPUTS = ("muscleLength", "tendonForce", "tendonLength", "muscleActivation")
 STOP = {"Twitch": 0.3, "TwitchRigid": 0.3, "Sine": 1.0, "SineFull": 1.0,
         "ExcitationTwitch": 0.3, "ExcitationTwitchRigid": 0.3}
 H = 1e-3  # the comparison grid: the FMU's communication points
+# The initial state alone (model Equilibrium): lambda = (L - LTs)/LMopt x activation
+EQ_LAMBDA = np.round(np.linspace(0.5, 1.6, 23), 12)
+EQ_A = np.round(np.linspace(0.0, 1.0, 11), 12)
+LMOPT, LTS = 0.123, 0.01845  # the package's defaults, as in HillMuscleChecks.Equilibrium
+
+
+def equilibrium(program, rtol: float, atol: float) -> dict:
+    """LM at t = 0 over the (lambda, a) grid: one build, the parameters L0, a0 swept."""
+    t0 = time.perf_counter()
+    system = causalize(flatten(program, "HillMuscleChecks.Equilibrium"))
+    kernel = build(system)
+    t1 = time.perf_counter()
+    points, lm0 = [], []
+    for lam in EQ_LAMBDA:
+        for a in EQ_A:
+            L0 = float(lam * LMOPT + LTS)
+            run = simulate(kernel, stop=1e-9, times=[0.0], tolerance=rtol, absolute=atol,
+                           parameters=vector(system, {"L0": L0, "a0": float(a)}))
+            points.append((L0, float(a)))
+            lm0.append(float(run["muscle.muscleLength"][0]))
+    t2 = time.perf_counter()
+    print(f"  twin Equilibrium: {len(points)} initial states; build {t1 - t0:.1f} s, "
+          f"runs {t2 - t1:.1f} s", flush=True)
+    return {"points": points, "muscleLength": lm0, "build_s": t1 - t0, "simulate_s": t2 - t1}
 
 
 def main(argv: list[str]) -> int:
@@ -35,6 +60,9 @@ def main(argv: list[str]) -> int:
     program = [parse(PACKAGE.read_text()), parse(CHECKS.read_text())]
     results = {}
     for case in cases:
+        if case == "Equilibrium":
+            results[case] = equilibrium(program, rtol, atol)
+            continue
         t0 = time.perf_counter()
         system = causalize(flatten(program, f"HillMuscleChecks.{case}"))
         t1 = time.perf_counter()
