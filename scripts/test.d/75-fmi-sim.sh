@@ -7,15 +7,17 @@
 #     HangingLoad (a tendonForce step), FMI 2 and FMI 3 Co-Simulation;
 #   - Model Exchange (fmi-sim's forward Euler against fmpy's) for every FMU whose
 #     modelDescription.xml has a <ModelExchange> element; the others say "ME: skipped".
-# fmi-sim is installed once into target/tools/fmi-sim and reused when it is there (cache
-# target/tools to skip the build); building it needs libclang-dev (bindgen in fmi-sys),
-# installed with apt-get when missing. docs/fmi.md "fmi-sim".
+# fmi-sim is installed once into a cache outside the checkout,
+# ${HILLMUSCLE_TOOLS_CACHE:-~/.cache/hillmuscle}/fmi-sim, and reused from there (its build
+# takes 7-16 min on 2 cores; a fresh clone on the same machine then skips it); building it
+# needs libclang-dev (bindgen in fmi-sys), installed with apt-get when missing.
+# docs/fmi.md "fmi-sim".
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 t_start=$SECONDS
 
 req='~0.7'                       # fmi-sim 0.7.x
-tools=target/tools/fmi-sim
+tools=${HILLMUSCLE_TOOLS_CACHE:-${XDG_CACHE_HOME:-$HOME/.cache}/hillmuscle}/fmi-sim
 sim=$tools/bin/fmi-sim
 # (fmi-sim 0.7 prints its version as an error and exits 1)
 sim_version() { { [ -x "$sim" ] && "$sim" --version 2>&1 || true; } | grep -o 'fmi-sim [0-9.]*' || true; }
