@@ -268,16 +268,7 @@ impl<M: Model> Instance<M> {
                 "{func}: not supported: directional derivatives are not provided"
             )));
         }
-        self.require(
-            func,
-            &[
-                Phase::Initialization,
-                Phase::Step,
-                Phase::Event,
-                Phase::ContinuousTime,
-                Phase::Terminated,
-            ],
-        )?;
+        self.require(func, Self::GET_PHASES)?;
         let (n_seed, n_out) = if adjoint {
             (unknowns.len(), knowns.len())
         } else {

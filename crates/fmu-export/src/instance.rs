@@ -320,7 +320,9 @@ impl<M: Model> Instance<M> {
         ))
     }
 
-    const GET_PHASES: &'static [Phase] = &[
+    /// From Initialization Mode on: where values can be read (and the instance
+    /// terminated, partial derivatives taken).
+    pub(crate) const GET_PHASES: &'static [Phase] = &[
         Phase::Initialization,
         Phase::Step,
         Phase::Event,
@@ -604,16 +606,7 @@ impl<M: Model> Instance<M> {
     }
 
     pub(crate) fn terminate(&mut self, func: &str) -> CallResult {
-        self.require(
-            func,
-            &[
-                Phase::Initialization,
-                Phase::Step,
-                Phase::Event,
-                Phase::ContinuousTime,
-                Phase::Terminated,
-            ],
-        )?;
+        self.require(func, Self::GET_PHASES)?;
         self.phase = Phase::Terminated;
         Ok(())
     }
