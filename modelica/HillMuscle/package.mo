@@ -436,7 +436,7 @@ inline functions symbolically accept them, and every other Modelica tool does to
       muscleVelocity = Functions.clampVelocity(totalLengthRate) "dLM/dt = dL/dt";
       tendonVelocity = 0;
       tau = Functions.rigidTau(tau0, muscleVelocity, alpha, beta) "(3.38) solved for tau";
-      tendonForce = max(0, passiveForce + tau) "the tendon cannot push";
+      tendonForce = noEvent(max(0, passiveForce + tau)) "the tendon cannot push";
     end if;
     activeForce = Functions.clutchForce(fL, a, muscleVelocity, maxIsometricForce, maxContractionVelocity,
       clutchLaw == Types.ClutchLaw.cubic) "(3.26) or (3.27)";

@@ -133,7 +133,7 @@ def main() -> int:
     ap.add_argument("--rtol-twin", type=float, default=1e-10)
     ap.add_argument("--atol-twin", type=float, default=1e-13)
     ap.add_argument("--rtol-fmu", type=float, default=1e-10)
-    ap.add_argument("--cases", nargs="*", default=[*CASES, "Equilibrium"])
+    ap.add_argument("--cases", nargs="*", default=[*CASES, "Equilibrium", "Examples"])
     ap.add_argument("--markdown", help="write the agreement table here")
     args = ap.parse_args()
 
@@ -150,6 +150,8 @@ def main() -> int:
     rows, failures = [], []
     eq_rows = []
     for case in args.cases:
+        if case == "Examples":
+            continue  # checked structurally by twin_run.py (a failure stops it)
         if case == "Equilibrium":
             for version, path in fmus.items():
                 p = R.Params.from_model_description(hillfmu.model_description(path))

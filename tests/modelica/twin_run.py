@@ -29,6 +29,8 @@ OUTPUTS = ("muscleLength", "tendonForce", "tendonLength", "muscleActivation")
 STOP = {"Twitch": 0.3, "TwitchRigid": 0.3, "Sine": 1.0, "SineFull": 1.0,
         "ExcitationTwitch": 0.3, "ExcitationTwitchRigid": 0.3}
 H = 1e-3  # the comparison grid: the FMU's communication points
+EXAMPLES = {"Twitch": ("muscle.LM",), "SinusoidalStretch": ("muscle.LM",),
+            "ExcitationTwitch": ("muscle.LM", "muscle.muscleActivation")}
 # The initial state alone (model Equilibrium): lambda = (L - LTs)/LMopt x activation
 EQ_LAMBDA = np.round(np.linspace(0.5, 1.6, 23), 12)
 EQ_A = np.round(np.linspace(0.0, 1.0, 11), 12)
@@ -60,6 +62,20 @@ def main(argv: list[str]) -> int:
     program = [parse(PACKAGE.read_text()), parse(CHECKS.read_text())]
     results = {}
     for case in cases:
+        if case == "Examples":
+            # The package's own examples (time-based inputs, for Modelica tools): flattened
+            # and causalized here, i.e. valid for this front end with the states expected.
+            # They are not simulated: this toolchain's initial equations cannot read an
+            # input that depends on time (the check models above exist for that reason).
+            for name, states in EXAMPLES.items():
+                t0 = time.perf_counter()
+                system = causalize(flatten(program[:1], f"HillMuscle.Examples.{name}"))
+                if tuple(sorted(system.states)) != states:
+                    raise SystemExit(f"HillMuscle.Examples.{name}: states {system.states}, "
+                                     f"expected {states}")
+                print(f"  example HillMuscle.Examples.{name}: flattened and causalized, states "
+                      f"{', '.join(system.states)} ({time.perf_counter() - t0:.1f} s)", flush=True)
+            continue
         if case == "Equilibrium":
             results[case] = equilibrium(program, rtol, atol)
             continue
