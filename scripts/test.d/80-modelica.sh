@@ -6,7 +6,7 @@
 # target/fmu/fmi2|fmi3/HillMuscle.fmu with fmpy (.venv) and fails if any case differs by
 # more than its solver-derived tolerance. Then a negative control: a copy of the package
 # with one parameter default altered by 0.1 % must fail the same comparison.
-# About 75 s (creating the venv once: about 10 s more with a warm pip cache).
+# About 80 s (creating the venv once: about 10 s more with a warm pip cache).
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 start=$(date +%s)

@@ -84,6 +84,28 @@ package HillMuscleChecks "The cases of scripts/test.d/80-modelica.sh: HillMuscle
   model ExcitationTwitchRigid "ExcitationTwitch with the rigid tendon"
     extends ExcitationTwitch(tendon = 2);
   end ExcitationTwitchRigid;
+  model TwitchFromTendonForce "The twitch started from a given tendon force (initialization = tendonForce, 100 N): not at rest"
+    parameter Real tOn = 0.1;
+    parameter Real tOff = 0.13;
+    HillMuscle.Muscle muscle(tendonSlackLength = 0.0615,
+      initialization = HillMuscle.Types.Initialization.tendonForce, initialTendonForce = 100);
+    Real pulse "activation, held between the switching events";
+  initial equation
+    pulse = 0;
+  equation
+    der(pulse) = 0;
+    when time >= tOn then
+      reinit(pulse, 1);
+    end when;
+    when time >= tOff then
+      reinit(pulse, 0);
+    end when;
+    muscle.totalLength = 0.123 + 0.0615;
+    muscle.totalLengthRate = 0;
+    muscle.activation = pulse;
+    muscle.excitation = 0;
+  end TwitchFromTendonForce;
+
   model Equilibrium "The initial state alone: L and a constant parameters, swept by twin_run.py"
     parameter Real L0 = 0.123 + 0.01845;
     parameter Real a0 = 0;

@@ -57,6 +57,7 @@ EQ_LAMBDA_MAX = 1.4
 CASES = {
     "Twitch": (1, 1, "twitch", None),
     "TwitchRigid": (2, 1, "twitch", None),
+    "TwitchFromTendonForce": (1, 1, "twitch", None),
     "Sine": (1, 1, "sine", 0.5),
     "SineFull": (1, 1, "sine", 1.0),
     "ExcitationTwitch": (1, 2, "excitation", None),
@@ -65,6 +66,7 @@ CASES = {
 LABEL = {
     "Twitch": "twitch, elastic",
     "TwitchRigid": "twitch, rigid",
+    "TwitchFromTendonForce": "twitch from FT(0) = 100 N (initialization = tendonForce), elastic",
     "Sine": "sinusoidal stretch, a = 0.5, elastic",
     "SineFull": "sinusoidal stretch, a = 1, elastic",
     "ExcitationTwitch": "twitch via firstOrder activation, elastic",
@@ -83,6 +85,8 @@ def fmu_run(path: str, case: str, p: R.Params, rtol: float) -> dict:
     tendon, act_dyn, kind, level = CASES[case]
     params = dict(p.fmu_values(), tendonModel=tendon, activationDynamics=act_dyn,
                   relativeTolerance=rtol)
+    if case == "TwitchFromTendonForce":
+        params.update(initialization=2, initialTendonForce=100.0)
     if kind == "sine":
         stop, h, every = 1.0, H / FINE, FINE
         t = np.arange(int(round(stop / h)) + 1) * h

@@ -26,7 +26,7 @@ PACKAGE = Path(os.environ.get("HILLMUSCLE_MODELICA_PACKAGE",
                             HERE.parents[1] / "modelica" / "HillMuscle" / "package.mo"))
 CHECKS = HERE / "HillMuscleChecks.mo"
 OUTPUTS = ("muscleLength", "tendonForce", "tendonLength", "muscleActivation")
-STOP = {"Twitch": 0.3, "TwitchRigid": 0.3, "Sine": 1.0, "SineFull": 1.0,
+STOP = {"Twitch": 0.3, "TwitchRigid": 0.3, "TwitchFromTendonForce": 0.3, "Sine": 1.0, "SineFull": 1.0,
         "ExcitationTwitch": 0.3, "ExcitationTwitchRigid": 0.3}
 H = 1e-3  # the comparison grid: the FMU's communication points
 EXAMPLES = {"Twitch": ("muscle.LM",), "SinusoidalStretch": ("muscle.LM",),
