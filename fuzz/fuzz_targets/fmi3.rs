@@ -2,4 +2,4 @@
 #![no_main]
 use libfuzzer_sys::fuzz_target;
 
-fuzz_target!(|data: &[u8]| fmi_fuzz::run_case(fmi_fuzz::Ver::Fmi3, data));
+fuzz_target!(|data: &[u8]| fmi_fuzz::run_case(fmi_fuzz::Ver::Fmi3, false, data));

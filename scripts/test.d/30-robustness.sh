@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Reliability campaign, bounded for CI (docs/robustness.md): fuzzing of the FMI 2 and
-# FMI 3 C APIs (cargo-fuzz / libFuzzer with AddressSanitizer, 60 s per target), the
+# FMI 3 C APIs (cargo-fuzz / libFuzzer with AddressSanitizer, 60 s per Co-Simulation
+# target, 30 s per Model Exchange target), the
 # valgrind memcheck of every FMU's lifecycle, and the 1e7-step soak. Budget: <= 8 min
 # on 2 cores including the cargo-fuzz install and the builds. Run after `cargo test`
 # (which already runs the singular-regime, thread and 1e6-step soak tests).
@@ -41,13 +42,20 @@ fuzz() { # target seconds [cargo-fuzz options...]
       "FMI_FUZZ_TRACE=1 cargo fuzz run $t <artifact>)" >&2
     return 1
   fi
-  grep -E "^#[0-9]+ +DONE|stat::number_of_executed_units" "$corpus/$t.log" | sed "s/^/  $t: /"
+  grep -E "^#[0-9]+[[:space:]]+DONE|stat::number_of_executed_units" "$corpus/$t.log" | sed "s/^/  $t: /"
 }
 
 step "fuzz fmi2 and fmi3 in parallel, ${FUZZ_SECONDS} s each"
 fuzz fmi2 "$FUZZ_SECONDS" & p2=$!
 fuzz fmi3 "$FUZZ_SECONDS" & p3=$!
 rc=0
+wait $p2 || rc=1
+wait $p3 || rc=1
+[ $rc -eq 0 ] || exit 1
+
+step "fuzz fmi2_me and fmi3_me (Model Exchange) in parallel, $((FUZZ_SECONDS / 2)) s each"
+fuzz fmi2_me $((FUZZ_SECONDS / 2)) & p2=$!
+fuzz fmi3_me $((FUZZ_SECONDS / 2)) & p3=$!
 wait $p2 || rc=1
 wait $p3 || rc=1
 [ $rc -eq 0 ] || exit 1
