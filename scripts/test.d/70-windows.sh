@@ -144,22 +144,24 @@ winpath() {
   echo "Z:${p//\//\\}"
 }
 
-# compare NAME FMI ID DRIVER-ARGS...: run both builds on FMU ID (FMI version FMI).
+# compare NAME FMI ID DRIVER-ARGS...: run both builds on FMU ID (FMI version FMI);
+# DRIVER_MODE (2me:NX, 3me) runs Model Exchange instead of Co-Simulation.
 compare() {
   local name=$1 fmi=$2 id=$3
   shift 3
+  local mode=${DRIVER_MODE:-$fmi}
   local dir="$work/$id-fmi$fmi" lin win
   if [ "$fmi" = 2 ]; then lin=linux64 win=win64; else lin=x86_64-linux win=x86_64-windows; fi
   local token
   token=$(md "$dir/modelDescription.xml" token)
-  "$work/bin/driver" "$fmi" "$dir/binaries/$lin/$id.so" "$token" "$@" \
+  "$work/bin/driver" "$mode" "$dir/binaries/$lin/$id.so" "$token" "$@" \
     >"$work/$name.linux.txt" 2>"$work/$name.linux.err" || {
     cat "$work/$name.linux.err" >&2
     fail "$name: the Linux driver failed"
   }
   local wdll
   wdll=$(winpath "$dir/binaries/$win/$id.dll")
-  timeout 120 "$wine" "$work/bin/driver.exe" "$fmi" "$wdll" "$token" "$@" \
+  timeout 120 "$wine" "$work/bin/driver.exe" "$mode" "$wdll" "$token" "$@" \
     >"$work/$name.wine.txt" 2>"$work/$name.wine.err" || {
     cat "$work/$name.wine.err" >&2
     fail "$name: the Windows driver under wine failed"
@@ -167,6 +169,13 @@ compare() {
   if cmp -s "$work/$name.linux.txt" "$work/$name.wine.txt"; then
     echo "70-windows: $name: wine (DLL) = Linux (.so), $(wc -l <"$work/$name.linux.txt") rows" \
       "x $(awk '{print NF; exit}' "$work/$name.linux.txt") columns, identical to the last digit"
+  elif [ -n "${DRIVER_RTOL:-}" ] && awk -v rtol="$DRIVER_RTOL" -v name="$name" '
+      # the largest difference per column, relative to the largest magnitude of the column
+      FNR == NR { for (j = 1; j <= NF; j++) { a[FNR, j] = $j; m = ($j < 0 ? -$j : $j); if (m > mx[j]) mx[j] = m } rows = FNR; next }
+      { for (j = 1; j <= NF; j++) { d = a[FNR, j] - $j; d = (d < 0 ? -d : d); if (d > 0) nd++; if (mx[j] > 0 && d / mx[j] > worst) worst = d / mx[j] } }
+      END { printf "70-windows: %s: wine (DLL) vs Linux (.so), %d rows: %d values differ, largest %.2e of the column maximum (limit %s)\n", name, rows, nd, worst, rtol; exit !(worst <= rtol) }
+    ' "$work/$name.linux.txt" "$work/$name.wine.txt"; then
+    :
   else
     diff "$work/$name.linux.txt" "$work/$name.wine.txt" | head -20 >&2
     fail "$name: the wine output differs from the Linux output ($work/$name.{linux,wine}.txt)"
@@ -178,6 +187,18 @@ compare() {
 for fmi in 2 3; do
   xml="$work/HillMuscle-fmi$fmi/modelDescription.xml"
   compare "HillMuscle-fmi$fmi-twitch" "$fmi" HillMuscle 1e-3 300 100 130 \
+    "$(md "$xml" vr activation)" "$(md "$xml" vr tendonForce muscleLength)" \
+    "$(md "$xml" vr tendonSlackLength)=0.0615" "$(md "$xml" vr totalLength)=0.1845"
+done
+# The same twitch through Model Exchange: the driver's explicit Euler at 0.1 ms on the
+# FMU's two states (SetTime, GetDerivatives, SetContinuousStates, CompletedIntegratorStep).
+# Seen: 1 value of 6002 differs, by 1 ulp of exp in the tendon law (msvcrt's exp under
+# wine is wine's, not glibc's; the Co-Simulation runs happen not to hit such an argument),
+# so Model Exchange is held to 1e-13 of each column's maximum instead of identity.
+for fmi in 2 3; do
+  xml="$work/HillMuscle-fmi$fmi/modelDescription.xml"
+  if [ "$fmi" = 2 ]; then mode=2me:2; else mode=3me; fi
+  DRIVER_MODE=$mode DRIVER_RTOL=1e-13 compare "HillMuscle-fmi$fmi-me-twitch" "$fmi" HillMuscle 1e-4 3000 1000 1300 \
     "$(md "$xml" vr activation)" "$(md "$xml" vr tendonForce muscleLength)" \
     "$(md "$xml" vr tendonSlackLength)=0.0615" "$(md "$xml" vr totalLength)=0.1845"
 done

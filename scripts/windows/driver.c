@@ -98,18 +98,28 @@ static void print_row(double t, const double *y) {
     printf("\n");
 }
 
+/* Model Exchange: explicit Euler with step h on the FMU's states (at most 256). */
+#define MAX_NX 256
+static double xs[MAX_NX], dxs[MAX_NX];
+
 int main(int argc, char **argv) {
-    int fmi, n, on, off, i, k, n_par;
+    int fmi, n, on, off, i, k, n_par, me = 0;
+    size_t nx = 0;
     double h, y[64], par_value[64];
     unsigned vr_in, par_vr[64];
     const char *token;
     char *s;
     if (argc < 10) {
         fprintf(stderr,
-                "usage: driver FMI LIB TOKEN H N ON OFF VR_IN VR_OUT[,VR_OUT...] [VR=VALUE ...]\n");
+                "usage: driver FMI LIB TOKEN H N ON OFF VR_IN VR_OUT[,VR_OUT...] [VR=VALUE ...]\n"
+                "  FMI: 2 or 3 (Co-Simulation), 2me:NX or 3me (Model Exchange, explicit Euler)\n");
         return 2;
     }
     fmi = atoi(argv[1]);
+    if (strncmp(argv[1] + 1, "me", 2) == 0) {
+        me = 1;
+        if (argv[1][3] == ':') nx = (size_t)strtoul(argv[1] + 4, NULL, 10);
+    }
     token = argv[3];
     h = strtod(argv[4], NULL);
     n = atoi(argv[5]);
@@ -145,7 +155,122 @@ int main(int argc, char **argv) {
         return 1;
     }
 
-    if (fmi == 2) {
+    if (fmi == 2 && me) {
+        typedef void *(*Inst)(const char *, int, const char *, const char *,
+                              const fmi2CallbackFunctions *, int, int);
+        typedef int (*Setup)(void *, int, double, double, int, double);
+        typedef int (*Mode)(void *);
+        typedef int (*RealIO)(void *, const unsigned *, size_t, double *);
+        typedef int (*Vec)(void *, double *, size_t);
+        typedef int (*Time)(void *, double);
+        typedef int (*Done)(void *, int, int *, int *);
+        typedef struct {
+            int new_discrete_states_needed, terminate, nominals_changed, values_changed,
+                next_event_time_defined;
+            double next_event_time;
+        } EventInfo;
+        typedef int (*Discrete)(void *, EventInfo *);
+        typedef void (*Free)(void *);
+        fmi2CallbackFunctions cb = {logger2, calloc, free, NULL, NULL};
+        EventInfo info;
+        RealIO set = (RealIO)sym("fmi2SetReal"), get = (RealIO)sym("fmi2GetReal");
+        Vec get_x = (Vec)sym("fmi2GetContinuousStates"), get_dx = (Vec)sym("fmi2GetDerivatives");
+        Vec set_x = (Vec)sym("fmi2SetContinuousStates");
+        Time set_t = (Time)sym("fmi2SetTime");
+        Done done = (Done)sym("fmi2CompletedIntegratorStep");
+        void *c = ((Inst)sym("fmi2Instantiate"))("driver", 0 /* fmi2ModelExchange */, token,
+                                                 "file:///unused/resources", &cb, 0, 0);
+        if (!c || nx == 0 || nx > MAX_NX) {
+            fprintf(stderr, "driver: fmi2Instantiate (ME) returned NULL or bad NX\n");
+            return 1;
+        }
+        if (n_par) check(set(c, par_vr, (size_t)n_par, par_value), "fmi2SetReal (parameters)");
+        check(((Setup)sym("fmi2SetupExperiment"))(c, 0, 0.0, 0.0, 0, 0.0),
+              "fmi2SetupExperiment");
+        check(((Mode)sym("fmi2EnterInitializationMode"))(c), "fmi2EnterInitializationMode");
+        check(((Mode)sym("fmi2ExitInitializationMode"))(c), "fmi2ExitInitializationMode");
+        check(((Discrete)sym("fmi2NewDiscreteStates"))(c, &info), "fmi2NewDiscreteStates");
+        check(((Mode)sym("fmi2EnterContinuousTimeMode"))(c), "fmi2EnterContinuousTimeMode");
+        check(get_x(c, xs, nx), "fmi2GetContinuousStates");
+        check(get(c, out_vr, (size_t)n_out, y), "fmi2GetReal");
+        print_row(0.0, y);
+        for (i = 0; i < n; i++) {
+            double a = (i >= on && i < off) ? 1.0 : 0.0;
+            int event = 0, stop = 0;
+            size_t j;
+            check(set(c, &vr_in, 1, &a), "fmi2SetReal (input)");
+            check(set_t(c, i * h), "fmi2SetTime");
+            check(get_dx(c, dxs, nx), "fmi2GetDerivatives");
+            for (j = 0; j < nx; j++) xs[j] += h * dxs[j];
+            check(set_t(c, (i + 1) * h), "fmi2SetTime");
+            check(set_x(c, xs, nx), "fmi2SetContinuousStates");
+            check(done(c, 1, &event, &stop), "fmi2CompletedIntegratorStep");
+            check(get(c, out_vr, (size_t)n_out, y), "fmi2GetReal");
+            print_row((i + 1) * h, y);
+        }
+        check(((Mode)sym("fmi2Terminate"))(c), "fmi2Terminate");
+        ((Free)sym("fmi2FreeInstance"))(c);
+    } else if (fmi == 3 && me) {
+        typedef void *(*Inst)(const char *, const char *, const char *, bool, bool, void *,
+                              void (*)(void *, int, const char *, const char *));
+        typedef int (*Enter)(void *, bool, double, double, bool, double);
+        typedef int (*Mode)(void *);
+        typedef int (*F64IO)(void *, const unsigned *, size_t, double *, size_t);
+        typedef int (*Vec)(void *, double *, size_t);
+        typedef int (*Count)(void *, size_t *);
+        typedef int (*Time)(void *, double);
+        typedef int (*Done)(void *, bool, bool *, bool *);
+        typedef int (*Discrete)(void *, bool *, bool *, bool *, bool *, bool *, double *);
+        typedef void (*Free)(void *);
+        bool f1, f2, f3, f4, f5;
+        double next;
+        F64IO set = (F64IO)sym("fmi3SetFloat64"), get = (F64IO)sym("fmi3GetFloat64");
+        Vec get_x = (Vec)sym("fmi3GetContinuousStates");
+        Vec get_dx = (Vec)sym("fmi3GetContinuousStateDerivatives");
+        Vec set_x = (Vec)sym("fmi3SetContinuousStates");
+        Time set_t = (Time)sym("fmi3SetTime");
+        Done done = (Done)sym("fmi3CompletedIntegratorStep");
+        void *c = ((Inst)sym("fmi3InstantiateModelExchange"))(
+            "driver", token, "/unused/resources/", false, false, NULL, logger3);
+        if (!c) {
+            fprintf(stderr, "driver: fmi3InstantiateModelExchange returned NULL\n");
+            return 1;
+        }
+        check(((Count)sym("fmi3GetNumberOfContinuousStates"))(c, &nx),
+              "fmi3GetNumberOfContinuousStates");
+        if (nx == 0 || nx > MAX_NX) {
+            fprintf(stderr, "driver: %lu continuous states\n", (unsigned long)nx);
+            return 1;
+        }
+        if (n_par)
+            check(set(c, par_vr, (size_t)n_par, par_value, (size_t)n_par),
+                  "fmi3SetFloat64 (parameters)");
+        check(((Enter)sym("fmi3EnterInitializationMode"))(c, false, 0.0, 0.0, false, 0.0),
+              "fmi3EnterInitializationMode");
+        check(((Mode)sym("fmi3ExitInitializationMode"))(c), "fmi3ExitInitializationMode");
+        check(((Discrete)sym("fmi3UpdateDiscreteStates"))(c, &f1, &f2, &f3, &f4, &f5, &next),
+              "fmi3UpdateDiscreteStates");
+        check(((Mode)sym("fmi3EnterContinuousTimeMode"))(c), "fmi3EnterContinuousTimeMode");
+        check(get_x(c, xs, nx), "fmi3GetContinuousStates");
+        check(get(c, out_vr, (size_t)n_out, y, (size_t)n_out), "fmi3GetFloat64");
+        print_row(0.0, y);
+        for (i = 0; i < n; i++) {
+            double a = (i >= on && i < off) ? 1.0 : 0.0;
+            bool event = false, stop = false;
+            size_t j;
+            check(set(c, &vr_in, 1, &a, 1), "fmi3SetFloat64 (input)");
+            check(set_t(c, i * h), "fmi3SetTime");
+            check(get_dx(c, dxs, nx), "fmi3GetContinuousStateDerivatives");
+            for (j = 0; j < nx; j++) xs[j] += h * dxs[j];
+            check(set_t(c, (i + 1) * h), "fmi3SetTime");
+            check(set_x(c, xs, nx), "fmi3SetContinuousStates");
+            check(done(c, true, &event, &stop), "fmi3CompletedIntegratorStep");
+            check(get(c, out_vr, (size_t)n_out, y, (size_t)n_out), "fmi3GetFloat64");
+            print_row((i + 1) * h, y);
+        }
+        check(((Mode)sym("fmi3Terminate"))(c), "fmi3Terminate");
+        ((Free)sym("fmi3FreeInstance"))(c);
+    } else if (fmi == 2) {
         typedef void *(*Inst)(const char *, int, const char *, const char *,
                               const fmi2CallbackFunctions *, int, int);
         typedef int (*Setup)(void *, int, double, double, int, double);
