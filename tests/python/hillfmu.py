@@ -54,7 +54,13 @@ _KEEP_ALIVE: list = []
 
 
 class Instance:
-    """One FMU instance. `messages` collects (status, category, message) from the logger."""
+    """One FMU instance. `messages` collects (status, category, message) from the logger.
+    The interface is Co-Simulation; a subclass sets FMU2/FMU3/INTERFACE/NAME_PREFIX for
+    another (hillme.MEInstance: Model Exchange)."""
+
+    FMU2, FMU3 = FMU2Slave, FMU3Slave
+    INTERFACE = "coSimulation"
+    NAME_PREFIX = "hill"
 
     def __init__(self, path: str, logging_on: bool = False, name: Optional[str] = None):
         self.path = path
@@ -64,11 +70,12 @@ class Instance:
         self.vr = {v.name: v.valueReference for v in self.md.modelVariables}
         self.messages: List[tuple] = []
         _instance_counter[0] += 1
-        name = name or f"hill{_instance_counter[0]}"
+        name = name or f"{self.NAME_PREFIX}{_instance_counter[0]}"
         kw = dict(guid=self.md.guid, unzipDirectory=unzipdir(path),
-                  modelIdentifier=self.md.coSimulation.modelIdentifier, instanceName=name)
+                  modelIdentifier=getattr(self.md, self.INTERFACE).modelIdentifier,
+                  instanceName=name)
         if self.version == 2:
-            self.fmu = FMU2Slave(**kw)
+            self.fmu = self.FMU2(**kw)
             cb = fmi2CallbackFunctions()
 
             def log2(env, instance, status, category, message):
@@ -93,7 +100,7 @@ class Instance:
             _KEEP_ALIVE.append(cb.logger)
             self.fmu.instantiate(callbacks=cb, loggingOn=logging_on)
         else:
-            self.fmu = FMU3Slave(**kw)
+            self.fmu = self.FMU3(**kw)
 
             def log3(env, status, category, message):
                 self.messages.append((status, (category or b"").decode("utf-8", "replace"),

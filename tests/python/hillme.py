@@ -12,7 +12,7 @@ import os
 import zipfile
 import xml.etree.ElementTree as ET
 from ctypes import byref, c_double
-from typing import Dict, List, Optional, Sequence
+from typing import Dict, Optional, Sequence
 
 import numpy as np
 import pytest
@@ -66,47 +66,13 @@ def require_directional(path: str, interface: str) -> str:
 class MEInstance(hillfmu.Instance):
     """A Model Exchange instance with the value helpers of hillfmu.Instance."""
 
+    FMU2, FMU3 = FMU2Model, FMU3Model
+    INTERFACE = "modelExchange"
+    NAME_PREFIX = "hillme"
+
     def __init__(self, path: str, logging_on: bool = False, name: Optional[str] = None):
-        self.path = path
-        self.md = hillfmu.model_description(path)
-        self.version = 2 if self.md.fmiVersion.startswith("2") else 3
-        self.vars = {v.name: v for v in self.md.modelVariables}
-        self.vr = {v.name: v.valueReference for v in self.md.modelVariables}
-        self.messages: List[tuple] = []
-        hillfmu._instance_counter[0] += 1
-        name = name or f"hillme{hillfmu._instance_counter[0]}"
-        kw = dict(guid=self.md.guid, unzipDirectory=hillfmu.unzipdir(path),
-                  modelIdentifier=self.md.modelExchange.modelIdentifier, instanceName=name)
+        super().__init__(path, logging_on=logging_on, name=name)
         self.nx = self.md.numberOfContinuousStates
-        if self.version == 2:
-            self.fmu = FMU2Model(**kw)
-            cb = fmi2CallbackFunctions()
-
-            def log2(env, instance, status, category, message):
-                self.messages.append((status, (category or b"").decode("utf-8", "replace"),
-                                      (message or b"").decode("utf-8", "replace")))
-
-            cb.logger = fmi2CallbackLoggerTYPE(log2)
-            cb.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
-            cb.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
-            try:
-                from fmpy.logging import addLoggerProxy
-                addLoggerProxy(byref(cb))
-            except Exception:
-                pass
-            self._cb = cb
-            self._log2 = log2
-            self.fmu.instantiate(callbacks=cb, loggingOn=logging_on)
-        else:
-            self.fmu = FMU3Model(**kw)
-
-            def log3(env, status, category, message):
-                self.messages.append((status, (category or b"").decode("utf-8", "replace"),
-                                      (message or b"").decode("utf-8", "replace")))
-
-            self._log3 = log3
-            self.fmu.instantiate(loggingOn=logging_on, logMessage=log3)
-        self.freed = False
 
     # --- life cycle -------------------------------------------------------------------
     def initialize(self, params=None, inputs=None, tolerance=None, start_time=0.0):
