@@ -122,3 +122,26 @@ pub(crate) unsafe fn call<M: Model>(
 pub(crate) fn guard<T>(fallback: T, body: impl FnOnce() -> T) -> T {
     catch_unwind(AssertUnwindSafe(body)).unwrap_or(fallback)
 }
+
+/// A call that fills `n` values at `ptr` (continuous states, derivatives, nominals):
+/// the slice checked, then `body` on the instance.
+///
+/// # Safety
+/// As [`call`]; if non-NULL, `ptr` must point to `n` writable values.
+pub(crate) unsafe fn fill_f64<M: Model>(
+    c: *mut c_void,
+    func: &'static str,
+    what: &'static str,
+    ptr: *mut f64,
+    n: usize,
+    body: fn(&mut Instance<M>, &str, &mut [f64]) -> CallResult,
+) -> Status {
+    // SAFETY: forwarded contract.
+    unsafe {
+        call::<M>(c, func, |inst| {
+            // SAFETY: the importer passes room for n values.
+            let out = slice_mut(ptr, n, what)?;
+            body(inst, func, out)
+        })
+    }
+}

@@ -4,7 +4,7 @@
 
 use std::ffi::{c_char, c_int, c_uint, c_void, CString};
 
-use crate::ffi::{c_str, call, guard, slice, slice_mut};
+use crate::ffi::{c_str, call, fill_f64, guard, slice, slice_mut};
 use crate::instance::{FmiVersion, Instance, Phase, Refusal};
 use crate::log::{Callback, Log};
 use crate::state_abi;
@@ -613,23 +613,31 @@ pub unsafe fn fmi2GetContinuousStates<M: Model>(
     x: *mut f64,
     nx: usize,
 ) -> Fmi2Status {
-    st(call::<M>(c, "fmi2GetContinuousStates", |inst| {
-        // SAFETY: importer passes room for nx values.
-        let x = unsafe { slice_mut(x, nx, "x") }?;
-        inst.get_continuous_states("fmi2GetContinuousStates", x)
-    }))
+    // SAFETY: forwarded from the importer.
+    st(unsafe {
+        fill_f64::<M>(
+            c,
+            "fmi2GetContinuousStates",
+            "x",
+            x,
+            nx,
+            Instance::get_continuous_states,
+        )
+    })
 }
 
-pub unsafe fn fmi2GetDerivatives<M: Model>(
-    c: Fmi2Component,
-    dx: *mut f64,
-    nx: usize,
-) -> Fmi2Status {
-    st(call::<M>(c, "fmi2GetDerivatives", |inst| {
-        // SAFETY: importer passes room for nx values.
-        let dx = unsafe { slice_mut(dx, nx, "derivatives") }?;
-        inst.get_derivatives("fmi2GetDerivatives", dx)
-    }))
+pub unsafe fn fmi2GetDerivatives<M: Model>(c: Fmi2Component, x: *mut f64, nx: usize) -> Fmi2Status {
+    // SAFETY: forwarded from the importer.
+    st(unsafe {
+        fill_f64::<M>(
+            c,
+            "fmi2GetDerivatives",
+            "derivatives",
+            x,
+            nx,
+            Instance::get_derivatives,
+        )
+    })
 }
 
 pub unsafe fn fmi2GetNominalsOfContinuousStates<M: Model>(
@@ -637,11 +645,17 @@ pub unsafe fn fmi2GetNominalsOfContinuousStates<M: Model>(
     x: *mut f64,
     nx: usize,
 ) -> Fmi2Status {
-    st(call::<M>(c, "fmi2GetNominalsOfContinuousStates", |inst| {
-        // SAFETY: importer passes room for nx values.
-        let x = unsafe { slice_mut(x, nx, "x_nominal") }?;
-        inst.get_nominals("fmi2GetNominalsOfContinuousStates", x)
-    }))
+    // SAFETY: forwarded from the importer.
+    st(unsafe {
+        fill_f64::<M>(
+            c,
+            "fmi2GetNominalsOfContinuousStates",
+            "x_nominal",
+            x,
+            nx,
+            Instance::get_nominals,
+        )
+    })
 }
 
 pub unsafe fn fmi2GetEventIndicators<M: Model>(

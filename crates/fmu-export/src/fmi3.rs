@@ -4,7 +4,7 @@
 
 use std::ffi::{c_char, c_void, CString};
 
-use crate::ffi::{c_str, call, guard, slice, slice_mut};
+use crate::ffi::{c_str, call, fill_f64, guard, slice, slice_mut};
 use crate::instance::{CallResult, FmiVersion, Instance, Phase, Refusal};
 use crate::log::{Callback, Fmi3Logger, Log};
 use crate::state_abi;
@@ -64,20 +64,9 @@ pub unsafe fn fmi3InstantiateCoSimulation<M: Model>(
         const F: &str = "fmi3InstantiateCoSimulation";
         // SAFETY: NUL-terminated strings from the importer (NULL refused).
         let name = unsafe { c_str(instance_name, "instanceName") }.unwrap_or("");
-        if name.is_empty() {
-            return refuse_instantiation(logger, env, name, F, "instanceName is NULL or empty");
-        }
         // SAFETY: as above.
-        match unsafe { c_str(token, "instantiationToken") } {
-            Ok(t) if t == M::info().instantiation_token => {}
-            Ok(t) => {
-                let msg = format!(
-                    "instantiationToken '{t}' does not match '{}'",
-                    M::info().instantiation_token
-                );
-                return refuse_instantiation(logger, env, name, F, &msg);
-            }
-            Err(r) => return refuse_instantiation(logger, env, name, F, &r.message),
+        if let Err(msg) = unsafe { check_identity::<M>(name, token) } {
+            return refuse_instantiation(logger, env, name, F, &msg);
         }
         if event_mode_used {
             return refuse_instantiation(
@@ -90,6 +79,25 @@ pub unsafe fn fmi3InstantiateCoSimulation<M: Model>(
         }
         new_instance::<M>(Interface::CoSimulation, name, logging_on, env, logger)
     })
+}
+
+/// The instance name must be given and the token must be this FMU's.
+///
+/// # Safety
+/// `token` is NULL or a NUL-terminated string valid for the call.
+unsafe fn check_identity<M: Model>(name: &str, token: Fmi3String) -> Result<(), String> {
+    if name.is_empty() {
+        return Err("instanceName is NULL or empty".into());
+    }
+    // SAFETY: by the contract above.
+    match unsafe { c_str(token, "instantiationToken") } {
+        Ok(t) if t == M::info().instantiation_token => Ok(()),
+        Ok(t) => Err(format!(
+            "instantiationToken '{t}' does not match '{}'",
+            M::info().instantiation_token
+        )),
+        Err(r) => Err(r.message),
+    }
 }
 
 fn new_instance<M: Model>(
@@ -133,20 +141,9 @@ pub unsafe fn fmi3InstantiateModelExchange<M: Model>(
             );
             return refuse_instantiation(logger, env, name, F, &msg);
         }
-        if name.is_empty() {
-            return refuse_instantiation(logger, env, name, F, "instanceName is NULL or empty");
-        }
         // SAFETY: as above.
-        match unsafe { c_str(token, "instantiationToken") } {
-            Ok(t) if t == M::info().instantiation_token => {}
-            Ok(t) => {
-                let msg = format!(
-                    "instantiationToken '{t}' does not match '{}'",
-                    M::info().instantiation_token
-                );
-                return refuse_instantiation(logger, env, name, F, &msg);
-            }
-            Err(r) => return refuse_instantiation(logger, env, name, F, &r.message),
+        if let Err(msg) = unsafe { check_identity::<M>(name, token) } {
+            return refuse_instantiation(logger, env, name, F, &msg);
         }
         new_instance::<M>(Interface::ModelExchange, name, logging_on, env, logger)
     })
@@ -658,23 +655,35 @@ pub unsafe fn fmi3GetContinuousStates<M: Model>(
     x: *mut f64,
     n: usize,
 ) -> Fmi3Status {
-    st(call::<M>(c, "fmi3GetContinuousStates", |inst| {
-        // SAFETY: importer passes room for n values.
-        let x = unsafe { slice_mut(x, n, "continuousStates") }?;
-        inst.get_continuous_states("fmi3GetContinuousStates", x)
-    }))
+    // SAFETY: forwarded from the importer.
+    st(unsafe {
+        fill_f64::<M>(
+            c,
+            "fmi3GetContinuousStates",
+            "continuousStates",
+            x,
+            n,
+            Instance::get_continuous_states,
+        )
+    })
 }
 
 pub unsafe fn fmi3GetContinuousStateDerivatives<M: Model>(
     c: Fmi3Instance,
-    dx: *mut f64,
+    x: *mut f64,
     n: usize,
 ) -> Fmi3Status {
-    st(call::<M>(c, "fmi3GetContinuousStateDerivatives", |inst| {
-        // SAFETY: importer passes room for n values.
-        let dx = unsafe { slice_mut(dx, n, "derivatives") }?;
-        inst.get_derivatives("fmi3GetContinuousStateDerivatives", dx)
-    }))
+    // SAFETY: forwarded from the importer.
+    st(unsafe {
+        fill_f64::<M>(
+            c,
+            "fmi3GetContinuousStateDerivatives",
+            "derivatives",
+            x,
+            n,
+            Instance::get_derivatives,
+        )
+    })
 }
 
 pub unsafe fn fmi3GetNominalsOfContinuousStates<M: Model>(
@@ -682,11 +691,17 @@ pub unsafe fn fmi3GetNominalsOfContinuousStates<M: Model>(
     x: *mut f64,
     n: usize,
 ) -> Fmi3Status {
-    st(call::<M>(c, "fmi3GetNominalsOfContinuousStates", |inst| {
-        // SAFETY: importer passes room for n values.
-        let x = unsafe { slice_mut(x, n, "nominals") }?;
-        inst.get_nominals("fmi3GetNominalsOfContinuousStates", x)
-    }))
+    // SAFETY: forwarded from the importer.
+    st(unsafe {
+        fill_f64::<M>(
+            c,
+            "fmi3GetNominalsOfContinuousStates",
+            "nominals",
+            x,
+            n,
+            Instance::get_nominals,
+        )
+    })
 }
 
 pub unsafe fn fmi3GetEventIndicators<M: Model>(
