@@ -62,7 +62,7 @@ pub use passive::{
 };
 pub use rigid::{
     rigid_force_partials, rigid_regions, rigid_regions_at, rigid_state, rigid_state_at, rigid_tau,
-    rigid_tau_dtau0, RIGID_POLE_FRACTION,
+    rigid_tau_partials, RIGID_POLE_FRACTION,
 };
 pub use tendon::{
     tendon_cap_strain, tendon_force, tendon_length_at_force, tendon_stiffness, TENDON_EXP_CAP,

@@ -26,30 +26,26 @@ pub const RIGID_POLE_FRACTION: f64 = 0.9;
 
 /// tau and d tau/dv of the rigid mode for tau0 = F0 fL a at speed v.
 pub fn rigid_tau(p: &Params, tau0: f64, v: f64) -> (f64, f64) {
+    let (tau, dtau_dv, _) = rigid_tau_partials(p, tau0, v);
+    (tau, dtau_dv)
+}
+
+/// tau, d tau/dv and d tau/d tau0 of the rigid mode: exact, tau = (beta tau0 + alpha v) /
+/// (beta - v), up to v_c, continued linearly in v beyond (the slopes at v_c).
+#[inline]
+pub fn rigid_tau_partials(p: &Params, tau0: f64, v: f64) -> (f64, f64, f64) {
     let (al, b) = (p.alpha(), p.beta());
     let exact = |v: f64| {
         let q = b - v;
-        ((b * tau0 + al * v) / q, b * (al + tau0) / (q * q))
+        ((b * tau0 + al * v) / q, b * (al + tau0) / (q * q), b / q)
     };
     let vc = RIGID_POLE_FRACTION * b;
     if v <= vc {
         exact(v)
     } else {
-        let (tc, dtc) = exact(vc);
-        (tc + dtc * (v - vc), dtc)
-    }
-}
-
-/// d tau / d tau0 of [`rigid_tau`] (the exact branch b/(b - v), its linearisation's
-/// slope beyond the pole fraction).
-pub fn rigid_tau_dtau0(p: &Params, v: f64) -> f64 {
-    let b = p.beta();
-    let vc = RIGID_POLE_FRACTION * b;
-    if v <= vc {
-        b / (b - v)
-    } else {
-        let q = b - vc;
-        b / q + b * (v - vc) / (q * q)
+        // d/d tau0 of tc + dtc (v - vc): b/q + b (v - vc)/q^2, q = b - vc
+        let (tc, dtc, dtc0) = exact(vc);
+        (tc + dtc * (v - vc), dtc, dtc0 + dtc0 * dtc0 / b * (v - vc))
     }
 }
 
@@ -61,12 +57,11 @@ pub fn rigid_force_partials(p: &Params, lm: f64, v: f64, a: f64) -> (f64, f64, f
     let ac = clamp_act(a);
     let (fl, fl_slope) = force_length_and_slope(p, lm);
     let tau0 = p.f0 * fl * ac;
-    let (tau, dtau_dv) = rigid_tau(p, tau0, vc);
+    let (tau, dtau_dv, dtau_dtau0) = rigid_tau_partials(p, tau0, vc);
     let (fpe, kpe) = passive_force_and_stiffness(p, lm);
     if fpe + tau <= 0.0 {
         return (0.0, 0.0, 0.0);
     }
-    let dtau_dtau0 = rigid_tau_dtau0(p, vc);
     let da = if (0.0..=1.0).contains(&a) { 1.0 } else { 0.0 };
     let dv = if vc == v { 1.0 } else { 0.0 };
     (

@@ -108,7 +108,6 @@ impl Unit {
             }
             _ => 0.0,
         };
-        let lm = self.current_lm();
         match unknown {
             Unknown::MuscleActivation => return da,
             Unknown::ActivationRate => {
@@ -123,62 +122,46 @@ impl Unit {
             }
             _ => {}
         }
-        match (self.tendon, self.me) {
-            (Tendon::Elastic, _) => {
-                // LT = L - LM, FT = fT(LT) (3.5), dLM/dt by (3.38)
-                let dl = f64::from(u8::from(known == Known::TotalLength));
-                let dlm = f64::from(u8::from(known == Known::MuscleLength));
-                match unknown {
-                    Unknown::MuscleLength => dlm,
-                    Unknown::TendonLength => dl - dlm,
-                    Unknown::TendonForce => tendon_stiffness(p, self.l - lm) * (dl - dlm),
-                    Unknown::MuscleVelocity => {
-                        let (_, d_lm, d_l) = self.kernel.velocity_and_partials(lm, self.l, a);
-                        d_lm * dlm
-                            + d_l * dl
-                            + self.kernel.velocity_partial_activation(lm, self.l, a) * da
-                    }
-                    Unknown::MuscleActivation | Unknown::ActivationRate => 0.0,
-                }
+        let one = |k: Known| f64::from(u8::from(known == k));
+        let dl = one(Known::TotalLength);
+        // LM and its derivative by the known; LT = L - LM unless the tendon is held
+        let (lm, dlm, dlt) = match (self.tendon, self.me) {
+            // Co-Simulation, rigid: LM = L - LT with the tendon length held
+            (Tendon::Rigid, false) => (self.l - self.rigid_tendon_length(), dl, 0.0),
+            // the state (elastic; rigid in Model Exchange)
+            _ => {
+                let dlm = one(Known::MuscleLength);
+                (self.current_lm(), dlm, dl - dlm)
             }
-            (Tendon::Rigid, true) => {
-                // Model Exchange: LM the state, LT = L - LM, v = dL/dt
-                let dlm = f64::from(u8::from(known == Known::MuscleLength));
-                let dl = f64::from(u8::from(known == Known::TotalLength));
-                let dv = f64::from(u8::from(known == Known::TotalLengthRate));
-                match unknown {
-                    Unknown::MuscleLength => dlm,
-                    Unknown::TendonLength => dl - dlm,
-                    Unknown::MuscleVelocity => dv,
-                    Unknown::TendonForce => {
-                        let (f_lm, f_v, f_a) = rigid_force_partials(p, lm, self.l_dot, a);
-                        f_lm * dlm + f_v * dv + f_a * da
-                    }
-                    Unknown::MuscleActivation | Unknown::ActivationRate => 0.0,
-                }
+        };
+        match (unknown, self.tendon) {
+            (Unknown::MuscleLength, _) => dlm,
+            (Unknown::TendonLength, _) => dlt,
+            // FT = fT(LT) (3.5), dLM/dt by (3.38)
+            (Unknown::TendonForce, Tendon::Elastic) => tendon_stiffness(p, self.l - lm) * dlt,
+            (Unknown::MuscleVelocity, Tendon::Elastic) => {
+                let (_, d_lm, d_l) = self.kernel.velocity_and_partials(lm, self.l, a);
+                d_lm * dlm + d_l * dl + self.kernel.velocity_partial_activation(lm, self.l, a) * da
             }
-            (Tendon::Rigid, false) => {
-                // Co-Simulation: LM = L - LT (held tendon length), v = the rigid rate
-                let dl = f64::from(u8::from(known == Known::TotalLength));
-                let dv = match known {
-                    Known::TotalLengthRate if self.rate_given => 1.0,
-                    Known::TotalLength if !self.rate_given && self.h_last > 0.0 => {
-                        1.0 / self.h_last
-                    }
-                    _ => 0.0,
+            // rigid: the fibre moves at dL/dt (Model Exchange: the rate input; Co-Simulation:
+            // the rigid rate, a backward difference of L when no rate was given)
+            (Unknown::MuscleVelocity | Unknown::TendonForce, Tendon::Rigid) => {
+                let (v, dv) = if self.me {
+                    (self.l_dot, one(Known::TotalLengthRate))
+                } else if self.rate_given {
+                    (self.rigid_rate(), one(Known::TotalLengthRate))
+                } else if self.h_last > 0.0 {
+                    (self.rigid_rate(), dl / self.h_last)
+                } else {
+                    (self.rigid_rate(), 0.0)
                 };
-                let lm = self.l - self.rigid_tendon_length();
-                match unknown {
-                    Unknown::MuscleLength => dl,
-                    Unknown::TendonLength => 0.0,
-                    Unknown::MuscleVelocity => dv,
-                    Unknown::TendonForce => {
-                        let (f_lm, f_v, f_a) = rigid_force_partials(p, lm, self.rigid_rate(), a);
-                        f_lm * dl + f_v * dv + f_a * da
-                    }
-                    Unknown::MuscleActivation | Unknown::ActivationRate => 0.0,
+                if unknown == Unknown::MuscleVelocity {
+                    return dv;
                 }
+                let (f_lm, f_v, f_a) = rigid_force_partials(p, lm, v, a);
+                f_lm * dlm + f_v * dv + f_a * da
             }
+            (Unknown::MuscleActivation | Unknown::ActivationRate, _) => 0.0,
         }
     }
 }
