@@ -718,30 +718,53 @@ pub unsafe fn fmi3GetNumberOfContinuousStates<M: Model>(
     c: Fmi3Instance,
     n: *mut usize,
 ) -> Fmi3Status {
-    st(call::<M>(c, "fmi3GetNumberOfContinuousStates", |inst| {
-        const F: &str = "fmi3GetNumberOfContinuousStates";
-        inst.require_interface(F, Interface::ModelExchange)?;
-        if n.is_null() {
-            return Err(Refusal::error(format!("{F}: nContinuousStates is NULL")));
-        }
-        // SAFETY: non-NULL pointer to the importer's size_t.
-        unsafe { put(n, M::info().continuous_states.len()) };
-        Ok(())
-    }))
+    let count = M::info().continuous_states.len();
+    // SAFETY: forwarded from the importer.
+    unsafe {
+        put_count::<M>(
+            c,
+            "fmi3GetNumberOfContinuousStates",
+            "nContinuousStates",
+            n,
+            count,
+        )
+    }
 }
 
 pub unsafe fn fmi3GetNumberOfEventIndicators<M: Model>(
     c: Fmi3Instance,
     n: *mut usize,
 ) -> Fmi3Status {
-    st(call::<M>(c, "fmi3GetNumberOfEventIndicators", |inst| {
-        const F: &str = "fmi3GetNumberOfEventIndicators";
-        inst.require_interface(F, Interface::ModelExchange)?;
+    // SAFETY: forwarded from the importer (no event indicators: the laws are continuous).
+    unsafe {
+        put_count::<M>(
+            c,
+            "fmi3GetNumberOfEventIndicators",
+            "nEventIndicators",
+            n,
+            0,
+        )
+    }
+}
+
+/// A Model Exchange size query: `count` into the importer's `n`.
+///
+/// # Safety
+/// As [`call`]; `n` is NULL (refused) or points to the importer's size_t.
+unsafe fn put_count<M: Model>(
+    c: Fmi3Instance,
+    func: &'static str,
+    what: &str,
+    n: *mut usize,
+    count: usize,
+) -> Fmi3Status {
+    st(call::<M>(c, func, |inst| {
+        inst.require_interface(func, Interface::ModelExchange)?;
         if n.is_null() {
-            return Err(Refusal::error(format!("{F}: nEventIndicators is NULL")));
+            return Err(Refusal::error(format!("{func}: {what} is NULL")));
         }
         // SAFETY: non-NULL pointer to the importer's size_t.
-        unsafe { put(n, 0) };
+        unsafe { put(n, count) };
         Ok(())
     }))
 }
