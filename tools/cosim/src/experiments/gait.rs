@@ -561,10 +561,9 @@ fn report(cx: &mut Context, system: &System, rows: &[Row]) -> Result<()> {
     ));
     for r in rows {
         let pct = |x: f64| 100.0 * x / r.f0;
-        md.push_str(&format!(
-            "| {} | {:.0} | {:.2} | {:.0} | {:.0} | {:.0} | {:.1} | {:.2} | {:.1} | {:.2} | {:.4} | \
-             {:.3} | {:.2} | {:.2} | {:.3} | {:.3} | {:.0} | {:.0} | {:.2} | {:.2} |\n",
-            r.name,
+        // report.md and report.csv: the same columns, each at its own precision
+        // (report.csv's maximum isometric force as is)
+        let cols = [
             r.f0,
             r.lts_lmopt,
             r.peak_e,
@@ -583,31 +582,20 @@ fn report(cx: &mut Context, system: &System, rows: &[Row]) -> Result<()> {
             r.rms_e,
             r.rms_r,
             r.vb_e,
-            r.vb_r
-        ));
-        csv.push_str(&format!(
-            "{},{},{:.6},{:.4},{:.4},{:.4},{:.4},{:.6},{:.4},{:.6},{:.8},{:.6},{:.6},{:.6},{:.6},{:.6},{:.4},{:.4},{:.4},{:.4}\n",
-            r.name,
-            r.f0,
-            r.lts_lmopt,
-            r.peak_e,
-            r.peak_r,
-            r.peak_cmc,
-            r.rms_er,
-            pct(r.rms_er),
-            r.max_er,
-            pct(r.max_er),
-            r.r2_lm,
-            r.share,
-            r.work_e,
-            r.work_r,
-            r.corr_e,
-            r.corr_r,
-            r.rms_e,
-            r.rms_r,
-            r.vb_e,
-            r.vb_r
-        ));
+            r.vb_r,
+        ];
+        const MD: [usize; 19] = [0, 2, 0, 0, 0, 1, 2, 1, 2, 4, 3, 2, 2, 3, 3, 0, 0, 2, 2];
+        const CSV: [usize; 18] = [6, 4, 4, 4, 4, 6, 4, 6, 8, 6, 6, 6, 6, 6, 4, 4, 4, 4];
+        md.push_str(&format!("| {} |", r.name));
+        for (x, p) in cols.iter().zip(MD) {
+            md.push_str(&format!(" {x:.p$} |"));
+        }
+        md.push('\n');
+        csv.push_str(&format!("{},{}", r.name, r.f0));
+        for (x, p) in cols[1..].iter().zip(CSV) {
+            csv.push_str(&format!(",{x:.p$}"));
+        }
+        csv.push('\n');
         cx.say(format!(
             "{:<13} {:>9.2} {:>8.0} {:>8.0} {:>8.0} {:>7.2} {:>7.2} {:>8.4} {:>6.3} {:>7.2} {:>7.2} {:>6.3} {:>6.3} {:>5.2} {:>5.2}",
             r.name,
