@@ -23,7 +23,8 @@
 
 use crate::{
     clamp_act, clamp_len, force_length::force_length_and_slope,
-    passive::passive_force_and_stiffness, tendon::tendon_force_and_stiffness, Params,
+    passive::passive_force_and_stiffness, pennation::Geometry, tendon::tendon_force_and_stiffness,
+    Params,
 };
 
 /// Scan resolution of the bracket.
@@ -36,11 +37,26 @@ pub fn equilibrium_residual(p: &Params, lm: f64, l: f64, a: f64) -> (f64, f64) {
     let lm = clamp_len(lm);
     let l = clamp_len(l);
     let a = clamp_act(a);
+    if p.penn0 != 0.0 {
+        return pennate_residual(p, lm, l, a);
+    }
     let (ft, kt) = tendon_force_and_stiffness(p, l - lm);
     let (fpe, kpe) = passive_force_and_stiffness(p, lm);
     let (fl, fl_slope) = force_length_and_slope(p, lm);
     let h = ft - fpe - p.f0 * a * fl;
     let dh = -kt - kpe - p.f0 * a * fl_slope;
+    (h, dh)
+}
+
+/// [`equilibrium_residual`] with pennation: h = FT(L - LM cos(alpha)) / cos(alpha) - FPE -
+/// F0 a fL, the balance along the fibre (docs/force-velocity.md, "Pennation").
+fn pennate_residual(p: &Params, lm: f64, l: f64, a: f64) -> (f64, f64) {
+    let g = Geometry::new(p).at(lm);
+    let (ft, kt) = tendon_force_and_stiffness(p, l - g.proj);
+    let (fpe, kpe) = passive_force_and_stiffness(p, lm);
+    let (fl, fl_slope) = force_length_and_slope(p, lm);
+    let h = ft * g.inv_cos - fpe - p.f0 * a * fl;
+    let dh = -kt * g.dproj * g.inv_cos + ft * g.dinv_cos - kpe - p.f0 * a * fl_slope;
     (h, dh)
 }
 
@@ -50,12 +66,25 @@ pub fn equilibrium_muscle_length(p: &Params, l: f64, a: f64) -> f64 {
     let l = clamp_len(l);
     let a = clamp_act(a);
     let h = |x: f64| equilibrium_residual(p, x, l, a);
-    let hi = l - p.lts;
+    let geo = Geometry::new(p);
+    // the fibre whose projection leaves the tendon just taut
+    let hi = if p.penn0 == 0.0 {
+        l - p.lts
+    } else {
+        geo.fiber_of_projection(l - p.lts).0
+    };
     let h_hi = h(hi).0;
     if h_hi >= 0.0 {
         return hi; // tendon just taut (non-unique convention)
     }
-    let lo = (hi - 2.0 * (p.lt0() - p.lts)).min(p.lm_opt);
+    let lo = if p.penn0 == 0.0 {
+        (hi - 2.0 * (p.lt0() - p.lts)).min(p.lm_opt)
+    } else {
+        let lo = geo
+            .fiber_of_projection(l - p.lts - 2.0 * (p.lt0() - p.lts))
+            .0;
+        lo.min(p.lm_opt)
+    };
     // scan downwards for the first sign change
     let width = hi - lo;
     let (mut neg, mut pos) = (hi, lo);

@@ -29,8 +29,13 @@
 //! Activation is clamped to [0, 1] and lengths to |x| <= [`crate::LENGTH_LIMIT`].
 
 use crate::{
-    clamp_act, clamp_len, force_length::force_length_and_slope,
-    passive::passive_force_and_stiffness, tendon::tendon_force_and_stiffness, Params,
+    clamp_act, clamp_len,
+    force_length::force_length_and_slope,
+    force_velocity::{clutch_force_law2, Law2},
+    passive::passive_force_and_stiffness,
+    pennation::{Geometry, Pennate},
+    tendon::tendon_force_and_stiffness,
+    ForceVelocityLaw, Params,
 };
 
 /// Fraction of alpha below which tau + alpha is regularised (d_c = 0.1 alpha).
@@ -53,8 +58,11 @@ pub struct MuscleState {
     pub fm: f64,
     /// FPE \[N\]
     pub fpe: f64,
-    /// FD (damper) \[N\]
+    /// FD (damper, with law 2 also the parallel fibre damper) \[N\]; FM, FPE and FD act
+    /// along the fibre: FT = (FM + FPE + FD) cos(alpha)
     pub fd: f64,
+    /// pennation angle alpha \[rad\]
+    pub penn: f64,
 }
 
 /// Which regularised or non-physiological regions a state is in (for warnings).
@@ -76,6 +84,9 @@ pub struct Regions {
     pub rigid_pole: bool,
     /// an input length or speed was clamped to LENGTH_LIMIT / VELOCITY_LIMIT
     pub clamped: bool,
+    /// the fibre is within the band above `minimumFiberLength` and its shortening is
+    /// slowed (elastic), or held there with a slack tendon (rigid)
+    pub fiber_at_minimum: bool,
 }
 
 impl Regions {
@@ -88,6 +99,7 @@ impl Regions {
             || self.muscle_nonpositive
             || self.rigid_pole
             || self.clamped
+            || self.fiber_at_minimum
     }
 }
 
@@ -100,6 +112,146 @@ pub fn regularised_denominator(p: &Params, d: f64) -> (f64, f64) {
         let q = 2.0 * dc - d;
         let r = dc / q;
         (dc * r, r * r)
+    }
+}
+
+/// Parameter-only constants of the evolution law's assembly: the force–velocity law
+/// in force (thesis (3.38) or law 2, docs/force-velocity.md) and the geometry.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct LawConsts {
+    pub law: ForceVelocityLaw,
+    pub f0: f64,
+    pub alpha: f64,
+    pub beta: f64,
+    /// d_c of the regularised denominator (thesis law)
+    pub dc: f64,
+    pub law2: Law2,
+    pub geo: Geometry,
+}
+
+impl LawConsts {
+    pub fn new(p: &Params) -> Self {
+        LawConsts {
+            law: p.law,
+            f0: p.f0,
+            alpha: p.alpha(),
+            beta: p.beta(),
+            dc: COMPRESSION_FRACTION * p.alpha(),
+            law2: Law2::new(p),
+            geo: Geometry::new(p),
+        }
+    }
+
+    /// Assembles the evolution law at the clamped (lm, lt, a) from the element laws'
+    /// values (tendon, passive, force–length), `g` the geometry at lm.
+    #[allow(clippy::too_many_arguments)]
+    #[inline]
+    pub(crate) fn assemble(
+        &self,
+        lm: f64,
+        lt: f64,
+        a: f64,
+        (ft, kt): (f64, f64),
+        (fpe, kpe): (f64, f64),
+        (fl, fl_slope): (f64, f64),
+        g: &Pennate,
+    ) -> Evolution {
+        // tau = FT / cos(alpha) - FPE (3.34) along the fibre
+        let tau = if self.geo.h == 0.0 {
+            ft - fpe
+        } else {
+            ft * g.inv_cos - fpe
+        };
+        let tau0 = self.f0 * fl * a;
+        let (denom, denom_reg, denom_reg_slope, v, dv_dtau, dv_dtau0) = match self.law {
+            ForceVelocityLaw::Thesis => {
+                let denom = tau + self.alpha;
+                let (dr, ds) = if denom >= self.dc {
+                    (denom, 1.0)
+                } else {
+                    let r = self.dc / (2.0 * self.dc - denom);
+                    (self.dc * r, r * r)
+                };
+                let b = self.beta;
+                let v = b * (tau - tau0) / dr;
+                let dv_dtau = b / dr - b * (tau - tau0) * ds / (dr * dr);
+                (denom, dr, ds, v, dv_dtau, -b / dr)
+            }
+            ForceVelocityLaw::EccentricSaturating => {
+                let (v, dv_dtau, dv_dtau0) = self.law2.velocity(tau, tau0);
+                let d = tau + self.law2.k * tau0;
+                (d, d, 1.0, v, dv_dtau, dv_dtau0)
+            }
+        };
+        let floor = if v < 0.0 {
+            self.geo.floor(lm)
+        } else {
+            (1.0, 0.0)
+        };
+        let lm_dot = if floor.0 == 1.0 { v } else { v * floor.0 };
+        Evolution {
+            lm,
+            lt,
+            a,
+            ft,
+            kt,
+            fpe,
+            kpe,
+            fl,
+            fl_slope,
+            tau,
+            tau0,
+            denom,
+            denom_reg,
+            denom_reg_slope,
+            lm_dot,
+            v_law: v,
+            dv_dtau,
+            dv_dtau0,
+            floor,
+            pen: *g,
+        }
+    }
+
+    /// (d lm_dot/d LM, d lm_dot/d L) of an assembled [`Evolution`].
+    #[inline]
+    pub(crate) fn partials(&self, e: &Evolution) -> (f64, f64) {
+        let dtau0_dlm = self.f0 * e.a * e.fl_slope;
+        let (d_lm, d_l) = if self.geo.h == 0.0 {
+            let dtau_dlm = -e.kt - e.kpe;
+            (
+                e.dv_dtau * dtau_dlm + e.dv_dtau0 * dtau0_dlm,
+                e.dv_dtau * e.kt,
+            )
+        } else {
+            let g = &e.pen;
+            let dtau_dlm = -e.kt * g.dproj * g.inv_cos + e.ft * g.dinv_cos - e.kpe;
+            (
+                e.dv_dtau * dtau_dlm + e.dv_dtau0 * dtau0_dlm,
+                e.dv_dtau * e.kt * g.inv_cos,
+            )
+        };
+        let (w, dw) = e.floor;
+        if w == 1.0 {
+            (d_lm, d_l)
+        } else {
+            (w * d_lm + dw * e.v_law, w * d_l)
+        }
+    }
+
+    /// d lm_dot / d a at an assembled point (a inside [0, 1]): tau0 = F0 fL a enters
+    /// through the force–velocity law only.
+    #[inline]
+    pub(crate) fn partial_activation(&self, e: &Evolution) -> f64 {
+        let d = match self.law {
+            ForceVelocityLaw::Thesis => -self.beta * self.f0 * e.fl / e.denom_reg,
+            ForceVelocityLaw::EccentricSaturating => e.dv_dtau0 * self.f0 * e.fl,
+        };
+        if e.floor.0 == 1.0 {
+            d
+        } else {
+            d * e.floor.0
+        }
     }
 }
 
@@ -118,69 +270,58 @@ pub struct Evolution {
     pub fl: f64,
     /// dfL/dLM
     pub fl_slope: f64,
-    /// tau = FT - FPE (3.34)
+    /// tau = FT/cos(alpha) - FPE (3.34)
     pub tau: f64,
     /// tau0 = F0 fL a (3.35)
     pub tau0: f64,
-    /// tau + alpha
+    /// tau + alpha (thesis; law 2: tau + k tau0)
     pub denom: f64,
-    /// regularised denominator D(tau + alpha)
+    /// regularised denominator D(tau + alpha) (thesis law)
     pub denom_reg: f64,
     /// dD/dd
     pub denom_reg_slope: f64,
-    /// dLM/dt (3.38), regularised
+    /// dLM/dt, regularised, with the fibre's floor at `minimumFiberLength`
     pub lm_dot: f64,
+    /// dLM/dt of the force–velocity law before the floor
+    pub v_law: f64,
+    /// d v_law / d tau
+    pub dv_dtau: f64,
+    /// d v_law / d tau0
+    pub dv_dtau0: f64,
+    /// the floor factor w(LM) and dw/dLM (1, 0 away from `minimumFiberLength`)
+    pub floor: (f64, f64),
+    /// the geometry at LM
+    pub pen: Pennate,
 }
 
 impl Evolution {
     /// Evaluate the evolution law.
     pub fn new(p: &Params, lm: f64, l: f64, a: f64) -> Self {
+        let c = LawConsts::new(p);
         let lm = clamp_len(lm);
         let l = clamp_len(l);
         let a = clamp_act(a);
-        let lt = l - lm;
-        let (ft, kt) = tendon_force_and_stiffness(p, lt);
-        let (fpe, kpe) = passive_force_and_stiffness(p, lm);
-        let (fl, fl_slope) = force_length_and_slope(p, lm);
-        let tau = ft - fpe;
-        let tau0 = p.f0 * fl * a;
-        let denom = tau + p.alpha();
-        let (denom_reg, denom_reg_slope) = regularised_denominator(p, denom);
-        let lm_dot = p.beta() * (tau - tau0) / denom_reg;
-        Evolution {
+        let g = c.geo.at(lm);
+        let lt = if c.geo.h == 0.0 { l - lm } else { l - g.proj };
+        c.assemble(
             lm,
             lt,
             a,
-            ft,
-            kt,
-            fpe,
-            kpe,
-            fl,
-            fl_slope,
-            tau,
-            tau0,
-            denom,
-            denom_reg,
-            denom_reg_slope,
-            lm_dot,
-        }
+            tendon_force_and_stiffness(p, lt),
+            passive_force_and_stiffness(p, lm),
+            force_length_and_slope(p, lm),
+            &g,
+        )
     }
 
-    /// (d lm_dot/d tau, d lm_dot/d tau0).
-    pub fn sensitivities(&self, p: &Params) -> (f64, f64) {
-        let b = p.beta();
-        let dv_dtau = b / self.denom_reg
-            - b * (self.tau - self.tau0) * self.denom_reg_slope / (self.denom_reg * self.denom_reg);
-        let dv_dtau0 = -b / self.denom_reg;
-        (dv_dtau, dv_dtau0)
+    /// (d v_law/d tau, d v_law/d tau0).
+    pub fn sensitivities(&self, _p: &Params) -> (f64, f64) {
+        (self.dv_dtau, self.dv_dtau0)
     }
 
     /// (d lm_dot/d LM, d lm_dot/d L).
     pub fn partials(&self, p: &Params) -> (f64, f64) {
-        let (dv_dtau, dv_dtau0) = self.sensitivities(p);
-        let dtau_dlm = -self.kt - self.kpe;
-        let dtau0_dlm = p.f0 * self.a * self.fl_slope;
-        (dv_dtau * dtau_dlm + dv_dtau0 * dtau0_dlm, dv_dtau * self.kt)
+        LawConsts::new(p).partials(self)
     }
 }
 
@@ -231,16 +372,32 @@ pub fn elastic_state(p: &Params, lm: f64, l: f64, l_dot: f64, a: f64) -> MuscleS
 
 /// [`elastic_state`] from an evaluated [`Evolution`] (also used by [`crate::Kernel`]).
 pub(crate) fn state_of(p: &Params, e: &Evolution, l_dot: f64) -> MuscleState {
-    let fm = clutch_force(p, e.fl, e.a, e.lm_dot);
+    let thesis = p.law == ForceVelocityLaw::Thesis;
+    let fm = if thesis {
+        clutch_force(p, e.fl, e.a, e.lm_dot)
+    } else {
+        clutch_force_law2(p, e.tau0, e.lm_dot)
+    };
+    let g = &e.pen;
+    let (lt_dot, fd, penn) = if p.penn0 == 0.0 {
+        (crate::clamp_vel(l_dot) - e.lm_dot, e.ft - e.fpe - fm, 0.0)
+    } else {
+        (
+            crate::clamp_vel(l_dot) - g.dproj * e.lm_dot,
+            e.ft * g.inv_cos - e.fpe - fm,
+            Geometry::new(p).angle(e.lm),
+        )
+    };
     MuscleState {
         lm: e.lm,
         lt: e.lt,
         lm_dot: e.lm_dot,
-        lt_dot: crate::clamp_vel(l_dot) - e.lm_dot,
+        lt_dot,
         ft: e.ft,
         fm,
         fpe: e.fpe,
-        fd: e.ft - e.fpe - fm,
+        fd,
+        penn,
     }
 }
 
@@ -254,12 +411,14 @@ pub(crate) fn regions_of(p: &Params, e: &Evolution, lm: f64, l: f64) -> Regions 
     let x = (e.lt - p.lts) / (p.lt0() - p.lts);
     Regions {
         tendon_slack: e.lt < p.lts,
-        compressive: e.denom < COMPRESSION_FRACTION * p.alpha(),
+        compressive: p.law == ForceVelocityLaw::Thesis
+            && e.denom < COMPRESSION_FRACTION * p.alpha(),
         tendon_linearised: x > crate::tendon::tendon_cap_strain(p),
         passive_linearised: e.lm / p.lm_opt > crate::passive::passive_cap_stretch(p),
         muscle_nonpositive: e.lm <= 0.0,
         clutch_off: e.lm_dot < -p.vmax,
         rigid_pole: false,
         clamped: e.lm != lm || clamp_len(l) != l,
+        fiber_at_minimum: e.floor.0 < 1.0,
     }
 }

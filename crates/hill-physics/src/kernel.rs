@@ -19,7 +19,7 @@
 
 use crate::{
     clamp_act, clamp_len,
-    evolution::{regions_of, state_of, COMPRESSION_FRACTION},
+    evolution::{regions_of, state_of, LawConsts},
     passive::passive_cap_stretch,
     tendon::tendon_cap_strain,
     Evolution, MuscleState, Params, Regions,
@@ -46,9 +46,8 @@ pub struct Kernel {
     dfpe_c: f64,
     mu: f64,
     inv_sigma: f64,
-    alpha: f64,
-    beta: f64,
-    dc: f64,
+    /// the force–velocity law and the geometry (shared with [`Evolution::new`])
+    law: LawConsts,
 }
 
 impl Default for Kernel {
@@ -87,9 +86,7 @@ impl Kernel {
             dfpe_c,
             mu: p.mu,
             inv_sigma: 1.0 / p.sigma,
-            alpha: p.alpha(),
-            beta: p.beta(),
-            dc: COMPRESSION_FRACTION * p.alpha(),
+            law: LawConsts::new(p),
         }
     }
 
@@ -146,37 +143,21 @@ impl Kernel {
         let lm = clamp_len(lm);
         let l = clamp_len(l);
         let a = clamp_act(a);
-        let lt = l - lm;
-        let (ft, kt) = self.tendon(clamp_len(lt));
-        let (fpe, kpe) = self.passive(lm);
-        let (fl, fl_slope) = self.force_length(lm);
-        let tau = ft - fpe;
-        let tau0 = self.f0 * fl * a;
-        let denom = tau + self.alpha;
-        let (denom_reg, denom_reg_slope) = if denom >= self.dc {
-            (denom, 1.0)
+        let g = self.law.geo.at(lm);
+        let lt = if self.law.geo.h == 0.0 {
+            l - lm
         } else {
-            let r = self.dc / (2.0 * self.dc - denom);
-            (self.dc * r, r * r)
+            l - g.proj
         };
-        let lm_dot = self.beta * (tau - tau0) / denom_reg;
-        Evolution {
+        self.law.assemble(
             lm,
             lt,
             a,
-            ft,
-            kt,
-            fpe,
-            kpe,
-            fl,
-            fl_slope,
-            tau,
-            tau0,
-            denom,
-            denom_reg,
-            denom_reg_slope,
-            lm_dot,
-        }
+            self.tendon(clamp_len(lt)),
+            self.passive(lm),
+            self.force_length(lm),
+            &g,
+        )
     }
 
     /// dLM/dt, as [`crate::muscle_velocity`].
@@ -190,30 +171,24 @@ impl Kernel {
     #[inline]
     pub fn velocity_and_partials(&self, lm: f64, l: f64, a: f64) -> (f64, f64, f64) {
         let e = self.evolution(lm, l, a);
-        // Evolution::partials with the constants at hand (beta, F0)
-        let b = self.beta;
-        let dv_dtau = b / e.denom_reg
-            - b * (e.tau - e.tau0) * e.denom_reg_slope / (e.denom_reg * e.denom_reg);
-        let dv_dtau0 = -b / e.denom_reg;
-        let dtau_dlm = -e.kt - e.kpe;
-        let dtau0_dlm = self.f0 * e.a * e.fl_slope;
-        (
-            e.lm_dot,
-            dv_dtau * dtau_dlm + dv_dtau0 * dtau0_dlm,
-            dv_dtau * e.kt,
-        )
+        let (d_lm, d_l) = self.law.partials(&e);
+        (e.lm_dot, d_lm, d_l)
     }
 
-    /// d(dLM/dt)/da at (lm, l, a): tau0 = F0 fL a (3.35) enters (3.38) through the
-    /// numerator only, so the partial is -beta F0 fL / D(tau + alpha); 0 where the
+    /// d(dLM/dt)/da at (lm, l, a): tau0 = F0 fL a (3.35) enters through the
+    /// force–velocity law only (thesis: -beta F0 fL / D(tau + alpha)); 0 where the
     /// activation is clamped (outside [0, 1]).
     #[inline]
     pub fn velocity_partial_activation(&self, lm: f64, l: f64, a: f64) -> f64 {
         if !(0.0..=1.0).contains(&a) {
             return 0.0;
         }
-        let e = self.evolution(lm, l, a);
-        -self.beta * self.f0 * e.fl / e.denom_reg
+        self.law.partial_activation(&self.evolution(lm, l, a))
+    }
+
+    /// The geometry constants (pennation, `minimumFiberLength`).
+    pub fn geometry(&self) -> &crate::pennation::Geometry {
+        &self.law.geo
     }
 
     /// All outputs, as [`crate::elastic_state`] (`p`: the parameters of [`Kernel::new`]).

@@ -39,30 +39,35 @@
 pub mod equilibrium;
 pub mod evolution;
 pub mod force_length;
+pub mod force_velocity;
 pub mod kernel;
 pub mod params;
 pub mod passive;
+pub mod pennation;
 pub mod rigid;
 pub mod tendon;
 
 pub use equilibrium::{equilibrium_muscle_length, equilibrium_residual};
 pub use evolution::{
     clutch_force, clutch_force_cubic, elastic_regions, elastic_state, muscle_velocity,
-    muscle_velocity_partials, regularised_denominator, Evolution, MuscleState, Regions,
+    muscle_velocity_partials, regularised_denominator, Evolution, LawConsts, MuscleState, Regions,
     COMPRESSION_FRACTION,
 };
 pub use force_length::{force_length, force_length_and_slope, force_length_slope};
+pub use force_velocity::{clutch_force_law2, fv_shape, Law2, DAMPING_FLOOR};
 pub use kernel::Kernel;
 pub use params::{
-    check_param, ParamError, Params, DEFAULT_C1, DEFAULT_C2, PARAM_NAMES, PARAM_RANGES,
+    check_param, ForceVelocityLaw, ParamError, Params, DEFAULT_C1, DEFAULT_C2, DEFAULT_DAMPING,
+    DEFAULT_FECC, DEFAULT_SE, PARAM_COUNT, PARAM_NAMES, PARAM_RANGES, PENNATION_MAX,
 };
 pub use passive::{
     passive_cap_stretch, passive_energy, passive_force, passive_stiffness, PASSIVE_EXP_CAP,
     PASSIVE_LAMBDA_MAX,
 };
+pub use pennation::{Geometry, Pennate, FLOOR_BAND, SIN_ALPHA_MAX};
 pub use rigid::{
-    rigid_force_partials, rigid_regions, rigid_regions_at, rigid_state, rigid_state_at, rigid_tau,
-    rigid_tau_partials, RIGID_POLE_FRACTION,
+    rigid_fiber, rigid_force_partials, rigid_regions, rigid_regions_at, rigid_state,
+    rigid_state_at, rigid_tau, rigid_tau_partials, RIGID_POLE_FRACTION,
 };
 pub use tendon::{
     tendon_cap_strain, tendon_force, tendon_length_at_force, tendon_stiffness, TENDON_EXP_CAP,

@@ -19,6 +19,11 @@ use std::fmt;
 /// | `sigma` | `forceLengthWidth` | sigma, width of the Gaussian fL (3.7) \[m\] |
 /// | `c1` | `passiveC1` | C1, Holzapfel energy scale (4.7, 4.9) \[J\] |
 /// | `c2` | `passiveC2` | C2, Holzapfel exponent (4.7, 4.9) \[1\] |
+/// | `fecc` | `eccentricForceMax` | Fecc, lengthening force plateau / tau0 (law 2, Thelen 2003 Eq. 7 `Flen`) |
+/// | `se` | `eccentricShapeFactor` | Se, lengthening/shortening slope ratio at v = 0 (law 2) |
+/// | `damping` | `fiberDamping` | d, parallel fibre damper d F0/vmax (law 2) |
+/// | `penn0` | `pennationAngleAtOptimal` | alpha0, pennation angle at LMopt \[rad\] |
+/// | `law` | `forceVelocityLaw` | 1 thesis (3.38), 2 eccentricSaturating (docs/force-velocity.md) |
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Params {
     pub f0: f64,
@@ -32,7 +37,48 @@ pub struct Params {
     pub sigma: f64,
     pub c1: f64,
     pub c2: f64,
+    pub fecc: f64,
+    pub se: f64,
+    pub damping: f64,
+    pub penn0: f64,
+    pub law: ForceVelocityLaw,
 }
+
+/// The force–velocity law (`forceVelocityLaw`, docs/force-velocity.md).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum ForceVelocityLaw {
+    /// The thesis' evolution law (3.38), alpha = k F0, beta = k vmax (3.39, 3.40).
+    #[default]
+    Thesis = 1,
+    /// alpha = k tau0, the lengthening branch saturating at Fecc tau0 (Thelen 2003
+    /// Eqs. 6-7 in the thesis' form) and a parallel damper d F0/vmax.
+    EccentricSaturating = 2,
+}
+
+impl ForceVelocityLaw {
+    /// The item of an FMI value, if it is one.
+    pub const fn from_i64(v: i64) -> Option<Self> {
+        match v {
+            1 => Some(Self::Thesis),
+            2 => Some(Self::EccentricSaturating),
+            _ => None,
+        }
+    }
+    /// The FMI value of the item.
+    pub const fn value(self) -> i64 {
+        self as i64
+    }
+}
+
+/// Default `eccentricForceMax` (Thelen 2003 `Flen` = 1.8; Katz 1939).
+pub const DEFAULT_FECC: f64 = 1.8;
+/// Default `eccentricShapeFactor`: Thelen 2003 Eqs. 6-7 make the lengthening branch's
+/// force slope at v = 0 twice the shortening one (b = 2 a fL (1 + 1/Af) against
+/// a fL (1 + 1/Af)), whatever Af.
+pub const DEFAULT_SE: f64 = 2.0;
+/// Default `fiberDamping` (OpenSim's Millard2012EquilibriumMuscle `fiber_damping`,
+/// Millard et al. 2013's damped model).
+pub const DEFAULT_DAMPING: f64 = 0.1;
 
 /// Default C1 \[J\]: least-squares fit of (4.9) to Thelen (2003), see
 /// `docs/parameters.md` and `crates/hill-physics/examples/fit_passive.rs`.
@@ -56,6 +102,11 @@ impl Default for Params {
             sigma: 0.025125,
             c1: DEFAULT_C1,
             c2: DEFAULT_C2,
+            fecc: DEFAULT_FECC,
+            se: DEFAULT_SE,
+            damping: DEFAULT_DAMPING,
+            penn0: 0.0,
+            law: ForceVelocityLaw::Thesis,
         }
     }
 }
@@ -84,7 +135,7 @@ impl fmt::Display for ParamError {
 impl std::error::Error for ParamError {}
 
 /// The FMU names of all parameters, in [`Params`] field order.
-pub const PARAM_NAMES: [&str; 11] = [
+pub const PARAM_NAMES: [&str; PARAM_COUNT] = [
     "maxIsometricForce",
     "optimalMuscleLength",
     "tendonSlackLength",
@@ -96,7 +147,18 @@ pub const PARAM_NAMES: [&str; 11] = [
     "forceLengthWidth",
     "passiveC1",
     "passiveC2",
+    "eccentricForceMax",
+    "eccentricShapeFactor",
+    "fiberDamping",
+    "pennationAngleAtOptimal",
 ];
+
+/// The number of real-valued parameters ([`PARAM_NAMES`]).
+pub const PARAM_COUNT: usize = 15;
+
+/// The upper end of `pennationAngleAtOptimal` (pi/2 excluded: the fibre would be
+/// perpendicular to the tendon; the largest double below pi/2).
+pub const PENNATION_MAX: f64 = 1.5707963267948963;
 
 /// Validates ONE parameter value by its FMU variable name (so the FMU can refuse
 /// a bad value when it is set). Positive parameters must be finite and > 0;
@@ -108,22 +170,26 @@ pub const PARAM_NAMES: [&str; 11] = [
 /// ranges every law and the FMU's outputs are finite for every finite input within
 /// `LENGTH_LIMIT` / `VELOCITY_LIMIT` (tested at the corners); far outside them products
 /// such as F0·JT/(LT0 - LTs)·L or kappa·(v + vmax) overflow (docs/robustness.md).
-pub const PARAM_RANGES: [(f64, f64); 11] = [
-    (1e-3, 1e7),  // maxIsometricForce [N]
-    (1e-4, 10.0), // optimalMuscleLength [m]
-    (1e-4, 10.0), // tendonSlackLength [m]
-    (1e-4, 10.0), // tendonStrainAtMaxForce [1]
-    (1e-3, 1e4),  // tendonShapeFactor [1]
-    (1e-4, 1e3),  // maxContractionVelocity [m/s]
-    (1e-3, 1e2),  // hillCurvature [1]
-    (1e-4, 10.0), // forceLengthCenter [m]
-    (1e-5, 10.0), // forceLengthWidth [m]
-    (0.0, 1e4),   // passiveC1 [N]
-    (0.0, 1e4),   // passiveC2 [1]
+pub const PARAM_RANGES: [(f64, f64); PARAM_COUNT] = [
+    (1e-3, 1e7),          // maxIsometricForce [N]
+    (1e-4, 10.0),         // optimalMuscleLength [m]
+    (1e-4, 10.0),         // tendonSlackLength [m]
+    (1e-4, 10.0),         // tendonStrainAtMaxForce [1]
+    (1e-3, 1e4),          // tendonShapeFactor [1]
+    (1e-4, 1e3),          // maxContractionVelocity [m/s]
+    (1e-3, 1e2),          // hillCurvature [1]
+    (1e-4, 10.0),         // forceLengthCenter [m]
+    (1e-5, 10.0),         // forceLengthWidth [m]
+    (0.0, 1e4),           // passiveC1 [N]
+    (0.0, 1e4),           // passiveC2 [1]
+    (1.0, 10.0),          // eccentricForceMax [1], 1 excluded
+    (1e-2, 1e2),          // eccentricShapeFactor [1]
+    (0.0, 10.0),          // fiberDamping [1]
+    (0.0, PENNATION_MAX), // pennationAngleAtOptimal [rad]
 ];
 
 /// [`PARAM_RANGES`] as the reason of a refusal.
-const PARAM_RANGE_TEXT: [&str; 11] = [
+const PARAM_RANGE_TEXT: [&str; PARAM_COUNT] = [
     "must be in [1e-3, 1e7] N (supported magnitude range, docs/robustness.md)",
     "must be in [1e-4, 10] m (supported magnitude range, docs/robustness.md)",
     "must be in [1e-4, 10] m (supported magnitude range, docs/robustness.md)",
@@ -135,6 +201,10 @@ const PARAM_RANGE_TEXT: [&str; 11] = [
     "must be in [1e-5, 10] m (supported magnitude range, docs/robustness.md)",
     "must be in [0, 1e4] N (supported magnitude range, docs/robustness.md)",
     "must be in [0, 1e4] (supported magnitude range, docs/robustness.md)",
+    "must be in (1, 10]: the lengthening plateau Fecc tau0 must exceed tau0",
+    "must be in [0.01, 100] (supported range)",
+    "must be in [0, 10] (in units of F0/vmax)",
+    "must be in [0, pi/2) rad",
 ];
 
 pub fn check_param(name: &str, value: f64) -> Result<(), ParamError> {
@@ -152,7 +222,17 @@ pub fn check_param(name: &str, value: f64) -> Result<(), ParamError> {
             reason: "must be finite",
         });
     }
-    let nonneg = matches!(sname, "passiveC1" | "passiveC2");
+    if sname == "eccentricForceMax" && value <= 1.0 {
+        return Err(ParamError {
+            name: sname,
+            value,
+            reason: "must be > 1: the lengthening plateau Fecc tau0 must exceed tau0",
+        });
+    }
+    let nonneg = matches!(
+        sname,
+        "passiveC1" | "passiveC2" | "fiberDamping" | "pennationAngleAtOptimal"
+    );
     if nonneg {
         if value < 0.0 {
             return Err(ParamError {
@@ -187,7 +267,7 @@ pub fn check_param(name: &str, value: f64) -> Result<(), ParamError> {
 
 impl Params {
     /// The fields in [`PARAM_NAMES`] order.
-    pub fn values(&self) -> [f64; 11] {
+    pub fn values(&self) -> [f64; PARAM_COUNT] {
         [
             self.f0,
             self.lm_opt,
@@ -200,6 +280,10 @@ impl Params {
             self.sigma,
             self.c1,
             self.c2,
+            self.fecc,
+            self.se,
+            self.damping,
+            self.penn0,
         ]
     }
 
@@ -251,5 +335,33 @@ impl Params {
     /// kappa_hat = F0 / vmax (3.35).
     pub fn kappa_hat(&self) -> f64 {
         self.f0 / self.vmax
+    }
+
+    /// beta_e = beta (Fecc - 1) / (Se (1 + k)), the lengthening branch's speed constant
+    /// of law 2 (docs/force-velocity.md, Eq. FV-2; MODEL §6 with alpha = k tau0).
+    pub fn beta_ecc(&self) -> f64 {
+        self.beta() * (self.fecc - 1.0) / (self.se * (1.0 + self.k))
+    }
+
+    /// The parallel fibre damper's coefficient c = max(d, DAMPING_FLOOR) F0/vmax \[N s/m\]
+    /// of law 2 (the floor keeps a -> 0 well posed when d = 0; docs/force-velocity.md).
+    pub fn damper(&self) -> f64 {
+        self.damping.max(crate::force_velocity::DAMPING_FLOOR) * self.kappa_hat()
+    }
+
+    /// The fibre's constant thickness h = LMopt sin(alpha0) \[m\] (pennation).
+    pub fn thickness(&self) -> f64 {
+        self.lm_opt * self.penn0.sin()
+    }
+
+    /// `minimumFiberLength` \[m\] (docs/force-velocity.md, "Geometry"), as OpenSim's
+    /// Millard2012EquilibriumMuscle derives it: the largest of the active curve's lower
+    /// end (here the Gaussian's 5 % point mu - sigma sqrt(2 ln 20), the thesis' LMmin of
+    /// (4.3)), the length at which the pennation angle reaches acos(0.1)
+    /// (h / sin(acos 0.1)), and 0.01 LMopt.
+    pub fn min_fiber_length(&self) -> f64 {
+        let active = self.mu - self.sigma * (2.0 * 20f64.ln()).sqrt();
+        let pennated = self.thickness() / crate::pennation::SIN_ALPHA_MAX;
+        active.max(pennated).max(0.01 * self.lm_opt)
     }
 }

@@ -17,8 +17,10 @@ use crate::{
     clamp_act, clamp_len, clamp_vel,
     evolution::clutch_force,
     force_length, force_length_and_slope,
+    force_velocity::{clutch_force_law2, Law2},
     passive::{passive_force, passive_force_and_stiffness},
-    MuscleState, Params, Regions,
+    pennation::{Geometry, Pennate},
+    ForceVelocityLaw, MuscleState, Params, Regions,
 };
 
 /// Fraction of beta above which the rigid-mode pole is linearised.
@@ -30,10 +32,15 @@ pub fn rigid_tau(p: &Params, tau0: f64, v: f64) -> (f64, f64) {
     (tau, dtau_dv)
 }
 
-/// tau, d tau/dv and d tau/d tau0 of the rigid mode: exact, tau = (beta tau0 + alpha v) /
-/// (beta - v), up to v_c, continued linearly in v beyond (the slopes at v_c).
+/// tau, d tau/dv and d tau/d tau0 of the rigid mode. Thesis law: exact,
+/// tau = (beta tau0 + alpha v) / (beta - v), up to v_c, continued linearly in v beyond
+/// (the slopes at v_c). Law 2: tau = tau0 g(v) + c v (docs/force-velocity.md, FV-3), no
+/// pole to regularise.
 #[inline]
 pub fn rigid_tau_partials(p: &Params, tau0: f64, v: f64) -> (f64, f64, f64) {
+    if p.law == ForceVelocityLaw::EccentricSaturating {
+        return Law2::new(p).tau(tau0, v);
+    }
     let (al, b) = (p.alpha(), p.beta());
     let exact = |v: f64| {
         let q = b - v;
@@ -49,8 +56,8 @@ pub fn rigid_tau_partials(p: &Params, tau0: f64, v: f64) -> (f64, f64, f64) {
     }
 }
 
-/// Partial derivatives of the rigid-mode tendon force FT = max(0, FPE + tau) with
-/// respect to the muscle length LM, its speed v and the activation a:
+/// Partial derivatives of the rigid-mode tendon force FT = max(0, cos(alpha) (FPE + tau))
+/// with respect to the fibre length LM, the fibre speed v and the activation a:
 /// `(dFT/dLM, dFT/dv, dFT/da)`, 0 where FT is clipped at 0 or an input is clamped.
 pub fn rigid_force_partials(p: &Params, lm: f64, v: f64, a: f64) -> (f64, f64, f64) {
     let vc = clamp_vel(v);
@@ -64,10 +71,17 @@ pub fn rigid_force_partials(p: &Params, lm: f64, v: f64, a: f64) -> (f64, f64, f
     }
     let da = if (0.0..=1.0).contains(&a) { 1.0 } else { 0.0 };
     let dv = if vc == v { 1.0 } else { 0.0 };
+    let d_lm = kpe + dtau_dtau0 * p.f0 * ac * fl_slope;
+    if p.penn0 == 0.0 {
+        return (d_lm, dtau_dv * dv, dtau_dtau0 * p.f0 * fl * da);
+    }
+    let g = Geometry::new(p).at(lm);
+    // d cos/d LM = -(d inv_cos/d LM) / inv_cos^2
+    let dcos = -g.dinv_cos * g.cos * g.cos;
     (
-        kpe + dtau_dtau0 * p.f0 * ac * fl_slope,
-        dtau_dv * dv,
-        dtau_dtau0 * p.f0 * fl * da,
+        g.cos * d_lm + dcos * (fpe + tau),
+        g.cos * dtau_dv * dv,
+        g.cos * dtau_dtau0 * p.f0 * fl * da,
     )
 }
 
@@ -77,19 +91,61 @@ pub fn rigid_state(p: &Params, l: f64, l_dot: f64, a: f64) -> MuscleState {
     rigid_state_at(p, p.lts, l, l_dot, a)
 }
 
+/// The rigid fibre for the path: (LM, its speed, the geometry, held at
+/// `minimumFiberLength`) for the fibre projection `l - lt` moving at `l_dot`.
+pub fn rigid_fiber(p: &Params, lt: f64, l: f64, l_dot: f64) -> (f64, f64, Pennate, bool) {
+    let geo = Geometry::new(p);
+    let (lm, held) = geo.fiber_of_projection(l - lt);
+    let g = geo.at(lm);
+    let v = if held {
+        0.0
+    } else if p.penn0 == 0.0 {
+        l_dot
+    } else {
+        g.cos * l_dot
+    };
+    (lm, v, g, held)
+}
+
 /// [`rigid_state`] with the rigid tendon fixed at length `lt` instead of LTs (e.g. at
-/// its initial loaded length: docs/model.md §3 `rigidTendonLength`).
+/// its initial loaded length: docs/model.md §3 `rigidTendonLength`). With pennation
+/// LM cos(alpha) = L - LT and the fibre moves at cos(alpha) dL/dt; a path shorter than
+/// the shortest fibre's projection holds the fibre at `minimumFiberLength` with the
+/// tendon slack (FT = 0, LT = L - LM cos(alpha) < `lt`).
 pub fn rigid_state_at(p: &Params, lt: f64, l: f64, l_dot: f64, a: f64) -> MuscleState {
     let l = clamp_len(l);
-    let v = clamp_vel(l_dot);
     let a = clamp_act(a);
-    let lm = l - lt;
+    let (lm, v, g, held) = rigid_fiber(p, lt, l, clamp_vel(l_dot));
     let fl = force_length(p, lm);
     let tau0 = p.f0 * fl * a;
-    let (tau, _) = rigid_tau(p, tau0, v);
+    let (tau, _, _) = rigid_tau_partials(p, tau0, v);
     let fpe = passive_force(p, lm);
-    let ft = (fpe + tau).max(0.0);
-    let fm = clutch_force(p, fl, a, v);
+    let thesis = p.law == ForceVelocityLaw::Thesis;
+    let fm = if thesis {
+        clutch_force(p, fl, a, v)
+    } else {
+        clutch_force_law2(p, tau0, v)
+    };
+    if held {
+        return MuscleState {
+            lm,
+            lt: l - g.proj,
+            lm_dot: 0.0,
+            lt_dot: 0.0,
+            ft: 0.0,
+            fm,
+            fpe,
+            fd: -fpe - fm,
+            penn: Geometry::new(p).angle(lm),
+        };
+    }
+    let (ft, fd, penn) = if p.penn0 == 0.0 {
+        let ft = (fpe + tau).max(0.0);
+        (ft, ft - fpe - fm, 0.0)
+    } else {
+        let ft = ((fpe + tau) * g.cos).max(0.0);
+        (ft, ft * g.inv_cos - fpe - fm, Geometry::new(p).angle(lm))
+    };
     MuscleState {
         lm,
         lt,
@@ -98,7 +154,8 @@ pub fn rigid_state_at(p: &Params, lt: f64, l: f64, l_dot: f64, a: f64) -> Muscle
         ft,
         fm,
         fpe,
-        fd: ft - fpe - fm,
+        fd,
+        penn,
     }
 }
 
@@ -111,19 +168,20 @@ pub fn rigid_regions(p: &Params, l: f64, l_dot: f64, a: f64) -> Regions {
 /// [`rigid_regions`] with the rigid tendon fixed at length `lt`.
 pub fn rigid_regions_at(p: &Params, lt: f64, l: f64, l_dot: f64, a: f64) -> Regions {
     let lc = clamp_len(l);
-    let v = clamp_vel(l_dot);
-    let lm = lc - lt;
+    let vp = clamp_vel(l_dot);
+    let (lm, v, _, held) = rigid_fiber(p, lt, lc, vp);
     let tau0 = p.f0 * force_length(p, lm) * clamp_act(a);
-    let (tau, _) = rigid_tau(p, tau0, v);
+    let (tau, _, _) = rigid_tau_partials(p, tau0, v);
     let fpe = passive_force(p, lm);
     Regions {
-        tendon_slack: fpe + tau < 0.0,
+        tendon_slack: held || fpe + tau < 0.0,
         compressive: false,
         tendon_linearised: false,
         passive_linearised: lm / p.lm_opt > crate::passive::passive_cap_stretch(p),
         muscle_nonpositive: lm <= 0.0,
         clutch_off: v < -p.vmax,
-        rigid_pole: v > RIGID_POLE_FRACTION * p.beta(),
-        clamped: lc != l || v != l_dot,
+        rigid_pole: p.law == ForceVelocityLaw::Thesis && v > RIGID_POLE_FRACTION * p.beta(),
+        clamped: lc != l || vp != l_dot,
+        fiber_at_minimum: held,
     }
 }

@@ -61,14 +61,22 @@ fn default_params_are_the_brachialis() {
 #[test]
 fn check_param_refuses_bad_values() {
     for name in PARAM_NAMES {
-        assert!(check_param(name, 1.0).is_ok(), "{name}");
+        let ok = if name == "eccentricForceMax" {
+            1.5
+        } else {
+            1.0
+        };
+        assert!(check_param(name, ok).is_ok(), "{name}");
         for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY, -1.0] {
             let e = check_param(name, bad).unwrap_err();
             assert_eq!(e.name, name);
             assert!(!e.reason.is_empty());
         }
         let zero = check_param(name, 0.0);
-        if name == "passiveC1" || name == "passiveC2" {
+        if matches!(
+            name,
+            "passiveC1" | "passiveC2" | "fiberDamping" | "pennationAngleAtOptimal"
+        ) {
             assert!(zero.is_ok());
         } else {
             assert_eq!(zero.unwrap_err().name, name);
@@ -90,7 +98,11 @@ fn validate_refuses_each_field() {
     let names = PARAM_NAMES;
     for (i, name) in names.iter().enumerate() {
         let mut v = p().values();
-        v[i] = if i >= 9 { -1.0 } else { 0.0 };
+        v[i] = match *name {
+            "passiveC1" | "passiveC2" | "fiberDamping" | "pennationAngleAtOptimal" => -1.0,
+            "eccentricForceMax" => 1.0,
+            _ => 0.0,
+        };
         let q = Params {
             f0: v[0],
             lm_opt: v[1],
@@ -103,6 +115,11 @@ fn validate_refuses_each_field() {
             sigma: v[8],
             c1: v[9],
             c2: v[10],
+            fecc: v[11],
+            se: v[12],
+            damping: v[13],
+            penn0: v[14],
+            law: ForceVelocityLaw::Thesis,
         };
         assert_eq!(q.validate().unwrap_err().name, *name);
     }
