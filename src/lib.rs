@@ -51,9 +51,14 @@ impl HillMuscle {
 }
 
 impl Model for HillMuscle {
+    fn check_f64(&self, var: &VariableInfo, value: f64) -> Result<(), String> {
+        self.unit.check_set(var.name, value)
+    }
+
     fn after_set(&mut self, var: &VariableInfo) {
         match var.value_reference {
             vr::TOTAL_LENGTH_RATE => self.unit.rate_given = true,
+            vr::TOTAL_LENGTH => self.unit.carry_fiber(),
             _ if var.causality == Causality::Parameter => self.unit.refresh(),
             _ => {}
         }
@@ -85,6 +90,10 @@ impl Model for HillMuscle {
                     t + h
                 )),
                 StepError::Integration(e) => ModelError::step_failed("muscleLength", t, h, e),
+                StepError::Geometry(why) => ModelError::discard(format!(
+                    "fmiDoStep: at t = {}: {why}; instance unchanged",
+                    t + h
+                )),
             })?;
         if integrated {
             self.unit
@@ -98,8 +107,17 @@ impl Model for HillMuscle {
     /// FMU states of version 1 (before activation dynamics and the thesis options:
     /// 11 parameters, tendonModel, the tolerance, 3 inputs, then the unit's state) load
     /// with the new variables at their starts, which are the old behaviour.
+    /// States of version 3 (before the force–velocity law and pennation) load with
+    /// `forceVelocityLaw` = thesis and no pennation (their starts).
     fn load_older(&mut self, version: u32, r: &mut StateReader) -> Option<Result<(), StateError>> {
-        (version == 1).then(|| self.load_v1(r))
+        match version {
+            1 => Some(self.load_v1(r)),
+            3 => Some(
+                fmu_export::Binding::load_bound_at(self, 3, r)
+                    .and_then(|()| fmu_export::Binding::load_fields(self, r)),
+            ),
+            _ => None,
+        }
     }
 
     /// Each parameter was checked as a set call checks it; the set as a whole here.

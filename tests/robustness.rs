@@ -41,6 +41,10 @@ fn assert_sane<S: Slave>(s: &mut S, ctx: &str) {
         s.get("muscleLength"),
         s.get("tendonLength"),
     );
+    assert!(
+        lm > 0.0 && lt >= 0.0,
+        "{ctx}: non-physical length with status OK (LM {lm}, LT {lt})"
+    );
     let scale = l.abs().max(lm.abs()).max(lt.abs()).max(1.0);
     assert!(
         (l - lm - lt).abs() <= 4.0 * f64::EPSILON * scale,
@@ -216,25 +220,30 @@ fn overstretch_uses_the_linear_continuations() {
 }
 
 fn muscle_to_zero<S: Slave>(fmu: &'static common::Fmu) {
-    // L <= LTs: every taut-tendon state has LM <= 0
-    for (l, a) in [(0.01845, 0.0), (0.01, 1.0), (0.0, 1.0)] {
+    // L below the shortest fibre's projection (minimumFiberLength = 0.5 LMopt = 0.0615 m
+    // with the defaults): no state has non-negative lengths, refused at initialisation
+    // with an Error naming totalLength (issue: negative lengths came back with OK)
+    for (l, a) in [(0.01845, 0.0), (0.01, 1.0), (0.0, 1.0), (0.06, 1.0)] {
+        let mut s = S::new(fmu, "regime");
+        assert_eq!(s.set("totalLength", l), OK);
+        assert_eq!(s.set("activation", a), OK);
+        assert_eq!(s.enter_init(None), OK);
+        let st = s.exit_init();
+        common::scenarios::expect_error(&s, st, &["totalLength", "shortest"], "L < LMmin");
+    }
+    // L - LTs below minimumFiberLength but the fibre fits: the fibre sits at
+    // minimumFiberLength with a slack tendon, OK, lengths >= 0
+    for (l, a) in [(0.065, 0.0), (0.07, 1.0)] {
         let mut s = regime::<S>(fmu, &[("totalLength", l), ("activation", a)], false);
-        assert!(s.get("muscleLength") <= 0.0);
-        assert!(
-            warned(&s, "muscle_nonpositive: true"),
-            "L = {l}: warning LM <= 0"
-        );
-        steps(&mut s, 0.0, 50, 1e-3, &format!("LM -> 0, L = {l}"));
+        let lm = s.get("muscleLength");
+        assert!((lm - 0.0615).abs() < 1e-6, "L = {l}: LM = {lm}");
+        assert_eq!(s.get("tendonForce"), 0.0);
+        steps(&mut s, 0.0, 50, 1e-3, &format!("LM at minimum, L = {l}"));
+        assert!(s.get("muscleLength") >= 0.0615 - 1e-12);
         // and from there back to a physiological length with a ramp
         assert_eq!(s.set("totalLengthRate", 1.0), OK);
-        steps(
-            &mut s,
-            0.05,
-            100,
-            1e-3,
-            &format!("LM -> 0 ramp back, L = {l}"),
-        );
-        assert!(s.get("muscleLength") > 0.0);
+        steps(&mut s, 0.05, 100, 1e-3, &format!("ramp back, L = {l}"));
+        assert!(s.get("tendonForce") > 0.0, "L = {l}: taut again");
     }
 }
 
@@ -273,7 +282,9 @@ fn step_sizes<S: Slave>(fmu: &'static common::Fmu) {
                 let (l, r) = common::scenarios::Case::sine_inputs(0.005, 2.0, k);
                 assert_eq!(
                     s.set_real(&[s.vr("totalLength"), s.vr("totalLengthRate")], &[l, r]),
-                    OK
+                    OK,
+                    "{:?}",
+                    s.logs()
                 );
                 t = steps(&mut s, t, 1, h, &format!("h = {h}, rigid {rigid}"));
             }
@@ -453,7 +464,7 @@ fn a_state_taken_before_initialisation_round_trips() {
 // -------------------------------------------------------------------------------------
 
 /// (name, min, max) of the parameter magnitude ranges (hill_physics::PARAM_RANGES).
-const RANGES: [(&str, f64, f64); 11] = [
+const RANGES: [(&str, f64, f64); 15] = [
     ("maxIsometricForce", 1e-3, 1e7),
     ("optimalMuscleLength", 1e-4, 10.0),
     ("tendonSlackLength", 1e-4, 10.0),
@@ -465,6 +476,11 @@ const RANGES: [(&str, f64, f64); 11] = [
     ("forceLengthWidth", 1e-5, 10.0),
     ("passiveC1", 0.0, 1e4),
     ("passiveC2", 0.0, 1e4),
+    // 1 itself is refused (the plateau must exceed tau0): the corner just above
+    ("eccentricForceMax", 1.000001, 10.0),
+    ("eccentricShapeFactor", 1e-2, 1e2),
+    ("fiberDamping", 0.0, 10.0),
+    ("pennationAngleAtOptimal", 0.0, hill_physics::PENNATION_MAX),
 ];
 
 fn parameter_ranges<S: Slave>(fmu: &'static common::Fmu) {
@@ -484,11 +500,26 @@ fn parameter_ranges<S: Slave>(fmu: &'static common::Fmu) {
             common::scenarios::expect_error(&s, st, &[name], &format!("{name} = {bad:e}"));
         }
         for value in [lo, hi] {
-            for rigid in [false, true] {
+            for (rigid, law) in [(false, 1), (true, 1), (false, 2), (true, 2)] {
                 for (l, a) in [(0.0, 1.0), (0.14145, 0.0), (0.14145, 1.0), (1e30, 1.0)] {
-                    let ctx = format!("{name} = {value:e}, rigid {rigid}, L = {l}, a = {a}");
+                    let ctx =
+                        format!("{name} = {value:e}, rigid {rigid}, law {law}, L = {l}, a = {a}");
                     let mut s = S::new(fmu, "ranges");
                     assert_eq!(s.set(name, value), OK, "{ctx}: {:?}", s.logs());
+                    let vr = s.vr("forceVelocityLaw");
+                    assert_eq!(s.set_enum(&[vr], &[law]), OK, "{ctx}");
+                    if l == 0.0 {
+                        // no fibre fits a path of length 0: refused at initialisation
+                        if rigid {
+                            let vr = s.vr("tendonModel");
+                            assert_eq!(s.set_enum(&[vr], &[2]), OK);
+                        }
+                        assert_eq!(s.set("totalLength", l), OK, "{ctx}");
+                        assert_eq!(s.enter_init(None), OK, "{ctx}");
+                        let st = s.exit_init();
+                        common::scenarios::expect_error(&s, st, &["totalLength"], &ctx);
+                        continue;
+                    }
                     init(&mut s, &[("totalLength", l), ("activation", a)], rigid);
                     let sig = s.signals();
                     assert!(sig.iter().all(|x| x.is_finite()), "{ctx}: {sig:?}");

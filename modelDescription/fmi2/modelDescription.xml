@@ -24,6 +24,9 @@
     <Unit name="1/s">
       <BaseUnit s="-1"/>
     </Unit>
+    <Unit name="rad">
+      <BaseUnit rad="1"/>
+    </Unit>
   </UnitDefinitions>
   <TypeDefinitions>
     <SimpleType name="s">
@@ -59,6 +62,9 @@
     <SimpleType name="J">
       <Real unit="J"/>
     </SimpleType>
+    <SimpleType name="rad">
+      <Real unit="rad"/>
+    </SimpleType>
     <SimpleType name="TendonModel" description="How the tendon length is obtained">
       <Enumeration>
         <Item name="elastic" value="1" description="Elastic tendon: LM follows the evolution law (3.38)"/>
@@ -81,6 +87,12 @@
       <Enumeration>
         <Item name="linear" value="1" description="FM = kappa (dLM/dt + vmax), thesis (3.26)"/>
         <Item name="cubic" value="2" description="FM = kappa (dLM/dt + vmax)^3, thesis (3.27), kappa_hat = F0/vmax^3"/>
+      </Enumeration>
+    </SimpleType>
+    <SimpleType name="ForceVelocityLaw" description="The force-velocity law of the contractile element (docs/force-velocity.md)">
+      <Enumeration>
+        <Item name="thesis" value="1" description="The thesis&apos; evolution law (3.38): alpha = k F0, beta = k vmax"/>
+        <Item name="eccentricSaturating" value="2" description="alpha = k tau0, lengthening force saturating at eccentricForceMax tau0 (Thelen 2003 Eqs. 6-7), parallel fibreDamping"/>
       </Enumeration>
     </SimpleType>
     <SimpleType name="ActivationDynamics" description="Where the activation comes from">
@@ -151,7 +163,7 @@
       <Real declaredType="N"/>
     </ScalarVariable>
     <!-- index 14 -->
-    <ScalarVariable name="dampingForce" valueReference="24" description="Damper force FD = FT - FPE - FM" causality="local" variability="continuous" initial="calculated">
+    <ScalarVariable name="dampingForce" valueReference="24" description="Damper force FD = FT/cos(alpha) - FPE - FM along the fibre (with forceVelocityLaw = eccentricSaturating it includes the parallel fibre damper)" causality="local" variability="continuous" initial="calculated">
       <Real declaredType="N"/>
     </ScalarVariable>
     <!-- index 15 -->
@@ -242,6 +254,34 @@
     <ScalarVariable name="initialTendonForce" valueReference="123" description="FT at initialisation when initialization = tendonForce (&gt;= 0; refused at ExitInitializationMode if the tendon would be longer than totalLength)" causality="parameter" variability="fixed" initial="exact">
       <Real declaredType="N" min="0" max="10000000" start="0"/>
     </ScalarVariable>
+    <!-- index 37 -->
+    <ScalarVariable name="eccentricForceMax" valueReference="124" description="Fecc (forceVelocityLaw = 2): the lengthening force saturates at Fecc tau0 (&gt; 1; Thelen 2003 Flen, Katz 1939)" causality="parameter" variability="fixed" initial="exact">
+      <Real declaredType="1" min="1" max="10" start="1.8"/>
+    </ScalarVariable>
+    <!-- index 38 -->
+    <ScalarVariable name="eccentricShapeFactor" valueReference="125" description="Se (forceVelocityLaw = 2): ratio of the lengthening to the shortening force slope at dLM/dt = 0 (Thelen 2003: 2)" causality="parameter" variability="fixed" initial="exact">
+      <Real declaredType="1" min="0.01" max="100" start="2"/>
+    </ScalarVariable>
+    <!-- index 39 -->
+    <ScalarVariable name="fiberDamping" valueReference="126" description="d (forceVelocityLaw = 2): parallel fibre damper d F0/vmax dLM/dt (&gt;= 0; below 0.001 the law uses 0.001 to stay well posed at a = 0; OpenSim Millard2012 fiber_damping)" causality="parameter" variability="fixed" initial="exact">
+      <Real declaredType="1" min="0" max="10" start="0.1"/>
+    </ScalarVariable>
+    <!-- index 40 -->
+    <ScalarVariable name="pennationAngleAtOptimal" valueReference="127" description="alpha0: pennation angle at LM = LMopt, constant fibre thickness, in [0, pi/2); 0 = the thesis (no pennation)" causality="parameter" variability="fixed" initial="exact">
+      <Real declaredType="rad" min="0" max="1.5707963267948963" start="0"/>
+    </ScalarVariable>
+    <!-- index 41 -->
+    <ScalarVariable name="forceVelocityLaw" valueReference="106" description="1 = the thesis&apos; law (3.38), 2 = eccentricSaturating: bounded lengthening force, activation-scaled Hill constant, parallel damper (docs/force-velocity.md)" causality="parameter" variability="fixed" initial="exact">
+      <Enumeration declaredType="ForceVelocityLaw" min="1" max="2" start="1"/>
+    </ScalarVariable>
+    <!-- index 42 -->
+    <ScalarVariable name="pennationAngle" valueReference="14" description="Pennation angle alpha of the fibre, LM sin(alpha) = LMopt sin(pennationAngleAtOptimal) (constant thickness); 0 without pennation" causality="output" variability="continuous" initial="calculated">
+      <Real declaredType="rad"/>
+    </ScalarVariable>
+    <!-- index 43 -->
+    <ScalarVariable name="minimumFiberLength" valueReference="27" description="The shortest fibre length (docs/force-velocity.md, Geometry): max(mu - sigma sqrt(2 ln 20), LMopt sin(alpha0)/sin(acos 0.1), 0.01 LMopt), as OpenSim&apos;s Millard2012 derives it; a shortening fibre comes to rest there" causality="local" variability="fixed" initial="calculated">
+      <Real declaredType="m"/>
+    </ScalarVariable>
   </ModelVariables>
   <ModelStructure>
     <Outputs>
@@ -249,6 +289,7 @@
       <Unknown index="7" dependencies="2 7" dependenciesKind="fixed constant"/>
       <Unknown index="8" dependencies="2 7" dependenciesKind="fixed fixed"/>
       <Unknown index="9" dependencies="4 15" dependenciesKind="fixed fixed"/>
+      <Unknown index="42" dependencies="2 7" dependenciesKind="fixed fixed"/>
     </Outputs>
     <Derivatives>
       <Unknown index="10" dependencies="2 3 4 7 15"/>
@@ -262,6 +303,7 @@
       <Unknown index="10"/>
       <Unknown index="15"/>
       <Unknown index="16"/>
+      <Unknown index="42"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

@@ -24,6 +24,9 @@
     <Unit name="1/s">
       <BaseUnit s="-1"/>
     </Unit>
+    <Unit name="rad">
+      <BaseUnit rad="1"/>
+    </Unit>
   </UnitDefinitions>
   <TypeDefinitions>
     <Float64Type name="s" unit="s"/>
@@ -37,6 +40,7 @@
     <Float64Type name="1/s" unit="1/s"/>
     <Float64Type name="m" unit="m"/>
     <Float64Type name="J" unit="J"/>
+    <Float64Type name="rad" unit="rad"/>
     <EnumerationType name="TendonModel" description="How the tendon length is obtained">
       <Item name="elastic" value="1" description="Elastic tendon: LM follows the evolution law (3.38)"/>
       <Item name="rigid" value="2" description="Rigid tendon: LT = LTs, dLT/dt = 0 (the classical assumption)"/>
@@ -52,6 +56,10 @@
     <EnumerationType name="ClutchLaw" description="The force law of the friction clutch (the evolution law is the same for both)">
       <Item name="linear" value="1" description="FM = kappa (dLM/dt + vmax), thesis (3.26)"/>
       <Item name="cubic" value="2" description="FM = kappa (dLM/dt + vmax)^3, thesis (3.27), kappa_hat = F0/vmax^3"/>
+    </EnumerationType>
+    <EnumerationType name="ForceVelocityLaw" description="The force-velocity law of the contractile element (docs/force-velocity.md)">
+      <Item name="thesis" value="1" description="The thesis&apos; evolution law (3.38): alpha = k F0, beta = k vmax"/>
+      <Item name="eccentricSaturating" value="2" description="alpha = k tau0, lengthening force saturating at eccentricForceMax tau0 (Thelen 2003 Eqs. 6-7), parallel fibreDamping"/>
     </EnumerationType>
     <EnumerationType name="ActivationDynamics" description="Where the activation comes from">
       <Item name="none" value="1" description="The activation input is the activation"/>
@@ -79,7 +87,7 @@
     <Float64 name="tendonVelocity" valueReference="21" description="dLT/dt = dL/dt - dLM/dt" causality="local" variability="continuous" initial="calculated" declaredType="m/s"/>
     <Float64 name="activeForce" valueReference="22" description="Clutch force FM (3.26)" causality="local" variability="continuous" initial="calculated" declaredType="N"/>
     <Float64 name="passiveForce" valueReference="23" description="Parallel elastic force FPE (4.9)" causality="local" variability="continuous" initial="calculated" declaredType="N"/>
-    <Float64 name="dampingForce" valueReference="24" description="Damper force FD = FT - FPE - FM" causality="local" variability="continuous" initial="calculated" declaredType="N"/>
+    <Float64 name="dampingForce" valueReference="24" description="Damper force FD = FT/cos(alpha) - FPE - FM along the fibre (with forceVelocityLaw = eccentricSaturating it includes the parallel fibre damper)" causality="local" variability="continuous" initial="calculated" declaredType="N"/>
     <Float64 name="activationState" valueReference="25" description="The activation state a of the activation dynamics (firstOrder); the second continuous state in Model Exchange (unused with activationDynamics = none: its derivative is 0)" causality="local" variability="continuous" initial="calculated" declaredType="1"/>
     <Float64 name="activationRate" valueReference="26" description="da/dt = (u - a)/tau(a, u) (Thelen 2003); der(activationState) in Model Exchange; 0 with activationDynamics = none" causality="local" variability="continuous" initial="calculated" declaredType="1/s" derivative="25"/>
     <Enumeration name="tendonModel" valueReference="100" description="1 = elastic tendon (evolution law), 2 = rigid tendon" causality="parameter" variability="fixed" initial="exact" declaredType="TendonModel" min="1" max="2" start="1"/>
@@ -102,12 +110,20 @@
     <Float64 name="activationTimeConstant" valueReference="121" description="tau_act: activation time constant, tau = tau_act (0.5 + 1.5 a) while u &gt; a (Thelen 2003; OpenSim&apos;s default)" causality="parameter" variability="fixed" initial="exact" declaredType="s" min="0.0001" max="10" start="0.01"/>
     <Float64 name="deactivationTimeConstant" valueReference="122" description="tau_deact: deactivation time constant, tau = tau_deact / (0.5 + 1.5 a) while u &lt;= a (Thelen 2003; OpenSim&apos;s default)" causality="parameter" variability="fixed" initial="exact" declaredType="s" min="0.0001" max="10" start="0.04"/>
     <Float64 name="initialTendonForce" valueReference="123" description="FT at initialisation when initialization = tendonForce (&gt;= 0; refused at ExitInitializationMode if the tendon would be longer than totalLength)" causality="parameter" variability="fixed" initial="exact" declaredType="N" min="0" max="10000000" start="0"/>
+    <Float64 name="eccentricForceMax" valueReference="124" description="Fecc (forceVelocityLaw = 2): the lengthening force saturates at Fecc tau0 (&gt; 1; Thelen 2003 Flen, Katz 1939)" causality="parameter" variability="fixed" initial="exact" declaredType="1" min="1" max="10" start="1.8"/>
+    <Float64 name="eccentricShapeFactor" valueReference="125" description="Se (forceVelocityLaw = 2): ratio of the lengthening to the shortening force slope at dLM/dt = 0 (Thelen 2003: 2)" causality="parameter" variability="fixed" initial="exact" declaredType="1" min="0.01" max="100" start="2"/>
+    <Float64 name="fiberDamping" valueReference="126" description="d (forceVelocityLaw = 2): parallel fibre damper d F0/vmax dLM/dt (&gt;= 0; below 0.001 the law uses 0.001 to stay well posed at a = 0; OpenSim Millard2012 fiber_damping)" causality="parameter" variability="fixed" initial="exact" declaredType="1" min="0" max="10" start="0.1"/>
+    <Float64 name="pennationAngleAtOptimal" valueReference="127" description="alpha0: pennation angle at LM = LMopt, constant fibre thickness, in [0, pi/2); 0 = the thesis (no pennation)" causality="parameter" variability="fixed" initial="exact" declaredType="rad" min="0" max="1.5707963267948963" start="0"/>
+    <Enumeration name="forceVelocityLaw" valueReference="106" description="1 = the thesis&apos; law (3.38), 2 = eccentricSaturating: bounded lengthening force, activation-scaled Hill constant, parallel damper (docs/force-velocity.md)" causality="parameter" variability="fixed" initial="exact" declaredType="ForceVelocityLaw" min="1" max="2" start="1"/>
+    <Float64 name="pennationAngle" valueReference="14" description="Pennation angle alpha of the fibre, LM sin(alpha) = LMopt sin(pennationAngleAtOptimal) (constant thickness); 0 without pennation" causality="output" variability="continuous" initial="calculated" declaredType="rad"/>
+    <Float64 name="minimumFiberLength" valueReference="27" description="The shortest fibre length (docs/force-velocity.md, Geometry): max(mu - sigma sqrt(2 ln 20), LMopt sin(alpha0)/sin(acos 0.1), 0.01 LMopt), as OpenSim&apos;s Millard2012 derives it; a shortening fibre comes to rest there" causality="local" variability="fixed" initial="calculated" declaredType="m"/>
   </ModelVariables>
   <ModelStructure>
     <Output valueReference="10" dependencies="1 2 3 11 25"/>
     <Output valueReference="11" dependencies="1 11" dependenciesKind="fixed constant"/>
     <Output valueReference="12" dependencies="1 11" dependenciesKind="fixed fixed"/>
     <Output valueReference="13" dependencies="3 25" dependenciesKind="fixed fixed"/>
+    <Output valueReference="14" dependencies="1 11" dependenciesKind="fixed fixed"/>
     <ContinuousStateDerivative valueReference="20" dependencies="1 2 3 11 25"/>
     <ContinuousStateDerivative valueReference="26" dependencies="4 25"/>
     <InitialUnknown valueReference="10"/>
@@ -117,5 +133,6 @@
     <InitialUnknown valueReference="20"/>
     <InitialUnknown valueReference="25"/>
     <InitialUnknown valueReference="26"/>
+    <InitialUnknown valueReference="14"/>
   </ModelStructure>
 </fmiModelDescription>

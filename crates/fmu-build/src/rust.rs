@@ -445,7 +445,11 @@ impl ModelTable {
         let _ = writeln!(o, "    }}");
         let _ = writeln!(
             o,
-            "    fn load_bound(&mut self, r: &mut ::fmu_export::StateReader) -> Result<(), ::fmu_export::StateError> {{"
+            "    fn load_bound(&mut self, r: &mut ::fmu_export::StateReader) -> Result<(), ::fmu_export::StateError> {{\n        self.load_bound_at(Self::STATE_VERSION, r)\n    }}"
+        );
+        let _ = writeln!(
+            o,
+            "    fn load_bound_at(&mut self, version: u32, r: &mut ::fmu_export::StateReader) -> Result<(), ::fmu_export::StateError> {{\n        let _ = version;"
         );
         for (v, p) in &order {
             let k = format!("vr::{}", v.const_name());
@@ -464,7 +468,17 @@ impl ModelTable {
                     "{p} = ::fmu_export::check_loaded_f64(self, {k}, r.f64({n:?})?)?;"
                 ),
             };
-            let _ = writeln!(o, "        {line}");
+            match v.since_state {
+                Some(since) => {
+                    let _ = writeln!(
+                        o,
+                        "        if version >= {since} {{\n            {line}\n        }}"
+                    );
+                }
+                None => {
+                    let _ = writeln!(o, "        {line}");
+                }
+            }
         }
         let _ = writeln!(o, "        Ok(())\n    }}");
 

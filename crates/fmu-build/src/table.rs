@@ -266,6 +266,10 @@ pub struct Variable {
     /// `dependenciesKind` of each `depends_on` entry (FMI: dependent, constant, fixed,
     /// tunable, discrete); absent: not declared (= dependent).
     pub dependencies_kind: Option<Vec<String>>,
+    /// Bound parameters and inputs: the `[model] state_version` that added the
+    /// variable to the FMU state; states of older versions are read without it (it
+    /// keeps its start value).
+    pub since_state: Option<u32>,
 }
 
 impl Variable {

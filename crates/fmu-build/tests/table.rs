@@ -90,7 +90,7 @@ fn minimal_table_is_valid() {
 fn hill_muscle_table_is_valid() {
     let t = hill_muscle();
     assert_eq!(t.model_identifier(), "HillMuscle");
-    assert_eq!(t.variables.len(), 36);
+    assert_eq!(t.variables.len(), 43);
     let states: Vec<(&str, &str)> = t
         .continuous_states()
         .iter()
@@ -415,14 +415,15 @@ fn fmi2_xml_structure() {
     // Outputs, Derivatives (muscleVelocity, activationRate), then InitialUnknowns: the
     // outputs, the states and their derivatives (all initial="calculated").
     let unknowns: Vec<_> = els.iter().filter(|e| e.0 == "Unknown").collect();
-    assert_eq!(unknowns.len(), 13);
+    assert_eq!(unknowns.len(), 15);
     let idx: Vec<_> = unknowns.iter().map(|e| attr(e, "index").unwrap()).collect();
     assert_eq!(
         idx,
-        ["6", "7", "8", "9", "10", "16", "6", "7", "8", "9", "10", "15", "16"]
+        ["6", "7", "8", "9", "42", "10", "16", "6", "7", "8", "9", "10", "15", "16", "42"]
     );
-    assert_eq!(attr(unknowns[5], "dependencies"), Some("5 15"));
-    assert_eq!(attr(unknowns[6], "dependencies"), None);
+    assert_eq!(attr(unknowns[4], "dependencies"), Some("2 7"));
+    assert_eq!(attr(unknowns[6], "dependencies"), Some("5 15"));
+    assert_eq!(attr(unknowns[7], "dependencies"), None);
     // derivative="index of the state" on the derivatives' <Real>
     let ders: Vec<_> = els
         .iter()
@@ -454,7 +455,7 @@ fn fmi3_xml_structure() {
     assert_eq!(attr(cs, "hasEventMode"), Some("false"));
     let et = els.iter().find(|e| e.0 == "EnumerationType").unwrap();
     assert_eq!(attr(et, "name"), Some("TendonModel"));
-    assert_eq!(els.iter().filter(|e| e.0 == "Item").count(), 10);
+    assert_eq!(els.iter().filter(|e| e.0 == "Item").count(), 12);
     let vars: Vec<_> = els
         .iter()
         .filter(|e| {
@@ -502,7 +503,7 @@ fn fmi3_xml_structure() {
         1
     );
     let outputs: Vec<_> = els.iter().filter(|e| e.0 == "Output").collect();
-    assert_eq!(outputs.len(), 4);
+    assert_eq!(outputs.len(), 5);
     assert_eq!(attr(outputs[0], "valueReference"), Some("10"));
     assert_eq!(attr(outputs[0], "dependencies"), Some("1 2 3 11 25"));
     assert_eq!(attr(outputs[1], "dependencies"), Some("1 11"));
@@ -512,7 +513,7 @@ fn fmi3_xml_structure() {
         .filter(|e| e.0 == "InitialUnknown")
         .map(|e| attr(e, "valueReference").unwrap())
         .collect();
-    assert_eq!(iu, ["10", "11", "12", "13", "20", "25", "26"]);
+    assert_eq!(iu, ["10", "11", "12", "13", "20", "25", "26", "14"]);
     let csd: Vec<_> = els
         .iter()
         .filter(|e| e.0 == "ContinuousStateDerivative")

@@ -102,6 +102,9 @@ pub trait Binding: Sized {
     /// Reads what [`Binding::save_bound`] wrote, each value through the checks of a
     /// set call (finite, declared min/max, enumeration item, [`Model::check_f64`]).
     fn load_bound(&mut self, r: &mut StateReader) -> Result<(), StateError>;
+    /// [`Binding::load_bound`] of a state of layout `version`: the variables added
+    /// after it (`since_state` in the table) are not read and keep their values.
+    fn load_bound_at(&mut self, version: u32, r: &mut StateReader) -> Result<(), StateError>;
     /// `fmi2SetRealInputDerivatives` of `var`: stores the value in its
     /// `derivative_bind` field (`Ok(None)`), or names the variable it is to be set as
     /// (`derivative`, `Ok(Some(vr))`: the layer sets it with all of that variable's

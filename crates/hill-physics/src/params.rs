@@ -338,7 +338,7 @@ impl Params {
     }
 
     /// beta_e = beta (Fecc - 1) / (Se (1 + k)), the lengthening branch's speed constant
-    /// of law 2 (docs/force-velocity.md, Eq. FV-2; MODEL §6 with alpha = k tau0).
+    /// of law 2 (docs/force-velocity.md, Eq. FV-2, with alpha = k tau0).
     pub fn beta_ecc(&self) -> f64 {
         self.beta() * (self.fecc - 1.0) / (self.se * (1.0 + self.k))
     }
@@ -357,10 +357,12 @@ impl Params {
     /// `minimumFiberLength` \[m\] (docs/force-velocity.md, "Geometry"), as OpenSim's
     /// Millard2012EquilibriumMuscle derives it: the largest of the active curve's lower
     /// end (here the Gaussian's 5 % point mu - sigma sqrt(2 ln 20), the thesis' LMmin of
-    /// (4.3)), the length at which the pennation angle reaches acos(0.1)
-    /// (h / sin(acos 0.1)), and 0.01 LMopt.
+    /// (4.3), 0.500 LMopt with the defaults; at most 0.6 LMopt, so that a Gaussian centred
+    /// far from LMopt cannot forbid physiological lengths; Millard's default active curve
+    /// ends at 0.4441 LMopt), the length
+    /// at which the pennation angle reaches acos(0.1) (h / sin(acos 0.1)), and 0.01 LMopt.
     pub fn min_fiber_length(&self) -> f64 {
-        let active = self.mu - self.sigma * (2.0 * 20f64.ln()).sqrt();
+        let active = (self.mu - self.sigma * (2.0 * 20f64.ln()).sqrt()).min(0.6 * self.lm_opt);
         let pennated = self.thickness() / crate::pennation::SIN_ALPHA_MAX;
         active.max(pennated).max(0.01 * self.lm_opt)
     }

@@ -13,7 +13,7 @@ use crate::Params;
 
 /// sin(acos(0.1)): the pennation angle never exceeds acos(0.1) = 84.26 deg (OpenSim's
 /// MuscleFixedWidthPennationModel default `maximum_pennation_angle`).
-pub const SIN_ALPHA_MAX: f64 = 0.99498743710661997; // sqrt(0.99)
+pub const SIN_ALPHA_MAX: f64 = 0.994_987_437_106_62; // sqrt(0.99)
 
 /// Width of the band above `minimumFiberLength` over which the fibre's shortening speed
 /// is brought to 0 (C0 ramp), as a fraction of LMopt.

@@ -19,6 +19,8 @@ pub enum Unknown {
     MuscleVelocity,
     /// da/dt (`activationRate`).
     ActivationRate,
+    /// alpha (`pennationAngle`).
+    PennationAngle,
 }
 
 /// With respect to what (an input or, in Model Exchange, a state).
@@ -44,6 +46,7 @@ impl Unknown {
             12 => Self::TendonLength,
             13 => Self::MuscleActivation,
             20 => Self::MuscleVelocity,
+            14 => Self::PennationAngle,
             26 => Self::ActivationRate,
             _ => return None,
         })
@@ -79,6 +82,16 @@ impl Unit {
             return Err((
                 0,
                 format!("the muscle length must be in (0, {LENGTH_LIMIT:e}] m"),
+            ));
+        }
+        let proj = self.kernel.geometry().at(x[0]).proj;
+        if self.initialized && proj > self.l {
+            return Err((
+                0,
+                format!(
+                    "the fibre's projection LM cos(alpha) = {proj} m exceeds totalLength = {} m (the tendon would have a negative length)",
+                    self.l
+                ),
             ));
         }
         Ok(())
@@ -124,29 +137,45 @@ impl Unit {
         }
         let one = |k: Known| f64::from(u8::from(known == k));
         let dl = one(Known::TotalLength);
-        // LM and its derivative by the known; LT = L - LM unless the tendon is held
-        let (lm, dlm, dlt) = match (self.tendon, self.me) {
-            // Co-Simulation, rigid: LM = L - LT with the tendon length held
-            (Tendon::Rigid, false) => (self.l - self.rigid_tendon_length(), dl, 0.0),
+        let geo = *self.kernel.geometry();
+        // LM and its derivative by the known; LT = L - LM cos(alpha) unless the tendon
+        // is held
+        let (lm, dlm, dlt, held) = match (self.tendon, self.me) {
+            // Co-Simulation, rigid: LM cos(alpha) = L - LT with the tendon length held
+            (Tendon::Rigid, false) => {
+                let (lm, held) = geo.fiber_of_projection(self.l - self.rigid_tendon_length());
+                let dlm = if held { 0.0 } else { dl / geo.at(lm).dproj };
+                (lm, dlm, if held { dl } else { 0.0 }, held)
+            }
             // the state (elastic; rigid in Model Exchange)
             _ => {
                 let dlm = one(Known::MuscleLength);
-                (self.current_lm(), dlm, dl - dlm)
+                let lm = self.current_lm();
+                (lm, dlm, dl - geo.at(lm).dproj * dlm, false)
             }
         };
+        let g = geo.at(lm);
         match (unknown, self.tendon) {
             (Unknown::MuscleLength, _) => dlm,
             (Unknown::TendonLength, _) => dlt,
-            // FT = fT(LT) (3.5), dLM/dt by (3.38)
-            (Unknown::TendonForce, Tendon::Elastic) => tendon_stiffness(p, self.l - lm) * dlt,
+            (Unknown::PennationAngle, _) => {
+                // alpha = asin(h/LM): d alpha/d LM = -h / (LM sqrt(LM^2 - h^2)), 0 when frozen
+                if geo.h == 0.0 || lm < geo.lm_min {
+                    0.0
+                } else {
+                    -geo.h / (lm * g.proj) * dlm
+                }
+            }
+            // FT = fT(LT) (3.5), dLM/dt by (3.38) or law 2
+            (Unknown::TendonForce, Tendon::Elastic) => tendon_stiffness(p, self.l - g.proj) * dlt,
             (Unknown::MuscleVelocity, Tendon::Elastic) => {
                 let (_, d_lm, d_l) = self.kernel.velocity_and_partials(lm, self.l, a);
                 d_lm * dlm + d_l * dl + self.kernel.velocity_partial_activation(lm, self.l, a) * da
             }
-            // rigid: the fibre moves at dL/dt (Model Exchange: the rate input; Co-Simulation:
-            // the rigid rate, a backward difference of L when no rate was given)
+            // rigid: the fibre moves at cos(alpha) dL/dt (Model Exchange: the rate input;
+            // Co-Simulation: the rigid rate, a backward difference of L when no rate was given)
             (Unknown::MuscleVelocity | Unknown::TendonForce, Tendon::Rigid) => {
-                let (v, dv) = if self.me {
+                let (rate, drate) = if self.me {
                     (self.l_dot, one(Known::TotalLengthRate))
                 } else if self.rate_given {
                     (self.rigid_rate(), one(Known::TotalLengthRate))
@@ -155,8 +184,20 @@ impl Unit {
                 } else {
                     (self.rigid_rate(), 0.0)
                 };
+                let (v, dv) = if held {
+                    (0.0, 0.0)
+                } else if geo.h == 0.0 {
+                    (rate, drate)
+                } else {
+                    // d cos/d LM = -(d inv_cos/d LM) cos^2
+                    let dcos = -g.dinv_cos * g.cos * g.cos;
+                    (g.cos * rate, g.cos * drate + dcos * dlm * rate)
+                };
                 if unknown == Unknown::MuscleVelocity {
                     return dv;
+                }
+                if held {
+                    return 0.0;
                 }
                 let (f_lm, f_v, f_a) = rigid_force_partials(p, lm, v, a);
                 f_lm * dlm + f_v * dv + f_a * da

@@ -12,9 +12,9 @@
 
 use fmu_export::Integration;
 use hill_physics::{
-    clutch_force_cubic, equilibrium_muscle_length, force_length, rigid_regions_at, rigid_state_at,
-    tendon_force, tendon_length_at_force, tendon_stiffness, Kernel, MuscleState, ParamError,
-    Params, Regions, LENGTH_LIMIT,
+    check_param, clutch_force_cubic, equilibrium_muscle_length, force_length, rigid_regions_at,
+    rigid_state_at, tendon_force, tendon_length_at_force, tendon_stiffness, Kernel, MuscleState,
+    ParamError, Params, Regions, LENGTH_LIMIT, PARAM_NAMES,
 };
 use stiff_ode::{integrate, Options, SolverError};
 
@@ -24,6 +24,7 @@ mod ode;
 
 pub use activation::{activation_rate, activation_rate_du, ActivationParams};
 pub use exchange::{Known, Unknown};
+pub use hill_physics::ForceVelocityLaw;
 use ode::{ActivationOde, ElasticActivationOde, ElasticOde};
 
 /// Which tendon law is in force (`tendonModel`).
@@ -107,6 +108,9 @@ pub enum StepError {
     Length { l_end: f64 },
     /// The integrator failed.
     Integration(SolverError),
+    /// The path became shorter than the fibre's projection (the tendon would have a
+    /// negative length): docs/force-velocity.md, "Geometry".
+    Geometry(String),
 }
 
 /// One musculotendon unit: plain data, so `Clone` is a snapshot.
@@ -158,12 +162,70 @@ pub struct Unit {
     /// (no hold, dL/dt is `l_dot`), and with the rigid tendon LM is a state too,
     /// moving at dL/dt. Not part of the FMU state: the FMU layer sets it.
     pub me: bool,
+    /// `minimumFiberLength` of `params` (refreshed with the kernel).
+    pub lm_min: f64,
 }
 
 impl Unit {
     /// Recomputes what depends on the parameters only.
     pub fn refresh(&mut self) {
         self.kernel = Kernel::new(&self.params);
+        self.lm_min = self.params.min_fiber_length();
+    }
+
+    /// Checks beyond the table of a value about to be set for the variable `name`
+    /// (HillMuscle's name): a parameter by the physics' rules ([`check_param`]), and
+    /// after initialisation a `totalLength` the fibre can follow (docs/force-velocity.md,
+    /// "Geometry"). Changes nothing.
+    pub fn check_set(&self, name: &str, value: f64) -> Result<(), String> {
+        if PARAM_NAMES.contains(&name) {
+            return check_param(name, value).map_err(|e| e.reason.to_string());
+        }
+        if name == "totalLength" && self.initialized {
+            if let Some(why) = self.path_problem(value) {
+                return Err(why);
+            }
+        }
+        Ok(())
+    }
+
+    /// The shortest total length the unit can follow now. Co-Simulation: the shortest
+    /// fibre's projection (a path shorter than the fibre's projection carries the fibre
+    /// along with a tendon of length 0, [`Unit::carry_fiber`], down to
+    /// `minimumFiberLength`); Model Exchange: the state's projection LM cos(alpha) (the
+    /// importer's integrator owns the state, the FMU cannot move it).
+    pub fn shortest_path(&self) -> f64 {
+        let geo = self.kernel.geometry();
+        if self.me {
+            geo.at(self.lm).proj
+        } else {
+            geo.min_projection()
+        }
+    }
+
+    /// Co-Simulation: a path shorter than the fibre's projection carries the fibre
+    /// along (docs/force-velocity.md, "Geometry"): a fully slack musculotendon, the
+    /// tendon at length 0 and LM cos(alpha) = L. No-op otherwise (and in Model Exchange
+    /// or rigid mode, where LM follows L anyway).
+    pub fn carry_fiber(&mut self) {
+        if self.me || !self.initialized || self.tendon == Tendon::Rigid {
+            return;
+        }
+        let geo = self.kernel.geometry();
+        if geo.at(self.lm).proj > self.l {
+            self.lm = geo.fiber_of_projection(self.l).0;
+        }
+    }
+
+    /// Why the path length `l` cannot be followed now, if it cannot.
+    pub fn path_problem(&self, l: f64) -> Option<String> {
+        let shortest = self.shortest_path();
+        (l < shortest).then(|| {
+            format!(
+                "totalLength = {l} m is shorter than the unit can follow: the tendon would have a negative length; the shortest feasible length now is {shortest} m (minimumFiberLength = {} m)",
+                self.lm_min
+            )
+        })
     }
 
     /// Absolute error allowed on LM per step. FT's sensitivity to LM is the tendon
@@ -201,10 +263,16 @@ impl Unit {
         if self.initialized {
             self.lm
         } else if self.tendon == Tendon::Rigid {
-            self.l - self.rigid_tendon_length()
+            self.fiber_of_projection(self.l - self.rigid_tendon_length())
         } else {
             self.initial_lm().unwrap_or(f64::NAN)
         }
+    }
+
+    /// The fibre length whose projection LM cos(alpha) is `proj` (`proj` itself without
+    /// pennation; held at `minimumFiberLength` below the shortest fibre's projection).
+    fn fiber_of_projection(&self, proj: f64) -> f64 {
+        self.kernel.geometry().fiber_of_projection(proj).0
     }
 
     /// LM at initialisation: the static equilibrium, or L - LT(FT given).
@@ -217,7 +285,11 @@ impl Unit {
             Initialization::StaticEquilibrium => equilibrium_muscle_length(&self.params, self.l, a),
             Initialization::TendonForce => {
                 let lt = tendon_length_at_force(&self.params, self.initial_ft);
-                let lm = self.l - lt;
+                let lm = if self.params.penn0 == 0.0 {
+                    self.l - lt
+                } else {
+                    self.fiber_of_projection(self.l - lt)
+                };
                 if lm.is_nan() || lm <= 0.0 {
                     // the tendon alone would be longer than L at that force
                     return Err(InitError::TendonForce {
@@ -230,7 +302,8 @@ impl Unit {
             }
         };
         if lm.is_finite() {
-            Ok(lm)
+            // a fibre shorter than minimumFiberLength sits there, the tendon slack
+            Ok(lm.max(self.kernel.geometry().lm_min))
         } else {
             Err(InitError::NoEquilibrium { l: self.l, a })
         }
@@ -241,11 +314,15 @@ impl Unit {
         match self.rigid_length {
             RigidTendonLength::Slack => self.params.lts,
             RigidTendonLength::InitialLoaded if self.initialized => self.lt_rigid,
-            RigidTendonLength::InitialLoaded => self.l - self.initial_lm().unwrap_or(f64::NAN),
+            RigidTendonLength::InitialLoaded => {
+                let lm = self.initial_lm().unwrap_or(f64::NAN);
+                self.l - self.kernel.geometry().at(lm).proj
+            }
         }
     }
 
     pub fn update_outputs(&mut self) {
+        self.lm_min = self.kernel.geometry().lm_min;
         let a = self.current_activation();
         self.out_activation = a;
         self.out_activation_rate = self.activation_rate_now();
@@ -257,7 +334,7 @@ impl Unit {
             // Model Exchange: LM is the state, LT = L - LM, the fibre moves at dL/dt.
             Tendon::Rigid if self.me => rigid_state_at(
                 &self.params,
-                self.l - self.current_lm(),
+                self.l - self.kernel.geometry().at(self.current_lm()).proj,
                 self.l,
                 self.l_dot,
                 a,
@@ -304,11 +381,22 @@ impl Unit {
         self.lm = lm;
         self.lt_rigid = match self.rigid_length {
             RigidTendonLength::Slack => self.params.lts,
-            RigidTendonLength::InitialLoaded => self.l - lm,
+            RigidTendonLength::InitialLoaded => self.l - self.kernel.geometry().at(lm).proj,
         };
         if self.tendon == Tendon::Rigid {
             // the rigid fibre's length (Model Exchange integrates it at dL/dt)
-            self.lm = self.l - self.lt_rigid;
+            self.lm = self
+                .kernel
+                .geometry()
+                .fiber_of_projection(self.l - self.lt_rigid)
+                .0;
+        }
+        let proj = self.kernel.geometry().at(self.lm).proj;
+        if !(self.l >= proj) {
+            return Err(InitError::Geometry {
+                l: self.l,
+                shortest: self.kernel.geometry().min_projection(),
+            });
         }
         self.initialized = true;
         self.integration.solver = Default::default();
@@ -382,9 +470,13 @@ impl Unit {
         if let Some(s) = stats {
             self.integration.record(solver, s);
         }
+        if let Some(why) = self.path_problem(l_end) {
+            return Err(StepError::Geometry(why));
+        }
         self.l_step_start = l_start;
         self.h_last = h;
         self.l = l_end;
+        self.carry_fiber();
         Ok(stats.is_some())
     }
 
@@ -443,6 +535,11 @@ pub enum InitError {
         max: f64,
         l: f64,
     },
+    /// `totalLength` shorter than the initial fibre's projection.
+    Geometry {
+        l: f64,
+        shortest: f64,
+    },
 }
 
 impl std::fmt::Display for InitError {
@@ -459,6 +556,10 @@ impl std::fmt::Display for InitError {
                 f,
                 "initialTendonForce = {ft} N is above what the tendon carries at totalLength = {l} m ({max} N with LM = 0)"
             ),
+            InitError::Geometry { l, shortest } => write!(
+                f,
+                "totalLength = {l} m is shorter than the initial fibre's projection LM cos(alpha) (the tendon would have a negative length); the shortest feasible length is {shortest} m (minimumFiberLength's projection)"
+            ),
         }
     }
 }
@@ -471,6 +572,7 @@ impl std::fmt::Display for StepError {
                 "totalLength would reach {l_end:e} m (limit {LENGTH_LIMIT:e} m)"
             ),
             StepError::Integration(e) => write!(f, "{e}"),
+            StepError::Geometry(why) => write!(f, "{why}"),
         }
     }
 }

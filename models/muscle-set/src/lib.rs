@@ -69,17 +69,27 @@ impl MuscleSet {
 }
 
 // HillMuscle's value references the hooks need.
+const TOTAL_LENGTH: u32 = 1;
 const TOTAL_LENGTH_RATE: u32 = 2;
 const TENDON_FORCE: u32 = 10;
 const MUSCLE_ACTIVATION: u32 = 13;
 
 impl Model for MuscleSet {
+    fn check_f64(&self, var: &VariableInfo, value: f64) -> Result<(), String> {
+        let Some((i, _)) = muscle_of(var.value_reference) else {
+            return Ok(());
+        };
+        let local = var.name.rsplit_once('.').map_or(var.name, |(_, n)| n);
+        self.muscles[i].check_set(local, value)
+    }
+
     fn after_set(&mut self, var: &VariableInfo) {
         let Some((i, local)) = muscle_of(var.value_reference) else {
             return;
         };
         match local {
             TOTAL_LENGTH_RATE => self.muscles[i].rate_given = true,
+            TOTAL_LENGTH => self.muscles[i].carry_fiber(),
             _ if var.causality == Causality::Parameter => self.muscles[i].refresh(),
             _ => {}
         }
@@ -118,6 +128,10 @@ impl Model for MuscleSet {
                 StepError::Integration(e) => {
                     ModelError::step_failed(&format!("{name}.muscleLength"), t, h, e)
                 }
+                StepError::Geometry(why) => ModelError::discard(format!(
+                    "fmiDoStep: {name}: at t = {}: {why}; instance unchanged",
+                    t + h
+                )),
             })?;
             if integrated {
                 u.integration.log_step(log, category::LOG_SOLVER, t, h);
