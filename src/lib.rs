@@ -76,6 +76,9 @@ impl Model for HillMuscle {
         self.unit
             .initialize()
             .map_err(|e: InitError| ModelError::error(format!("fmiExitInitializationMode: {e}")))?;
+        if let Some(w) = self.unit.option_warning() {
+            log.warning(w);
+        }
         self.report_regions(log, 0.0);
         Ok(())
     }

@@ -855,3 +855,48 @@ fn cubic_clutch_force_is_scaled_as_the_linear_one() {
         assert!((clutch_force_cubic(&p, fl, a, v) - want).abs() < 1e-12 * want);
     }
 }
+
+/// zeta vmax / F0 of (3.30) in the steady state of (3.38): (tau + alpha)/beta minus the
+/// clutch's slope term, kappa (3 vmax^2 + 3 vmax v + v^2) for the cubic law (3.27) with
+/// kappa_hat = F0/vmax^3, kappa for the linear law (3.26). q = fL a, s = v/vmax.
+fn zeta(k: f64, q: f64, s: f64, cubic: bool) -> f64 {
+    let clutch = if cubic {
+        q * (3.0 + 3.0 * s + s * s)
+    } else {
+        q
+    };
+    (q + k) / (k - s) - clutch
+}
+
+/// The smallest q = fL a at which zeta <= 0 somewhere on s in [-1, 0] (None: never).
+fn zeta_threshold(k: f64, cubic: bool) -> Option<f64> {
+    let fails =
+        |q: f64| (0..=20_000).any(|i| zeta(k, q, -1.0 + i as f64 / 20_000.0, cubic) < -1e-12);
+    if !fails(1.0) {
+        return None;
+    }
+    let (mut lo, mut hi) = (0.0, 1.0);
+    for _ in 0..40 {
+        let m = 0.5 * (lo + hi);
+        if fails(m) {
+            hi = m;
+        } else {
+            lo = m;
+        }
+    }
+    Some(hi)
+}
+
+#[test]
+fn thesis_condition_zeta_positive_fails_for_the_cubic_clutch_above_q_0_77() {
+    // linear clutch: zeta > 0 for every q in [0, 1) and every shortening speed
+    for k in [0.1, 0.25, 0.5, 1.0] {
+        assert_eq!(zeta_threshold(k, false), None, "linear, k = {k}");
+    }
+    // cubic clutch at the thesis' k = 0.25: zeta <= 0 from q = fL a = 0.766 (issue: 0.77)
+    let q = zeta_threshold(0.25, true).expect("cubic zeta fails somewhere");
+    assert!((q - 0.766).abs() < 1e-3, "threshold q = {q}");
+    // below it zeta > 0 everywhere, above it not (e.g. q = 1, s = -0.5: 1.6667 - 1.75 < 0)
+    assert!(zeta(0.25, 1.0, -0.5, true) < 0.0);
+    assert!((0..=1000).all(|i| zeta(0.25, 0.7, -i as f64 / 1000.0, true) > 0.0));
+}

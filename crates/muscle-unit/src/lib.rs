@@ -354,6 +354,16 @@ impl Unit {
         }
     }
 
+    /// Warnings about the options in force, logged at initialisation: the cubic clutch
+    /// law (3.27) breaks the thesis' own condition zeta > 0 (3.30) for fL a >= 0.77 and
+    /// the dissipation inequality (3.24) for fL a > 0.82 in fast shortening
+    /// (docs/clutch-law.md).
+    pub fn option_warning(&self) -> Option<&'static str> {
+        (self.clutch == ClutchLaw::Cubic).then_some(
+            "clutchLaw = cubic (3.27): the thesis' condition zeta > 0 (3.30) fails for fL a >= 0.77 and the dissipation D (3.24) is negative for fL a > 0.82 in fast shortening (docs/clutch-law.md)",
+        )
+    }
+
     /// The regularised regions the unit is in now (docs/regularisation.md).
     pub fn regions(&self) -> Regions {
         let a = self.current_activation();

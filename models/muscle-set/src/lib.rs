@@ -112,6 +112,9 @@ impl Model for MuscleSet {
             u.initialize().map_err(|e| {
                 ModelError::error(format!("fmiExitInitializationMode: {name}: {e}"))
             })?;
+            if let Some(w) = u.option_warning() {
+                log.warning(&format!("{name}: {w}"));
+            }
         }
         self.report_regions(log, 0.0);
         Ok(())
