@@ -75,11 +75,43 @@ struct Args {
     /// Model identifier of the `--muscles` FMU (default: from the file name).
     #[arg(long, value_name = "ID", requires = "muscles")]
     name: Option<String>,
+    /// Force–velocity law of the muscles of OpenSim models in the muscle sets (the
+    /// `--muscles` set and Gait10dof18musc): `eccentric-saturating` (law 2, with the
+    /// model's eccentric plateau, curvature, damping) or `thesis` (law 1; eccentricForceMax,
+    /// eccentricShapeFactor, fiberDamping at their unused defaults). A TOML muscle table
+    /// carries its own `forceVelocityLaw`.
+    #[arg(
+        long,
+        value_enum,
+        value_name = "LAW",
+        default_value = "eccentric-saturating"
+    )]
+    force_velocity: ForceVelocity,
     /// Also cross-build the Windows x86-64 DLLs (x86_64-pc-windows-gnu, in
     /// target/windows) and add them to every FMU (binaries/win64, binaries/x86_64-windows).
     /// Needs the Debian packages rustc-web, cargo-web, rust-web-src, gcc-mingw-w64-x86-64.
     #[arg(long)]
     windows: bool,
+}
+
+/// `--force-velocity`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+enum ForceVelocity {
+    Thesis,
+    EccentricSaturating,
+}
+
+impl ForceVelocity {
+    fn options(self) -> muscle_set::Options {
+        muscle_set::Options {
+            force_velocity: match self {
+                ForceVelocity::Thesis => muscle_set::ForceVelocityLaw::Thesis,
+                ForceVelocity::EccentricSaturating => {
+                    muscle_set::ForceVelocityLaw::EccentricSaturating
+                }
+            },
+        }
+    }
 }
 
 /// The muscle-set FMU built by default: OpenSim's Gait10dof18musc (data/opensim/).
@@ -100,17 +132,62 @@ fn identifier(stem: &str) -> String {
     id
 }
 
-/// A built muscle set: its table, the Linux library (and its path), the Windows DLL.
+/// A built muscle set: its table, documentation fragment, the Linux library (and its
+/// path), the Windows DLL.
 struct BuiltSet {
     table: ModelTable,
+    fragment: String,
     lib: Vec<u8>,
     lib_path: PathBuf,
     dll: Option<Vec<u8>>,
 }
 
+/// Reads `file` with `opts`, prints the mapping report, and writes the mapped set as a
+/// TOML muscle table `dir/<id>.muscles.toml` (only when its content changes, so that
+/// cargo does not rebuild for nothing): the model crate's build script reads that
+/// table, so the compiled set is the one mapped here, whatever the options. Returns
+/// the set (with its mapping report) and the table's path.
+fn map_set(
+    file: &Path,
+    id: &str,
+    dir: &Path,
+    opts: &muscle_set::Options,
+) -> Result<(muscle_set::MuscleSet, PathBuf)> {
+    let set = muscle_set::read_file_with(file, opts).map_err(|e| e.to_string())?;
+    println!(
+        "muscle set {id} from {} ({} muscles):\n\n{}",
+        file.display(),
+        set.muscles.len(),
+        muscle_set::mapping::markdown_report(&set)
+    );
+    let path = dir.join(format!("{id}.muscles.toml"));
+    let text = muscle_set::table::to_string(&set);
+    if std::fs::read_to_string(&path).ok().as_deref() != Some(text.as_str()) {
+        std::fs::write(&path, &text).map_err(|e| format!("{}: {e}", path.display()))?;
+    }
+    // The table must give the same set back (the writer's round trip is exact).
+    let back = muscle_set::read_file(&path).map_err(|e| e.to_string())?;
+    let same = back.name == set.name
+        && back.muscles.len() == set.muscles.len()
+        && back.muscles.iter().zip(&set.muscles).all(|(a, b)| {
+            a.name == b.name
+                && a.params == b.params
+                && a.activation_time_constant == b.activation_time_constant
+                && a.deactivation_time_constant == b.deactivation_time_constant
+        });
+    if !same {
+        return Err(format!(
+            "{}: the muscle table does not read back as the mapped set",
+            path.display()
+        ));
+    }
+    Ok((set, path))
+}
+
 /// Builds the muscle-set cdylib for `file` as model `id` (the set is compiled in:
 /// its muscle count and variable table), and its Windows DLL with `win`, and returns
 /// them with the set's table.
+#[allow(clippy::too_many_arguments)]
 fn build_set(
     debug: bool,
     no_build: bool,
@@ -118,14 +195,17 @@ fn build_set(
     lib_dir: &Path,
     file: &Path,
     id: &str,
+    opts: &muscle_set::Options,
     win: Option<&windows::Tools>,
 ) -> Result<BuiltSet> {
-    // The model crate's build script reads the file from its own folder: absolute.
     let file = &std::fs::canonicalize(file).map_err(|e| format!("{}: {e}", file.display()))?;
-    let set = muscle_set::read_file(file).map_err(|e| e.to_string())?;
-    let text = muscle_set::fmu::fmu_table(&set, id)?;
     let dir = root.join("target/muscle-sets").join(id);
     std::fs::create_dir_all(&dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+    // The model crate's build script reads the mapped table (an absolute path).
+    let (set, mapped) = map_set(file, id, &dir, opts)?;
+    let file = &mapped;
+    let text = muscle_set::fmu::fmu_table(&set, id)?;
+    let fragment = muscle_set::fmu::documentation_fragment(&set);
     let table_path = dir.join(format!("{id}.toml"));
     std::fs::write(&table_path, &text).map_err(|e| format!("{}: {e}", table_path.display()))?;
     let table =
@@ -172,6 +252,7 @@ fn build_set(
     };
     Ok(BuiltSet {
         table,
+        fragment,
         lib,
         lib_path,
         dll,
@@ -417,7 +498,7 @@ fn run(args: Args) -> Result<()> {
             }
             None => None,
         };
-        write_model(&table, &lib, &lib_path, dll.as_deref(), &out, ztime)?;
+        write_model(&table, None, &lib, &lib_path, dll.as_deref(), &out, ztime)?;
     }
 
     let mut sets = vec![(root.join(DEFAULT_SET.0), DEFAULT_SET.1.to_string())];
@@ -436,10 +517,12 @@ fn run(args: Args) -> Result<()> {
             &lib_dir,
             &file,
             &id,
+            &args.force_velocity.options(),
             win.as_ref(),
         )?;
         write_model(
             &set.table,
+            Some(&set.fragment),
             &set.lib,
             &set.lib_path,
             set.dll.as_deref(),
@@ -451,9 +534,11 @@ fn run(args: Args) -> Result<()> {
 }
 
 /// Zips one model's FMI 2.0 and FMI 3.0 FMUs into `out/fmi{2,3}/<id>.fmu`, with the
-/// Windows DLL `dll` beside the Linux library when given.
+/// Windows DLL `dll` beside the Linux library when given. The documentation fragment is
+/// `fragment`, else the table's `documentation_fragment` file.
 fn write_model(
     table: &ModelTable,
+    fragment: Option<&str>,
     lib: &[u8],
     lib_path: &Path,
     dll: Option<&[u8]>,
@@ -462,9 +547,12 @@ fn write_model(
 ) -> Result<()> {
     let id = table.model_identifier().to_string();
     {
-        let fragment = match table.documentation_fragment_path() {
-            Some(p) => std::fs::read_to_string(&p).map_err(|e| format!("{}: {e}", p.display()))?,
-            None => String::new(),
+        let fragment = match (fragment, table.documentation_fragment_path()) {
+            (Some(f), _) => f.to_string(),
+            (None, Some(p)) => {
+                std::fs::read_to_string(&p).map_err(|e| format!("{}: {e}", p.display()))?
+            }
+            (None, None) => String::new(),
         };
         let html = table.documentation_html(&fragment);
         for fmi in &FMI_VERSIONS {

@@ -17,14 +17,14 @@ fn main() {
     println!("{}: {} muscles\n", set.name, set.muscles.len());
     println!(
         "| muscle | F0 [N] | LMopt [m] | LTs [m] | eps0 | LTs/LMopt | vmax [m/s] | C1 [J] \
-         | tau_act [s] | tau_deact [s] | alpha0 [rad] | alpha0 [deg] | 1 - cos(alpha0) |"
+         | tau_act [s] | tau_deact [s] | alpha0 [rad] | alpha0 [deg] | k | Fecc | Se | d |"
     );
-    println!("|---|---|---|---|---|---|---|---|---|---|---|---|---|");
+    println!("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|");
     for m in &set.muscles {
         let p = &m.params;
-        let a = m.pennation_angle_at_optimal;
+        let a = p.penn0;
         println!(
-            "| {} | {} | {:.5} | {:.5} | {} | {:.3} | {:.4} | {:.4} | {} | {} | {:.4} | {:.1} | {:.4} |",
+            "| {} | {} | {:.5} | {:.5} | {} | {:.3} | {:.4} | {:.4} | {} | {} | {:.4} | {:.1} | {:.4} | {} | {:.4} | {} |",
             m.name,
             p.f0,
             p.lm_opt,
@@ -37,10 +37,11 @@ fn main() {
             m.deactivation_time_constant,
             a,
             a.to_degrees(),
-            m.pennation_force_error()
+            p.k,
+            p.fecc,
+            p.se,
+            p.damping
         );
     }
-    if let Some((m, e)) = set.max_pennation_force_error() {
-        println!("\nmax 1 - cos(alpha0) = {e:.4} ({})", m.name);
-    }
+    println!("\n{}", muscle_set::mapping::markdown_report(&set));
 }

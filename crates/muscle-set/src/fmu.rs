@@ -36,11 +36,12 @@ fn rebind(path: &str, i: usize) -> String {
     }
 }
 
-/// The start value of a HillMuscle parameter for this muscle, if the set gives one.
-fn start_of(set: &MuscleSet, i: usize, name: &str) -> Option<f64> {
+/// The start value of a HillMuscle parameter for this muscle, if the set gives one
+/// (an integer for the `forceVelocityLaw` Enumeration).
+fn start_of(set: &MuscleSet, i: usize, name: &str) -> Option<Value> {
     let m = &set.muscles[i];
     let p = &m.params;
-    Some(match name {
+    Some(Value::from(match name {
         "maxIsometricForce" => p.f0,
         "optimalMuscleLength" => p.lm_opt,
         "tendonSlackLength" => p.lts,
@@ -52,12 +53,23 @@ fn start_of(set: &MuscleSet, i: usize, name: &str) -> Option<f64> {
         "forceLengthWidth" => p.sigma,
         "passiveC1" => p.c1,
         "passiveC2" => p.c2,
+        "eccentricForceMax" => p.fecc,
+        "eccentricShapeFactor" => p.se,
+        "fiberDamping" => p.damping,
+        "pennationAngleAtOptimal" => p.penn0,
+        "forceVelocityLaw" => return Some(Value::from(p.law.value())),
         "activationTimeConstant" => m.activation_time_constant,
         "deactivationTimeConstant" => m.deactivation_time_constant,
         // the muscle at its slack total length, LMopt + LTs
         "totalLength" => p.lm_opt + p.lts,
         _ => return None,
-    })
+    }))
+}
+
+/// The set's documentation fragment (well-formed HTML for documentation/index.html):
+/// the per-muscle mapping report ([`crate::mapping::html_report`]).
+pub fn documentation_fragment(set: &MuscleSet) -> String {
+    crate::mapping::html_report(set)
 }
 
 /// The FMU variable table (TOML text) of `set` as model `id` (a C identifier).
@@ -139,7 +151,7 @@ pub fn fmu_table(set: &MuscleSet, id: &str) -> Result<String, String> {
                 w.insert("depends_on".into(), Value::Array(deps));
             }
             if let Some(s) = start_of(set, i, name) {
-                w.insert("start".into(), Value::from(s));
+                w.insert("start".into(), s);
             }
             out.push(Value::Table(w));
         }

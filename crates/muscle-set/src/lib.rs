@@ -13,14 +13,37 @@
 
 use std::path::Path;
 
+pub use hill_physics::params::ForceVelocityLaw;
 pub use hill_physics::Params;
 
+pub mod curves;
 mod error;
 pub mod fmu;
+pub mod mapping;
 pub mod osim;
 pub mod table;
 
 pub use error::{Error, ErrorKind};
+pub use mapping::Mapping;
+
+/// How the readers map a source model (`--force-velocity` of the package tool).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Options {
+    /// The force–velocity law of muscles read from an OpenSim model: by default
+    /// [`ForceVelocityLaw::EccentricSaturating`] (law 2, with the source's eccentric
+    /// plateau, curvature and damping); [`ForceVelocityLaw::Thesis`] keeps law 1 and
+    /// leaves `eccentricForceMax`, `eccentricShapeFactor`, `fiberDamping` at their
+    /// (unused) defaults. A TOML table carries its own `forceVelocityLaw`.
+    pub force_velocity: ForceVelocityLaw,
+}
+
+impl Default for Options {
+    fn default() -> Self {
+        Options {
+            force_velocity: ForceVelocityLaw::EccentricSaturating,
+        }
+    }
+}
 
 /// A named set of muscles (one FMU).
 #[derive(Debug, Clone, PartialEq)]
@@ -43,13 +66,12 @@ pub struct MuscleSpec {
     pub activation_time_constant: f64,
     /// Deactivation time constant tau_deact \[s\].
     pub deactivation_time_constant: f64,
-    /// Pennation angle at optimal fibre length alpha0 \[rad\]. Carried along but NOT
-    /// used by HillMuscle (the thesis model has no pennation); see
-    /// [`MuscleSpec::pennation_force_error`] and docs/muscle-set.md.
-    pub pennation_angle_at_optimal: f64,
     /// Where the muscle came from: the OpenSim class (`Millard2012EquilibriumMuscle`,
     /// `Thelen2003Muscle`, `DeGrooteFregly2016Muscle`) or `table` for a TOML table.
     pub source_class: String,
+    /// What was carried over, fitted, defaulted and dropped (docs/muscle-set.md);
+    /// informative, not part of the FMU's parameters.
+    pub mapping: Mapping,
 }
 
 /// sigma / LMopt of the default (brachialis) Gaussian force-length curve:
@@ -76,7 +98,8 @@ pub const DEFAULT_VMAX_PER_LMOPT: f64 = 10.0;
 /// mu = LMopt, sigma = [`SIGMA_PER_LMOPT`] LMopt, k = 0.25, JT = 3,
 /// C2 = the brachialis C2 (dimensionless) and
 /// C1 = brachialis C1 * (F0 LMopt) / (289 N * 0.123 m), so that FPE/F0 as a function of
-/// lambda = LM/LMopt is the brachialis curve. `vmax` is in m/s.
+/// lambda = LM/LMopt is the brachialis curve. `vmax` is in m/s. The law-2 parameters
+/// (`fecc`, `se`, `damping`), `penn0` and `law` are HillMuscle's defaults.
 pub fn scaled_params(f0: f64, lm_opt: f64, lts: f64, eps0: f64, vmax: f64) -> Params {
     Params {
         f0,
@@ -90,20 +113,14 @@ pub fn scaled_params(f0: f64, lm_opt: f64, lts: f64, eps0: f64, vmax: f64) -> Pa
         sigma: SIGMA_PER_LMOPT * lm_opt,
         c1: hill_physics::params::DEFAULT_C1 * (f0 * lm_opt) / BRACHIALIS_F0_LMOPT,
         c2: hill_physics::params::DEFAULT_C2,
+        ..Params::default()
     }
 }
 
 impl MuscleSpec {
-    /// Relative tendon-force error of ignoring pennation at optimal fibre length,
-    /// 1 - cos(alpha0): a pennate fibre at LMopt delivers F0 cos(alpha0) along the
-    /// tendon, HillMuscle delivers F0 (docs/muscle-set.md, "Pennation").
-    pub fn pennation_force_error(&self) -> f64 {
-        1.0 - self.pennation_angle_at_optimal.cos()
-    }
-
     /// Checks the muscle: a non-empty name, every parameter accepted by HillMuscle
-    /// ([`Params::validate`]), time constants finite and > 0, pennation angle in
-    /// [0, pi/2). The error names the muscle (no line: see the readers for that).
+    /// ([`Params::validate`], which includes the pennation angle in [0, pi/2)), time
+    /// constants finite and > 0. The error names the muscle (no line: see the readers for that).
     pub fn validate(&self) -> Result<(), ErrorKind> {
         if self.name.trim().is_empty() {
             return Err(ErrorKind::Invalid("empty muscle name".into()));
@@ -119,12 +136,6 @@ impl MuscleSpec {
                     value: v,
                 });
             }
-        }
-        let a = self.pennation_angle_at_optimal;
-        if !(a.is_finite() && (0.0..std::f64::consts::FRAC_PI_2).contains(&a)) {
-            return Err(ErrorKind::Invalid(
-                format!("pennationAngleAtOptimal = {a} must be in [0, pi/2) rad").into(),
-            ));
         }
         Ok(())
     }
@@ -153,21 +164,17 @@ impl MuscleSet {
     pub fn get(&self, name: &str) -> Option<&MuscleSpec> {
         self.muscles.iter().find(|m| m.name == name)
     }
-
-    /// The largest pennation force error 1 - cos(alpha0) of the set and its (first)
-    /// muscle.
-    pub fn max_pennation_force_error(&self) -> Option<(&MuscleSpec, f64)> {
-        self.muscles
-            .iter()
-            .map(|m| (m, m.pennation_force_error()))
-            .reduce(|a, b| if b.1 > a.1 { b } else { a })
-    }
 }
 
 /// Reads a muscle set from a file: `.osim` (OpenSim model, [`osim::parse`]) or `.toml`
 /// (muscle table, [`table::parse`]), chosen by the extension. The default set name
-/// is the file stem.
+/// is the file stem. OpenSim muscles get law 2 ([`Options::default`]).
 pub fn read_file(path: impl AsRef<Path>) -> Result<MuscleSet, Error> {
+    read_file_with(path, &Options::default())
+}
+
+/// [`read_file`] with the mapping options `opts` (they apply to `.osim` files).
+pub fn read_file_with(path: impl AsRef<Path>, opts: &Options) -> Result<MuscleSet, Error> {
     let path = path.as_ref();
     let label = path.display().to_string();
     let text = std::fs::read_to_string(path)
@@ -181,7 +188,7 @@ pub fn read_file(path: impl AsRef<Path>) -> Result<MuscleSet, Error> {
         .map(|e| e.to_string_lossy().to_ascii_lowercase())
         .as_deref()
     {
-        Some("osim") | Some("xml") => osim::parse(&text, &label, &stem),
+        Some("osim") | Some("xml") => osim::parse_with(&text, &label, &stem, opts),
         Some("toml") => table::parse(&text, &label, &stem),
         _ => Err(Error::new(
             &label,

@@ -1,7 +1,8 @@
 //! The TOML muscle table, for users without OpenSim: one `[[muscle]]` table per
 //! muscle with the HillMuscle parameter names of `modelDescription/HillMuscle.toml`
-//! plus `activationTimeConstant`, `deactivationTimeConstant` (and the optional
-//! `pennationAngleAtOptimal`, `sourceClass`). Unknown keys are refused by name.
+//! (`forceVelocityLaw` as its item value, 1 or 2; `pennationAngleAtOptimal`) plus
+//! `activationTimeConstant`, `deactivationTimeConstant` and the optional, informative
+//! `sourceClass`. Unknown keys are refused by name.
 //!
 //! ```toml
 //! name = "arm"                      # optional, default: the file stem
@@ -19,9 +20,11 @@ use serde::{Deserialize, Serialize};
 use toml::Spanned;
 
 use crate::error::line_of;
+use hill_physics::params::ForceVelocityLaw;
+
 use crate::{
-    scaled_params, Error, ErrorKind, MuscleSet, MuscleSpec, DEFAULT_ACTIVATION_TIME_CONSTANT,
-    DEFAULT_DEACTIVATION_TIME_CONSTANT, DEFAULT_VMAX_PER_LMOPT,
+    scaled_params, Error, ErrorKind, Mapping, MuscleSet, MuscleSpec,
+    DEFAULT_ACTIVATION_TIME_CONSTANT, DEFAULT_DEACTIVATION_TIME_CONSTANT, DEFAULT_VMAX_PER_LMOPT,
 };
 
 /// `sourceClass` of a muscle read from a table without that key.
@@ -54,6 +57,10 @@ struct MuscleIn {
     passive_c1: Num,
     #[serde(rename = "passiveC2")]
     passive_c2: Num,
+    force_velocity_law: Option<Spanned<i64>>,
+    eccentric_force_max: Num,
+    eccentric_shape_factor: Num,
+    fiber_damping: Num,
     activation_time_constant: Num,
     deactivation_time_constant: Num,
     pennation_angle_at_optimal: Num,
@@ -83,6 +90,10 @@ struct MuscleOut<'a> {
     passive_c1: f64,
     #[serde(rename = "passiveC2")]
     passive_c2: f64,
+    force_velocity_law: i64,
+    eccentric_force_max: f64,
+    eccentric_shape_factor: f64,
+    fiber_damping: f64,
     activation_time_constant: f64,
     deactivation_time_constant: f64,
     pennation_angle_at_optimal: f64,
@@ -96,7 +107,8 @@ struct MuscleOut<'a> {
 /// `tendonSlackLength`. Every other key defaults as for an OpenSim muscle
 /// ([`scaled_params`]), with `tendonStrainAtMaxForce` = 0.053 (HillMuscle's default),
 /// `maxContractionVelocity` = 10 LMopt/s, time constants 0.010 s / 0.040 s, no
-/// pennation.
+/// pennation, and HillMuscle's defaults of `forceVelocityLaw` (1, thesis),
+/// `eccentricForceMax`, `eccentricShapeFactor`, `fiberDamping`.
 pub fn parse(text: &str, source: &str, default_name: &str) -> Result<MuscleSet, Error> {
     let table: TableIn = toml::from_str(text).map_err(|e| {
         let msg = e.message().to_string();
@@ -199,6 +211,71 @@ pub fn parse(text: &str, source: &str, default_name: &str) -> Result<MuscleSet, 
         )?;
         p.c1 = value(&m.passive_c1, "passiveC1", Some(d.c1), true)?;
         p.c2 = value(&m.passive_c2, "passiveC2", Some(d.c2), true)?;
+        p.fecc = value(
+            &m.eccentric_force_max,
+            "eccentricForceMax",
+            Some(d.fecc),
+            false,
+        )?;
+        p.se = value(
+            &m.eccentric_shape_factor,
+            "eccentricShapeFactor",
+            Some(d.se),
+            false,
+        )?;
+        p.damping = value(&m.fiber_damping, "fiberDamping", Some(d.damping), true)?;
+        p.penn0 = value(
+            &m.pennation_angle_at_optimal,
+            "pennationAngleAtOptimal",
+            Some(0.0),
+            true,
+        )?;
+        if let Some(law) = &m.force_velocity_law {
+            p.law = ForceVelocityLaw::from_i64(*law.get_ref()).ok_or_else(|| {
+                fail(
+                    ErrorKind::Invalid(
+                        format!(
+                            "forceVelocityLaw = {} must be 1 (thesis) or 2 (eccentricSaturating)",
+                            law.get_ref()
+                        )
+                        .into(),
+                    ),
+                    line_of(text, law.span().start),
+                )
+            })?;
+        }
+        // The table's own values are taken as they are: the report lists the keys given.
+        let mut mapping = Mapping::default();
+        for (key, v) in [
+            ("maxIsometricForce", &m.max_isometric_force),
+            ("optimalMuscleLength", &m.optimal_muscle_length),
+            ("tendonSlackLength", &m.tendon_slack_length),
+            ("tendonStrainAtMaxForce", &m.tendon_strain_at_max_force),
+            ("tendonShapeFactor", &m.tendon_shape_factor),
+            ("maxContractionVelocity", &m.max_contraction_velocity),
+            ("hillCurvature", &m.hill_curvature),
+            ("forceLengthCenter", &m.force_length_center),
+            ("forceLengthWidth", &m.force_length_width),
+            ("passiveC1", &m.passive_c1),
+            ("passiveC2", &m.passive_c2),
+            ("eccentricForceMax", &m.eccentric_force_max),
+            ("eccentricShapeFactor", &m.eccentric_shape_factor),
+            ("fiberDamping", &m.fiber_damping),
+            ("pennationAngleAtOptimal", &m.pennation_angle_at_optimal),
+            ("activationTimeConstant", &m.activation_time_constant),
+            ("deactivationTimeConstant", &m.deactivation_time_constant),
+        ] {
+            if let Some(x) = v {
+                mapping.carry(key, key, *x.get_ref());
+            }
+        }
+        if let Some(law) = &m.force_velocity_law {
+            mapping.carry(
+                "forceVelocityLaw",
+                "forceVelocityLaw",
+                *law.get_ref() as f64,
+            );
+        }
         let spec = MuscleSpec {
             name: name.clone(),
             params: p,
@@ -214,13 +291,8 @@ pub fn parse(text: &str, source: &str, default_name: &str) -> Result<MuscleSet, 
                 Some(DEFAULT_DEACTIVATION_TIME_CONSTANT),
                 false,
             )?,
-            pennation_angle_at_optimal: value(
-                &m.pennation_angle_at_optimal,
-                "pennationAngleAtOptimal",
-                Some(0.0),
-                true,
-            )?,
             source_class: class.clone(),
+            mapping,
         };
         spec.validate().map_err(|k| fail(k, line))?;
         muscles.push(spec);
@@ -273,9 +345,13 @@ pub fn to_string(set: &MuscleSet) -> String {
                     force_length_width: p.sigma,
                     passive_c1: p.c1,
                     passive_c2: p.c2,
+                    force_velocity_law: p.law.value(),
+                    eccentric_force_max: p.fecc,
+                    eccentric_shape_factor: p.se,
+                    fiber_damping: p.damping,
                     activation_time_constant: m.activation_time_constant,
                     deactivation_time_constant: m.deactivation_time_constant,
-                    pennation_angle_at_optimal: m.pennation_angle_at_optimal,
+                    pennation_angle_at_optimal: p.penn0,
                     source_class: &m.source_class,
                 }
             })

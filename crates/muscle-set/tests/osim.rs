@@ -68,7 +68,7 @@ fn subject01_soleus_r_has_the_file_values() {
     assert_eq!(p.f0, 5137.0);
     assert_eq!(p.lm_opt, 0.05028880287293);
     assert_eq!(p.lts, 0.25144401436465003);
-    assert_eq!(m.pennation_angle_at_optimal, 0.43633231);
+    assert_eq!(p.penn0, 0.43633231, "pennation carried over");
     assert_eq!(p.vmax, 10.0 * 0.05028880287293);
     assert_eq!(m.activation_time_constant, 0.01);
     assert_eq!(m.deactivation_time_constant, 0.04);
@@ -76,16 +76,14 @@ fn subject01_soleus_r_has_the_file_values() {
     // The scaled brachialis defaults.
     assert_eq!(p.mu, p.lm_opt);
     assert!((p.sigma / p.lm_opt - 0.025125 / 0.123).abs() < 1e-15);
-    assert_eq!((p.k, p.jt, p.c2), (0.25, 3.0, 0.531673));
+    assert_eq!((p.jt, p.c2), (3.0, 0.531673));
     let c1 = 2.01937 * 5137.0 * 0.05028880287293 / (289.0 * 0.123);
     assert!((p.c1 - c1).abs() < 1e-12 * c1);
-    // 25 degrees: 1 - cos = 0.0937, the largest of the model (soleus_r and _l).
-    assert!((m.pennation_force_error() - 0.09369).abs() < 1e-4);
-    let (worst, e) = set.max_pennation_force_error().unwrap();
-    assert_eq!(
-        (worst.name.as_str(), e),
-        ("soleus_r", m.pennation_force_error())
-    );
+    // Law 2 with the file's ForceVelocityCurve (max_eccentric_velocity_force_multiplier
+    // 1.3999999999999999) and OpenSim's default fiber_damping 0.1 (absent).
+    assert_eq!(p.law, muscle_set::ForceVelocityLaw::EccentricSaturating);
+    assert_eq!((p.fecc, p.damping), (1.3999999999999999, 0.1));
+    assert!(m.mapping.fitted("hillCurvature").is_some());
 }
 
 #[test]
@@ -181,7 +179,7 @@ fn the_three_classes_and_their_defaults() {
             m.params.vmax,
             m.activation_time_constant,
             m.deactivation_time_constant,
-            m.pennation_angle_at_optimal,
+            m.params.penn0,
         )
     };
     assert_eq!(set.muscles.len(), 6, "the CoordinateLimitForce is skipped");

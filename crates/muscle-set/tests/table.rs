@@ -11,12 +11,29 @@ fn parse(text: &str) -> Result<MuscleSet, muscle_set::Error> {
     table::parse(text, "arm.toml", "arm")
 }
 
+/// The set without the (informative) mapping reports, which a table does not carry.
+fn values(set: &MuscleSet) -> MuscleSet {
+    let mut s = set.clone();
+    for m in &mut s.muscles {
+        m.mapping = Default::default();
+    }
+    s
+}
+
 #[test]
 fn round_trip_of_the_gait_model_is_exact() {
     let set = muscle_set::read_file(SUBJECT01).unwrap();
     let text = table::to_string(&set);
     let back = table::parse(&text, "gait.toml", "unused").unwrap_or_else(|e| panic!("{e}\n{text}"));
-    assert_eq!(back, set, "bit-identical parameters, names, classes");
+    assert_eq!(
+        values(&back),
+        values(&set),
+        "bit-identical parameters, names, classes"
+    );
+    assert_eq!(
+        back.muscles[0].params.law,
+        muscle_set::ForceVelocityLaw::EccentricSaturating
+    );
     // And through a file, with the table's own name taking precedence.
     let dir = std::env::temp_dir().join(format!("muscle-set-test-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
@@ -24,7 +41,7 @@ fn round_trip_of_the_gait_model_is_exact() {
     table::write_file(&set, &path).unwrap();
     let back = muscle_set::read_file(&path).unwrap();
     std::fs::remove_dir_all(&dir).unwrap();
-    assert_eq!(back, set);
+    assert_eq!(values(&back), values(&set));
     assert_eq!(back.name, "walk_subject01");
 }
 
@@ -40,7 +57,7 @@ fn round_trip_of_awkward_values() {
     set.muscles[0].params.f0 = 1e7;
     set.muscles[0].activation_time_constant = 0.1 + 0.2;
     let back = parse(&table::to_string(&set)).unwrap();
-    assert_eq!(back, set);
+    assert_eq!(values(&back), values(&set));
     assert_eq!(back.muscles[0].name, "a \"quoted\" name");
 }
 
@@ -71,7 +88,8 @@ fn minimal_table_takes_the_documented_defaults() {
         (m.activation_time_constant, m.deactivation_time_constant),
         (0.010, 0.040)
     );
-    assert_eq!(m.pennation_angle_at_optimal, 0.0);
+    assert_eq!((p.penn0, p.law), (0.0, d.law), "no pennation, law 1");
+    assert_eq!((p.fecc, p.se, p.damping), (d.fecc, d.se, d.damping));
     assert_eq!(m.source_class, "table");
 }
 
