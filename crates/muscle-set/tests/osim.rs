@@ -364,3 +364,164 @@ fn malformed_xml_is_refused_with_line() {
     let e = muscle_set::read_file("/nonexistent/x.osim").unwrap_err();
     assert!(matches!(e.kind, ErrorKind::Io(_)), "{e}");
 }
+
+/// One Thelen, one Millard and one DeGroote muscle with law-2 properties.
+fn law2_model() -> String {
+    model(
+        "<Thelen2003Muscle name=\"t\">\n\
+           <max_isometric_force>100</max_isometric_force>\n\
+           <optimal_fiber_length>0.1</optimal_fiber_length>\n\
+           <tendon_slack_length>0.2</tendon_slack_length>\n\
+           <pennation_angle_at_optimal>0.2</pennation_angle_at_optimal>\n\
+           <Flen>1.6</Flen>\n\
+           <Af>0.3</Af>\n\
+           <KshapeActive>0.5</KshapeActive>\n\
+         </Thelen2003Muscle>\n\
+         <Millard2012EquilibriumMuscle name=\"m\">\n\
+           <max_isometric_force>200</max_isometric_force>\n\
+           <optimal_fiber_length>0.1</optimal_fiber_length>\n\
+           <tendon_slack_length>0.2</tendon_slack_length>\n\
+           <pennation_angle_at_optimal>0.3</pennation_angle_at_optimal>\n\
+           <fiber_damping>0.05</fiber_damping>\n\
+           <ForceVelocityCurve name=\"fv\">\n\
+             <max_eccentric_velocity_force_multiplier>1.5</max_eccentric_velocity_force_multiplier>\n\
+           </ForceVelocityCurve>\n\
+         </Millard2012EquilibriumMuscle>\n\
+         <DeGrooteFregly2016Muscle name=\"d\">\n\
+           <max_isometric_force>300</max_isometric_force>\n\
+           <optimal_fiber_length>0.1</optimal_fiber_length>\n\
+           <tendon_slack_length>0.2</tendon_slack_length>\n\
+         </DeGrooteFregly2016Muscle>",
+    )
+}
+
+#[test]
+fn thelen_maps_onto_law_2_exactly() {
+    let set = parse(&law2_model()).unwrap_or_else(|e| panic!("{e}"));
+    let m = set.get("t").unwrap();
+    let p = &m.params;
+    assert_eq!(p.law, muscle_set::ForceVelocityLaw::EccentricSaturating);
+    // By hand: Fecc = Flen, k = Af, sigma = LMopt sqrt(gamma / 2) = 0.1 sqrt(0.25),
+    // Se = 2 (Thelen's lengthening slope factor), d = 0.1 (Thelen has none), alpha0.
+    assert_eq!(
+        (p.fecc, p.k, p.se, p.damping, p.penn0),
+        (1.6, 0.3, 2.0, 0.1, 0.2)
+    );
+    assert!((p.sigma - 0.05).abs() < 1e-15);
+    assert_eq!(p.mu, 0.1);
+    assert!(m.mapping.defaulted("fiberDamping").is_some());
+    assert_eq!(
+        m.mapping.carried("eccentricForceMax").unwrap().source,
+        "Flen"
+    );
+    // Thelen 2003 Eq. 6 at a = fL = 1 (normalised, V = vmax):
+    //   shortening  x = (F - 1) / (1 + F/Af)
+    //   lengthening x = (F - 1) / ((2 + 2/Af)(Flen - F)/(Flen - 1))
+    // holds for HillMuscle's g at x = v/vmax.
+    let (af, flen) = (0.3, 1.6);
+    for x in [-0.9, -0.5, -0.1, 0.1, 0.5, 2.0] {
+        let (g, _) = hill_physics::fv_shape(p, x * p.vmax);
+        let xt = if x <= 0.0 {
+            (g - 1.0) / (1.0 + g / af)
+        } else {
+            (g - 1.0) / ((2.0 + 2.0 / af) * (flen - g) / (flen - 1.0))
+        };
+        assert!((xt - x).abs() < 1e-12, "x = {x}: Thelen gives {xt}");
+    }
+    // By hand at x = 0.5: beta_e = Af (Flen - 1) / (2 (1 + Af)) = 0.18 / 2.6,
+    // g = (beta_e + 0.8) / (beta_e + 0.5) = 1.527027...
+    let be = 0.18 / 2.6;
+    let (g, _) = hill_physics::fv_shape(p, 0.5 * p.vmax);
+    assert!((g - (be + 0.8) / (be + 0.5)).abs() < 1e-14);
+    assert!((g - 1.527027).abs() < 1e-6);
+}
+
+#[test]
+fn millard_carries_plateau_damping_and_fits_k() {
+    let set = parse(&law2_model()).unwrap_or_else(|e| panic!("{e}"));
+    let m = set.get("m").unwrap();
+    let p = &m.params;
+    assert_eq!(p.law, muscle_set::ForceVelocityLaw::EccentricSaturating);
+    assert_eq!((p.fecc, p.damping, p.penn0), (1.5, 0.05, 0.3));
+    // Millard's isometric slope 5 (default) against law 2's (1 + k)/k: k near 0.25.
+    let f = m.mapping.fitted("hillCurvature").unwrap();
+    assert_eq!(f.value, p.k);
+    assert!((0.2..0.3).contains(&p.k), "{}", p.k);
+    assert!(f.max_error > 0.0 && f.max_error < 0.05, "{f:?}");
+    let s = m.mapping.fitted("eccentricShapeFactor").unwrap();
+    assert_eq!(s.value, p.se);
+    assert!(s.max_error < 0.1, "{s:?}");
+    // The fitted shortening branch at x = -0.5 by hand: k (1 - 0.5) / (k + 0.5); the
+    // Bezier curve through (-1, 0), (-0.9, 0.0125), (0, 1) lies between 0.1 and 0.25.
+    let (g, _) = hill_physics::fv_shape(p, -0.5 * p.vmax);
+    assert!((g - 0.5 * p.k / (p.k + 0.5)).abs() < 1e-14);
+    assert!((0.1..0.25).contains(&g), "{g}");
+    // The active curve is not fitted: sigma stays the brachialis ratio.
+    assert!((p.sigma / p.lm_opt - 0.025125 / 0.123).abs() < 1e-15);
+    assert!(m.mapping.dropped("ActiveForceLengthCurve").is_some());
+}
+
+#[test]
+fn degroote_plateau_is_its_curve_at_vmax() {
+    let set = parse(&law2_model()).unwrap_or_else(|e| panic!("{e}"));
+    let p = &set.get("d").unwrap().params;
+    // fV(1) = d1 ln(d2 + d3 + sqrt((d2 + d3)^2 + 1)) + d4, d2 + d3 = -8.523.
+    let y: f64 = -8.149 - 0.374;
+    let fv1 = -0.3211 * (y + (y * y + 1.0).sqrt()).ln() + 0.8825;
+    assert!((fv1 - 1.7938).abs() < 1e-3, "{fv1}");
+    assert!((p.fecc - fv1).abs() < 1e-12);
+    assert_eq!(p.damping, 0.01, "OpenSim's default fiber_damping");
+    assert_eq!(p.penn0, 0.0);
+}
+
+#[test]
+fn thesis_option_keeps_law_1_and_the_defaults() {
+    let opts = muscle_set::Options {
+        force_velocity: muscle_set::ForceVelocityLaw::Thesis,
+    };
+    let set = osim::parse_with(&law2_model(), "tiny.osim", "tiny", &opts).unwrap();
+    let d = hill_physics::Params::default();
+    for m in &set.muscles {
+        let p = &m.params;
+        assert_eq!(p.law, muscle_set::ForceVelocityLaw::Thesis, "{}", m.name);
+        assert_eq!((p.fecc, p.se, p.damping), (d.fecc, d.se, d.damping));
+    }
+    let t = set.get("t").unwrap();
+    // k = Af and the pennation are still carried; Flen is reported dropped.
+    assert_eq!((t.params.k, t.params.penn0), (0.3, 0.2));
+    assert!(t.mapping.dropped("Flen=1.6").is_some(), "{:?}", t.mapping);
+    assert!(t.mapping.carried("eccentricForceMax").is_none());
+    let m = set.get("m").unwrap();
+    assert_eq!(m.params.penn0, 0.3);
+    assert!(m.mapping.dropped("fiber_damping=0.05").is_some());
+}
+
+#[test]
+fn set_table_and_documentation_carry_the_new_parameters() {
+    let set = parse(&law2_model()).unwrap();
+    let text = muscle_set::fmu::fmu_table(&set, "Tiny").unwrap();
+    let t: toml::Table = text.parse().unwrap();
+    let vars = t["variable"].as_array().unwrap();
+    let start = |name: &str| {
+        vars.iter()
+            .find(|v| v["name"].as_str() == Some(name))
+            .and_then(|v| v.get("start").cloned())
+    };
+    assert_eq!(
+        start("t.forceVelocityLaw"),
+        Some(toml::Value::Integer(2)),
+        "an Enumeration start"
+    );
+    assert_eq!(start("t.eccentricForceMax"), Some(toml::Value::Float(1.6)));
+    assert_eq!(
+        start("m.pennationAngleAtOptimal"),
+        Some(toml::Value::Float(0.3))
+    );
+    assert_eq!(start("m.fiberDamping"), Some(toml::Value::Float(0.05)));
+    let html = muscle_set::fmu::documentation_fragment(&set);
+    assert!(html.contains("<table>") && html.ends_with("</table>\n"));
+    assert!(html.contains("<td>Thelen2003Muscle</td>"), "{html}");
+    assert!(html.contains("hillCurvature="), "{html}");
+    let md = muscle_set::mapping::markdown_report(&set);
+    assert_eq!(md.lines().filter(|l| l.starts_with("| ")).count(), 1 + 3);
+}

@@ -174,3 +174,22 @@ fn missing_and_bad_values_are_refused_with_muscle_and_line() {
         ErrorKind::NoMuscles
     );
 }
+
+#[test]
+fn law_2_keys_are_read_and_checked() {
+    let base = "[[muscle]]\nname = \"m\"\nmaxIsometricForce = 100\n\
+                optimalMuscleLength = 0.1\ntendonSlackLength = 0.2\n";
+    let set = parse(&format!(
+        "{base}forceVelocityLaw = 2\neccentricForceMax = 1.5\neccentricShapeFactor = 1.2\n\
+         fiberDamping = 0.0\npennationAngleAtOptimal = 0.1\n"
+    ))
+    .unwrap();
+    let p = &set.muscles[0].params;
+    assert_eq!(p.law, muscle_set::ForceVelocityLaw::EccentricSaturating);
+    assert_eq!((p.fecc, p.se, p.damping, p.penn0), (1.5, 1.2, 0.0, 0.1));
+    let e = parse(&format!("{base}forceVelocityLaw = 3\n")).unwrap_err();
+    assert!(e.to_string().contains("forceVelocityLaw = 3"), "{e}");
+    assert_eq!(e.line, Some(6));
+    let e = parse(&format!("{base}eccentricForceMax = 1.0\n")).unwrap_err();
+    assert!(e.to_string().contains("eccentricForceMax"), "{e}");
+}
