@@ -458,14 +458,21 @@ fn gait_elastic_rigid_and_cmc() {
     };
     for row in &rows {
         let m = row[0];
-        let (lm_e, lt_e, l) = (
+        let (lm_e, lt_e, l, pen) = (
             c(&e, &format!("{m}.muscleLength")),
             c(&e, &format!("{m}.tendonLength")),
             c(&e, &format!("{m}.totalLength")),
+            c(&e, &format!("{m}.pennationAngle")),
         );
         let lt_r = c(&r, &format!("{m}.tendonLength"));
         for i in 0..e.time.len() {
-            assert!((lm_e[i] + lt_e[i] - l[i]).abs() < 1e-9, "{m}: LM + LT != L");
+            // the fibre's projection and the tendon make up the path (pennation)
+            let proj = lm_e[i] * pen[i].cos();
+            assert!(
+                (proj + lt_e[i] - l[i]).abs() < 1e-9,
+                "{m}: LM cos(alpha) + LT != L"
+            );
+            assert!(lm_e[i] > 0.0 && lt_e[i] >= 0.0, "{m}: negative length");
             assert_eq!(lt_r[i], lt_r[0], "{m}: rigid LT must be constant");
         }
         for t in [&e, &r] {
@@ -475,16 +482,27 @@ fn gait_elastic_rigid_and_cmc() {
         let r2 = value(m, "modified_R2_LM");
         assert!(r2 <= 1.0 && r2.is_finite(), "{m}: R^2 {r2}");
     }
+    // forceVelocityLaw = 2 (the set's default from the .osim): no muscle's elastic peak
+    // passes 2 F0 (with the thesis' pole the vasti reached 20-37 kN)
+    for row in &rows {
+        let m = row[0];
+        let f0 = value(m, "F0");
+        assert!(value(m, "peakFT_elastic") <= 2.0 * f0, "{m}: elastic peak");
+        assert!(value(m, "peakFT_rigid") <= 2.0 * f0, "{m}: rigid peak");
+        assert_eq!(value(m, "peakFT_elastic"), value(m, "peak_FT_elastic_N"));
+    }
     // The short-tendon muscle: the rigid assumption holds; the long-tendon plantarflexors:
-    // it fails, the elastic tendon follows CMC's force and the rigid one does not.
+    // the rigid tendon gets the force's course (r with CMC close to the elastic one) but
+    // not the fibre's: the tendon takes > 40 % of the length change and R^2 of LM < 0.9.
     for s in ["r", "l"] {
         let bf = format!("bifemsh_{s}");
         assert!(value(&bf, "modified_R2_LM") > 0.99);
         assert!(value(&bf, "rms_FT_elastic_rigid_pct_F0") < 2.0);
         for m in [format!("gastroc_{s}"), format!("soleus_{s}")] {
             let (ce, cr) = (value(&m, "corr_elastic_cmc"), value(&m, "corr_rigid_cmc"));
-            assert!(ce > 0.6 && ce > cr + 0.3, "{m}: r elastic {ce}, rigid {cr}");
-            assert!(value(&m, "peak_FT_rigid_N") > 2.0 * value(&m, "peak_FT_elastic_N"));
+            assert!(ce > 0.9 && cr > 0.9, "{m}: r elastic {ce}, rigid {cr}");
+            assert!(value(&m, "modified_R2_LM") < 0.9, "{m}: R2 LM");
+            assert!(value(&m, "tendon_speed_share") > 0.4, "{m}: share");
             assert!(value(&m, "LTs_over_LMopt") >= 5.0);
         }
     }

@@ -21,7 +21,8 @@ use harness::system::System;
 use harness::{Error, Result, Table};
 
 /// The recorded variables of every muscle.
-const RECORDED: [&str; 10] = [
+const RECORDED: [&str; 11] = [
+    "pennationAngle",
     "tendonForce",
     "muscleLength",
     "tendonLength",
@@ -539,7 +540,7 @@ fn report(cx: &mut Context, system: &System, rows: &[Row]) -> Result<()> {
          rms_FT_elastic_rigid_N,rms_FT_elastic_rigid_pct_F0,max_FT_elastic_rigid_N,\
          max_FT_elastic_rigid_pct_F0,modified_R2_LM,tendon_speed_share,work_elastic_J,\
          work_rigid_J,corr_elastic_cmc,corr_rigid_cmc,rms_elastic_cmc_N,rms_rigid_cmc_N,\
-         max_v_over_beta_elastic,max_v_over_beta_rigid\n",
+         max_v_over_beta_elastic,max_v_over_beta_rigid,F0,peakFT_elastic,peakFT_rigid\n",
     );
     cx.say(format!(
         "{:<13} {:>9} {:>8} {:>8} {:>8} {:>7} {:>7} {:>8} {:>6} {:>7} {:>7} {:>6} {:>6} {:>5} {:>5}",
@@ -595,7 +596,8 @@ fn report(cx: &mut Context, system: &System, rows: &[Row]) -> Result<()> {
         for (x, p) in cols[1..].iter().zip(CSV) {
             csv.push_str(&format!(",{x:.p$}"));
         }
-        csv.push('\n');
+        // the names a script expects (issue 16): F0 [N] and the peak tendon forces [N]
+        csv.push_str(&format!(",{},{:.4},{:.4}\n", r.f0, r.peak_e, r.peak_r));
         cx.say(format!(
             "{:<13} {:>9.2} {:>8.0} {:>8.0} {:>8.0} {:>7.2} {:>7.2} {:>8.4} {:>6.3} {:>7.2} {:>7.2} {:>6.3} {:>6.3} {:>5.2} {:>5.2}",
             r.name,
