@@ -465,6 +465,11 @@ fn gait_elastic_rigid_and_cmc() {
             c(&e, &format!("{m}.pennationAngle")),
         );
         let lt_r = c(&r, &format!("{m}.tendonLength"));
+        let lm_r = c(&r, &format!("{m}.muscleLength"));
+        // the rigid tendon's length, except where the path is shorter than the fibre at
+        // minimumFiberLength allows: the fibre is held there and the tendon goes slack
+        let lt_rigid = lt_r.iter().cloned().fold(f64::MIN, f64::max);
+        let lm_min = lm_r.iter().cloned().fold(f64::MAX, f64::min);
         for i in 0..e.time.len() {
             // the fibre's projection and the tendon make up the path (pennation)
             let proj = lm_e[i] * pen[i].cos();
@@ -473,7 +478,10 @@ fn gait_elastic_rigid_and_cmc() {
                 "{m}: LM cos(alpha) + LT != L"
             );
             assert!(lm_e[i] > 0.0 && lt_e[i] >= 0.0, "{m}: negative length");
-            assert_eq!(lt_r[i], lt_r[0], "{m}: rigid LT must be constant");
+            assert!(
+                lt_r[i] == lt_rigid || (lm_r[i] == lm_min && lt_r[i] < lt_rigid),
+                "{m}: rigid LT must be constant unless the fibre is held at its minimum"
+            );
         }
         for t in [&e, &r] {
             let ft = c(t, &format!("{m}.tendonForce"));
