@@ -402,7 +402,7 @@ impl Unit {
                 .0;
         }
         let proj = self.kernel.geometry().at(self.lm).proj;
-        if !(self.l >= proj) {
+        if self.l < proj || self.l.is_nan() {
             return Err(InitError::Geometry {
                 l: self.l,
                 shortest: self.kernel.geometry().min_projection(),
