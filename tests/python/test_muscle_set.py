@@ -24,9 +24,10 @@ MUSCLES = ("soleus_r", "vasti_l", "rect_fem_r")
 PARAMS = ("maxIsometricForce", "optimalMuscleLength", "tendonSlackLength",
           "tendonStrainAtMaxForce", "tendonShapeFactor", "maxContractionVelocity",
           "hillCurvature", "forceLengthCenter", "forceLengthWidth", "passiveC1", "passiveC2",
-          "activationTimeConstant", "deactivationTimeConstant")
+          "activationTimeConstant", "deactivationTimeConstant", "forceVelocityLaw",
+          "eccentricForceMax", "eccentricShapeFactor", "fiberDamping", "pennationAngleAtOptimal")
 OUTS = ("tendonForce", "muscleLength", "tendonLength", "muscleActivation", "muscleVelocity",
-        "activeForce", "passiveForce", "dampingForce")
+        "activeForce", "passiveForce", "dampingForce", "pennationAngle")
 
 
 @pytest.fixture(params=VERSIONS)
