@@ -380,7 +380,11 @@ def test_muscle_set_partials(fmu_path):
     muscles = ("soleus_r", "vasti_l")
     rng = np.random.default_rng(2)
     with hillme.MEInstance(path, logging_on=True) as inst:
-        inst.initialize(dict(**{f"{m}.activationDynamics": 2 for m in muscles}), {})
+        # the scipy reference implements the thesis' law without pennation; law 2 and
+        # pennation are checked against differences in crates/hill-physics/tests
+        law1 = {f"{m}.forceVelocityLaw": 1 for m in muscles}
+        flat = {f"{m}.pennationAngleAtOptimal": 0.0 for m in muscles}
+        inst.initialize(dict(**{f"{m}.activationDynamics": 2 for m in muscles}, **law1, **flat), {})
         x = inst.states()
         order = [d.variable.derivative.name for d in md.derivatives]
         states = {}

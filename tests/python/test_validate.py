@@ -69,7 +69,8 @@ def test_interface(fmu_path):
     assert md.coSimulation.canSerializeFMUstate
     # tendonForce depends directly on totalLength (docs/model.md section 3)
     outputs = {u.variable.name: u for u in md.outputs}
-    assert set(outputs) == {"tendonForce", "muscleLength", "tendonLength", "muscleActivation"}
+    assert set(outputs) == {"tendonForce", "muscleLength", "tendonLength", "muscleActivation",
+                            "pennationAngle"}
     deps = outputs["tendonForce"].dependencies
     assert deps is not None, "tendonForce declares no dependencies"
     assert "totalLength" in {d.name for d in deps}, [d.name for d in deps]

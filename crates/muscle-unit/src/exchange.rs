@@ -84,16 +84,6 @@ impl Unit {
                 format!("the muscle length must be in (0, {LENGTH_LIMIT:e}] m"),
             ));
         }
-        let proj = self.kernel.geometry().at(x[0]).proj;
-        if self.initialized && proj > self.l {
-            return Err((
-                0,
-                format!(
-                    "the fibre's projection LM cos(alpha) = {proj} m exceeds totalLength = {} m (the tendon would have a negative length)",
-                    self.l
-                ),
-            ));
-        }
         Ok(())
     }
 

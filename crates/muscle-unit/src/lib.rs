@@ -181,7 +181,9 @@ impl Unit {
         if PARAM_NAMES.contains(&name) {
             return check_param(name, value).map_err(|e| e.reason.to_string());
         }
-        if name == "totalLength" && self.initialized {
+        // Model Exchange: the importer's integrator owns LM and probes states, so neither
+        // a state nor totalLength is refused for the geometry there (docs/model.md §6)
+        if name == "totalLength" && self.initialized && !self.me {
             if let Some(why) = self.path_problem(value) {
                 return Err(why);
             }
