@@ -34,11 +34,16 @@ pub const EQUILIBRIUM_MAX_ITER: usize = 200;
 
 /// h(LM) = FT(L - LM) - FPE(LM) - F0 a fL(LM) \[N\] and dh/dLM.
 pub fn equilibrium_residual(p: &Params, lm: f64, l: f64, a: f64) -> (f64, f64) {
+    residual(p, &Geometry::new(p), lm, l, a)
+}
+
+/// [`equilibrium_residual`] with the geometry of `p` at hand.
+fn residual(p: &Params, geo: &Geometry, lm: f64, l: f64, a: f64) -> (f64, f64) {
     let lm = clamp_len(lm);
     let l = clamp_len(l);
     let a = clamp_act(a);
-    if p.penn0 != 0.0 {
-        return pennate_residual(p, lm, l, a);
+    if geo.h != 0.0 {
+        return pennate_residual(p, geo, lm, l, a);
     }
     let (ft, kt) = tendon_force_and_stiffness(p, l - lm);
     let (fpe, kpe) = passive_force_and_stiffness(p, lm);
@@ -50,8 +55,8 @@ pub fn equilibrium_residual(p: &Params, lm: f64, l: f64, a: f64) -> (f64, f64) {
 
 /// [`equilibrium_residual`] with pennation: h = FT(L - LM cos(alpha)) / cos(alpha) - FPE -
 /// F0 a fL, the balance along the fibre (docs/force-velocity.md, "Pennation").
-fn pennate_residual(p: &Params, lm: f64, l: f64, a: f64) -> (f64, f64) {
-    let g = Geometry::new(p).at(lm);
+fn pennate_residual(p: &Params, geo: &Geometry, lm: f64, l: f64, a: f64) -> (f64, f64) {
+    let g = geo.at(lm);
     let (ft, kt) = tendon_force_and_stiffness(p, l - g.proj);
     let (fpe, kpe) = passive_force_and_stiffness(p, lm);
     let (fl, fl_slope) = force_length_and_slope(p, lm);
@@ -65,8 +70,8 @@ fn pennate_residual(p: &Params, lm: f64, l: f64, a: f64) -> (f64, f64) {
 pub fn equilibrium_muscle_length(p: &Params, l: f64, a: f64) -> f64 {
     let l = clamp_len(l);
     let a = clamp_act(a);
-    let h = |x: f64| equilibrium_residual(p, x, l, a);
     let geo = Geometry::new(p);
+    let h = |x: f64| residual(p, &geo, x, l, a);
     // the fibre whose projection leaves the tendon just taut
     let hi = if p.penn0 == 0.0 {
         l - p.lts

@@ -105,7 +105,12 @@ impl Regions {
 
 /// Regularised denominator D(d) and dD/dd.
 pub fn regularised_denominator(p: &Params, d: f64) -> (f64, f64) {
-    let dc = COMPRESSION_FRACTION * p.alpha();
+    denominator_at(COMPRESSION_FRACTION * p.alpha(), d)
+}
+
+/// D(d) and dD/dd for the threshold `dc` (see module docs).
+#[inline]
+fn denominator_at(dc: f64, d: f64) -> (f64, f64) {
     if d >= dc {
         (d, 1.0)
     } else {
@@ -156,22 +161,14 @@ impl LawConsts {
         (fl, fl_slope): (f64, f64),
         g: &Pennate,
     ) -> Evolution {
-        // tau = FT / cos(alpha) - FPE (3.34) along the fibre
-        let tau = if self.geo.h == 0.0 {
-            ft - fpe
-        } else {
-            ft * g.inv_cos - fpe
-        };
+        // tau = FT / cos(alpha) - FPE (3.34) along the fibre (inv_cos = 1 exactly
+        // without pennation)
+        let tau = ft * g.inv_cos - fpe;
         let tau0 = self.f0 * fl * a;
         let (denom, denom_reg, denom_reg_slope, v, dv_dtau, dv_dtau0) = match self.law {
             ForceVelocityLaw::Thesis => {
                 let denom = tau + self.alpha;
-                let (dr, ds) = if denom >= self.dc {
-                    (denom, 1.0)
-                } else {
-                    let r = self.dc / (2.0 * self.dc - denom);
-                    (self.dc * r, r * r)
-                };
+                let (dr, ds) = denominator_at(self.dc, denom);
                 let b = self.beta;
                 let v = b * (tau - tau0) / dr;
                 let dv_dtau = b / dr - b * (tau - tau0) * ds / (dr * dr);
@@ -302,7 +299,8 @@ impl Evolution {
         let l = clamp_len(l);
         let a = clamp_act(a);
         let g = c.geo.at(lm);
-        let lt = if c.geo.h == 0.0 { l - lm } else { l - g.proj };
+        // proj = lm exactly without pennation
+        let lt = l - g.proj;
         c.assemble(
             lm,
             lt,
@@ -367,37 +365,30 @@ pub fn muscle_velocity_partials(p: &Params, lm: f64, l: f64, a: f64) -> (f64, f6
 /// and activation `a`. `fd = ft - fpe - fm` so (3.13) holds to rounding, and
 /// `lt = l - lm` (after clamping to [`crate::LENGTH_LIMIT`]).
 pub fn elastic_state(p: &Params, lm: f64, l: f64, l_dot: f64, a: f64) -> MuscleState {
-    state_of(p, &Evolution::new(p, lm, l, a), l_dot)
+    state_of(p, &Geometry::new(p), &Evolution::new(p, lm, l, a), l_dot)
 }
 
 /// [`elastic_state`] from an evaluated [`Evolution`] (also used by [`crate::Kernel`]).
-pub(crate) fn state_of(p: &Params, e: &Evolution, l_dot: f64) -> MuscleState {
+/// `geo`: the geometry of `p`.
+pub(crate) fn state_of(p: &Params, geo: &Geometry, e: &Evolution, l_dot: f64) -> MuscleState {
     let thesis = p.law == ForceVelocityLaw::Thesis;
     let fm = if thesis {
         clutch_force(p, e.fl, e.a, e.lm_dot)
     } else {
         clutch_force_law2(p, e.tau0, e.lm_dot)
     };
+    // dproj = inv_cos = 1 exactly and the angle 0 without pennation
     let g = &e.pen;
-    let (lt_dot, fd, penn) = if p.penn0 == 0.0 {
-        (crate::clamp_vel(l_dot) - e.lm_dot, e.ft - e.fpe - fm, 0.0)
-    } else {
-        (
-            crate::clamp_vel(l_dot) - g.dproj * e.lm_dot,
-            e.ft * g.inv_cos - e.fpe - fm,
-            Geometry::new(p).angle(e.lm),
-        )
-    };
     MuscleState {
         lm: e.lm,
         lt: e.lt,
         lm_dot: e.lm_dot,
-        lt_dot,
+        lt_dot: crate::clamp_vel(l_dot) - g.dproj * e.lm_dot,
         ft: e.ft,
         fm,
         fpe: e.fpe,
-        fd,
-        penn,
+        fd: e.ft * g.inv_cos - e.fpe - fm,
+        penn: geo.angle(e.lm),
     }
 }
 

@@ -144,11 +144,8 @@ impl Kernel {
         let l = clamp_len(l);
         let a = clamp_act(a);
         let g = self.law.geo.at(lm);
-        let lt = if self.law.geo.h == 0.0 {
-            l - lm
-        } else {
-            l - g.proj
-        };
+        // proj = lm exactly without pennation
+        let lt = l - g.proj;
         self.law.assemble(
             lm,
             lt,
@@ -193,7 +190,7 @@ impl Kernel {
 
     /// All outputs, as [`crate::elastic_state`] (`p`: the parameters of [`Kernel::new`]).
     pub fn elastic_state(&self, p: &Params, lm: f64, l: f64, l_dot: f64, a: f64) -> MuscleState {
-        state_of(p, &self.evolution(lm, l, a), l_dot)
+        state_of(p, &self.law.geo, &self.evolution(lm, l, a), l_dot)
     }
 
     /// Regions, as [`crate::elastic_regions`] (`p`: the parameters of [`Kernel::new`]).

@@ -92,18 +92,13 @@ pub fn rigid_state(p: &Params, l: f64, l_dot: f64, a: f64) -> MuscleState {
 }
 
 /// The rigid fibre for the path: (LM, its speed, the geometry, held at
-/// `minimumFiberLength`) for the fibre projection `l - lt` moving at `l_dot`.
-pub fn rigid_fiber(p: &Params, lt: f64, l: f64, l_dot: f64) -> (f64, f64, Pennate, bool) {
-    let geo = Geometry::new(p);
+/// `minimumFiberLength`) for the fibre projection `l - lt` moving at `l_dot`; `geo` is
+/// the geometry of the parameters.
+pub fn rigid_fiber(geo: &Geometry, lt: f64, l: f64, l_dot: f64) -> (f64, f64, Pennate, bool) {
     let (lm, held) = geo.fiber_of_projection(l - lt);
     let g = geo.at(lm);
-    let v = if held {
-        0.0
-    } else if p.penn0 == 0.0 {
-        l_dot
-    } else {
-        g.cos * l_dot
-    };
+    // cos = 1 exactly without pennation
+    let v = if held { 0.0 } else { g.cos * l_dot };
     (lm, v, g, held)
 }
 
@@ -115,7 +110,8 @@ pub fn rigid_fiber(p: &Params, lt: f64, l: f64, l_dot: f64) -> (f64, f64, Pennat
 pub fn rigid_state_at(p: &Params, lt: f64, l: f64, l_dot: f64, a: f64) -> MuscleState {
     let l = clamp_len(l);
     let a = clamp_act(a);
-    let (lm, v, g, held) = rigid_fiber(p, lt, l, clamp_vel(l_dot));
+    let geo = Geometry::new(p);
+    let (lm, v, g, held) = rigid_fiber(&geo, lt, l, clamp_vel(l_dot));
     let fl = force_length(p, lm);
     let tau0 = p.f0 * fl * a;
     let (tau, _, _) = rigid_tau_partials(p, tau0, v);
@@ -136,16 +132,11 @@ pub fn rigid_state_at(p: &Params, lt: f64, l: f64, l_dot: f64, a: f64) -> Muscle
             fm,
             fpe,
             fd: -fpe - fm,
-            penn: Geometry::new(p).angle(lm),
+            penn: geo.angle(lm),
         };
     }
-    let (ft, fd, penn) = if p.penn0 == 0.0 {
-        let ft = (fpe + tau).max(0.0);
-        (ft, ft - fpe - fm, 0.0)
-    } else {
-        let ft = ((fpe + tau) * g.cos).max(0.0);
-        (ft, ft * g.inv_cos - fpe - fm, Geometry::new(p).angle(lm))
-    };
+    // cos = inv_cos = 1 exactly and the angle 0 without pennation
+    let ft = ((fpe + tau) * g.cos).max(0.0);
     MuscleState {
         lm,
         lt,
@@ -154,8 +145,8 @@ pub fn rigid_state_at(p: &Params, lt: f64, l: f64, l_dot: f64, a: f64) -> Muscle
         ft,
         fm,
         fpe,
-        fd,
-        penn,
+        fd: ft * g.inv_cos - fpe - fm,
+        penn: geo.angle(lm),
     }
 }
 
@@ -169,7 +160,7 @@ pub fn rigid_regions(p: &Params, l: f64, l_dot: f64, a: f64) -> Regions {
 pub fn rigid_regions_at(p: &Params, lt: f64, l: f64, l_dot: f64, a: f64) -> Regions {
     let lc = clamp_len(l);
     let vp = clamp_vel(l_dot);
-    let (lm, v, _, held) = rigid_fiber(p, lt, lc, vp);
+    let (lm, v, _, held) = rigid_fiber(&Geometry::new(p), lt, lc, vp);
     let tau0 = p.f0 * force_length(p, lm) * clamp_act(a);
     let (tau, _, _) = rigid_tau_partials(p, tau0, v);
     let fpe = passive_force(p, lm);

@@ -322,6 +322,23 @@ fn steady_state_force_table() {
     assert!((law2_by_hand(&p2, 1.0, -1.0) + 0.1).abs() < 1e-15);
 }
 
+/// The default parameters with both laws, without and with pennation (alpha0 = 0.3).
+fn law_and_pennation_params() -> Vec<Params> {
+    let laws = [
+        ForceVelocityLaw::Thesis,
+        ForceVelocityLaw::EccentricSaturating,
+    ];
+    laws.iter()
+        .flat_map(|&law| {
+            [0.0, 0.3].map(|penn0| Params {
+                law,
+                penn0,
+                ..Params::default()
+            })
+        })
+        .collect()
+}
+
 /// Central difference of f at x with step h.
 fn diff(f: impl Fn(f64) -> f64, x: f64, h: f64) -> f64 {
     (f(x + h) - f(x - h)) / (2.0 * h)
@@ -334,42 +351,32 @@ fn close(an: f64, fd: f64, scale: f64) -> bool {
 #[test]
 fn kernel_jacobian_against_differences() {
     let mut n = 0;
-    for law in [
-        ForceVelocityLaw::Thesis,
-        ForceVelocityLaw::EccentricSaturating,
-    ] {
-        for penn0 in [0.0, 0.3] {
-            let p = Params {
-                law,
-                penn0,
-                ..Params::default()
-            };
-            let k = Kernel::new(&p);
-            let geo = *k.geometry();
-            for lm in [0.07, 0.09, 0.11, 0.135, 0.16] {
-                assert!(lm > geo.lm_min + geo.band);
-                for ftf in [0.2, 0.6, 1.0, 1.4] {
-                    let l = geo.at(lm).proj + tendon_length_at_force(&p, ftf * p.f0);
-                    for a in [0.2, 0.7, 0.95] {
-                        let (v, d_lm, d_l) = k.velocity_and_partials(lm, l, a);
-                        assert_eq!(v, k.velocity(lm, l, a));
-                        if v.abs() < 1e-3 * p.vmax {
-                            continue; // law 2's slope jumps at v = 0 (ratio Se)
-                        }
-                        let d_a = k.velocity_partial_activation(lm, l, a);
-                        let h = 1e-7;
-                        let f_lm = diff(|x| k.velocity(x, l, a), lm, h);
-                        let f_l = diff(|x| k.velocity(lm, x, a), l, h);
-                        let f_a = diff(|x| k.velocity(lm, l, x), a, 1e-6);
-                        let sc = p.vmax / p.lm_opt;
-                        assert!(
-                            close(d_lm, f_lm, sc),
-                            "dLM {d_lm} {f_lm} {lm} {l} {a} {p:?}"
-                        );
-                        assert!(close(d_l, f_l, sc), "dL {d_l} {f_l} {lm} {l} {a} {p:?}");
-                        assert!(close(d_a, f_a, p.vmax), "da {d_a} {f_a} {lm} {l} {a} {p:?}");
-                        n += 1;
+    for p in law_and_pennation_params() {
+        let k = Kernel::new(&p);
+        let geo = *k.geometry();
+        for lm in [0.07, 0.09, 0.11, 0.135, 0.16] {
+            assert!(lm > geo.lm_min + geo.band);
+            for ftf in [0.2, 0.6, 1.0, 1.4] {
+                let l = geo.at(lm).proj + tendon_length_at_force(&p, ftf * p.f0);
+                for a in [0.2, 0.7, 0.95] {
+                    let (v, d_lm, d_l) = k.velocity_and_partials(lm, l, a);
+                    assert_eq!(v, k.velocity(lm, l, a));
+                    if v.abs() < 1e-3 * p.vmax {
+                        continue; // law 2's slope jumps at v = 0 (ratio Se)
                     }
+                    let d_a = k.velocity_partial_activation(lm, l, a);
+                    let h = 1e-7;
+                    let f_lm = diff(|x| k.velocity(x, l, a), lm, h);
+                    let f_l = diff(|x| k.velocity(lm, x, a), l, h);
+                    let f_a = diff(|x| k.velocity(lm, l, x), a, 1e-6);
+                    let sc = p.vmax / p.lm_opt;
+                    assert!(
+                        close(d_lm, f_lm, sc),
+                        "dLM {d_lm} {f_lm} {lm} {l} {a} {p:?}"
+                    );
+                    assert!(close(d_l, f_l, sc), "dL {d_l} {f_l} {lm} {l} {a} {p:?}");
+                    assert!(close(d_a, f_a, p.vmax), "da {d_a} {f_a} {lm} {l} {a} {p:?}");
+                    n += 1;
                 }
             }
         }
@@ -406,46 +413,36 @@ fn kernel_jacobian_in_the_floor_band() {
 #[test]
 fn rigid_force_partials_against_differences() {
     let mut n = 0;
-    for law in [
-        ForceVelocityLaw::Thesis,
-        ForceVelocityLaw::EccentricSaturating,
-    ] {
-        for penn0 in [0.0, 0.3] {
-            let p = Params {
-                law,
-                penn0,
-                ..Params::default()
-            };
-            let geo = Geometry::new(&p);
-            // FT of the rigid state whose fibre has length lm and speed v
-            let ft = |lm: f64, v: f64, a: f64| {
-                let g = geo.at(lm);
-                rigid_state_at(&p, p.lts, p.lts + g.proj, v * g.inv_cos, a).ft
-            };
-            for lm in [0.07, 0.09, 0.11, 0.135, 0.16] {
-                for s in [-1.5, -0.6, -0.2, -0.03, 0.05, 0.15, 0.4, 1.0] {
-                    let v = s * p.vmax;
-                    for a in [0.2, 0.7, 0.95] {
-                        let (d_lm, d_v, d_a) = rigid_force_partials(&p, lm, v, a);
-                        let f_lm = diff(|x| ft(x, v, a), lm, 1e-7);
-                        let f_v = diff(|x| ft(lm, x, a), v, 1e-7);
-                        let f_a = diff(|x| ft(lm, v, x), a, 1e-6);
-                        if ft(lm, v, a) < 1e-3 * p.f0 {
-                            assert_eq!((d_lm, d_v, d_a), (0.0, 0.0, 0.0));
-                            continue;
-                        }
-                        let sc = p.f0 / p.lm_opt;
-                        assert!(
-                            close(d_lm, f_lm, sc),
-                            "dLM {d_lm} {f_lm} {lm} {v} {a} {p:?}"
-                        );
-                        assert!(
-                            close(d_v, f_v, p.f0 / p.vmax),
-                            "dv {d_v} {f_v} {lm} {v} {a}"
-                        );
-                        assert!(close(d_a, f_a, p.f0), "da {d_a} {f_a} {lm} {v} {a} {p:?}");
-                        n += 1;
+    for p in law_and_pennation_params() {
+        let geo = Geometry::new(&p);
+        // FT of the rigid state whose fibre has length lm and speed v
+        let ft = |lm: f64, v: f64, a: f64| {
+            let g = geo.at(lm);
+            rigid_state_at(&p, p.lts, p.lts + g.proj, v * g.inv_cos, a).ft
+        };
+        for lm in [0.07, 0.09, 0.11, 0.135, 0.16] {
+            for s in [-1.5, -0.6, -0.2, -0.03, 0.05, 0.15, 0.4, 1.0] {
+                let v = s * p.vmax;
+                for a in [0.2, 0.7, 0.95] {
+                    let (d_lm, d_v, d_a) = rigid_force_partials(&p, lm, v, a);
+                    let f_lm = diff(|x| ft(x, v, a), lm, 1e-7);
+                    let f_v = diff(|x| ft(lm, x, a), v, 1e-7);
+                    let f_a = diff(|x| ft(lm, v, x), a, 1e-6);
+                    if ft(lm, v, a) < 1e-3 * p.f0 {
+                        assert_eq!((d_lm, d_v, d_a), (0.0, 0.0, 0.0));
+                        continue;
                     }
+                    let sc = p.f0 / p.lm_opt;
+                    assert!(
+                        close(d_lm, f_lm, sc),
+                        "dLM {d_lm} {f_lm} {lm} {v} {a} {p:?}"
+                    );
+                    assert!(
+                        close(d_v, f_v, p.f0 / p.vmax),
+                        "dv {d_v} {f_v} {lm} {v} {a}"
+                    );
+                    assert!(close(d_a, f_a, p.f0), "da {d_a} {f_a} {lm} {v} {a} {p:?}");
+                    n += 1;
                 }
             }
         }

@@ -170,7 +170,6 @@ impl Unit {
     /// Recomputes what depends on the parameters only.
     pub fn refresh(&mut self) {
         self.kernel = Kernel::new(&self.params);
-        self.lm_min = self.params.min_fiber_length();
     }
 
     /// Checks beyond the table of a value about to be set for the variable `name`
@@ -225,7 +224,7 @@ impl Unit {
         (l < shortest).then(|| {
             format!(
                 "totalLength = {l} m is shorter than the unit can follow: the tendon would have a negative length; the shortest feasible length now is {shortest} m (minimumFiberLength = {} m)",
-                self.lm_min
+                self.kernel.geometry().lm_min
             )
         })
     }
