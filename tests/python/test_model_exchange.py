@@ -701,15 +701,19 @@ def test_muscle_set_model_exchange_twitch(set_path, figures):
     table = np.array(rows, dtype=[("time", np.float64)] +
                      [(f"{m}.activation", np.float64) for m in SET_MUSCLES])
     outs = [f"{m}.{n}" for m in SET_MUSCLES for n in ("tendonForce", "muscleLength")]
+    # the scipy reference implements the thesis' law without pennation (the set's own
+    # law-2 muscles are checked against their CS interface in test_muscle_set.py)
+    law1 = {**{f"{m}.forceVelocityLaw": 1 for m in SET_MUSCLES},
+            **{f"{m}.pennationAngleAtOptimal": 0.0 for m in SET_MUSCLES}}
     hillme.live_fmi2_logger()
     res = fmpy.simulate_fmu(hillfmu.unzipdir(set_path), fmi_type="ModelExchange",
                             start_time=0.0, stop_time=0.3, solver="CVode",
                             relative_tolerance=CVODE_RTOL, output_interval=H, input=table,
-                            output=outs)
+                            output=outs, start_values=law1)
     # the CS interface of the same FMU, the same inputs (rtol 1e-10)
     cs = {o: np.empty(len(t)) for o in outs}
     with hillfmu.Instance(set_path) as inst:
-        inst.initialize(dict(relativeTolerance=1e-10), {})
+        inst.initialize(dict(relativeTolerance=1e-10, **law1), {})
         for k in range(len(t)):
             if k < len(tk):
                 inst.set(**{f"{m}.activation": float(cs_cases[m].a[k]) for m in SET_MUSCLES})
