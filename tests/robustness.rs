@@ -220,30 +220,54 @@ fn overstretch_uses_the_linear_continuations() {
 }
 
 fn muscle_to_zero<S: Slave>(fmu: &'static common::Fmu) {
-    // L below the shortest fibre's projection (minimumFiberLength = 0.5 LMopt = 0.0615 m
-    // with the defaults): no state has non-negative lengths, refused at initialisation
-    // with an Error naming totalLength (issue: negative lengths came back with OK)
-    for (l, a) in [(0.01845, 0.0), (0.01, 1.0), (0.0, 1.0), (0.06, 1.0)] {
-        let mut s = S::new(fmu, "regime");
-        assert_eq!(s.set("totalLength", l), OK);
-        assert_eq!(s.set("activation", a), OK);
-        assert_eq!(s.enter_init(None), OK);
-        let st = s.exit_init();
-        common::scenarios::expect_error(&s, st, &["totalLength", "shortest"], "L < LMmin");
+    // L <= LTs: no state with LM > 0 has non-negative lengths, refused at initialisation
+    // with an Error naming totalLength (issue 16: negative lengths came back with OK); with
+    // law 2 also L below the shortest fibre's projection (minimumFiberLength = 0.5 LMopt =
+    // 0.0615 m with the defaults), where the fibre is held
+    for law in [1, 2] {
+        let refused: &[(f64, f64)] = if law == 1 {
+            &[(0.01845, 0.0), (0.01, 1.0), (0.0, 1.0)]
+        } else {
+            &[(0.01845, 0.0), (0.01, 1.0), (0.0, 1.0), (0.06, 1.0)]
+        };
+        for &(l, a) in refused {
+            let mut s = S::new(fmu, "regime");
+            let vr = s.vr("forceVelocityLaw");
+            assert_eq!(s.set_enum(&[vr], &[law]), OK);
+            assert_eq!(s.set("totalLength", l), OK);
+            assert_eq!(s.set("activation", a), OK);
+            assert_eq!(s.enter_init(None), OK);
+            let st = s.exit_init();
+            let what = format!("law {law}, L = {l}");
+            common::scenarios::expect_error(&s, st, &["totalLength", "shortest"], &what);
+        }
     }
-    // L - LTs below minimumFiberLength but the fibre fits: the fibre sits at
-    // minimumFiberLength with a slack tendon, OK, lengths >= 0
-    for (l, a) in [(0.065, 0.0), (0.07, 1.0)] {
-        let mut s = regime::<S>(fmu, &[("totalLength", l), ("activation", a)], false);
-        let lm = s.get("muscleLength");
-        assert!((lm - 0.0615).abs() < 1e-6, "L = {l}: LM = {lm}");
-        assert_eq!(s.get("tendonForce"), 0.0);
-        steps(&mut s, 0.0, 50, 1e-3, &format!("LM at minimum, L = {l}"));
-        assert!(s.get("muscleLength") >= 0.0615 - 1e-12);
-        // and from there back to a physiological length with a ramp
-        assert_eq!(s.set("totalLengthRate", 1.0), OK);
-        steps(&mut s, 0.05, 100, 1e-3, &format!("ramp back, L = {l}"));
-        assert!(s.get("tendonForce") > 0.0, "L = {l}: taut again");
+    // L - LTs below minimumFiberLength but the fibre fits. Law 2: the fibre sits at
+    // minimumFiberLength with a slack tendon. Law 1 keeps the thesis' equilibrium (the
+    // just-taut tendon when inactive) and the fibre does not shorten further.
+    for law in [1, 2] {
+        for (l, a) in [(0.065, 0.0), (0.07, 1.0)] {
+            let mut s = S::new(fmu, "regime");
+            assert_eq!(s.set_debug_logging(true, &["logStatusWarning"]), OK);
+            let vr = s.vr("forceVelocityLaw");
+            assert_eq!(s.set_enum(&[vr], &[law]), OK);
+            init(&mut s, &[("totalLength", l), ("activation", a)], false);
+            let lm = s.get("muscleLength");
+            if law == 2 {
+                assert!((lm - 0.0615).abs() < 1e-6, "L = {l}: LM = {lm}");
+                assert_eq!(s.get("tendonForce"), 0.0);
+            } else if a == 0.0 {
+                assert_eq!(lm, l - 0.01845, "L = {l}: the tendon just taut");
+            }
+            let lm0 = lm;
+            let ctx = format!("law {law}, L = {l}");
+            steps(&mut s, 0.0, 50, 1e-3, &format!("LM at minimum, {ctx}"));
+            assert!(s.get("muscleLength") >= lm0.min(0.0615) - 1e-12, "{ctx}");
+            // and from there back to a physiological length with a ramp
+            assert_eq!(s.set("totalLengthRate", 1.0), OK);
+            steps(&mut s, 0.05, 100, 1e-3, &format!("ramp back, {ctx}"));
+            assert!(s.get("tendonForce") > 0.0, "{ctx}: taut again");
+        }
     }
 }
 

@@ -303,8 +303,16 @@ impl Unit {
             }
         };
         if lm.is_finite() {
-            // a fibre shorter than minimumFiberLength sits there, the tendon slack
-            Ok(lm.max(self.kernel.geometry().lm_min))
+            // With law 2 or pennation a fibre shorter than minimumFiberLength sits there,
+            // the tendon slack; the thesis' configuration (law 1, alpha0 = 0) keeps the
+            // thesis' equilibrium unless it is not a length (LM <= 0: L <= LTs).
+            let thesis = self.params.law == ForceVelocityLaw::Thesis && self.params.penn0 == 0.0;
+            let lm_min = self.kernel.geometry().lm_min;
+            Ok(if thesis && lm > 0.0 {
+                lm
+            } else {
+                lm.max(lm_min)
+            })
         } else {
             Err(InitError::NoEquilibrium { l: self.l, a })
         }
