@@ -804,23 +804,30 @@ impl<M: Model> Driver<M> {
         (name, st)
     }
 
-    /// L = LM + LT (HillMuscle), whenever the outputs are readable.
+    /// L = LM cos(alpha) + LT (HillMuscle; pennationAngle alpha = 0 without pennation),
+    /// whenever the outputs are readable.
     fn check_lengths(&self) {
         if !self.hill {
             return;
         }
-        let mut v = [0.0; 3];
-        if self.get_reals(&[1, 11, 12], &mut v) != OK {
+        let mut v = [0.0; 4];
+        if self.get_reals(&[1, 11, 12, 14], &mut v) != OK {
             check_log();
             return;
         }
-        let [l, lm, lt] = v;
+        let [l, lm, lt, alpha] = v;
+        // the FMU's projection is sqrt(LM^2 - h^2); LM cos(asin(h/LM)) agrees to a few ulps
+        let (proj, ulps) = if alpha == 0.0 {
+            (lm, 4.0)
+        } else {
+            (lm * alpha.cos(), 16.0)
+        };
         let scale = l.abs().max(lm.abs()).max(lt.abs());
-        let diff = (l - (lm + lt)).abs();
+        let diff = (l - (proj + lt)).abs();
         assert!(
-            diff <= 4.0 * f64::EPSILON * scale,
-            "FINDING: L = {l:e} but LM + LT = {lm:e} + {lt:e} = {:e} (diff {diff:e})",
-            lm + lt
+            diff <= ulps * f64::EPSILON * scale,
+            "FINDING: L = {l:e} but LM cos(alpha) + LT = {proj:e} + {lt:e} = {:e} (diff {diff:e})",
+            proj + lt
         );
         check_log();
     }
