@@ -1,7 +1,8 @@
-"""FMU states of version 1 (before activation dynamics and the thesis options) still
-load: the fixtures were written by a version-1 FMU (fixtures/make_state_v1.py, from
-commit 2fb21bf), with that FMU's own continuation of the run. The current FMU, loading
-the old state, continues bit for bit as the old FMU did."""
+"""FMU states of older versions still load: version 1 (before activation dynamics and the
+thesis options; written by commit 2fb21bf) and version 3 (before forceVelocityLaw and
+pennation; commit 8f4444a), each with that FMU's own continuation of the run
+(fixtures/make_state_v1.py). The current FMU, loading the old state, gets the thesis'
+force-velocity law and no pennation and continues bit for bit as the old FMU did."""
 
 from __future__ import annotations
 
@@ -22,14 +23,20 @@ def version_of(path: str) -> str:
     return "fmi2" if "/fmi2/" in path else "fmi3"
 
 
-def test_version_1_state_continues_as_the_old_fmu_did(fmu_path):
+@pytest.mark.parametrize("tag", ["v1", "v3"])
+def test_old_state_continues_as_the_old_fmu_did(fmu_path, tag):
     fmi_version = version_of(fmu_path)
-    blob = (FIX / f"state_v1_{fmi_version}.bin").read_bytes()
-    with open(FIX / f"state_v1_{fmi_version}_continuation.csv") as f:
+    blob = (FIX / f"state_{tag}_{fmi_version}.bin").read_bytes()
+    with open(FIX / f"state_{tag}_{fmi_version}_continuation.csv") as f:
         expected = [{k: float(v) for k, v in row.items()} for row in csv.DictReader(f)]
     with hillfmu.Instance(fmu_path) as m:
-        m.initialize()
+        # a configuration the old state must replace: law 2 with pennation
+        m.initialize(params={"forceVelocityLaw": 2, "pennationAngleAtOptimal": 0.2})
         m.set_state(m.deserialize(blob))
+        # older states carry neither: they load with law 1 and no pennation
+        assert m.get("forceVelocityLaw")["forceVelocityLaw"] == 1
+        assert m.get("pennationAngleAtOptimal")["pennationAngleAtOptimal"] == 0.0
+        assert m.get("pennationAngle")["pennationAngle"] == 0.0
         # the v1 state's parameters came with it
         assert m.get("tendonSlackLength")["tendonSlackLength"] == 0.0615
         assert m.get("activationDynamics")["activationDynamics"] == 1

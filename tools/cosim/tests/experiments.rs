@@ -499,6 +499,21 @@ fn gait_elastic_rigid_and_cmc() {
         assert!(value(m, "peakFT_rigid") <= 2.0 * f0, "{m}: rigid peak");
         assert_eq!(value(m, "peakFT_elastic"), value(m, "peak_FT_elastic_N"));
     }
+    // Law 1 beside it: the thesis' pole and activation-blind damper carry the vasti, at
+    // a ~ 0.03, far past F0 (the reason for law 2), and law 2 is the closer to CMC there.
+    for s in ["r", "l"] {
+        let m = format!("vasti_{s}");
+        let f0 = value(&m, "F0");
+        assert!(
+            value(&m, "peakFT_elastic_law1") > 2.0 * f0,
+            "{m}: law-1 peak"
+        );
+        assert!(
+            value(&m, "peakFT_rigid_law1") > 2.0 * f0,
+            "{m}: law-1 rigid peak"
+        );
+        assert!(value(&m, "rms_elastic_cmc_N") < value(&m, "rms_elastic_cmc_law1_N"));
+    }
     // The short-tendon muscle: the rigid assumption holds; the long-tendon plantarflexors:
     // the rigid tendon gets the force's course (r with CMC close to the elastic one) but
     // not the fibre's: the tendon takes > 40 % of the length change and R^2 of LM < 0.9.
@@ -514,6 +529,26 @@ fn gait_elastic_rigid_and_cmc() {
             assert!(value(&m, "LTs_over_LMopt") >= 5.0);
         }
     }
+    // Kharazi et al. (2021): the Achilles tendon carries about 2 kN in walking. The peak of
+    // gastrocnemius + soleus over the trial, with law 2, lands within +-50 % of it (another
+    // subject and speed than Gait10dof18musc's); law 1's rigid tendon does not (the pole).
+    let el1 = gait_csv(dir.path(), "gait-elastic-law1.csv");
+    let ri1 = gait_csv(dir.path(), "gait-rigid-law1.csv");
+    let achilles = |t: &Table, s: &str| -> f64 {
+        let (g, so) = (
+            c(t, &format!("gastroc_{s}.tendonForce")),
+            c(t, &format!("soleus_{s}.tendonForce")),
+        );
+        let w0 = t.time.partition_point(|&x| x < 0.25 - 1e-9);
+        (w0..t.time.len()).map(|i| g[i] + so[i]).fold(0.0, f64::max)
+    };
+    for s in ["r", "l"] {
+        for (t, what) in [(&e, "elastic"), (&r, "rigid"), (&el1, "elastic law 1")] {
+            let f = achilles(t, s);
+            assert!((1000.0..=3000.0).contains(&f), "{s} {what}: Achilles {f} N");
+        }
+    }
+    assert!(achilles(&ri1, "r") > 3000.0);
     assert!(dir.path().join("gait/report.md").is_file());
 }
 

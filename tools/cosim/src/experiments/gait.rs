@@ -245,6 +245,18 @@ struct Row {
     /// Largest fibre lengthening speed over beta = k vmax, elastic and rigid.
     vb_e: f64,
     vb_r: f64,
+    /// The same muscle with the thesis' force-velocity law (forceVelocityLaw = 1).
+    law1: Law1,
+}
+
+/// Peaks and the agreement with CMC of the law-1 runs (issue 16: law 1 beside law 2).
+struct Law1 {
+    peak_e: f64,
+    peak_r: f64,
+    corr_e: f64,
+    corr_r: f64,
+    rms_e: f64,
+    rms_r: f64,
 }
 
 /// The tendon-speed share over the window: `integral |dLT/dt| / integral |dL/dt|` of the
@@ -345,21 +357,24 @@ fn inputs_for(
     })
 }
 
-/// Runs the scenario's FMU with every muscle's `tendonModel` set to `tendon`.
+/// Runs the scenario's FMU with every muscle's `tendonModel` set to `tendon` and, with
+/// `law`, its `forceVelocityLaw` (else the set's own, law 2 for sets from OpenSim).
 fn run_mode(
     system: &System,
     muscles: &[Muscle],
     inputs: &Table,
-    tendon: i64,
+    (tendon, law): (i64, Option<i64>),
     label: &str,
 ) -> Result<Table> {
     let mut s = system.clone();
     s.file.inputs.clear();
+    let params = &mut s.file.fmus[0].parameters;
     for m in muscles {
-        s.file.fmus[0].parameters.insert(
-            format!("{}.tendonModel", m.name),
-            toml::Value::Integer(tendon),
-        );
+        let n = &m.name;
+        params.insert(format!("{n}.tendonModel"), toml::Value::Integer(tendon));
+        if let Some(law) = law {
+            params.insert(format!("{n}.forceVelocityLaw"), toml::Value::Integer(law));
+        }
     }
     let record: Vec<String> = muscles
         .iter()
@@ -417,10 +432,14 @@ pub fn run(cx: &mut Context) -> Result<()> {
         d.covers(t0, t1)?;
     }
     let inputs = inputs_for(&system, &ms, &lengths, &excitations)?;
-    let el = run_mode(&system, &ms, &inputs, 1, "elastic")?;
-    let ri = run_mode(&system, &ms, &inputs, 2, "rigid")?;
+    let el = run_mode(&system, &ms, &inputs, (1, None), "elastic")?;
+    let ri = run_mode(&system, &ms, &inputs, (2, None), "rigid")?;
+    let el1 = run_mode(&system, &ms, &inputs, (1, Some(1)), "elastic law-1")?;
+    let ri1 = run_mode(&system, &ms, &inputs, (2, Some(1)), "rigid law-1")?;
     cx.write_csv(&el, "gait-elastic.csv")?;
     cx.write_csv(&ri, "gait-rigid.csv")?;
+    cx.write_csv(&el1, "gait-elastic-law1.csv")?;
+    cx.write_csv(&ri1, "gait-rigid-law1.csv")?;
     // CMC's forces on the same grid.
     let mut cmc_t = Table::new(
         ms.iter()
@@ -469,6 +488,17 @@ pub fn run(cx: &mut Context) -> Result<()> {
             rms_r: rms_diff(&fr, &fc),
             vb_e: peak(&g(&el, "muscleVelocity")?) / m.beta,
             vb_r: peak(&g(&ri, "muscleVelocity")?) / m.beta,
+            law1: {
+                let (fe, fr) = (g(&el1, "tendonForce")?, g(&ri1, "tendonForce")?);
+                Law1 {
+                    peak_e: peak(&fe),
+                    peak_r: peak(&fr),
+                    corr_e: pearson(&fe, &fc),
+                    corr_r: pearson(&fr, &fc),
+                    rms_e: rms_diff(&fe, &fc),
+                    rms_r: rms_diff(&fr, &fc),
+                }
+            },
         });
     }
 
@@ -522,8 +552,10 @@ fn report(cx: &mut Context, system: &System, rows: &[Row]) -> Result<()> {
          integral |dLT/dt| / integral |dL/dt| (elastic). W: signed muscle work integral \
          FM dLM (J; < 0: the fibre shortened under force, > 0: it was stretched). r, RMS vs \
          CMC: Pearson correlation and RMS difference against CMC's Actuation_force. \
-         max v/beta: the largest fibre lengthening speed over beta = k vmax (HillMuscle's \
-         Hill hyperbola has its pole there: regularised, linear, beyond 0.9 beta).\n\n\
+         max v/beta: the largest fibre lengthening speed over beta = k vmax (the thesis' \
+         law 1 has its pole there; law 2, the set's default and this table's, has none). \
+         Every figure with forceVelocityLaw = 2 (docs/force-velocity.md); law 1 beside it \
+         in the second table.\n\n\
          | muscle | F0 [N] | LTs/LMopt | peak FT e [N] | peak FT r [N] | peak FT CMC [N] | \
          RMS FT e-r [N] | RMS e-r [% F0] | max FT e-r [N] | max e-r [% F0] | R^2 LM | \
          tendon share | W e [J] | W r [J] | r e-CMC | r r-CMC | RMS e-CMC [N] | RMS r-CMC [N] | max v/beta e | max v/beta r |\n\
@@ -540,7 +572,9 @@ fn report(cx: &mut Context, system: &System, rows: &[Row]) -> Result<()> {
          rms_FT_elastic_rigid_N,rms_FT_elastic_rigid_pct_F0,max_FT_elastic_rigid_N,\
          max_FT_elastic_rigid_pct_F0,modified_R2_LM,tendon_speed_share,work_elastic_J,\
          work_rigid_J,corr_elastic_cmc,corr_rigid_cmc,rms_elastic_cmc_N,rms_rigid_cmc_N,\
-         max_v_over_beta_elastic,max_v_over_beta_rigid,F0,peakFT_elastic,peakFT_rigid\n",
+         max_v_over_beta_elastic,max_v_over_beta_rigid,F0,peakFT_elastic,peakFT_rigid,\
+         peakFT_elastic_law1,peakFT_rigid_law1,corr_elastic_cmc_law1,corr_rigid_cmc_law1,\
+         rms_elastic_cmc_law1_N,rms_rigid_cmc_law1_N\n",
     );
     cx.say(format!(
         "{:<13} {:>9} {:>8} {:>8} {:>8} {:>7} {:>7} {:>8} {:>6} {:>7} {:>7} {:>6} {:>6} {:>5} {:>5}",
@@ -597,7 +631,19 @@ fn report(cx: &mut Context, system: &System, rows: &[Row]) -> Result<()> {
             csv.push_str(&format!(",{x:.p$}"));
         }
         // the names a script expects (issue 16): F0 [N] and the peak tendon forces [N]
-        csv.push_str(&format!(",{},{:.4},{:.4}\n", r.f0, r.peak_e, r.peak_r));
+        let l1 = &r.law1;
+        csv.push_str(&format!(
+            ",{},{:.4},{:.4},{:.4},{:.4},{:.6},{:.6},{:.4},{:.4}\n",
+            r.f0,
+            r.peak_e,
+            r.peak_r,
+            l1.peak_e,
+            l1.peak_r,
+            l1.corr_e,
+            l1.corr_r,
+            l1.rms_e,
+            l1.rms_r
+        ));
         cx.say(format!(
             "{:<13} {:>9.2} {:>8.0} {:>8.0} {:>8.0} {:>7.2} {:>7.2} {:>8.4} {:>6.3} {:>7.2} {:>7.2} {:>6.3} {:>6.3} {:>5.2} {:>5.2}",
             r.name,
@@ -617,6 +663,42 @@ fn report(cx: &mut Context, system: &System, rows: &[Row]) -> Result<()> {
             r.vb_r
         ));
     }
+    md.push_str(&law1_table(rows));
     cx.write_text("report.md", &md)?;
     cx.write_text("report.csv", &csv)
+}
+
+/// report.md's second table: the thesis' force-velocity law beside law 2.
+fn law1_table(rows: &[Row]) -> String {
+    let mut md = String::from(
+        "\n## The thesis' force-velocity law (forceVelocityLaw = 1) beside law 2\n\n\
+         The same runs with every muscle's forceVelocityLaw = 1 (3.38: a pole at v = k vmax \
+         and a damper F0/vmax at every activation).\n\n\
+         | muscle | F0 [N] | peak FT e law 2 [N] | peak FT e law 1 [N] | peak FT r law 2 [N] | \
+         peak FT r law 1 [N] | r e-CMC law 2 | r e-CMC law 1 | r r-CMC law 2 | r r-CMC law 1 | \
+         RMS e-CMC law 2 [N] | RMS e-CMC law 1 [N] | RMS r-CMC law 2 [N] | RMS r-CMC law 1 [N] |\n\
+         |---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n",
+    );
+    for r in rows {
+        let l1 = &r.law1;
+        md.push_str(&format!(
+            "| {} | {:.0} | {:.0} | {:.0} | {:.0} | {:.0} | {:.3} | {:.3} | {:.3} | {:.3} | \
+             {:.0} | {:.0} | {:.0} | {:.0} |\n",
+            r.name,
+            r.f0,
+            r.peak_e,
+            l1.peak_e,
+            r.peak_r,
+            l1.peak_r,
+            r.corr_e,
+            l1.corr_e,
+            r.corr_r,
+            l1.corr_r,
+            r.rms_e,
+            l1.rms_e,
+            r.rms_r,
+            l1.rms_r
+        ));
+    }
+    md
 }
