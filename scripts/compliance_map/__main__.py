@@ -18,8 +18,15 @@ def cmd_run(args):
     pts = grid.points(spec)
     if args.limit:
         pts = pts[:args.limit]
-    h = grid.spec_hash(spec, f"{sim.STEPS}-{sim.AMPLITUDE}-{args.partition_size}-{args.limit}")
-    out = args.out or os.path.join("target", "compliance-map", "quick" if args.quick else "full")
+    law = args.force_velocity_law
+    extra = f"{sim.STEPS}-{sim.AMPLITUDE}-{args.partition_size}-{args.limit}"
+    if law != 1:  # law 1's grids keep their hash (and their results)
+        extra += f"-law{law}"
+        for p in pts:
+            p["force_velocity_law"] = law
+    h = grid.spec_hash(spec, extra)
+    name = ("quick" if args.quick else "full") + ("" if law == 1 else f"-law{law}")
+    out = args.out or os.path.join("target", "compliance-map", name)
     os.makedirs(out, exist_ok=True)
     manifest = os.path.join(out, "grid.json")
     if os.path.exists(manifest):
@@ -29,7 +36,7 @@ def cmd_run(args):
                      "use another --out or remove it")
     else:
         with open(manifest, "w") as f:
-            json.dump(dict(hash=h, spec=spec, steps=sim.STEPS, amplitude=sim.AMPLITUDE,
+            json.dump(dict(hash=h, spec=spec, steps=sim.STEPS, amplitude=sim.AMPLITUDE, law=law,
                            partition_size=args.partition_size, points=len(pts)), f, indent=1)
     parts = grid.partitions(pts, args.partition_size)
     client, cluster = engine.connect(args.scheduler, args.workers)
@@ -123,6 +130,9 @@ def main(argv=None):
         p.add_argument("--partition-size", type=int, default=0,
                        help="grid points per task (default 60; 24 with --quick)")
     r.add_argument("--quick", action="store_true")
+    r.add_argument("--force-velocity-law", type=int, choices=[1, 2], default=1,
+                   help="1: the thesis' law (default, the map of docs/compliance-map.md); "
+                        "2: the eccentric-saturating law (results in full-law2/, quick-law2/)")
     r.add_argument("--scheduler")
     r.add_argument("--workers", type=int)
     r.add_argument("--out")

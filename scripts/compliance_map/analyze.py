@@ -37,6 +37,13 @@ def worst(df, conv, metric, by):
     return ok.groupby(by)["_c"].max()
 
 
+def law_of(df):
+    """The grid's forceVelocityLaw (1 for results written before the option)."""
+    if "force_velocity_law" in df:
+        return int(df.force_velocity_law.fillna(1).iloc[0])
+    return 1
+
+
 def heatmap(df, conv, metric, path, title):
     eps = sorted(df.eps0.unique())
     dirs = ["shortening", "lengthening"]
@@ -60,8 +67,8 @@ def heatmap(df, conv, metric, path, title):
             cs = ax.contour(lts, speed, z, levels=[1.0, 5.0], colors=["w", "r"],
                             linewidths=1.5)
             ax.clabel(cs, fmt={1.0: "1 %", 5.0: "5 %"}, fontsize=8)
-            # lengthening faster than 0.9 beta: the rigid law is regularised there
-            if d == "lengthening":
+            # lengthening faster than 0.9 beta: law 1's rigid force is regularised there
+            if d == "lengthening" and law_of(df) == 1:
                 lim = 0.9 * sim.model.BETA / sim.model.LMOPT / 1.875
                 ax.axhline(lim, color="k", ls="--", lw=1)
                 ax.text(lts[0], lim * 1.05, "rigid law regularised above", fontsize=7)
@@ -132,12 +139,15 @@ def report(df, out_dir, bench=None, conv_main="rigidLoaded"):
         for metric in ("work", "force", "r2fm"):
             name = f"heatmap-{conv}-{metric}.png"
             heatmap(df, conv, metric, os.path.join(out_dir, name),
-                    f"Elastic vs {label}: {METRICS[metric][1]}")
+                    f"Elastic vs {label}: {METRICS[metric][1]} (forceVelocityLaw {law_of(df)})")
             figs.append(name)
     share_map(df, os.path.join(out_dir, "heatmap-tendon-share.png"))
     figs.append("heatmap-tendon-share.png")
     n_err = int((df.status != "ok").sum())
+    law = law_of(df)
     lines = ["# Tendon-compliance map: report", "",
+             f"forceVelocityLaw = {law} "
+             f"({'the thesis law (3.38)' if law == 1 else 'eccentricSaturating, docs/force-velocity.md'}). "
              f"{len(df)} grid points, {2 * len(df)} elastic-vs-rigid pairs "
              f"(two rigid conventions), {len(sim.MODES) * len(df)} simulations; "
              f"{n_err} grid points with a failed simulation (listed below); "
@@ -154,14 +164,15 @@ def report(df, out_dir, bench=None, conv_main="rigidLoaded"):
         lines += [f"## Thresholds, {conv}", "",
                   "Smallest LTs/LMopt at which the worst case over activation of "
                   "max(|work difference| %, max |FT error| % F0) exceeds the level "
-                  "(lengthening rows above the regularisation limit marked *).", "",
+                  + ("(lengthening rows above the regularisation limit marked *)." if law == 1
+                     else "(law 2 has no pole: nothing regularised)."), "",
                   "| direction | eps0 | T [s] | mean speed [LMopt/s] | > 1 % from LTs/LMopt | > 5 % from |",
                   "|---|---|---|---|---|---|"]
         t1 = thresholds(df, conv, 1.0)
         t5 = thresholds(df, conv, 5.0)
         lim = 0.9 * sim.model.BETA / sim.model.LMOPT / 1.875
         for a, b in zip(t1, t5):
-            star = "*" if a["direction"] == "lengthening" and a["speed"] > lim else ""
+            star = "*" if law == 1 and a["direction"] == "lengthening" and a["speed"] > lim else ""
             lines.append(f"| {a['direction']} | {a['eps0']:g} | {a['duration']:.3g} | "
                          f"{a['speed']:.3g}{star} | {fmt_lts(a['lts_ratio'])} | "
                          f"{fmt_lts(b['lts_ratio'])} |")

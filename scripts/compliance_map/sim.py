@@ -20,6 +20,7 @@ VR = dict(
     tendonForce=10, muscleLength=11, tendonLength=12,
     muscleVelocity=20, tendonVelocity=21, activeForce=22,
     tendonModel=100, relativeTolerance=101, initialization=103, rigidTendonLength=104,
+    forceVelocityLaw=106,
     maxIsometricForce=110, optimalMuscleLength=111, tendonSlackLength=112,
     tendonStrainAtMaxForce=113,
 )
@@ -81,8 +82,10 @@ class Instance:
         msg = "; ".join(self.messages) or "no message"
         return RuntimeError(f"{what} failed: {msg}")
 
-    def run(self, mode, lts, eps0, a, lengths, rates, h):
-        """Simulate one movement; returns an array (steps + 1, len(OUTPUTS))."""
+    def run(self, mode, lts, eps0, a, lengths, rates, h, law=1):
+        """Simulate one movement with forceVelocityLaw `law` (1: the thesis' 3.38, 2: the
+        eccentric-saturating law of docs/force-velocity.md); returns an array
+        (steps + 1, len(OUTPUTS))."""
         fmu = self.fmu
         self.messages.clear()
         if not self.fresh:
@@ -90,7 +93,8 @@ class Instance:
         self.fresh = False
         self.runs += 1
         tm, rtl = MODES[mode]
-        fmu.setInteger([VR["tendonModel"], VR["rigidTendonLength"]], [tm, rtl])
+        fmu.setInteger([VR["tendonModel"], VR["rigidTendonLength"], VR["forceVelocityLaw"]],
+                       [tm, rtl, law])
         fmu.setReal([VR["tendonSlackLength"], VR["tendonStrainAtMaxForce"],
                      VR["relativeTolerance"], VR["activation"],
                      VR["totalLength"], VR["totalLengthRate"]],
@@ -206,12 +210,14 @@ def tendon_share(e, rates):
 def simulate_point(fmu_path, p):
     """All three runs of grid point p; always returns a row (errors recorded)."""
     t0 = time.perf_counter()
+    law = int(p.get("force_velocity_law", 1))
     row = dict(p)
     row.update(status="ok", error="")
     try:
         L, rates, h = movement(p)
         row["peak_rate_lmopt_s"] = float(np.abs(rates).max() / model.LMOPT)
-        row["rigid_regularised"] = bool(p["direction"] == "lengthening"
+        # law 1 only: its rigid force has the pole at beta, continued linearly beyond 0.9 beta
+        row["rigid_regularised"] = bool(law == 1 and p["direction"] == "lengthening"
                                         and np.abs(rates).max() > 0.9 * model.BETA)
     except Exception as exc:  # a grid point the laws cannot place
         row.update(status="error", error=f"movement: {exc!r}")
@@ -222,7 +228,7 @@ def simulate_point(fmu_path, p):
     for mode in MODES:
         try:
             runs[mode] = instance(fmu_path, mode).run(mode, lts, p["eps0"], p["activation"],
-                                                      L, rates, h)
+                                                      L, rates, h, law)
             if not np.all(np.isfinite(runs[mode])):
                 raise RuntimeError("non-finite output")
         except Exception as exc:

@@ -71,12 +71,26 @@ def mj_fp(L, lmax, fpmax):
 
 
 def hill_rigid_norm(fla, u, k):
-    """HillMuscle rigid-mode active force / F0 at u = v/vmax (docs/model.md, exact for u <= 0.9 k)."""
+    """Law 1 (the thesis' 3.38) rigid-mode active force / F0 at u = v/vmax (docs/model.md,
+    exact for u <= 0.9 k): the viscous part F0/vmax does not scale with activation."""
     return np.maximum(0.0, (fla + u) / (1.0 - u / k))
 
 
+def law2_shape(u, k, fecc, se):
+    """Law 2's force-velocity factor g(u) (docs/force-velocity.md, FV-1/FV-2: Thelen 2003
+    Eqs. 6-7 in the thesis' algebraic form): Hill's hyperbola k(1 + u)/(k - u) for u <= 0,
+    (be + fecc u)/(be + u) with be = k (fecc - 1)/(se (1 + k)) for u > 0. The active force
+    is fL a g(u), so it scales with activation as MuJoCo's fL a FV(u) does."""
+    u = np.asarray(u, float)
+    be = k * (fecc - 1.0) / (se * (1.0 + k))
+    short = k * (1.0 + np.minimum(u, 0.0)) / (k - np.minimum(u, 0.0))
+    up = np.maximum(u, 0.0)
+    return np.where(u <= 0.0, short, (be + fecc * up) / (be + up))
+
+
 def fit_k(fvmax):
-    """Hill curvature k that best matches MuJoCo's FV (times activation) for |u| small."""
+    """Law 1: the Hill curvature k that best matches MuJoCo's FV (times activation) for |u|
+    small (u in [-0.6, 0.15], fL a in {0.1 ... 1}); (k, RMS / F0)."""
     u = np.linspace(-0.6, 0.15, 151)
     fla = np.array([0.1, 0.25, 0.5, 0.75, 1.0])[:, None]
     target = fla * mj_fv(u, fvmax)[None, :]
@@ -84,6 +98,22 @@ def fit_k(fvmax):
     err = [np.sqrt(np.mean((hill_rigid_norm(fla, u[None, :], k) - target) ** 2)) for k in ks]
     i = int(np.argmin(err))
     return float(ks[i]), float(err[i])
+
+
+def fit_law2(fvmax):
+    """Law 2 with eccentricForceMax = MuJoCo's fvmax (carried) and no fibre damping: k and
+    the eccentric shape factor Se fitted to MuJoCo's FV over its whole range, u in
+    [-1, fvmax - 1] (both scale with activation, so one fit holds for every fL a);
+    (k, Se, RMS / (F0 fL a))."""
+    u = np.linspace(-1.0, fvmax - 1.0, 281)
+    target = mj_fv(u, fvmax)
+    best = (np.inf, 0.0, 0.0)
+    for k in np.linspace(0.05, 3.0, 591):
+        for se in np.geomspace(0.05, 20.0, 121):
+            e = float(np.sqrt(np.mean((law2_shape(u, k, fvmax, se) - target) ** 2)))
+            if e < best[0]:
+                best = (e, float(k), float(se))
+    return best[1], best[2], best[0]
 
 
 def fit_gauss(r0, r1, lmin, lmax):
@@ -147,8 +177,9 @@ def to_force_actuators(spec, names):
     return spec
 
 
-def mapping(m):
-    """Per-muscle HillMuscle parameters from MuJoCo's compiled muscle actuators."""
+def mapping(m, law=2):
+    """Per-muscle HillMuscle parameters from MuJoCo's compiled muscle actuators, for
+    forceVelocityLaw `law` (2: eccentricSaturating, the default; 1: the thesis')."""
     d = mujoco.MjData(m)
     mujoco.mj_forward(m, d)  # actuator_length at the model's reference pose (qpos0)
     rows = []
@@ -161,8 +192,10 @@ def mapping(m):
         LTs = lr0 - r0 * L0
         offset = max(0.0, LTS_MIN - LTs)  # FMU totalLength = actuator_length + offset
         if fvmax not in kcache:
-            kcache[fvmax] = fit_k(fvmax)
-        k, kerr = kcache[fvmax]
+            kcache[fvmax] = fit_law2(fvmax) if law == 2 else fit_k(fvmax) + (0.0,)
+            if law == 1:
+                kcache[fvmax] = (kcache[fvmax][0], 0.0, kcache[fvmax][1])
+        k, se, kerr = kcache[fvmax]
         Lq0 = r0 + (d.actuator_length[i] - lr0) / L0
         fit_lo, fit_hi = max(lmin, 0.1), max(r1, Lq0, 1.2)
         mu, sig, flerr = fit_gauss(fit_lo, fit_hi, lmin, lmax)
@@ -170,7 +203,7 @@ def mapping(m):
         tau_act, tau_deact = m.actuator_dynprm[i, :2]
         rows.append(dict(
             name=m.actuator(i).name, F0=F0, L0=L0, LTs=LTs + offset, LTs_mj=LTs, offset=offset,
-            eps0=EPS0, vmax=vmax * L0, k=k, mu=mu * L0, sigma=sig * L0, C1=c * L0 * F0 / 2, C2=c2,
+            eps0=EPS0, vmax=vmax * L0, k=k, law=law, fecc=fvmax, se=se, mu=mu * L0, sigma=sig * L0, C1=c * L0 * F0 / 2, C2=c2,
             tau_act=tau_act, tau_deact=tau_deact, lr0=lr0, lr1=lr1,
             lo=LTs + 0.1 * L0 + offset, hi=LTs + lmax * L0 + offset,
             r0=r0, r1=r1, lmin=lmin, lmax=lmax, fpmax=fpmax, fvmax=fvmax,
@@ -193,10 +226,15 @@ def write_table(rows, path):
             for key, field in keys:
                 f.write("%s = %r\n" % (key, float(r[field])))
             f.write("tendonShapeFactor = 3.0\n")
+            f.write("forceVelocityLaw = %d\n" % r["law"])
+            if r["law"] == 2:
+                # MuJoCo's fvmax carried, Se fitted, no damper (MuJoCo's muscle has none)
+                f.write("eccentricForceMax = %r\neccentricShapeFactor = %r\nfiberDamping = 0.0\n"
+                        % (float(r["fecc"]), float(r["se"])))
 
 
 def write_mapping_csv(rows, path):
-    cols = ["name", "F0", "L0", "LTs_mj", "LTs", "offset", "vmax", "k", "mu", "sigma", "C1", "C2",
+    cols = ["name", "F0", "L0", "LTs_mj", "LTs", "offset", "vmax", "law", "k", "fecc", "se", "mu", "sigma", "C1", "C2",
             "r0", "r1", "lmin", "lmax", "fpmax", "fvmax", "lr0", "lr1", "lo", "hi", "fit_lo", "fit_hi",
             "fl_rms", "fp_rms", "fv_rms"]
     with open(path, "w", newline="") as f:
@@ -548,11 +586,13 @@ def plots(runs, halving, outdir, rep=None, fstat=None, rep0=None):
 # --------------------------------------------------------------------------- commands
 def cmd_table(args):
     m = compile_model(load_native(), 0.002)
-    rows = mapping(m)
+    rows = mapping(m, 1 if args.force_velocity == "thesis" else 2)
     write_table(rows, args.out)
     write_mapping_csv(rows, Path(args.out).with_suffix(".mapping.csv"))
-    print("myoleg: %d muscles -> %s (k = %.3f, FV fit RMS %.3f; worst FL fit RMS %.3f (%s))" % (
-        len(rows), args.out, rows[0]["k"], rows[0]["fv_rms"], max(r["fl_rms"] for r in rows),
+    print("myoleg: %d muscles -> %s (forceVelocityLaw %d, k = %.3f, Se = %.3f, FV fit RMS %.3f; "
+          "worst FL fit RMS %.3f (%s))" % (
+        len(rows), args.out, rows[0]["law"], rows[0]["k"], rows[0]["se"], rows[0]["fv_rms"],
+        max(r["fl_rms"] for r in rows),
         max(rows, key=lambda r: r["fl_rms"])["name"]))
     for r in rows:
         if r["offset"] > 0:
@@ -729,6 +769,8 @@ def main(argv=None):
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     sub = p.add_subparsers(dest="cmd", required=True)
     a = sub.add_parser("table"); a.add_argument("out")
+    a.add_argument("--force-velocity", choices=["eccentricSaturating", "thesis"], default="eccentricSaturating",
+                   help="law 2 (default; k and Se fitted, fvmax carried) or the thesis' law 1 (k fitted)")
     a = sub.add_parser("run"); a.add_argument("fmu"); a.add_argument("outdir")
     a.add_argument("--duration", type=float, default=9.0); a.add_argument("--fmi", choices=["2", "3"], default="2")
     a.add_argument("--no-halving", action="store_true"); a.add_argument("--dt", type=float, default=0.0005)

@@ -120,3 +120,21 @@ def test_killed_worker_partitions_are_retried_nothing_lost_or_duplicated(client,
     # a rerun finds every partition finished and runs nothing
     again = engine.run(client, FMU, out, parts, log=print, key_prefix="killtest-rerun")
     assert again["partitions"] == 0
+
+
+def test_force_velocity_law_2_bounds_a_fast_stretch_law_1_does_not():
+    # a stretch at 0.375 vmax (peak) at a = 0.1: past the thesis law's pole at k vmax =
+    # 0.25 vmax, where law 2 saturates (docs/force-velocity.md)
+    p = dict(point_id=0, lts_ratio=1.0, eps0=0.049, duration=0.1, activation=0.1,
+             direction="lengthening")
+    L, rates, h = sim.movement(p)
+    peak = {}
+    for law in (1, 2):
+        out = sim.instance(FMU, "rigidLoaded").run("rigidLoaded", p["lts_ratio"] * sim.model.LMOPT,
+                                                    p["eps0"], p["activation"], L, rates, h, law)
+        peak[law] = out[:, 0].max() / sim.model.F0
+    assert peak[2] < 0.5, peak
+    assert peak[1] > 1.0, peak
+    row = sim.simulate_point(FMU, dict(p, force_velocity_law=2))
+    assert row["status"] == "ok" and not row["rigid_regularised"]
+    assert sim.simulate_point(FMU, p)["rigid_regularised"]
