@@ -23,6 +23,8 @@ mod curl_dynamic;
 mod curl_thesis;
 #[path = "experiments/gait.rs"]
 mod gait;
+#[path = "experiments/gait_stance.rs"]
+mod gait_stance;
 #[path = "experiments/isometric.rs"]
 mod isometric;
 #[path = "experiments/isotonic.rs"]

@@ -549,6 +549,31 @@ fn gait_elastic_rigid_and_cmc() {
         }
     }
     assert!(achilles(&ri1, "r") > 3000.0);
+    // Fukunaga et al. (2001): in single support the gastrocnemius fascicles stay nearly
+    // isometric while the tendon lengthens (about 7 mm). The elastic tendon takes more of
+    // the stretch than the fibre; the rigid tendon leaves all of it to the fibre.
+    for s in ["r", "l"] {
+        let m = format!("gastroc_{s}");
+        let dl = value(&m, "single_support_dL_mm");
+        let (dlm, dlt) = (
+            value(&m, "single_support_dLM_elastic_mm"),
+            value(&m, "single_support_dLT_elastic_mm"),
+        );
+        assert!(
+            dl > 10.0,
+            "{m}: the musculotendon lengthens in single support ({dl} mm)"
+        );
+        assert!(
+            dlt > 5.0 && dlt > dlm,
+            "{m}: tendon {dlt} mm, fibre {dlm} mm"
+        );
+        assert!(value(&m, "single_support_dLM_rigid_mm") > 0.9 * dl);
+        let (a, b) = (
+            value(&m, "single_support_start_s"),
+            value(&m, "single_support_end_s"),
+        );
+        assert!(b - a > 0.3 && b - a < 0.6, "{m}: single support {a}..{b} s");
+    }
     assert!(dir.path().join("gait/report.md").is_file());
 }
 
@@ -562,6 +587,7 @@ fn gait_fails_with(edit: impl Fn(&str, String) -> String) -> String {
         "walk_lengths.csv",
         "walk_cmc_excitations.csv",
         "walk_cmc_forces.csv",
+        "subject01_walk_IK.mot",
     ] {
         let text = std::fs::read_to_string(data.join(f)).unwrap();
         std::fs::write(dir.path().join(f), edit(f, text)).unwrap();
@@ -689,6 +715,17 @@ fn gait_bad_data_is_named() {
     });
     assert!(
         err.contains("tib_post_l.excitation") && err.contains("names no muscle"),
+        "{err}"
+    );
+    // A motion without the coordinates the gait events need.
+    let err = gait_fails_with(|f, text| {
+        if f != "subject01_walk_IK.mot" {
+            return text;
+        }
+        text.replace("knee_angle_r", "knee_r")
+    });
+    assert!(
+        err.contains("subject01_walk_IK.mot") && err.contains("no column knee_angle_r"),
         "{err}"
     );
 }

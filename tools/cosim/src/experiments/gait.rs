@@ -14,6 +14,7 @@
 use std::path::{Path, PathBuf};
 
 use super::biceps_curl::modified_r2;
+use super::gait_stance::{change, Motion};
 use super::{col, figure, panel, Context};
 use harness::import::{Causality, Fmu};
 use harness::plot::Series;
@@ -247,6 +248,20 @@ struct Row {
     vb_r: f64,
     /// The same muscle with the thesis' force-velocity law (forceVelocityLaw = 1).
     law1: Law1,
+    /// Length changes in the muscle's leg's first single support (NaN without one).
+    support: Support,
+}
+
+/// Length changes over single support [m] (Fukunaga et al. 2001, docs/validation.md):
+/// the musculotendon, the elastic run's fibre and tendon (law 2, law 1), the rigid fibre.
+struct Support {
+    window: (f64, f64),
+    dl: f64,
+    dlm_e: f64,
+    dlt_e: f64,
+    dlm_e1: f64,
+    dlt_e1: f64,
+    dlm_r: f64,
 }
 
 /// Peaks and the agreement with CMC of the law-1 runs (issue 16: law 1 beside law 2).
@@ -425,6 +440,13 @@ pub fn run(cx: &mut Context) -> Result<()> {
         .unwrap_or(Path::new("."))
         .join("walk_cmc_forces.csv");
     let cmc = Data::read(cmc_path)?;
+    let motion = Motion::read(
+        &lengths
+            .path
+            .parent()
+            .unwrap_or(Path::new("."))
+            .join("subject01_walk_IK.mot"),
+    )?;
     lengths.only(&ms, &["totalLength", "totalLengthRate"])?;
     excitations.only(&ms, &["excitation"])?;
     let (t0, t1) = (system.file.start_time, system.file.stop_time);
@@ -488,6 +510,7 @@ pub fn run(cx: &mut Context) -> Result<()> {
             rms_r: rms_diff(&fr, &fc),
             vb_e: peak(&g(&el, "muscleVelocity")?) / m.beta,
             vb_r: peak(&g(&ri, "muscleVelocity")?) / m.beta,
+            support: support(&motion, n, (t0 + SETTLE, t1), [&el, &el1, &ri])?,
             law1: {
                 let (fe, fr) = (g(&el1, "tendonForce")?, g(&ri1, "tendonForce")?);
                 Law1 {
@@ -574,7 +597,10 @@ fn report(cx: &mut Context, system: &System, rows: &[Row]) -> Result<()> {
          work_rigid_J,corr_elastic_cmc,corr_rigid_cmc,rms_elastic_cmc_N,rms_rigid_cmc_N,\
          max_v_over_beta_elastic,max_v_over_beta_rigid,F0,peakFT_elastic,peakFT_rigid,\
          peakFT_elastic_law1,peakFT_rigid_law1,corr_elastic_cmc_law1,corr_rigid_cmc_law1,\
-         rms_elastic_cmc_law1_N,rms_rigid_cmc_law1_N\n",
+         rms_elastic_cmc_law1_N,rms_rigid_cmc_law1_N,single_support_start_s,\
+         single_support_end_s,single_support_dL_mm,single_support_dLM_elastic_mm,\
+         single_support_dLT_elastic_mm,single_support_dLM_elastic_law1_mm,\
+         single_support_dLT_elastic_law1_mm,single_support_dLM_rigid_mm\n",
     );
     cx.say(format!(
         "{:<13} {:>9} {:>8} {:>8} {:>8} {:>7} {:>7} {:>8} {:>6} {:>7} {:>7} {:>6} {:>6} {:>5} {:>5}",
@@ -633,7 +659,7 @@ fn report(cx: &mut Context, system: &System, rows: &[Row]) -> Result<()> {
         // the names a script expects (issue 16): F0 [N] and the peak tendon forces [N]
         let l1 = &r.law1;
         csv.push_str(&format!(
-            ",{},{:.4},{:.4},{:.4},{:.4},{:.6},{:.6},{:.4},{:.4}\n",
+            ",{},{:.4},{:.4},{:.4},{:.4},{:.6},{:.6},{:.4},{:.4}",
             r.f0,
             r.peak_e,
             r.peak_r,
@@ -644,6 +670,12 @@ fn report(cx: &mut Context, system: &System, rows: &[Row]) -> Result<()> {
             l1.rms_e,
             l1.rms_r
         ));
+        let su = &r.support;
+        csv.push_str(&format!(",{:.4},{:.4}", su.window.0, su.window.1));
+        for x in [su.dl, su.dlm_e, su.dlt_e, su.dlm_e1, su.dlt_e1, su.dlm_r] {
+            csv.push_str(&format!(",{:.3}", 1e3 * x));
+        }
+        csv.push('\n');
         cx.say(format!(
             "{:<13} {:>9.2} {:>8.0} {:>8.0} {:>8.0} {:>7.2} {:>7.2} {:>8.4} {:>6.3} {:>7.2} {:>7.2} {:>6.3} {:>6.3} {:>5.2} {:>5.2}",
             r.name,
@@ -664,8 +696,75 @@ fn report(cx: &mut Context, system: &System, rows: &[Row]) -> Result<()> {
         ));
     }
     md.push_str(&law1_table(rows));
+    md.push_str(&support_table(rows));
     cx.write_text("report.md", &md)?;
     cx.write_text("report.csv", &csv)
+}
+
+/// The length changes of muscle `n` over its leg's first single support inside `span`
+/// (the leg from the name's suffix `_r`/`_l`; NaN for a muscle without one) in the runs
+/// elastic law 2, elastic law 1, rigid law 2.
+fn support(motion: &Motion, n: &str, span: (f64, f64), runs: [&Table; 3]) -> Result<Support> {
+    let side = n.rsplit('_').next().filter(|s| *s == "r" || *s == "l");
+    let window = match side {
+        Some(s) => motion.single_support(s, span.0, span.1)?,
+        None => None,
+    };
+    let Some(w) = window else {
+        let nan = f64::NAN;
+        return Ok(Support {
+            window: (nan, nan),
+            dl: nan,
+            dlm_e: nan,
+            dlt_e: nan,
+            dlm_e1: nan,
+            dlt_e1: nan,
+            dlm_r: nan,
+        });
+    };
+    let d = |t: &Table, v: &str| -> Result<f64> {
+        Ok(change(&t.time, col(t, &format!("{n}.{v}"))?, w))
+    };
+    let [el, el1, ri] = runs;
+    Ok(Support {
+        window: w,
+        dl: d(el, "totalLength")?,
+        dlm_e: d(el, "muscleLength")?,
+        dlt_e: d(el, "tendonLength")?,
+        dlm_e1: d(el1, "muscleLength")?,
+        dlt_e1: d(el1, "tendonLength")?,
+        dlm_r: d(ri, "muscleLength")?,
+    })
+}
+
+/// report.md's third table: single support (Fukunaga et al. 2001).
+fn support_table(rows: &[Row]) -> String {
+    let mut md = String::from(
+        "\n## Single support: fibre and tendon length changes (Fukunaga et al. 2001)\n\n\
+         Over the leg's first single support after the settling time (the other leg's toe-off \
+         to its heel strike; events from the IK motion by Zeni et al. 2008): the change of the \
+         musculotendon length dL and of the fibre dLM and tendon dLT (last minus first \
+         sample, mm). Fukunaga et al. measured the gastrocnemius medialis fascicles \
+         near-isometric there while the tendon lengthened.\n\n\
+         | muscle | window [s] | dL | dLM e law 2 | dLT e law 2 | dLM e law 1 | dLT e law 1 | \
+         dLM rigid |\n|---|---|---|---|---|---|---|---|\n",
+    );
+    for r in rows {
+        let s = &r.support;
+        md.push_str(&format!(
+            "| {} | {:.3}-{:.3} | {:.1} | {:.1} | {:.1} | {:.1} | {:.1} | {:.1} |\n",
+            r.name,
+            s.window.0,
+            s.window.1,
+            1e3 * s.dl,
+            1e3 * s.dlm_e,
+            1e3 * s.dlt_e,
+            1e3 * s.dlm_e1,
+            1e3 * s.dlt_e1,
+            1e3 * s.dlm_r
+        ));
+    }
+    md
 }
 
 /// report.md's second table: the thesis' force-velocity law beside law 2.
