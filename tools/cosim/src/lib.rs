@@ -20,4 +20,5 @@ pub use master::{Connection, Master, MasterConfig, Rejection, Scheme, VariableSt
 pub use signal::Table;
 pub mod plot;
 pub mod progress;
+pub mod ssp;
 pub mod system;

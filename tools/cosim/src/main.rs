@@ -36,9 +36,28 @@ enum Command {
         /// The .fmu file.
         fmu: PathBuf,
     },
+    /// SSP 1.0 packages: `cosim ssp export SYSTEM.toml -o FILE.ssp` (run one with
+    /// `cosim run FILE.ssp`; see docs/ssp.md).
+    Ssp {
+        #[command(subcommand)]
+        command: SspCommand,
+    },
     /// Run one of the thesis' experiments (scenarios/NAME.toml): CSV, PNG and a summary
     /// into OUT_DIR/NAME/ (see docs/experiments.md).
     Experiment(experiment::ExperimentArgs),
+}
+
+#[derive(Subcommand, Debug)]
+enum SspCommand {
+    /// Write a system file's system as an SSP 1.0 package (SystemStructure.ssd, the FMUs,
+    /// parameter set and input tables under resources/).
+    Export {
+        /// The system file (TOML).
+        system: PathBuf,
+        /// The package to write.
+        #[arg(short, long)]
+        output: PathBuf,
+    },
 }
 
 /// Settings shared by `simulate` and `run`.
@@ -114,7 +133,8 @@ struct SimulateArgs {
 
 #[derive(Args, Debug)]
 struct RunArgs {
-    /// The system file (TOML; see scenarios/ and docs/harness.md).
+    /// The system file: TOML (see scenarios/ and docs/harness.md), an SSP package
+    /// (.ssp) or a bare SystemStructure .ssd beside its FMUs (docs/ssp.md).
     system: PathBuf,
     /// Result CSV (overrides the file's [output] file; default: <system>_out.csv).
     #[arg(long)]
@@ -214,6 +234,24 @@ fn write_outputs(table: &Table, csv: &Path, plot: Option<&Path>, title: &str) ->
 }
 
 fn simulate(a: SimulateArgs) -> Result<()> {
+    if is_ssp(&a.fmu) {
+        // A system, not one FMU: run it as `cosim run` does.
+        if !a.set.is_empty() || a.input.is_some() || !a.outputs.is_empty() {
+            return Err(Error::Config(format!(
+                "{}: --set, --input and --outputs apply to one FMU; a system takes its \
+                 parameters, inputs and outputs from its description",
+                a.fmu.display()
+            )));
+        }
+        return run(RunArgs {
+            system: a.fmu,
+            output: a.output,
+            plot: a.plot,
+            stop_time: a.stop_time,
+            scheme: None,
+            steps: a.steps,
+        });
+    }
     let fmu = Fmu::load(&a.fmu)?;
     let md = fmu.model_description().clone();
     let de = md.default_experiment;
@@ -247,8 +285,23 @@ fn simulate(a: SimulateArgs) -> Result<()> {
     write_outputs(&table, &csv, a.plot.as_deref(), &md.model_name_or_id())
 }
 
+/// Whether `p` names an SSP package or description (by its extension).
+fn is_ssp(p: &Path) -> bool {
+    p.extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("ssp") || e.eq_ignore_ascii_case("ssd"))
+}
+
 fn run(a: RunArgs) -> Result<()> {
-    let system = System::read(&a.system)?;
+    // The extracted package lives until the run is over.
+    let mut package = None;
+    let system = if is_ssp(&a.system) {
+        let p = harness::ssp::read(&a.system)?;
+        let s = p.system.clone();
+        package = Some(p);
+        s
+    } else {
+        System::read(&a.system)?
+    };
     let mut cfg = system.config()?;
     if let Some(t) = a.stop_time {
         cfg.stop_time = t;
@@ -271,7 +324,9 @@ fn run(a: RunArgs) -> Result<()> {
     let plot = a
         .plot
         .or_else(|| system.file.output.plot.as_ref().map(|p| system.resolve(p)));
-    write_outputs(&table, &csv, plot.as_deref(), &stem)
+    write_outputs(&table, &csv, plot.as_deref(), &stem)?;
+    drop(package);
+    Ok(())
 }
 
 fn info(path: &Path) -> Result<()> {
@@ -344,6 +399,13 @@ fn main() -> ExitCode {
         Command::Run(a) => run(a),
         Command::Info { fmu } => info(&fmu),
         Command::Experiment(a) => experiment::run(a),
+        Command::Ssp {
+            command: SspCommand::Export { system, output },
+        } => System::read(&system).and_then(|s| {
+            harness::ssp::export(&s, &output)?;
+            eprintln!("wrote {}", output.display());
+            Ok(())
+        }),
     };
     match r {
         Ok(()) => ExitCode::SUCCESS,

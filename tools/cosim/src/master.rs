@@ -122,6 +122,10 @@ pub struct Connection {
     /// the FMI 2 input derivative of `to` when input derivatives are on.
     #[serde(default)]
     pub rate: Option<String>,
+    /// `target = a * source + b` (SSP unit conversions and linear transformations; not
+    /// in system files). Applied to the rate as `a * rate`.
+    #[serde(skip)]
+    pub transform: Option<(f64, f64)>,
 }
 
 /// A resolved variable of one member.
@@ -136,6 +140,7 @@ struct Link {
     src: Port,
     dst: Port,
     rate: Option<Port>,
+    transform: Option<(f64, f64)>,
     /// Source value and time at the previous communication point (finite differences).
     prev: Option<(f64, f64)>,
 }
@@ -303,6 +308,7 @@ impl Master {
             src,
             dst,
             rate,
+            transform: c.transform,
             prev: None,
         });
         Ok(())
@@ -390,7 +396,12 @@ impl Master {
                 continue;
             }
             let v = self.get(&link.src)?;
-            self.set(&link.dst, v)?;
+            let (a, b) = link.transform.unwrap_or((1.0, 0.0));
+            if link.transform.is_some() {
+                self.set(&link.dst, a * v + b)?;
+            } else {
+                self.set(&link.dst, v)?;
+            }
             if derivatives && self.cfg.input_derivatives {
                 let d = match &link.rate {
                     Some(r) => self.get(r)?,
@@ -399,7 +410,7 @@ impl Master {
                         _ => 0.0,
                     },
                 };
-                self.set_derivative(&link.dst, d)?;
+                self.set_derivative(&link.dst, a * d)?;
             }
         }
         Ok(())

@@ -130,6 +130,7 @@ fn two_instances_connected_gauss_seidel_and_jacobi() {
             from: "driver.muscleLength".into(),
             to: "follower.totalLength".into(),
             rate: Some("driver.muscleVelocity".into()),
+            transform: None,
         })
         .unwrap();
         m.record(&[
