@@ -1,14 +1,18 @@
 //! `cosim ssp export`: a system file's system as an SSP 1.0 package.
 //!
 //! Standard content: one `ssd:Component` per FMU (in the system file's order, which is
-//! the Gauss–Seidel order), connectors for every connected, table-driven or recorded
-//! variable and every parameter the file sets (FMI type, unit), the connections, one
-//! parameter set `resources/parameters.ssv` bound at system level with names
-//! `instance.variable`, the units and the default experiment. A CSV input table is
-//! copied to `resources/` and its columns become system input connectors
-//! (`instance_variable`) connected to their targets: SSP 1.0 has no signal source, so
-//! another master has to drive them. cosim's own settings go into the annotation
-//! (module docs of [`crate::ssp`]).
+//! the Gauss–Seidel order), connectors (FMI type, unit) for every connected or recorded
+//! output, every connected input and every parameter the file sets, the connections,
+//! per component a parameter set `resources/INSTANCE.ssv` (all named after the system,
+//! so that masters which pick a set by name, ecos, apply them together), the units and
+//! the default experiment.
+//!
+//! Inputs are connectors only when connected: unconnected ones (set once, or driven by a
+//! CSV table) stay at the FMU's side, because fmpy's SSP master fails on an unconnected
+//! input connector. A CSV input table is copied to `resources/` and named in cosim's
+//! annotation only: SSP 1.0 has no signal source, and the standard alternative, system
+//! input connectors, is refused by ecos's SSP reader (it wants a component at both ends
+//! of every connection), so another master has to drive those inputs itself.
 
 use std::collections::{BTreeMap, BTreeSet};
 use std::fmt::Write as _;
@@ -31,16 +35,10 @@ struct Comp<'a> {
     connectors: BTreeSet<String>,
 }
 
-/// An input table: its resource name and columns.
+/// An input table: its resource name and file.
 struct Input {
     source: String,
     path: PathBuf,
-    columns: Vec<String>,
-}
-
-/// The system connector name of a table column `instance.variable`.
-pub fn input_connector(column: &str) -> String {
-    column.replace('.', "_")
 }
 
 /// Splits `instance.variable`.
@@ -115,14 +113,12 @@ fn collect_connectors(system: &System, comps: &mut [Comp]) -> Result<Vec<Input>>
         let path = system.resolve(&inp.file);
         let table = Table::read_csv(&path)?;
         for col in &table.names {
-            let (i, v) = comp_index(comps, col, "input column")?;
-            comps[i].connectors.insert(v);
+            comp_index(comps, col, "input column")?;
         }
         let file = path.file_name().unwrap_or_default().to_string_lossy();
         inputs.push(Input {
             source: format!("resources/{k}-{file}"),
             path,
-            columns: table.names,
         });
     }
     for n in &f.output.variables {
@@ -206,24 +202,27 @@ fn parameter_value(c: &Comp, k: &str, v: &toml::Value) -> Result<(&'static str, 
     })
 }
 
-fn ssv_text(name: &str, comps: &[Comp]) -> Result<Option<String>> {
+/// The resource of a component's parameter set.
+fn ssv_source(c: &Comp) -> String {
+    format!("resources/{}.ssv", c.entry.name)
+}
+
+/// A component's parameter set (`None` without parameters), named `name`.
+fn ssv_text(name: &str, c: &Comp) -> Result<Option<String>> {
     let mut body = String::new();
-    for c in comps {
-        for (k, v) in &c.entry.parameters {
-            let (t, text) = parameter_value(c, k, v)?;
-            let var = c.info.md.variable(k).expect("checked");
-            let unit = match (&var.unit, t) {
-                (Some(u), "Real") => format!(" unit=\"{}\"", esc(u)),
-                _ => String::new(),
-            };
-            let _ = writeln!(
-                body,
-                "    <ssv:Parameter name=\"{}.{}\"><ssv:{t} value=\"{}\"{unit}/></ssv:Parameter>",
-                esc(&c.entry.name),
-                esc(k),
-                esc(&text)
-            );
-        }
+    for (k, v) in &c.entry.parameters {
+        let (t, text) = parameter_value(c, k, v)?;
+        let var = c.info.md.variable(k).expect("checked");
+        let unit = match (&var.unit, t) {
+            (Some(u), "Real") => format!(" unit=\"{}\"", esc(u)),
+            _ => String::new(),
+        };
+        let _ = writeln!(
+            body,
+            "    <ssv:Parameter name=\"{}\"><ssv:{t} value=\"{}\"{unit}/></ssv:Parameter>",
+            esc(k),
+            esc(&text)
+        );
     }
     if body.is_empty() {
         return Ok(None);
@@ -236,54 +235,24 @@ fn ssv_text(name: &str, comps: &[Comp]) -> Result<Option<String>> {
     )))
 }
 
-fn connection_xml(out: &mut String, from: (&str, &str), to: (&str, &str)) {
-    let start = if from.0.is_empty() {
-        String::new()
-    } else {
-        format!("startElement=\"{}\" ", esc(from.0))
-    };
-    let _ = writeln!(
-        out,
-        "      <ssd:Connection {start}startConnector=\"{}\" endElement=\"{}\" endConnector=\"{}\"/>",
-        esc(from.1),
-        esc(to.0),
-        esc(to.1)
-    );
-}
-
-/// The system's connectors (table columns) and connections.
-fn wiring_xml(out: &mut String, system: &System, comps: &[Comp], inputs: &[Input], ssv: bool) {
+/// The components and their connections.
+fn wiring_xml(out: &mut String, system: &System, comps: &[Comp]) {
+    let _ = write!(out, "    <ssd:Elements>\n{}", elements_xml(comps));
+    out.push_str("    </ssd:Elements>\n");
     let mut conns = String::new();
-    let mut sys_conns = String::new();
-    for inp in inputs {
-        for col in &inp.columns {
-            let (inst, var) = col.split_once('.').expect("checked");
-            let c = comps.iter().find(|c| c.entry.name == inst).expect("checked");
-            let v = c.info.md.variable(var).expect("checked");
-            let _ = writeln!(
-                sys_conns,
-                "      <ssd:Connector name=\"{}\" kind=\"input\">{}</ssd:Connector>",
-                esc(&input_connector(col)),
-                type_xml(v)
-            );
-            connection_xml(&mut conns, ("", &input_connector(col)), (inst, var));
-        }
-    }
     for c in &system.file.connections {
         let from = c.from.split_once('.').expect("checked");
         let to = c.to.split_once('.').expect("checked");
-        connection_xml(&mut conns, from, to);
+        let _ = writeln!(
+            conns,
+            "      <ssd:Connection startElement=\"{}\" startConnector=\"{}\" \
+             endElement=\"{}\" endConnector=\"{}\"/>",
+            esc(from.0),
+            esc(from.1),
+            esc(to.0),
+            esc(to.1)
+        );
     }
-    if !sys_conns.is_empty() {
-        let _ = write!(out, "    <ssd:Connectors>\n{sys_conns}    </ssd:Connectors>\n");
-    }
-    if ssv {
-        out.push_str("    <ssd:ParameterBindings>\n");
-        out.push_str("      <ssd:ParameterBinding source=\"resources/parameters.ssv\"/>\n");
-        out.push_str("    </ssd:ParameterBindings>\n");
-    }
-    let _ = write!(out, "    <ssd:Elements>\n{}", elements_xml(comps));
-    out.push_str("    </ssd:Elements>\n");
     if !conns.is_empty() {
         let _ = write!(out, "    <ssd:Connections>\n{conns}    </ssd:Connections>\n");
     }
@@ -299,6 +268,14 @@ fn elements_xml(comps: &[Comp]) -> String {
             esc(&c.source)
         );
         connectors_xml(&mut out, c);
+        if !c.entry.parameters.is_empty() {
+            let _ = write!(
+                out,
+                "        <ssd:ParameterBindings>\n          <ssd:ParameterBinding \
+                 source=\"{}\"/>\n        </ssd:ParameterBindings>\n",
+                esc(&ssv_source(c))
+            );
+        }
         out.push_str("      </ssd:Component>\n");
     }
     out
@@ -406,7 +383,7 @@ fn units_xml(comps: &[Comp]) -> String {
     }
 }
 
-fn ssd_text(name: &str, system: &System, comps: &[Comp], inputs: &[Input], ssv: bool) -> String {
+fn ssd_text(name: &str, system: &System, comps: &[Comp], inputs: &[Input]) -> String {
     let mut out = format!(
         "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n\
          <ssd:SystemStructureDescription xmlns:ssd=\"{NS_SSD}\" xmlns:ssc=\"{NS_SSC}\" \
@@ -414,7 +391,7 @@ fn ssd_text(name: &str, system: &System, comps: &[Comp], inputs: &[Input], ssv: 
          <ssd:System name=\"{0}\">\n",
         esc(name)
     );
-    wiring_xml(&mut out, system, comps, inputs, ssv);
+    wiring_xml(&mut out, system, comps);
     out.push_str(&annotation_xml(system, inputs));
     out.push_str("  </ssd:System>\n");
     out.push_str(&units_xml(comps));
@@ -432,11 +409,12 @@ fn ssd_text(name: &str, system: &System, comps: &[Comp], inputs: &[Input], ssv: 
 pub fn package(system: &System, name: &str) -> Result<Vec<(String, Vec<u8>)>> {
     let mut comps = components(system)?;
     let inputs = collect_connectors(system, &mut comps)?;
-    let ssv = ssv_text(name, &comps)?;
-    let ssd = ssd_text(name, system, &comps, &inputs, ssv.is_some());
+    let ssd = ssd_text(name, system, &comps, &inputs);
     let mut files = vec![("SystemStructure.ssd".to_string(), ssd.into_bytes())];
-    if let Some(s) = ssv {
-        files.push(("resources/parameters.ssv".into(), s.into_bytes()));
+    for c in &comps {
+        if let Some(s) = ssv_text(name, c)? {
+            files.push((ssv_source(c), s.into_bytes()));
+        }
     }
     let mut done = BTreeSet::new();
     for c in &comps {
