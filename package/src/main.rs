@@ -6,6 +6,10 @@
 //! target/fmu/fmi3/<Id>.fmu   modelDescription.xml, binaries/x86_64-linux/<Id>.so, documentation/index.html
 //! ```
 //!
+//! Then the experiments whose systems are FMUs only (plus CSV input tables) are written
+//! as SSP 1.0 packages, `target/ssp/<NAME>.ssp` (beside the `fmu` directory; `--no-ssp`
+//! skips them; docs/ssp.md).
+//!
 //! With `--windows` every FMU also carries the Windows x86-64 DLL
 //! (`binaries/win64/<Id>.dll`, `binaries/x86_64-windows/<Id>.dll`), cross-built with
 //! Debian's Rust and MinGW-w64 (see [`windows`] and docs/windows.md).
@@ -92,6 +96,38 @@ struct Args {
     /// Needs the Debian packages rustc-web, cargo-web, rust-web-src, gcc-mingw-w64-x86-64.
     #[arg(long)]
     windows: bool,
+    /// Do not write the SSP packages of the experiments (OUT/../ssp/NAME.ssp).
+    #[arg(long)]
+    no_ssp: bool,
+}
+
+/// The experiments shipped as SSP packages (scenarios/NAME.toml; docs/ssp.md).
+const SSP_SYSTEMS: &[&str] = &[
+    "biceps-curl",
+    "isotonic",
+    "isometric",
+    "curl-dynamic",
+    "sinusoid",
+    "twitch-elastic-rigid",
+];
+
+/// Writes `<out>/../ssp/NAME.ssp` for each of [`SSP_SYSTEMS`], with the FMUs just
+/// packaged under `out` (the scenarios name `target/fmu/fmiN/<file>`).
+fn write_ssps(root: &Path, out: &Path) -> Result<()> {
+    let dir = out.parent().unwrap_or(Path::new(".")).join("ssp");
+    for name in SSP_SYSTEMS {
+        let file = root.join("scenarios").join(format!("{name}.toml"));
+        let mut system = harness::system::System::read(&file).map_err(|e| e.to_string())?;
+        for f in &mut system.file.fmus {
+            let version = f.path.parent().and_then(Path::file_name).unwrap_or_default();
+            let fmu = f.path.file_name().unwrap_or_default();
+            f.path = out.join(version).join(fmu);
+        }
+        let path = dir.join(format!("{name}.ssp"));
+        harness::ssp::export(&system, &path).map_err(|e| format!("{}: {e}", file.display()))?;
+        println!("{}", path.display());
+    }
+    Ok(())
 }
 
 /// `--force-velocity`.
@@ -529,6 +565,9 @@ fn run(args: Args) -> Result<()> {
             &out,
             ztime,
         )?;
+    }
+    if !args.no_ssp {
+        write_ssps(root, &out)?;
     }
     Ok(())
 }
