@@ -103,7 +103,10 @@ fn components(system: &System) -> Result<Vec<Comp<'_>>> {
 fn collect_connectors(system: &System, comps: &mut [Comp]) -> Result<Vec<Input>> {
     let f = &system.file;
     for c in &f.connections {
-        for n in [Some(&c.from), Some(&c.to), c.rate.as_ref()].into_iter().flatten() {
+        for n in [Some(&c.from), Some(&c.to), c.rate.as_ref()]
+            .into_iter()
+            .flatten()
+        {
             let (i, v) = comp_index(comps, n, "connection")?;
             comps[i].connectors.insert(v);
         }
@@ -254,7 +257,10 @@ fn wiring_xml(out: &mut String, system: &System, comps: &[Comp]) {
         );
     }
     if !conns.is_empty() {
-        let _ = write!(out, "    <ssd:Connections>\n{conns}    </ssd:Connections>\n");
+        let _ = write!(
+            out,
+            "    <ssd:Connections>\n{conns}    </ssd:Connections>\n"
+        );
     }
 }
 

@@ -18,8 +18,8 @@ use super::{ANNOTATION_TYPE, FMU_TYPE, NS_COSIM, NS_SSC, NS_SSD, NS_SSV};
 use crate::error::{Error, Result};
 use crate::import::{Causality, VarType};
 use crate::master::Connection;
-use crate::system::{FmuEntry, InputEntry, OutputEntry, RejectionEntry, System, SystemFile};
 use crate::system::VariableStepEntry;
+use crate::system::{FmuEntry, InputEntry, OutputEntry, RejectionEntry, System, SystemFile};
 
 /// A system read from SSP. The extracted package lives as long as this value.
 #[derive(Debug)]
@@ -69,9 +69,9 @@ impl Ctx {
     fn number(&self, e: &Element, key: &str) -> Result<Option<f64>> {
         e.attr(key)
             .map(|v| {
-                v.trim().parse::<f64>().map_err(|_| {
-                    self.err(e, format!("{}: {key}=\"{v}\" is not a number", e.name))
-                })
+                v.trim()
+                    .parse::<f64>()
+                    .map_err(|_| self.err(e, format!("{}: {key}=\"{v}\" is not a number", e.name)))
             })
             .transpose()
     }
@@ -132,7 +132,12 @@ pub fn read(path: &Path) -> Result<SspSystem> {
 }
 
 fn extract(path: &Path, dir: &Path) -> Result<()> {
-    let zerr = |m: String| Error::Config(format!("{}: not a readable SSP package: {m}", path.display()));
+    let zerr = |m: String| {
+        Error::Config(format!(
+            "{}: not a readable SSP package: {m}",
+            path.display()
+        ))
+    };
     let file = std::fs::File::open(path).map_err(|e| Error::io(path, e))?;
     let mut z = zip::ZipArchive::new(file).map_err(|e| zerr(e.to_string()))?;
     // `extract` refuses entries that would land outside `dir`.
@@ -148,13 +153,19 @@ fn read_ssd(path: &Path, base: &Path, origin: &str) -> Result<(System, String)> 
         units: Vec::new(),
     };
     if root.ns != NS_SSD || root.name != "SystemStructureDescription" {
-        return Err(cx.err(&root, "the root is not an SSP 1.0 ssd:SystemStructureDescription"));
+        return Err(cx.err(
+            &root,
+            "the root is not an SSP 1.0 ssd:SystemStructureDescription",
+        ));
     }
     if root.attr("version") != Some("1.0") {
-        return Err(cx.err(&root, format!(
-            "SystemStructureDescription version {:?}: cosim reads SSP 1.0",
-            root.attr("version").unwrap_or("")
-        )));
+        return Err(cx.err(
+            &root,
+            format!(
+                "SystemStructureDescription version {:?}: cosim reads SSP 1.0",
+                root.attr("version").unwrap_or("")
+            ),
+        ));
     }
     if let Some(units) = root.first(NS_SSD, "Units") {
         for u in units.all(NS_SSC, "Unit") {
@@ -243,14 +254,17 @@ fn system_file(
 /// cosim's annotation on the system, if any.
 fn settings(cx: &Ctx, sys: &Element) -> Result<Settings> {
     let mut s = Settings::default();
-    let Some(a) = sys
-        .first(NS_SSD, "Annotations")
-        .and_then(|a| a.all(NS_SSC, "Annotation").find(|a| a.attr("type") == Some(ANNOTATION_TYPE)))
-    else {
+    let Some(a) = sys.first(NS_SSD, "Annotations").and_then(|a| {
+        a.all(NS_SSC, "Annotation")
+            .find(|a| a.attr("type") == Some(ANNOTATION_TYPE))
+    }) else {
         return Ok(s);
     };
     let Some(e) = a.first(NS_COSIM, "Settings") else {
-        return Err(cx.err(a, format!("annotation {ANNOTATION_TYPE} has no cosim:Settings")));
+        return Err(cx.err(
+            a,
+            format!("annotation {ANNOTATION_TYPE} has no cosim:Settings"),
+        ));
     };
     s.found = true;
     s.step = cx.number(e, "step")?;
@@ -298,10 +312,13 @@ fn components(cx: &Ctx, sys: &Element) -> Result<Vec<Comp>> {
     };
     for e in &elements.children {
         if e.name != "Component" {
-            return Err(cx.err(e, format!(
-                "ssd:{} is not supported (cosim reads FMU components at the top level only)",
-                e.name
-            )));
+            return Err(cx.err(
+                e,
+                format!(
+                    "ssd:{} is not supported (cosim reads FMU components at the top level only)",
+                    e.name
+                ),
+            ));
         }
         let name = cx.need(e, "name")?.to_string();
         let ty = e.attr("type").unwrap_or(FMU_TYPE);
@@ -314,10 +331,13 @@ fn components(cx: &Ctx, sys: &Element) -> Result<Vec<Comp>> {
         let source = cx.need(e, "source")?;
         let path = cx.base.join(source.strip_prefix("./").unwrap_or(source));
         if !path.is_file() {
-            return Err(cx.err(e, format!(
-                "Component \"{name}\": FMU \"{source}\" not found ({})",
-                path.display()
-            )));
+            return Err(cx.err(
+                e,
+                format!(
+                    "Component \"{name}\": FMU \"{source}\" not found ({})",
+                    path.display()
+                ),
+            ));
         }
         let info = fmu_info(&path)?;
         let mut c = Comp {
@@ -371,26 +391,35 @@ fn fmu_label(comp: &Comp) -> String {
 fn check_connector(cx: &Ctx, e: &Element, comp: &Comp, name: &str, con: &Connector) -> Result<()> {
     let who = format!("Connector \"{}.{name}\"", comp.name);
     let Some(v) = comp.info.md.variable(name) else {
-        return Err(cx.err(e, format!("{who}: {} has no variable {name}", fmu_label(comp))));
+        return Err(cx.err(
+            e,
+            format!("{who}: {} has no variable {name}", fmu_label(comp)),
+        ));
     };
     let want = ssp_type(v.var_type);
     if let Some(ty) = &con.ty {
         let ok = Some(ty.as_str()) == want
             || (ty == "Enumeration" && v.var_type == VarType::Enumeration);
         if !ok {
-            return Err(cx.err(e, format!(
-                "{who}: type mismatch: declared ssc:{ty}, the FMU variable is {:?} (ssc:{})",
-                v.var_type,
-                want.unwrap_or("none")
-            )));
+            return Err(cx.err(
+                e,
+                format!(
+                    "{who}: type mismatch: declared ssc:{ty}, the FMU variable is {:?} (ssc:{})",
+                    v.var_type,
+                    want.unwrap_or("none")
+                ),
+            ));
         }
     }
     if let (Some(u), true) = (&con.unit, v.var_type.is_real()) {
         if v.unit.as_deref() != Some(u.as_str()) {
-            return Err(cx.err(e, format!(
+            return Err(cx.err(
+                e,
+                format!(
                 "{who}: unit mismatch: declared unit \"{u}\", the FMU variable's unit is \"{}\"",
                 v.unit.as_deref().unwrap_or("")
-            )));
+            ),
+            ));
         }
     }
     let kind_ok = match con.kind.as_str() {
@@ -399,10 +428,13 @@ fn check_connector(cx: &Ctx, e: &Element, comp: &Comp, name: &str, con: &Connect
         _ => true,
     };
     if !kind_ok {
-        return Err(cx.err(e, format!(
-            "{who}: kind {} but the FMU variable's causality is {:?}",
-            con.kind, v.causality
-        )));
+        return Err(cx.err(
+            e,
+            format!(
+                "{who}: kind {} but the FMU variable's causality is {:?}",
+                con.kind, v.causality
+            ),
+        ));
     }
     Ok(())
 }
@@ -490,21 +522,36 @@ fn parameter_value(
 ) -> Result<toml::Value> {
     let who = format!("Parameter \"{full}\"");
     let Some(v) = comp.info.md.variable(var) else {
-        return Err(cx.err(p, format!("{who}: {} has no variable {var}", fmu_label(comp))));
+        return Err(cx.err(
+            p,
+            format!("{who}: {} has no variable {var}", fmu_label(comp)),
+        ));
     };
     let Some(te) = p.children.iter().find(|c| c.ns == NS_SSV) else {
         return Err(cx.err(p, format!("{who}: no value")));
     };
     let text = cx.need(te, "value")?;
-    let bad = || cx.err(te, format!("{who}: \"{text}\" is not a valid ssv:{}", te.name));
+    let bad = || {
+        cx.err(
+            te,
+            format!("{who}: \"{text}\" is not a valid ssv:{}", te.name),
+        )
+    };
     let want = ssp_type(v.var_type).unwrap_or("none");
     if te.name != want {
-        return Err(cx.err(te, format!(
-            "{who}: type mismatch: ssv:{}, the FMU variable is {:?} (ssv:{want}){}",
-            te.name,
-            v.var_type,
-            if te.name == "Enumeration" { "; give enumerations as ssv:Integer" } else { "" }
-        )));
+        return Err(cx.err(
+            te,
+            format!(
+                "{who}: type mismatch: ssv:{}, the FMU variable is {:?} (ssv:{want}){}",
+                te.name,
+                v.var_type,
+                if te.name == "Enumeration" {
+                    "; give enumerations as ssv:Integer"
+                } else {
+                    ""
+                }
+            ),
+        ));
     }
     Ok(match want {
         "Real" => {
@@ -512,10 +559,15 @@ fn parameter_value(
             match (te.attr("unit"), v.unit.as_deref()) {
                 (Some(from), Some(to)) if from != to => {
                     let (a, b) = conversion(&[set_units, &cx.units, &comp.info.units], from, to)
-                        .ok_or_else(|| cx.err(te, format!(
+                        .ok_or_else(|| {
+                            cx.err(
+                                te,
+                                format!(
                             "{who}: unit mismatch: \"{from}\" cannot be converted to the FMU \
                              variable's unit \"{to}\""
-                        )))?;
+                        ),
+                            )
+                        })?;
                     toml::Value::Float(a * x + b)
                 }
                 _ => toml::Value::Float(x),
@@ -545,18 +597,27 @@ fn end<'a>(
     match e.attr(&format!("{which}Element")) {
         Some(el) => {
             let i = comps.iter().position(|c| c.name == el).ok_or_else(|| {
-                cx.err(e, format!("Connection: {which}Element \"{el}\" is no component"))
+                cx.err(
+                    e,
+                    format!("Connection: {which}Element \"{el}\" is no component"),
+                )
             })?;
             let (n, c) = comps[i].connectors.get_key_value(conn).ok_or_else(|| {
-                cx.err(e, format!(
+                cx.err(
+                    e,
+                    format!(
                     "Connection: {which}Connector \"{conn}\" is no connector of component \"{el}\""
-                ))
+                ),
+                )
             })?;
             Ok((Some(i), n.as_str(), c))
         }
         None => {
             let (n, c) = sys.get_key_value(conn).ok_or_else(|| {
-                cx.err(e, format!("Connection: {which}Connector \"{conn}\" is no system connector"))
+                cx.err(
+                    e,
+                    format!("Connection: {which}Connector \"{conn}\" is no system connector"),
+                )
             })?;
             Ok((None, n.as_str(), c))
         }
@@ -564,39 +625,61 @@ fn end<'a>(
 }
 
 /// Units and transformation of a connection: `target = a * source + b`.
-fn transform(cx: &Ctx, e: &Element, comps: &[Comp], s: &End, t: &End) -> Result<Option<(f64, f64)>> {
+fn transform(
+    cx: &Ctx,
+    e: &Element,
+    comps: &[Comp],
+    s: &End,
+    t: &End,
+) -> Result<Option<(f64, f64)>> {
     let label = |x: &End| match x.0 {
         Some(i) => format!("{}.{}", comps[i].name, x.1),
         None => x.1.to_string(),
     };
     let what = format!("Connection {} -> {}", label(s), label(t));
-    let fmu_type = |x: &End| x.0.and_then(|i| comps[i].info.md.variable(x.1)).map(|v| ssp_type(v.var_type));
+    let fmu_type = |x: &End| {
+        x.0.and_then(|i| comps[i].info.md.variable(x.1))
+            .map(|v| ssp_type(v.var_type))
+    };
     let (ts, tt) = (
         s.2.ty.clone().or(fmu_type(s).flatten().map(str::to_string)),
         t.2.ty.clone().or(fmu_type(t).flatten().map(str::to_string)),
     );
     if ts != tt {
-        return Err(cx.err(e, format!(
-            "{what}: type mismatch: {} -> {}",
-            ts.as_deref().unwrap_or("untyped"),
-            tt.as_deref().unwrap_or("untyped")
-        )));
+        return Err(cx.err(
+            e,
+            format!(
+                "{what}: type mismatch: {} -> {}",
+                ts.as_deref().unwrap_or("untyped"),
+                tt.as_deref().unwrap_or("untyped")
+            ),
+        ));
     }
     let mut tf: Option<(f64, f64)> = None;
     for c in e.children.iter().filter(|c| c.ns == NS_SSC) {
         if c.name != "LinearTransformation" {
             return Err(cx.err(c, format!("{what}: ssc:{} is not supported", c.name)));
         }
-        tf = Some((cx.number(c, "factor")?.unwrap_or(1.0), cx.number(c, "offset")?.unwrap_or(0.0)));
+        tf = Some((
+            cx.number(c, "factor")?.unwrap_or(1.0),
+            cx.number(c, "offset")?.unwrap_or(0.0),
+        ));
     }
     let suppress = e.attr("suppressUnitConversion") == Some("true");
     if let (Some(us), Some(ut), false) = (&s.2.unit, &t.2.unit, suppress) {
         if us != ut {
             let mut all: Vec<&[Unit]> = vec![&cx.units];
-            all.extend(s.0.iter().chain(t.0.iter()).map(|&i| comps[i].info.units.as_slice()));
-            let (a, b) = conversion(&all, us, ut).ok_or_else(|| cx.err(e, format!(
-                "{what}: unit mismatch: \"{us}\" cannot be converted to \"{ut}\""
-            )))?;
+            all.extend(
+                s.0.iter()
+                    .chain(t.0.iter())
+                    .map(|&i| comps[i].info.units.as_slice()),
+            );
+            let (a, b) = conversion(&all, us, ut).ok_or_else(|| {
+                cx.err(
+                    e,
+                    format!("{what}: unit mismatch: \"{us}\" cannot be converted to \"{ut}\""),
+                )
+            })?;
             let (f, o) = tf.unwrap_or((1.0, 0.0));
             tf = Some((a * f, a * o + b));
         }
@@ -635,10 +718,13 @@ fn connections(
             continue;
         };
         if t.2.kind != "input" {
-            return Err(cx.err(e, format!(
-                "Connection {}.{} -> {}.{}: neither end is an input connector",
-                comps[si].name, s.1, comps[ti].name, t.1
-            )));
+            return Err(cx.err(
+                e,
+                format!(
+                    "Connection {}.{} -> {}.{}: neither end is an input connector",
+                    comps[si].name, s.1, comps[ti].name, t.1
+                ),
+            ));
         }
         let to = format!("{}.{}", comps[ti].name, t.1);
         out.push(Connection {

@@ -101,9 +101,10 @@ pub fn parse(text: &str, origin: &str) -> Result<Element> {
     let mut stack: Vec<Element> = Vec::new();
     loop {
         let (ns, event) = match reader.read_resolved_event() {
-            Ok((ResolveResult::Bound(n), ev)) => {
-                (String::from_utf8_lossy(n.as_ref()).into_owned(), ev.into_owned())
-            }
+            Ok((ResolveResult::Bound(n), ev)) => (
+                String::from_utf8_lossy(n.as_ref()).into_owned(),
+                ev.into_owned(),
+            ),
             Ok((_, ev)) => (String::new(), ev.into_owned()),
             Err(e) => {
                 let line = lines.at(reader.error_position() as usize);
@@ -162,7 +163,9 @@ mod tests {
 
     #[test]
     fn malformed_xml_names_file_and_line() {
-        let e = parse("<a>\n<b></c>\n</a>", "bad.ssd").unwrap_err().to_string();
+        let e = parse("<a>\n<b></c>\n</a>", "bad.ssd")
+            .unwrap_err()
+            .to_string();
         assert!(e.starts_with("bad.ssd line 2: malformed XML"), "{e}");
     }
 }
