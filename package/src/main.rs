@@ -119,7 +119,11 @@ fn write_ssps(root: &Path, out: &Path) -> Result<()> {
         let file = root.join("scenarios").join(format!("{name}.toml"));
         let mut system = harness::system::System::read(&file).map_err(|e| e.to_string())?;
         for f in &mut system.file.fmus {
-            let version = f.path.parent().and_then(Path::file_name).unwrap_or_default();
+            let version = f
+                .path
+                .parent()
+                .and_then(Path::file_name)
+                .unwrap_or_default();
             let fmu = f.path.file_name().unwrap_or_default();
             f.path = out.join(version).join(fmu);
         }

@@ -687,6 +687,10 @@ fn transform(
     Ok(tf)
 }
 
+/// A component input driven from a system input connector: `instance.variable` and the
+/// connection's line.
+type Driven = (String, usize);
+
 /// The connections between components (the master's), and the component inputs driven
 /// from system input connectors (by an input table).
 fn connections(
@@ -695,7 +699,7 @@ fn connections(
     comps: &[Comp],
     sys_conn: &BTreeMap<String, Connector>,
     settings: &Settings,
-) -> Result<(Vec<Connection>, Vec<(String, usize)>)> {
+) -> Result<(Vec<Connection>, Vec<Driven>)> {
     let mut out = Vec::new();
     let mut driven = Vec::new();
     let Some(list) = sys.first(NS_SSD, "Connections") else {
@@ -738,7 +742,7 @@ fn connections(
 }
 
 /// The annotation's input tables; every table-driven input must have its column.
-fn tables(cx: &Ctx, s: &Settings, driven: &[(String, usize)]) -> Result<Vec<InputEntry>> {
+fn tables(cx: &Ctx, s: &Settings, driven: &[Driven]) -> Result<Vec<InputEntry>> {
     let mut out = Vec::new();
     let mut columns = Vec::new();
     for (src, line) in &s.tables {
