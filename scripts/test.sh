@@ -33,7 +33,7 @@ step "cargo fmt / clippy"
 cargo fmt --all -- --check
 cargo clippy --workspace --all-targets -- -D warnings
 
-step "package the FMUs (target/fmu/fmi2, target/fmu/fmi3)"
+step "package the FMUs (target/fmu/fmi2, target/fmu/fmi3) and the SSP packages (target/ssp)"
 cargo run --release -p package
 
 step "cargo test (unit + integration tests through the packaged FMUs)"
