@@ -12,6 +12,12 @@
 #                                    SetN.fmu built for N <= BENCH_SETS_MAX_N (default
 #                                    100; build times logged), then hillbench sets;
 #                                    results in $BENCH_OUT/sets.{json,md}
+#   bash scripts/bench.sh --set-scale
+#                                    packaging and running big sets (issue 17): N = 1000
+#                                    and 10,000 (BENCH_SCALE_N) packaged with the prebuilt
+#                                    set library (wall time and peak memory of the package
+#                                    tool), then loaded, instantiated and run 1 s at 1 kHz;
+#                                    results in $BENCH_OUT/set_scale.md
 #
 # Environment: BENCH_OUT (default results/bench), BENCH_VENV (default target/bench/venv),
 # BENCH_PYTHON (use this interpreter instead of creating the venv, e.g. .venv/bin/python
@@ -21,15 +27,41 @@ cd "$(dirname "$0")/.."
 root=$(pwd)
 quick=()
 sets=0
+scale=0
 for a in "$@"; do
   case $a in
     --quick) quick=(--quick) ;;
     --sets) sets=1 ;;
+    --set-scale) scale=1 ;;
     *) echo "bench.sh: unknown argument $a" >&2; exit 2 ;;
   esac
 done
 out=${BENCH_OUT:-$root/results/bench}
 mkdir -p "$out"
+
+if [ "$scale" = 1 ]; then
+  ns=${BENCH_SCALE_N:-1000,10000}
+  tables=$root/target/bench/scale
+  fmus=$root/target/bench/fmu
+  cargo build --release -q -p bench -p package -p muscle-set-fmu
+  tdir=$(cargo metadata --format-version 1 --no-deps | python3 -c 'import json,sys; print(json.load(sys.stdin)["target_directory"])')/release
+  HILLBENCH_SET_N=$ns "$tdir/hillbench" set-tables "$tables"
+  { echo "Packaging (the package tool alone, --no-build: the set library is prebuilt):"; echo
+    echo "| N | wall [s] | peak memory [MB] | FMU size [MB] |"; echo "|---|---|---|---|"; } >"$out/set_scale_package.md"
+  for n in ${ns//,/ }; do
+    /usr/bin/time -f "%e %M" -o "$out/time.$n" "$tdir/package" --no-build \
+      --muscles "$tables/set$n.toml" --name "Set$n" --out "$fmus" >/dev/null
+    read -r wall kb <"$out/time.$n"; rm -f "$out/time.$n"
+    size=$(python3 -c "import os,sys; print(f'{os.path.getsize(sys.argv[1]) / 1e6:.1f}')" "$fmus/fmi2/Set$n.fmu")
+    echo "| $n | $wall | $((kb / 1024)) | $size |" | tee -a "$out/set_scale_package.md"
+  done
+  HILLBENCH_SET_N=$ns HILLBENCH_SET_TABLES=$tables HILLBENCH_SET_FMUS=$fmus \
+    "$tdir/hillbench" set-scale "$out"
+  { cat "$out/set_scale_package.md"; echo; echo "Running (fmi-import, FMI 2, one core):"; echo
+    cat "$out/set_scale.md"; } >"$out/set_scale_report.md"
+  cat "$out/set_scale_report.md"
+  exit 0
+fi
 
 if [ "$sets" = 1 ]; then
   tables=$root/target/bench/sets
@@ -38,11 +70,9 @@ if [ "$sets" = 1 ]; then
   bin=$(cargo metadata --format-version 1 --no-deps | python3 -c 'import json,sys; print(json.load(sys.stdin)["target_directory"])')/release/hillbench
   "$bin" set-tables "$tables" "${quick[@]}"
   : >"$out/sets_build.txt"
-  # HillMuscle.fmu (the separate instances and the reference) and one SetN.fmu per table;
-  # every package run also rebuilds Gait10dof18musc (its default set).
-  # BENCH_SETS_MAX_N (default 100): Set1000 is not built by default, its rustc needs
-  # more than 24 GB (docs/performance.md).
-  max_n=${BENCH_SETS_MAX_N:-100}
+  # One SetN.fmu per table around the prebuilt set library (no compiler per set);
+  # BENCH_SETS_MAX_N (default 1000) limits N.
+  max_n=${BENCH_SETS_MAX_N:-1000}
   [ "${#quick[@]}" -gt 0 ] && max_n=10
   ns=()
   for n in 1 10 100 1000; do

@@ -22,8 +22,6 @@ include!(concat!(env!("OUT_DIR"), "/model_info.rs"));
 pub struct HillMuscle {
     unit: Unit,
     tolerance: Tolerance,
-    /// A regularised region has been reported and not yet left.
-    warned: bool,
 }
 
 impl HillMuscle {
@@ -36,12 +34,12 @@ impl HillMuscle {
         }
         let r = self.unit.regions();
         let inside = r.any_departure();
-        if inside && !self.warned {
+        if inside && !self.unit.warned {
             log.warning(&format!(
                 "t = {t}: regularised region entered ({r:?}); see docs/regularisation.md"
             ));
         }
-        self.warned = inside;
+        self.unit.warned = inside;
     }
 
     /// Work counters of the last doStep (for benchmarks and tests).
@@ -168,7 +166,7 @@ impl HillMuscle {
         u.lm = r.get("muscleLength")?;
         u.initialized = r.get("initialized")?;
         u.integration = r.get("solver")?;
-        self.warned = r.get("warned")?;
+        self.unit.warned = r.get("warned")?;
         self.unit.lt_rigid = self.unit.params.lts;
         Ok(())
     }
@@ -203,7 +201,7 @@ impl ModelExchange for HillMuscle {
 
 impl DirectionalDerivatives for HillMuscle {
     fn partial_derivative(&self, unknown: u32, known: u32) -> Result<f64, String> {
-        match (Unknown::from_hill_vr(unknown), Known::from_hill_vr(known)) {
+        match (Unknown::from_unit_vr(unknown), Known::from_unit_vr(known)) {
             (Some(u), Some(k)) => Ok(self.unit.partial(u, k)),
             _ => Err("no partial derivative for this pair".into()),
         }

@@ -8,6 +8,7 @@
 //! hillbench scale OUT [--quick]        1, 10, 100, 1000 instances (different parameters)
 //!                                      stepped together at 1 kHz through the C API
 //! hillbench all OUT [--quick]          the three above
+//! hillbench set-scale OUT             packaged Set1000/Set10000: load, instantiate, 1 s at 1 kHz
 //! hillbench set-tables DIR [--quick]   TOML muscle tables DIR/set{1,10,100,1000}.toml
 //! hillbench sets OUT [--quick]         muscle-set FMUs (SetN.fmu) vs N HillMuscle
 //!                                      instances (module `set`; HILLBENCH_SET_TABLES =
@@ -539,7 +540,7 @@ fn main() {
     let quick = args.iter().any(|a| a == "--quick");
     let pos: Vec<&String> = args.iter().filter(|a| !a.starts_with("--")).collect();
     if pos.len() != 2 {
-        eprintln!("usage: hillbench contenders|work|scale|all|sets OUT [--quick] | set-tables DIR [--quick]");
+        eprintln!("usage: hillbench contenders|work|scale|all|sets|set-scale OUT [--quick] | set-tables DIR [--quick]");
         std::process::exit(2);
     }
     let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("..");
@@ -550,6 +551,13 @@ fn main() {
         return;
     }
     std::fs::create_dir_all(&out).expect("create OUT");
+    if what == "set-scale" {
+        let tables = std::env::var_os("HILLBENCH_SET_TABLES")
+            .map(PathBuf::from)
+            .unwrap_or_else(|| root.join("target/bench/sets"));
+        set::scale(&root, &tables, &out);
+        return;
+    }
     if what == "sets" {
         let tables = std::env::var_os("HILLBENCH_SET_TABLES")
             .map(PathBuf::from)

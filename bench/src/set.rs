@@ -478,3 +478,44 @@ pub fn bench(root: &Path, tables: &Path, out: &Path, quick: bool) {
     );
     std::fs::write(out.join("sets.json"), json).expect("write sets.json");
 }
+
+/// `hillbench set-scale OUT`: for each N of HILLBENCH_SET_N (default 1000, 10000) the
+/// packaged `HILLBENCH_SET_FMUS/fmi2/SetN.fmu` (default target/bench/fmu) loaded
+/// (unzip + modelDescription.xml, wall), instantiated and initialised (wall), then 1 s
+/// at 1 kHz with activation 1 (CPU, real-time factor); OUT/set_scale.md.
+pub fn scale(root: &Path, tables: &Path, out: &Path) {
+    let ns: Vec<usize> = std::env::var("HILLBENCH_SET_N")
+        .unwrap_or_else(|_| "1000,10000".into())
+        .split(',')
+        .map(|x| x.trim().parse().expect("HILLBENCH_SET_N: a comma list of N"))
+        .collect();
+    let fmus = std::env::var_os("HILLBENCH_SET_FMUS")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| root.join("target/bench/fmu"));
+    let mut md = String::from(
+        "| N | load FMU (unzip + XML) [s] | instantiate + initialise [s] | CPU for 1 s at 1 kHz [s] | real-time factor | µs per muscle-step |\n|---|---|---|---|---|---|\n",
+    );
+    for n in ns {
+        let table = tables.join(format!("set{n}.toml"));
+        let muscles = muscle_set::read_file(&table).unwrap_or_else(|e| panic!("{e}"));
+        let path = fmus.join("fmi2").join(format!("Set{n}.fmu"));
+        let w0 = std::time::Instant::now();
+        let fmu = Fmu::load(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+        let load = w0.elapsed().as_secs_f64();
+        let w1 = std::time::Instant::now();
+        let r = run(&fmu, Some(&muscles), &muscles, Act::None, 1e-6, 0, false);
+        let init = w1.elapsed().as_secs_f64() - r.cpu;
+        let steps = 1000;
+        let r = run(&fmu, Some(&muscles), &muscles, Act::None, 1e-6, steps, false);
+        let per = 1e6 * r.cpu / (steps as f64 * n as f64);
+        let _ = writeln!(
+            md,
+            "| {n} | {load:.2} | {init:.2} | {:.2} | {:.1} | {per:.3} |",
+            r.cpu,
+            steps as f64 * H / r.cpu
+        );
+        assert!(r.ft.iter().all(|f| f.is_finite()), "Set{n}: non-finite FT");
+    }
+    print!("{md}");
+    std::fs::write(out.join("set_scale.md"), md).expect("write set_scale.md");
+}

@@ -179,108 +179,108 @@
       <Enumeration declaredType="TendonModel" min="1" max="2" start="1"/>
     </ScalarVariable>
     <!-- index 18 -->
-    <ScalarVariable name="relativeTolerance" valueReference="101" description="Integrator tolerance: local error of LM &lt;= relativeTolerance * (LT0 - LTs), i.e. relative to the tendon force; if not set, the master&apos;s experiment tolerance is used when given" causality="parameter" variability="fixed" initial="exact">
-      <Real declaredType="1" min="1e-14" max="0.1" start="1e-6"/>
-    </ScalarVariable>
-    <!-- index 19 -->
     <ScalarVariable name="activationDynamics" valueReference="102" description="1 = none (the activation input is used), 2 = firstOrder (activation dynamics from the excitation)" causality="parameter" variability="fixed" initial="exact">
       <Enumeration declaredType="ActivationDynamics" min="1" max="2" start="1"/>
     </ScalarVariable>
-    <!-- index 20 -->
+    <!-- index 19 -->
     <ScalarVariable name="initialization" valueReference="103" description="1 = static equilibrium (dLM/dt = 0), 2 = from initialTendonForce: LM = L - LT(FT)" causality="parameter" variability="fixed" initial="exact">
       <Enumeration declaredType="Initialization" min="1" max="2" start="1"/>
     </ScalarVariable>
-    <!-- index 21 -->
+    <!-- index 20 -->
     <ScalarVariable name="rigidTendonLength" valueReference="104" description="Rigid mode: 1 = LT = LTs, 2 = LT = its length at initialisation (loaded)" causality="parameter" variability="fixed" initial="exact">
       <Enumeration declaredType="RigidTendonLength" min="1" max="2" start="1"/>
     </ScalarVariable>
-    <!-- index 22 -->
+    <!-- index 21 -->
     <ScalarVariable name="clutchLaw" valueReference="105" description="1 = linear clutch (3.26), 2 = cubic clutch (3.27); changes activeForce and dampingForce only (docs/clutch-law.md)" causality="parameter" variability="fixed" initial="exact">
       <Enumeration declaredType="ClutchLaw" min="1" max="2" start="1"/>
     </ScalarVariable>
-    <!-- index 23 -->
+    <!-- index 22 -->
     <ScalarVariable name="maxIsometricForce" valueReference="110" description="F0: maximum isometric force (&gt; 0)" causality="parameter" variability="fixed" initial="exact">
       <Real declaredType="N" min="0.001" max="10000000" start="289"/>
     </ScalarVariable>
-    <!-- index 24 -->
+    <!-- index 23 -->
     <ScalarVariable name="optimalMuscleLength" valueReference="111" description="LMopt: optimal muscle fibre length (&gt; 0)" causality="parameter" variability="fixed" initial="exact">
       <Real declaredType="m" min="0.0001" max="10" start="0.123"/>
     </ScalarVariable>
-    <!-- index 25 -->
+    <!-- index 24 -->
     <ScalarVariable name="tendonSlackLength" valueReference="112" description="LTs: tendon slack length (&gt; 0)" causality="parameter" variability="fixed" initial="exact">
       <Real declaredType="m" min="0.0001" max="10" start="0.01845"/>
     </ScalarVariable>
-    <!-- index 26 -->
+    <!-- index 25 -->
     <ScalarVariable name="tendonStrainAtMaxForce" valueReference="113" description="eps0: tendon strain at F0, LT0 = LTs (1 + eps0) (&gt; 0)" causality="parameter" variability="fixed" initial="exact">
       <Real declaredType="1" min="0.0001" max="10" start="0.053"/>
     </ScalarVariable>
-    <!-- index 27 -->
+    <!-- index 26 -->
     <ScalarVariable name="tendonShapeFactor" valueReference="114" description="JT: tendon shape factor (&gt; 0)" causality="parameter" variability="fixed" initial="exact">
       <Real declaredType="1" min="0.001" max="10000" start="3"/>
     </ScalarVariable>
-    <!-- index 28 -->
+    <!-- index 27 -->
     <ScalarVariable name="maxContractionVelocity" valueReference="115" description="vmax: maximum contraction velocity (&gt; 0)" causality="parameter" variability="fixed" initial="exact">
       <Real declaredType="m/s" min="0.0001" max="1000" start="1.23"/>
     </ScalarVariable>
-    <!-- index 29 -->
+    <!-- index 28 -->
     <ScalarVariable name="hillCurvature" valueReference="116" description="k: Hill curvature, alpha = k F0, beta = k vmax (&gt; 0)" causality="parameter" variability="fixed" initial="exact">
       <Real declaredType="1" min="0.001" max="100" start="0.25"/>
     </ScalarVariable>
-    <!-- index 30 -->
+    <!-- index 29 -->
     <ScalarVariable name="forceLengthCenter" valueReference="117" description="mu: centre of the Gaussian force-length curve (&gt; 0)" causality="parameter" variability="fixed" initial="exact">
       <Real declaredType="m" min="0.0001" max="10" start="0.123"/>
     </ScalarVariable>
-    <!-- index 31 -->
+    <!-- index 30 -->
     <ScalarVariable name="forceLengthWidth" valueReference="118" description="sigma: width of the Gaussian force-length curve (&gt; 0)" causality="parameter" variability="fixed" initial="exact">
       <Real declaredType="m" min="1e-5" max="10" start="0.025125"/>
     </ScalarVariable>
-    <!-- index 32 -->
+    <!-- index 31 -->
     <ScalarVariable name="passiveC1" valueReference="119" description="C1: Holzapfel parallel-element energy scale (&gt;= 0), FPE = 2 C1 lambda/LMopt (lambda^2-1) exp(C2 (lambda^2-1)^2)" causality="parameter" variability="fixed" initial="exact">
       <Real declaredType="J" min="0" max="10000" start="2.01937"/>
     </ScalarVariable>
-    <!-- index 33 -->
+    <!-- index 32 -->
     <ScalarVariable name="passiveC2" valueReference="120" description="C2: Holzapfel parallel-element exponent (&gt;= 0)" causality="parameter" variability="fixed" initial="exact">
       <Real declaredType="1" min="0" max="10000" start="0.531673"/>
     </ScalarVariable>
-    <!-- index 34 -->
+    <!-- index 33 -->
     <ScalarVariable name="activationTimeConstant" valueReference="121" description="tau_act: activation time constant, tau = tau_act (0.5 + 1.5 a) while u &gt; a (Thelen 2003; OpenSim&apos;s default)" causality="parameter" variability="fixed" initial="exact">
       <Real declaredType="s" min="0.0001" max="10" start="0.01"/>
     </ScalarVariable>
-    <!-- index 35 -->
+    <!-- index 34 -->
     <ScalarVariable name="deactivationTimeConstant" valueReference="122" description="tau_deact: deactivation time constant, tau = tau_deact / (0.5 + 1.5 a) while u &lt;= a (Thelen 2003; OpenSim&apos;s default)" causality="parameter" variability="fixed" initial="exact">
       <Real declaredType="s" min="0.0001" max="10" start="0.04"/>
     </ScalarVariable>
-    <!-- index 36 -->
+    <!-- index 35 -->
     <ScalarVariable name="initialTendonForce" valueReference="123" description="FT at initialisation when initialization = tendonForce (&gt;= 0; refused at ExitInitializationMode if the tendon would be longer than totalLength)" causality="parameter" variability="fixed" initial="exact">
       <Real declaredType="N" min="0" max="10000000" start="0"/>
     </ScalarVariable>
-    <!-- index 37 -->
+    <!-- index 36 -->
     <ScalarVariable name="eccentricForceMax" valueReference="124" description="Fecc (forceVelocityLaw = 2): the lengthening force saturates at Fecc tau0 (&gt; 1; Thelen 2003 Flen, Katz 1939)" causality="parameter" variability="fixed" initial="exact">
       <Real declaredType="1" min="1" max="10" start="1.8"/>
     </ScalarVariable>
-    <!-- index 38 -->
+    <!-- index 37 -->
     <ScalarVariable name="eccentricShapeFactor" valueReference="125" description="Se (forceVelocityLaw = 2): ratio of the lengthening to the shortening force slope at dLM/dt = 0 (Thelen 2003: 2)" causality="parameter" variability="fixed" initial="exact">
       <Real declaredType="1" min="0.01" max="100" start="2"/>
     </ScalarVariable>
-    <!-- index 39 -->
+    <!-- index 38 -->
     <ScalarVariable name="fiberDamping" valueReference="126" description="d (forceVelocityLaw = 2): parallel fibre damper d F0/vmax dLM/dt (&gt;= 0; below 0.001 the law uses 0.001 to stay well posed at a = 0; OpenSim Millard2012 fiber_damping)" causality="parameter" variability="fixed" initial="exact">
       <Real declaredType="1" min="0" max="10" start="0.1"/>
     </ScalarVariable>
-    <!-- index 40 -->
+    <!-- index 39 -->
     <ScalarVariable name="pennationAngleAtOptimal" valueReference="127" description="alpha0: pennation angle at LM = LMopt, constant fibre thickness, in [0, pi/2); 0 = the thesis (no pennation)" causality="parameter" variability="fixed" initial="exact">
       <Real declaredType="rad" min="0" max="1.5707963267948963" start="0"/>
     </ScalarVariable>
-    <!-- index 41 -->
+    <!-- index 40 -->
     <ScalarVariable name="forceVelocityLaw" valueReference="106" description="1 = the thesis&apos; law (3.38), 2 = eccentricSaturating: bounded lengthening force, activation-scaled Hill constant, parallel damper (docs/force-velocity.md)" causality="parameter" variability="fixed" initial="exact">
       <Enumeration declaredType="ForceVelocityLaw" min="1" max="2" start="1"/>
     </ScalarVariable>
-    <!-- index 42 -->
+    <!-- index 41 -->
     <ScalarVariable name="pennationAngle" valueReference="14" description="Pennation angle alpha of the fibre, LM sin(alpha) = LMopt sin(pennationAngleAtOptimal) (constant thickness); 0 without pennation" causality="output" variability="continuous" initial="calculated">
       <Real declaredType="rad"/>
     </ScalarVariable>
-    <!-- index 43 -->
+    <!-- index 42 -->
     <ScalarVariable name="minimumFiberLength" valueReference="27" description="The shortest fibre length (docs/force-velocity.md, Geometry): max(mu - sigma sqrt(2 ln 20), LMopt sin(alpha0)/sin(acos 0.1), 0.01 LMopt), as OpenSim&apos;s Millard2012 derives it; a shortening fibre comes to rest there" causality="local" variability="fixed" initial="calculated">
       <Real declaredType="m"/>
+    </ScalarVariable>
+    <!-- index 43 -->
+    <ScalarVariable name="relativeTolerance" valueReference="101" description="Integrator tolerance: local error of LM &lt;= relativeTolerance * (LT0 - LTs), i.e. relative to the tendon force; if not set, the master&apos;s experiment tolerance is used when given" causality="parameter" variability="fixed" initial="exact">
+      <Real declaredType="1" min="1e-14" max="0.1" start="1e-6"/>
     </ScalarVariable>
   </ModelVariables>
   <ModelStructure>
@@ -289,7 +289,7 @@
       <Unknown index="7" dependencies="2 7" dependenciesKind="fixed constant"/>
       <Unknown index="8" dependencies="2 7" dependenciesKind="fixed fixed"/>
       <Unknown index="9" dependencies="4 15" dependenciesKind="fixed fixed"/>
-      <Unknown index="42" dependencies="2 7" dependenciesKind="fixed fixed"/>
+      <Unknown index="41" dependencies="2 7" dependenciesKind="fixed fixed"/>
     </Outputs>
     <Derivatives>
       <Unknown index="10" dependencies="2 3 4 7 15"/>
@@ -303,7 +303,7 @@
       <Unknown index="10"/>
       <Unknown index="15"/>
       <Unknown index="16"/>
-      <Unknown index="42"/>
+      <Unknown index="41"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

@@ -72,8 +72,10 @@ struct Args {
     /// Take the cdylibs from DIR instead of <target>/<profile>.
     #[arg(long, value_name = "DIR")]
     lib_dir: Option<PathBuf>,
-    /// Also build a muscle-set FMU from FILE (an OpenSim .osim model or a TOML muscle
-    /// table); `Gait10dof18musc.fmu` (OpenSim's gait model) is always built.
+    /// Package only the muscle-set FMU of FILE (an OpenSim .osim model or a TOML muscle
+    /// table): the prebuilt set library, the set's modelDescription.xml and its muscle
+    /// table in resources/ (no compiler per set). Without it: the stock FMUs, the
+    /// Gait10dof18musc set and the SSP packages.
     #[arg(long, value_name = "FILE")]
     muscles: Option<PathBuf>,
     /// Model identifier of the `--muscles` FMU (default: from the file name).
@@ -172,28 +174,26 @@ fn identifier(stem: &str) -> String {
     id
 }
 
-/// A built muscle set: its table, documentation fragment, the Linux library (and its
-/// path), the Windows DLL.
-struct BuiltSet {
+/// A muscle set to package: its variable table, documentation fragment and the muscle
+/// table that goes into `resources/` (the prebuilt set library reads it).
+struct SetFmu {
     table: ModelTable,
     fragment: String,
-    lib: Vec<u8>,
-    lib_path: PathBuf,
-    dll: Option<Vec<u8>>,
+    resources: Vec<(String, Vec<u8>)>,
 }
 
-/// Reads `file` with `opts`, prints the mapping report, and writes the mapped set as a
-/// TOML muscle table `dir/<id>.muscles.toml` (only when its content changes, so that
-/// cargo does not rebuild for nothing): the model crate's build script reads that
-/// table, so the compiled set is the one mapped here, whatever the options. Returns
-/// the set (with its mapping report) and the table's path.
+/// Reads `file` with `opts` as the set `id`, prints the mapping report, and writes the
+/// mapped set as a TOML muscle table (`dir/<id>.muscles.toml`, which must read back as
+/// the same set): the text that goes into the FMU's resources. Returns the set and text.
 fn map_set(
     file: &Path,
     id: &str,
     dir: &Path,
     opts: &muscle_set::Options,
-) -> Result<(muscle_set::MuscleSet, PathBuf)> {
-    let set = muscle_set::read_file_with(file, opts).map_err(|e| e.to_string())?;
+) -> Result<(muscle_set::MuscleSet, String)> {
+    let mut set = muscle_set::read_file_with(file, opts).map_err(|e| e.to_string())?;
+    // The table's name is the FMU's model identifier (the set library reports it).
+    set.name = id.to_string();
     println!(
         "muscle set {id} from {} ({} muscles):\n\n{}",
         file.display(),
@@ -202,11 +202,9 @@ fn map_set(
     );
     let path = dir.join(format!("{id}.muscles.toml"));
     let text = muscle_set::table::to_string(&set);
-    if std::fs::read_to_string(&path).ok().as_deref() != Some(text.as_str()) {
-        std::fs::write(&path, &text).map_err(|e| format!("{}: {e}", path.display()))?;
-    }
-    // The table must give the same set back (the writer's round trip is exact).
-    let back = muscle_set::read_file(&path).map_err(|e| e.to_string())?;
+    std::fs::write(&path, &text).map_err(|e| format!("{}: {e}", path.display()))?;
+    let back = muscle_set::table::parse(&text, &path.display().to_string(), id)
+        .map_err(|e| e.to_string())?;
     let same = back.name == set.name
         && back.muscles.len() == set.muscles.len()
         && back.muscles.iter().zip(&set.muscles).all(|(a, b)| {
@@ -221,83 +219,47 @@ fn map_set(
             path.display()
         ));
     }
-    Ok((set, path))
+    Ok((set, text))
 }
 
-/// Builds the muscle-set cdylib for `file` as model `id` (the set is compiled in:
-/// its muscle count and variable table), and its Windows DLL with `win`, and returns
-/// them with the set's table.
-#[allow(clippy::too_many_arguments)]
-fn build_set(
-    debug: bool,
-    no_build: bool,
-    root: &Path,
-    lib_dir: &Path,
-    file: &Path,
-    id: &str,
-    opts: &muscle_set::Options,
-    win: Option<&windows::Tools>,
-) -> Result<BuiltSet> {
-    let file = &std::fs::canonicalize(file).map_err(|e| format!("{}: {e}", file.display()))?;
+/// The set FMU of `file` as model `id`: the set's variable table (the set's own table,
+/// models/muscle-set/modelDescription/MuscleSet.toml, plus the unit's table repeated per
+/// muscle, O(N)), its documentation and `resources/muscles.toml`. No compiler: the set
+/// library is the same prebuilt binary for every set.
+fn set_fmu(root: &Path, file: &Path, id: &str, opts: &muscle_set::Options) -> Result<SetFmu> {
     let dir = root.join("target/muscle-sets").join(id);
     std::fs::create_dir_all(&dir).map_err(|e| format!("{}: {e}", dir.display()))?;
-    // The model crate's build script reads the mapped table (an absolute path).
-    let (set, mapped) = map_set(file, id, &dir, opts)?;
-    let file = &mapped;
-    let text = muscle_set::fmu::fmu_table(&set, id)?;
-    let fragment = muscle_set::fmu::documentation_fragment(&set);
-    let table_path = dir.join(format!("{id}.toml"));
-    std::fs::write(&table_path, &text).map_err(|e| format!("{}: {e}", table_path.display()))?;
-    let table =
-        ModelTable::from_toml_str(&text, &table_path, dir.clone()).map_err(|e| e.to_string())?;
-    if !no_build {
-        let mut cmd = Command::new(cargo());
-        cmd.current_dir(root)
-            .args(["build", "--lib", "-p", "muscle-set-fmu"])
-            .env("HILLMUSCLE_MUSCLES", file)
-            .env("HILLMUSCLE_MUSCLE_SET_ID", id);
-        if !debug {
-            cmd.arg("--release");
-        }
-        eprintln!(
-            "package: running {cmd:?} for {} ({} muscles)",
-            file.display(),
-            set.muscles.len()
-        );
-        let status = cmd
-            .status()
-            .map_err(|e| format!("cannot run cargo build: {e}"))?;
-        if !status.success() {
-            return Err(format!(
-                "cargo build of the muscle set {id} failed ({status})"
-            ));
-        }
+    let (set, text) = map_set(file, id, &dir, opts)?;
+    let base = ModelTable::load(&root.join(SET_TABLE)).map_err(|e| e.to_string())?;
+    let unit = fmu_build::UnitTable::load(&root.join(UNIT_TABLE)).map_err(|e| e.to_string())?;
+    let names: Vec<String> = set.muscles.iter().map(|m| m.name.clone()).collect();
+    let start = |i: usize, v: &str| muscle_set::fmu::start_value(&set.muscles[i], v);
+    let mut table = fmu_build::repeat(&base, &unit, &names, &start);
+    let m = &mut table.model;
+    m.name = id.to_string();
+    m.model_identifier = id.to_string();
+    m.instantiation_token = muscle_set::fmu::token(&text);
+    m.description = Some(format!(
+        "{} HillMuscle musculotendon units of the muscle set '{id}' in one FMU (each as HillMuscle, see its documentation)",
+        set.muscles.len()
+    ));
+    let problems = table.check();
+    if !problems.is_empty() {
+        return Err(format!("muscle set {id}: {}", problems.join("; ")));
     }
-    let lib_path = lib_dir.join("libMuscleSet.so");
-    let lib = std::fs::read(&lib_path).map_err(|e| format!("{}: {e}", lib_path.display()))?;
-    // The set is compiled into the library: its DLL is built (and read) right here,
-    // before the next set's build overwrites MuscleSet.dll.
-    let dll = match win {
-        Some(tools) => {
-            let env = [
-                ("HILLMUSCLE_MUSCLES", file.as_os_str()),
-                ("HILLMUSCLE_MUSCLE_SET_ID", std::ffi::OsStr::new(id)),
-            ];
-            if !no_build {
-                tools.build(root, debug, &["muscle-set-fmu"], &env)?;
-            }
-            Some(tools.dll(root, debug, "MuscleSet", id)?)
-        }
-        None => None,
-    };
-    Ok(BuiltSet {
+    Ok(SetFmu {
         table,
-        fragment,
-        lib,
-        lib_path,
-        dll,
+        fragment: muscle_set::fmu::documentation_fragment(&set),
+        resources: vec![(
+            format!("resources/{}", muscle_set::fmu::TABLE_FILE),
+            text.into_bytes(),
+        )],
     })
 }
+
+/// The set's own table and the unit's table (relative to the workspace root).
+const SET_TABLE: &str = "models/muscle-set/modelDescription/MuscleSet.toml";
+const UNIT_TABLE: &str = "crates/muscle-unit/unit.toml";
 
 type Result<T> = std::result::Result<T, String>;
 
@@ -342,14 +304,14 @@ fn metadata() -> Result<Metadata> {
     })
 }
 
-fn build(debug: bool, workspace_root: &Path) -> Result<()> {
+fn build(debug: bool, workspace_root: &Path, packages: &[&str]) -> Result<()> {
     let mut cmd = Command::new(cargo());
     cmd.current_dir(workspace_root).args(["build", "--lib"]);
     if !debug {
         cmd.arg("--release");
     }
-    for m in MODELS {
-        cmd.args(["-p", m.package]);
+    for p in packages {
+        cmd.args(["-p", p]);
     }
     eprintln!("package: running {cmd:?}");
     let status = cmd
@@ -492,21 +454,50 @@ fn write_fmu(path: &Path, entries: &[(String, Vec<u8>, u32)], time: zip::DateTim
     Ok(())
 }
 
+/// The `--muscles` set's model identifier: `--name` or the file's stem made one.
+fn set_id(file: &Path, name: Option<&String>) -> Result<String> {
+    let id = match name {
+        Some(n) => n.clone(),
+        None => identifier(&file.file_stem().unwrap_or_default().to_string_lossy()),
+    };
+    let ok = id.starts_with(|c: char| c.is_ascii_alphabetic() || c == '_')
+        && id.chars().all(|c| c.is_ascii_alphanumeric() || c == '_');
+    if !ok {
+        return Err(format!(
+            "--name {id:?}: a model identifier must be a C identifier (letters, digits, _; not starting with a digit)"
+        ));
+    }
+    Ok(id)
+}
+
 fn run(args: Args) -> Result<()> {
     check_platform()?;
     let meta = metadata()?;
     let root = &meta.workspace_root;
     let t = timestamp(root);
+    let opts = args.force_velocity.options();
+    // `--muscles`: that set only, its file and name checked before anything is built.
+    let user_set = match &args.muscles {
+        Some(file) => {
+            let id = set_id(file, args.name.as_ref())?;
+            Some(set_fmu(root, file, &id, &opts)?)
+        }
+        None => None,
+    };
+    let only_set = user_set.is_some();
     // Checked first, so a machine without the tools fails before the long build.
     let win = if args.windows {
         Some(windows::Tools::find(t)?)
     } else {
         None
     };
+    let mut packages: Vec<&str> = vec![SET_PACKAGE];
+    if !only_set {
+        packages.extend(MODELS.iter().map(|m| m.package));
+    }
     if !args.no_build {
-        build(args.debug, root)?;
+        build(args.debug, root, &packages)?;
         if let Some(tools) = &win {
-            let packages: Vec<&str> = MODELS.iter().map(|m| m.package).collect();
             tools.build(root, args.debug, &packages, &[])?;
         }
     }
@@ -516,64 +507,59 @@ fn run(args: Args) -> Result<()> {
     });
     let out = args.out.clone().unwrap_or_else(|| root.join("target/fmu"));
     let ztime = zip_time(t);
-
-    for m in MODELS {
-        let table = ModelTable::load(&root.join(m.table)).map_err(|e| e.to_string())?;
-        let lib_path = lib_dir.join(m.cdylib);
-        let lib = std::fs::read(&lib_path).map_err(|e| {
-            format!(
-                "{}: {e}{}",
-                lib_path.display(),
-                if args.no_build {
-                    " (run without --no-build to build it)"
-                } else {
-                    ""
-                }
-            )
+    let read_lib = |file: &str| -> Result<(Vec<u8>, PathBuf)> {
+        let path = lib_dir.join(file);
+        let lib = std::fs::read(&path).map_err(|e| {
+            let hint = if args.no_build { " (run without --no-build to build it)" } else { "" };
+            format!("{}: {e}{hint}", path.display())
         })?;
+        Ok((lib, path))
+    };
+
+    if !only_set {
+        for m in MODELS {
+            let table = ModelTable::load(&root.join(m.table)).map_err(|e| e.to_string())?;
+            let (lib, lib_path) = read_lib(m.cdylib)?;
+            let dll = match &win {
+                Some(tools) => {
+                    let stem = m.cdylib.trim_start_matches("lib").trim_end_matches(".so");
+                    Some(tools.dll(root, args.debug, stem, table.model_identifier())?)
+                }
+                None => None,
+            };
+            let bin = Binaries { lib: &lib, lib_path: &lib_path, dll: dll.as_deref() };
+            write_model(&table, None, &bin, &[], &out, ztime)?;
+        }
+    }
+    // Every set: the one prebuilt set library around its table and resources.
+    let sets = match user_set {
+        Some(s) => vec![s],
+        None => vec![set_fmu(root, &root.join(DEFAULT_SET.0), DEFAULT_SET.1, &opts)?],
+    };
+    let (lib, lib_path) = read_lib("libMuscleSet.so")?;
+    for set in sets {
+        let id = set.table.model_identifier();
         let dll = match &win {
-            Some(tools) => {
-                let stem = m.cdylib.trim_start_matches("lib").trim_end_matches(".so");
-                Some(tools.dll(root, args.debug, stem, table.model_identifier())?)
-            }
+            Some(tools) => Some(tools.dll(root, args.debug, "MuscleSet", id)?),
             None => None,
         };
-        write_model(&table, None, &lib, &lib_path, dll.as_deref(), &out, ztime)?;
+        let bin = Binaries { lib: &lib, lib_path: &lib_path, dll: dll.as_deref() };
+        write_model(&set.table, Some(&set.fragment), &bin, &set.resources, &out, ztime)?;
     }
-
-    let mut sets = vec![(root.join(DEFAULT_SET.0), DEFAULT_SET.1.to_string())];
-    if let Some(file) = &args.muscles {
-        let id = match &args.name {
-            Some(n) => n.clone(),
-            None => identifier(&file.file_stem().unwrap_or_default().to_string_lossy()),
-        };
-        sets.push((file.clone(), id));
-    }
-    for (file, id) in sets {
-        let set = build_set(
-            args.debug,
-            args.no_build,
-            root,
-            &lib_dir,
-            &file,
-            &id,
-            &args.force_velocity.options(),
-            win.as_ref(),
-        )?;
-        write_model(
-            &set.table,
-            Some(&set.fragment),
-            &set.lib,
-            &set.lib_path,
-            set.dll.as_deref(),
-            &out,
-            ztime,
-        )?;
-    }
-    if !args.no_ssp {
+    if !only_set && !args.no_ssp {
         write_ssps(root, &out)?;
     }
     Ok(())
+}
+
+/// The cargo package of the set library (built once, for every set).
+const SET_PACKAGE: &str = "muscle-set-fmu";
+
+/// A model's libraries: the Linux one (and its path, for messages), the Windows DLL.
+struct Binaries<'a> {
+    lib: &'a [u8],
+    lib_path: &'a Path,
+    dll: Option<&'a [u8]>,
 }
 
 /// Zips one model's FMI 2.0 and FMI 3.0 FMUs into `out/fmi{2,3}/<id>.fmu`, with the
@@ -582,12 +568,12 @@ fn run(args: Args) -> Result<()> {
 fn write_model(
     table: &ModelTable,
     fragment: Option<&str>,
-    lib: &[u8],
-    lib_path: &Path,
-    dll: Option<&[u8]>,
+    bin: &Binaries,
+    resources: &[(String, Vec<u8>)],
     out: &Path,
     ztime: zip::DateTime,
 ) -> Result<()> {
+    let (lib, lib_path, dll) = (bin.lib, bin.lib_path, bin.dll);
     let id = table.model_identifier().to_string();
     {
         let fragment = match (fragment, table.documentation_fragment_path()) {
@@ -636,6 +622,9 @@ fn write_model(
                 html.clone().into_bytes(),
                 0o644,
             ));
+            for (name, data) in resources {
+                entries.push((name.clone(), data.clone(), 0o644));
+            }
             let path = out.join(fmi.dir).join(format!("{id}.fmu"));
             write_fmu(&path, &entries, ztime)?;
             println!("{}", path.display());

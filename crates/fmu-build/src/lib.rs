@@ -4,6 +4,7 @@
 //! package tool). Nothing else describes a model's interface, so none of these
 //! can drift from each other.
 
+mod compose;
 mod html;
 mod rust;
 mod table;
@@ -11,6 +12,7 @@ mod xml;
 
 use std::path::{Path, PathBuf};
 
+pub use compose::{repeat, Compose, UnitModelSection, UnitTable, REPEAT_BASE, REPEAT_STRIDE};
 pub use table::{
     BaseUnit, Causality, DefaultExperiment, EnumItem, Enumeration, Error, Initial, LogCategory,
     ModelSection, ModelTable, Unit, VarType, Variability, Variable,
@@ -21,6 +23,9 @@ pub use table::{
 pub fn generate_for_build(table: &Path) -> Result<(), Error> {
     println!("cargo:rerun-if-changed={}", table.display());
     let t = ModelTable::load(table)?;
+    for s in &t.sources {
+        println!("cargo:rerun-if-changed={}", s.display());
+    }
     let out_dir = std::env::var_os("OUT_DIR")
         .map(PathBuf::from)
         .ok_or_else(|| {
@@ -28,6 +33,23 @@ pub fn generate_for_build(table: &Path) -> Result<(), Error> {
         })?;
     let out = out_dir.join("model_info.rs");
     write_if_changed(&out, &t.rust_source())
+}
+
+/// For the build.rs of a unit's crate: load the unit table and write
+/// `OUT_DIR/unit_binding.rs` (local value references, the rows, `UnitBinding`).
+pub fn unit_build_script(table: &str) {
+    let path = Path::new(table);
+    println!("cargo:rerun-if-changed={}", path.display());
+    let run = || -> Result<(), Error> {
+        let t = UnitTable::load(path)?;
+        let out_dir = std::env::var_os("OUT_DIR")
+            .map(PathBuf::from)
+            .ok_or_else(|| Error::Other("OUT_DIR is not set".into()))?;
+        write_if_changed(&out_dir.join("unit_binding.rs"), &t.rust_source())
+    };
+    if let Err(e) = run() {
+        panic!("cannot generate unit_binding.rs from {}:\n{e}", path.display());
+    }
 }
 
 /// The whole build.rs of a model crate: generate from `table`, or fail the build with

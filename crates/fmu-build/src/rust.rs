@@ -2,6 +2,7 @@
 
 use std::fmt::Write;
 
+use crate::compose::UnitTable;
 use crate::table::{Causality, ModelTable, Role, VarType, Variable};
 
 /// A Rust f64 literal that round-trips (`{:?}` always has a `.` or an exponent).
@@ -172,40 +173,7 @@ impl ModelTable {
         }
         let _ = writeln!(o, "    ],");
         let _ = writeln!(o, "    variables: &[");
-        for v in &self.variables {
-            let ty = v.var_type.fmi3_element();
-            let items: Vec<String> = v
-                .declared_type
-                .as_deref()
-                .and_then(|t| self.enumeration(t))
-                .map(|e| e.items.iter().map(|it| it.value.to_string()).collect())
-                .unwrap_or_default();
-            let unit = match &v.unit {
-                Some(u) => format!("Some({u:?})"),
-                None => "None".into(),
-            };
-            let _ = writeln!(o, "        ::fmu_export::VariableInfo {{");
-            let _ = writeln!(o, "            name: {:?},", v.name);
-            let _ = writeln!(o, "            value_reference: {},", v.vr);
-            let _ = writeln!(o, "            var_type: ::fmu_export::VarType::{ty},");
-            // The Debug form of the shared enums is the Rust variant name.
-            let _ = writeln!(
-                o,
-                "            causality: ::fmu_export::Causality::{:?},",
-                v.causality
-            );
-            let _ = writeln!(
-                o,
-                "            variability: ::fmu_export::Variability::{:?},",
-                v.variability
-            );
-            let _ = writeln!(o, "            start: {},", opt_f64(v.start));
-            let _ = writeln!(o, "            min: {},", opt_f64(v.min));
-            let _ = writeln!(o, "            max: {},", opt_f64(v.max));
-            let _ = writeln!(o, "            unit: {unit},");
-            let _ = writeln!(o, "            enum_values: &[{}],", items.join(", "));
-            let _ = writeln!(o, "        }},");
-        }
+        self.variable_rows(&mut o);
         let _ = writeln!(o, "    ],");
         let mut by_vr: Vec<(u32, usize)> = self
             .variables
@@ -237,6 +205,7 @@ impl ModelTable {
             "    directional_derivatives: {},",
             self.capabilities.provides_directional_derivatives
         );
+        let _ = writeln!(o, "    repeat: None,");
         let _ = writeln!(o, "}};");
         if self.model.rust_type.is_some() {
             self.binding(&mut o);
@@ -314,7 +283,6 @@ impl ModelTable {
     fn binding(&self, o: &mut String) {
         let ty = self.model.rust_type.clone().unwrap_or_default();
         let c = &self.capabilities;
-        let is_tol = |v: &Variable| v.role == Some(Role::Tolerance);
         let _ = writeln!(o, "\n// Generated: match arms per variable, even where a type has one or none.\n#[allow(clippy::all)]\nimpl ::fmu_export::Binding for {ty} {{");
         let _ = writeln!(
             o,
@@ -329,8 +297,36 @@ impl ModelTable {
             c.can_get_and_set_fmu_state,
             c.can_serialize_fmu_state
         );
+        self.binding_common(o, false);
+        match self.bound(is_tol).next() {
+            Some((_, p)) => {
+                let _ = writeln!(o, "    fn tolerance_mut(&mut self) -> Option<&mut ::fmu_export::Tolerance> {{\n        Some(&mut {p})\n    }}");
+            }
+            None => {
+                let _ = writeln!(o, "    fn tolerance_mut(&mut self) -> Option<&mut ::fmu_export::Tolerance> {{\n        None\n    }}");
+            }
+        }
+        let _ = writeln!(
+            o,
+            "    fn load_bound(&mut self, r: &mut ::fmu_export::StateReader) -> Result<(), ::fmu_export::StateError> {{\n        self.load_bound_at(Self::STATE_VERSION, r)\n    }}"
+        );
+        self.output_derivatives(o);
+        self.capability_dispatch(o);
+        let _ = writeln!(o, "}}");
+    }
 
-        // starts
+    /// What a model's `Binding` and a unit's `UnitBinding` share: starts, typed get/set,
+    /// the bound part of the FMU state, the own fields, input derivatives. `unit`: the
+    /// loaded values are checked through the caller's `::fmu_export::LoadCheck`.
+    fn binding_common(&self, o: &mut String, unit: bool) {
+        self.starts(o);
+        self.typed_arms(o);
+        self.bound_state(o, unit);
+        self.own_fields(o);
+        self.input_derivatives(o);
+    }
+
+    fn starts(&self, o: &mut String) {
         let _ = writeln!(o, "    fn apply_starts(&mut self) {{");
         for (v, p) in self.bound(|v| v.start.is_some()) {
             let s = v.start.unwrap_or_default();
@@ -349,89 +345,74 @@ impl ModelTable {
             let _ = writeln!(o, "        {p} = {rhs};");
         }
         let _ = writeln!(o, "    }}");
+    }
 
-        // get/set by type
-        let arms = |o: &mut String, tys: &[VarType], get: bool| {
-            for (v, p) in self.bound(|v| tys.contains(&v.var_type)) {
-                let k = format!("vr::{}", v.const_name());
-                let line = match (get, v.var_type) {
-                    (true, VarType::Float64) if is_tol(v) => {
-                        format!("{k} => Some({p}.parameter()),")
-                    }
-                    (false, VarType::Float64) if is_tol(v) => {
-                        format!("{k} => {p}.set_parameter(value),")
-                    }
-                    (true, VarType::Enumeration) => format!("{k} => Some({p}.value()),"),
-                    (false, VarType::Enumeration) => format!(
-                        "{k} => match {}::from_i64(value) {{\n                Some(x) => {p} = x,\n                None => return false,\n            }},",
-                        self.enum_rust(v)
-                    ),
-                    (true, VarType::Int32) => format!("{k} => Some(i64::from({p})),"),
-                    (false, VarType::Int32) => format!(
-                        "{k} => match i32::try_from(value) {{\n                Ok(x) => {p} = x,\n                Err(_) => return false,\n            }},"
-                    ),
-                    (true, _) => format!("{k} => Some({p}),"),
-                    (false, _) => format!("{k} => {p} = value,"),
-                };
-                // Outputs and locals are read only.
-                if !get && !matches!(v.causality, Causality::Parameter | Causality::Input) {
-                    continue;
-                }
-                let _ = writeln!(o, "            {line}");
-            }
-        };
+    /// One get/set arm of a bound variable (None: outputs and locals are read only).
+    fn arm(&self, v: &Variable, p: &str, get: bool) -> Option<String> {
+        let k = format!("vr::{}", v.const_name());
+        if !get && !matches!(v.causality, Causality::Parameter | Causality::Input) {
+            return None;
+        }
+        Some(match (get, v.var_type) {
+            (true, VarType::Float64) if is_tol(v) => format!("{k} => Some({p}.parameter()),"),
+            (false, VarType::Float64) if is_tol(v) => format!("{k} => {p}.set_parameter(value),"),
+            (true, VarType::Enumeration) => format!("{k} => Some({p}.value()),"),
+            (false, VarType::Enumeration) => format!(
+                "{k} => match {}::from_i64(value) {{\n                Some(x) => {p} = x,\n                None => return false,\n            }},",
+                self.enum_rust(v)
+            ),
+            (true, VarType::Int32) => format!("{k} => Some(i64::from({p})),"),
+            (false, VarType::Int32) => format!(
+                "{k} => match i32::try_from(value) {{\n                Ok(x) => {p} = x,\n                Err(_) => return false,\n            }},"
+            ),
+            (true, _) => format!("{k} => Some({p}),"),
+            (false, _) => format!("{k} => {p} = value,"),
+        })
+    }
+
+    fn typed_arms(&self, o: &mut String) {
         for (name, tys, val) in [
             ("f64", &[VarType::Float64][..], "f64"),
             ("int", &[VarType::Int32, VarType::Enumeration][..], "i64"),
             ("bool", &[VarType::Boolean][..], "bool"),
         ] {
-            let _ = writeln!(
-                o,
-                "    #[allow(unreachable_patterns)]\n    fn bound_get_{name}(&self, vr: u32) -> Option<{val}> {{\n        match vr {{"
-            );
-            arms(o, tys, true);
-            let _ = writeln!(o, "            _ => None,\n        }}\n    }}");
-            let _ = writeln!(
-                o,
-                "    #[allow(unreachable_patterns, unreachable_code, unused_variables)]\n    fn bound_set_{name}(&mut self, vr: u32, value: {val}) -> bool {{\n        match vr {{"
-            );
-            arms(o, tys, false);
-            let _ = writeln!(
-                o,
-                "            _ => return false,\n        }}\n        true\n    }}"
-            );
-        }
-
-        // tolerance
-        match self.bound(is_tol).next() {
-            Some((_, p)) => {
-                let _ = writeln!(o, "    fn tolerance_mut(&mut self) -> Option<&mut ::fmu_export::Tolerance> {{\n        Some(&mut {p})\n    }}");
-            }
-            None => {
-                let _ = writeln!(o, "    fn tolerance_mut(&mut self) -> Option<&mut ::fmu_export::Tolerance> {{\n        None\n    }}");
+            for get in [true, false] {
+                let _ = if get {
+                    writeln!(o, "    #[allow(unreachable_patterns)]\n    fn bound_get_{name}(&self, vr: u32) -> Option<{val}> {{\n        match vr {{")
+                } else {
+                    writeln!(o, "    #[allow(unreachable_patterns, unreachable_code, unused_variables)]\n    fn bound_set_{name}(&mut self, vr: u32, value: {val}) -> bool {{\n        match vr {{")
+                };
+                for (v, p) in self.bound(|v| tys.contains(&v.var_type)) {
+                    if let Some(line) = self.arm(v, &p, get) {
+                        let _ = writeln!(o, "            {line}");
+                    }
+                }
+                let _ = if get {
+                    writeln!(o, "            _ => None,\n        }}\n    }}")
+                } else {
+                    writeln!(o, "            _ => return false,\n        }}\n        true\n    }}")
+                };
             }
         }
+    }
 
-        // state: parameters by type, tolerance, inputs
+    /// The bound variables in FMU-state order: parameters by type, tolerance, inputs.
+    fn state_order(&self) -> Vec<(&Variable, String)> {
         let param = |t: VarType| {
             move |v: &Variable| v.causality == Causality::Parameter && v.var_type == t && !is_tol(v)
         };
-        let input = |v: &Variable| v.causality == Causality::Input;
         let mut order: Vec<(&Variable, String)> = Vec::new();
-        for t in [
-            VarType::Float64,
-            VarType::Enumeration,
-            VarType::Int32,
-            VarType::Boolean,
-        ] {
+        for t in [VarType::Float64, VarType::Enumeration, VarType::Int32, VarType::Boolean] {
             order.extend(self.bound(param(t)));
         }
         order.extend(self.bound(is_tol));
-        order.extend(self.bound(input));
-        let _ = writeln!(
-            o,
-            "    fn save_bound(&self, w: &mut ::fmu_export::StateWriter) {{"
-        );
+        order.extend(self.bound(|v| v.causality == Causality::Input));
+        order
+    }
+
+    fn bound_state(&self, o: &mut String, unit: bool) {
+        let order = self.state_order();
+        let _ = writeln!(o, "    fn save_bound(&self, w: &mut ::fmu_export::StateWriter) {{");
         for (v, p) in &order {
             let line = match v.var_type {
                 _ if is_tol(v) => format!("w.put(&{p});"),
@@ -443,78 +424,69 @@ impl ModelTable {
             let _ = writeln!(o, "        {line}");
         }
         let _ = writeln!(o, "    }}");
-        let _ = writeln!(
-            o,
-            "    fn load_bound(&mut self, r: &mut ::fmu_export::StateReader) -> Result<(), ::fmu_export::StateError> {{\n        self.load_bound_at(Self::STATE_VERSION, r)\n    }}"
-        );
-        let _ = writeln!(
-            o,
-            "    fn load_bound_at(&mut self, version: u32, r: &mut ::fmu_export::StateReader) -> Result<(), ::fmu_export::StateError> {{\n        let _ = version;"
-        );
+        let check = if unit {
+            "check: &mut dyn ::fmu_export::LoadCheck"
+        } else {
+            "r: &mut ::fmu_export::StateReader"
+        };
+        let _ = if unit {
+            writeln!(o, "    fn load_bound_at(&mut self, version: u32, r: &mut ::fmu_export::StateReader, {check}) -> Result<(), ::fmu_export::StateError> {{\n        let _ = version;")
+        } else {
+            writeln!(o, "    fn load_bound_at(&mut self, version: u32, {check}) -> Result<(), ::fmu_export::StateError> {{\n        let _ = version;")
+        };
         for (v, p) in &order {
             let k = format!("vr::{}", v.const_name());
             let n = &v.name;
+            let (int_check, f64_check) = if unit {
+                (format!("check.int({k}, "), format!("check.f64({k}, "))
+            } else {
+                (
+                    format!("::fmu_export::check_loaded_int::<Self>({k}, "),
+                    format!("::fmu_export::check_loaded_f64(self, {k}, "),
+                )
+            };
             let line = match v.var_type {
                 _ if is_tol(v) => format!("{p} = r.get({n:?})?;"),
                 VarType::Enumeration => format!(
-                    "{p} = {}::from_i64(::fmu_export::check_loaded_int::<Self>({k}, i64::from(r.u8({n:?})?))?).unwrap_or_default();",
+                    "{p} = {}::from_i64({int_check}i64::from(r.u8({n:?})?))?).unwrap_or_default();",
                     self.enum_rust(v)
                 ),
-                VarType::Int32 => format!(
-                    "{p} = ::fmu_export::check_loaded_int::<Self>({k}, r.i64({n:?})?)? as i32;"
-                ),
+                VarType::Int32 => format!("{p} = {int_check}r.i64({n:?})?)? as i32;"),
                 VarType::Boolean => format!("{p} = r.bool({n:?})?;"),
-                _ => format!(
-                    "{p} = ::fmu_export::check_loaded_f64(self, {k}, r.f64({n:?})?)?;"
-                ),
+                _ => format!("{p} = {f64_check}r.f64({n:?})?)?;"),
             };
-            match v.since_state {
-                Some(since) => {
-                    let _ = writeln!(
-                        o,
-                        "        if version >= {since} {{\n            {line}\n        }}"
-                    );
-                }
-                None => {
-                    let _ = writeln!(o, "        {line}");
-                }
-            }
+            let _ = match v.since_state {
+                Some(since) => writeln!(o, "        if version >= {since} {{\n            {line}\n        }}"),
+                None => writeln!(o, "        {line}"),
+            };
         }
         let _ = writeln!(o, "        Ok(())\n    }}");
+    }
 
-        // the model's own state
+    fn own_fields(&self, o: &mut String) {
         let _ = writeln!(
             o,
             "    const STATE_VERSION: u32 = {};",
             self.model.state_version.unwrap_or(1)
         );
-        let _ = writeln!(
-            o,
-            "    fn save_fields(&self, w: &mut ::fmu_export::StateWriter) {{"
-        );
+        let _ = writeln!(o, "    fn save_fields(&self, w: &mut ::fmu_export::StateWriter) {{");
         for path in &self.model.state {
             let _ = writeln!(o, "        w.put(&self.{path});");
         }
         let _ = writeln!(o, "    }}");
-        let _ = writeln!(
-            o,
-            "    fn load_fields(&mut self, r: &mut ::fmu_export::StateReader) -> Result<(), ::fmu_export::StateError> {{"
-        );
+        let _ = writeln!(o, "    fn load_fields(&mut self, r: &mut ::fmu_export::StateReader) -> Result<(), ::fmu_export::StateError> {{");
         for path in &self.model.state {
             let _ = writeln!(o, "        self.{path} = r.get({path:?})?;");
         }
         let _ = writeln!(o, "        Ok(())\n    }}");
+    }
 
-        // capability dispatch
+    fn input_derivatives(&self, o: &mut String) {
         let _ = writeln!(o, "    fn input_derivative(&mut self, var: &::fmu_export::VariableInfo, order: i32, value: f64) -> Result<Option<u32>, String> {{");
         let _ = writeln!(o, "        match var.value_reference {{");
-        for v in self
-            .variables
-            .iter()
-            .filter(|v| v.causality == Causality::Input)
-        {
+        let ord = "if order != 1 {\n                    return Err(\"only order 1 is supported (canInterpolateInputs: first-order hold)\".into());\n                }";
+        for v in self.variables.iter().filter(|v| v.causality == Causality::Input) {
             let k = format!("vr::{}", v.const_name());
-            let ord = "if order != 1 {\n                    return Err(\"only order 1 is supported (canInterpolateInputs: first-order hold)\".into());\n                }";
             if let Some(d) = &v.derivative {
                 let dk = self
                     .variable(d)
@@ -526,14 +498,26 @@ impl ModelTable {
             }
         }
         let _ = writeln!(o, "            _ => {{\n                let _ = (order, value);\n                Err(format!(\"input derivatives are not accepted for '{{}}'\", var.name))\n            }}\n        }}\n    }}");
+    }
+
+    /// The bound first derivatives of outputs (`derivative_bind`), by value reference.
+    fn bound_output_derivatives(&self, o: &mut String) {
+        let _ = writeln!(o, "    #[allow(unreachable_patterns)]\n    fn bound_output_derivative(&self, vr: u32) -> Option<f64> {{\n        match vr {{");
+        for v in self.variables.iter().filter(|v| v.causality == Causality::Output) {
+            if let Some(b) = &v.derivative_bind {
+                let _ = writeln!(o, "            vr::{} => Some(self.{b}),", v.const_name());
+            }
+        }
+        let _ = writeln!(o, "            _ => None,\n        }}\n    }}");
+    }
+
+    fn output_derivatives(&self, o: &mut String) {
+        let c = &self.capabilities;
         let _ = writeln!(o, "    fn dispatch_output_derivative(&mut self, var: &::fmu_export::VariableInfo, order: i32) -> Result<f64, String> {{");
         if c.max_output_derivative_order > 0 {
-            let _ = writeln!(o, "        if order < 1 || order > {} {{\n            return Err(format!(\"order {{order}} is not provided (maxOutputDerivativeOrder = {})\"));\n        }}", c.max_output_derivative_order, c.max_output_derivative_order);
-            for v in self
-                .variables
-                .iter()
-                .filter(|v| v.causality == Causality::Output)
-            {
+            let m = c.max_output_derivative_order;
+            let _ = writeln!(o, "        if order < 1 || order > {m} {{\n            return Err(format!(\"order {{order}} is not provided (maxOutputDerivativeOrder = {m})\"));\n        }}");
+            for v in self.variables.iter().filter(|v| v.causality == Causality::Output) {
                 if let Some(b) = &v.derivative_bind {
                     let _ = writeln!(o, "        if order == 1 && var.value_reference == vr::{} {{\n            return Ok(self.{b});\n        }}", v.const_name());
                 }
@@ -543,26 +527,103 @@ impl ModelTable {
             let _ = writeln!(o, "        let _ = order;\n        Err(format!(\"output derivatives are not available for '{{}}' (maxOutputDerivativeOrder = 0)\", var.name))");
         }
         let _ = writeln!(o, "    }}");
-        // Model Exchange and directional derivatives: the model's trait objects when
-        // the table declares them (a model that lacks the impl does not compile).
-        let _ = writeln!(
-            o,
-            "    fn model_exchange(&mut self) -> Option<&mut dyn ::fmu_export::ModelExchange> {{"
-        );
-        if c.model_exchange {
-            let _ = writeln!(o, "        Some(self)");
-        } else {
-            let _ = writeln!(o, "        None");
+    }
+
+    /// Model Exchange and directional derivatives: the model's trait objects when the
+    /// table declares them (a model that lacks the impl does not compile).
+    fn capability_dispatch(&self, o: &mut String) {
+        let c = &self.capabilities;
+        let some = |b: bool| if b { "Some(self)" } else { "None" };
+        let _ = writeln!(o, "    fn model_exchange(&mut self) -> Option<&mut dyn ::fmu_export::ModelExchange> {{\n        {}\n    }}", some(c.model_exchange));
+        let _ = writeln!(o, "    fn directional_derivatives(&self) -> Option<&dyn ::fmu_export::DirectionalDerivatives> {{\n        {}\n    }}", some(c.provides_directional_derivatives));
+    }
+
+    /// The `::fmu_export::VariableInfo` rows of the table, one per line group.
+    fn variable_rows(&self, o: &mut String) {
+        for v in &self.variables {
+            let ty = v.var_type.fmi3_element();
+            let items: Vec<String> = v
+                .declared_type
+                .as_deref()
+                .and_then(|t| self.enumeration(t))
+                .map(|e| e.items.iter().map(|it| it.value.to_string()).collect())
+                .unwrap_or_default();
+            let unit = match &v.unit {
+                Some(u) => format!("Some({u:?})"),
+                None => "None".into(),
+            };
+            let _ = writeln!(o, "        ::fmu_export::VariableInfo {{");
+            let _ = writeln!(o, "            name: {:?},", v.name);
+            let _ = writeln!(o, "            value_reference: {},", v.vr);
+            let _ = writeln!(o, "            var_type: ::fmu_export::VarType::{ty},");
+            // The Debug form of the shared enums is the Rust variant name.
+            let _ = writeln!(
+                o,
+                "            causality: ::fmu_export::Causality::{:?},",
+                v.causality
+            );
+            let _ = writeln!(
+                o,
+                "            variability: ::fmu_export::Variability::{:?},",
+                v.variability
+            );
+            let _ = writeln!(o, "            start: {},", opt_f64(v.start));
+            let _ = writeln!(o, "            min: {},", opt_f64(v.min));
+            let _ = writeln!(o, "            max: {},", opt_f64(v.max));
+            let _ = writeln!(o, "            unit: {unit},");
+            let _ = writeln!(o, "            enum_values: &[{}],", items.join(", "));
+            let _ = writeln!(o, "        }},");
         }
-        let _ = writeln!(o, "    }}");
-        let _ = writeln!(o, "    fn directional_derivatives(&self) -> Option<&dyn ::fmu_export::DirectionalDerivatives> {{");
-        if c.provides_directional_derivatives {
-            let _ = writeln!(o, "        Some(self)");
-        } else {
-            let _ = writeln!(o, "        None");
+    }
+}
+
+fn is_tol(v: &Variable) -> bool {
+    v.role == Some(Role::Tolerance)
+}
+
+impl UnitTable {
+    /// Rust items for `include!(concat!(env!("OUT_DIR"), "/unit_binding.rs"))` in the
+    /// unit's crate: `vr::*` local value references, `VARIABLES` (the unit's rows),
+    /// `CONTINUOUS_STATES` (local (state, derivative) pairs) and
+    /// `impl ::fmu_export::UnitBinding for <rust_type>`.
+    pub fn rust_source(&self) -> String {
+        let t = &self.table;
+        let ty = &self.unit_model.rust_type;
+        let mut o = String::new();
+        let _ = writeln!(o, "// @generated by fmu-build from the unit table of {ty}. Do not edit.
+");
+        let _ = writeln!(o, "/// Local value references, one per variable of the unit.
+pub mod vr {{");
+        for v in &t.variables {
+            if let Some(d) = &v.description {
+                doc_line(&mut o, "    ", d);
+            }
+            let _ = writeln!(o, "    pub const {}: u32 = {};", v.const_name(), v.vr);
         }
-        let _ = writeln!(o, "    }}");
+        let _ = writeln!(o, "}}
+");
+        let _ = writeln!(o, "/// The unit's variables (local value references, names without a prefix).
+pub static VARIABLES: [::fmu_export::VariableInfo; {}] = [", t.variables.len());
+        t.variable_rows(&mut o);
+        let _ = writeln!(o, "];
+");
+        let states: Vec<String> = t
+            .continuous_states()
+            .iter()
+            .map(|(s, d)| format!("({}, {})", s.vr, d.vr))
+            .collect();
+        let _ = writeln!(o, "/// Model Exchange: local (state, derivative) value references.
+pub const CONTINUOUS_STATES: [(u32, u32); {}] = [{}];
+", states.len(), states.join(", "));
+        let _ = writeln!(o, "#[allow(clippy::all)]
+impl ::fmu_export::UnitBinding for {ty} {{");
+        let _ = writeln!(o, "    fn variables() -> &'static [::fmu_export::VariableInfo] {{
+        &VARIABLES
+    }}");
+        t.binding_common(&mut o, true);
+        t.bound_output_derivatives(&mut o);
         let _ = writeln!(o, "}}");
+        o
     }
 }
 

@@ -145,6 +145,8 @@ pub struct ModelSection {
     pub state: Vec<String>,
     /// Version of that layout inside a serialised FMU state (default 1).
     pub state_version: Option<u32>,
+    /// A unit table composed into this one (crate::compose).
+    pub compose: Option<crate::compose::Compose>,
 }
 
 #[derive(Debug, Clone, Default, Deserialize)]
@@ -320,20 +322,20 @@ impl Variable {
 
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
-struct RawTable {
-    model: ModelSection,
+pub(crate) struct RawTable {
+    pub(crate) model: ModelSection,
     #[serde(default)]
-    default_experiment: DefaultExperiment,
+    pub(crate) default_experiment: DefaultExperiment,
     #[serde(default)]
-    capabilities: Capabilities,
+    pub(crate) capabilities: Capabilities,
     #[serde(default)]
-    log_category: Vec<LogCategory>,
+    pub(crate) log_category: Vec<LogCategory>,
     #[serde(default)]
-    unit: Vec<Unit>,
+    pub(crate) unit: Vec<Unit>,
     #[serde(default)]
-    enumeration: Vec<Enumeration>,
+    pub(crate) enumeration: Vec<Enumeration>,
     #[serde(default)]
-    variable: Vec<Variable>,
+    pub(crate) variable: Vec<Variable>,
 }
 
 /// A parsed and validated variable table.
@@ -350,6 +352,17 @@ pub struct ModelTable {
     pub variables: Vec<Variable>,
     /// Folder of the table file (the documentation fragment is relative to it).
     pub dir: PathBuf,
+    /// The files the table was read from (itself and a composed unit table).
+    pub sources: Vec<PathBuf>,
+    /// Lookups by name (a set of 1000 muscles has 41,000 variables).
+    pub(crate) index: Index,
+}
+
+/// Name -> position, and derivative name -> position of its state.
+#[derive(Debug, Clone, Default)]
+pub(crate) struct Index {
+    by_name: HashMap<String, usize>,
+    state_of: HashMap<String, usize>,
 }
 
 pub(crate) fn screaming_snake(name: &str) -> String {
@@ -392,10 +405,14 @@ impl ModelTable {
 
     /// Parse and validate table text; `path` only names the source in errors.
     pub fn from_toml_str(text: &str, path: &Path, dir: PathBuf) -> Result<Self, Error> {
-        let raw: RawTable = toml::from_str(text).map_err(|e| Error::Parse {
+        let mut raw: RawTable = toml::from_str(text).map_err(|e| Error::Parse {
             path: path.to_path_buf(),
             message: e.to_string(),
         })?;
+        let mut sources = vec![path.to_path_buf()];
+        if let Some(c) = raw.model.compose.clone() {
+            sources.push(crate::compose::compose(&mut raw, &c, &dir)?);
+        }
         let table = ModelTable {
             model: raw.model,
             default_experiment: raw.default_experiment,
@@ -405,7 +422,10 @@ impl ModelTable {
             enumerations: raw.enumeration,
             variables: raw.variable,
             dir,
+            sources,
+            index: Index::default(),
         };
+        let table = table.reindexed();
         let problems = table.problems();
         if problems.is_empty() {
             Ok(table)
@@ -426,15 +446,31 @@ impl ModelTable {
     }
 
     pub fn variable(&self, name: &str) -> Option<&Variable> {
-        self.variables.iter().find(|v| v.name == name)
+        self.index.by_name.get(name).map(|&i| &self.variables[i])
+    }
+
+    /// The table with its lookups rebuilt (after its variables changed).
+    pub fn reindexed(mut self) -> Self {
+        let mut ix = Index::default();
+        for (i, v) in self.variables.iter().enumerate() {
+            // the first of a duplicated name (refused by the checks)
+            ix.by_name.entry(v.name.clone()).or_insert(i);
+            if let Some(d) = &v.state_derivative {
+                ix.state_of.entry(d.clone()).or_insert(i);
+            }
+        }
+        self.index = ix;
+        self
+    }
+
+    /// Validation of a table built in memory (a muscle set's layout): every problem.
+    pub fn check(&self) -> Vec<String> {
+        self.problems()
     }
 
     /// 1-based FMI 2 ScalarVariable index of a variable name.
     pub fn fmi2_index(&self, name: &str) -> Option<usize> {
-        self.variables
-            .iter()
-            .position(|v| v.name == name)
-            .map(|i| i + 1)
+        self.index.by_name.get(name).map(|i| i + 1)
     }
 
     /// Outputs, in table order.
@@ -483,16 +519,12 @@ impl ModelTable {
 
     /// Is `v` the derivative of a continuous state?
     pub fn is_state_derivative(&self, v: &Variable) -> bool {
-        self.variables
-            .iter()
-            .any(|s| s.state_derivative.as_deref() == Some(v.name.as_str()))
+        self.index.state_of.contains_key(&v.name)
     }
 
     /// The state whose derivative `v` is.
     pub fn state_of_derivative(&self, v: &Variable) -> Option<&Variable> {
-        self.variables
-            .iter()
-            .find(|s| s.state_derivative.as_deref() == Some(v.name.as_str()))
+        self.index.state_of.get(&v.name).map(|&i| &self.variables[i])
     }
 
     /// Every rule the table breaks (empty when valid).
@@ -895,7 +927,10 @@ impl ModelTable {
                 ));
             }
         }
+        // (a set's own table has no inputs: its units bring them)
+        let has_inputs = self.variables.iter().any(|v| v.causality == Causality::Input);
         if self.capabilities.can_interpolate_inputs
+            && has_inputs
             && !self.variables.iter().any(|v| {
                 v.causality == Causality::Input
                     && (v.derivative.is_some() || v.derivative_bind.is_some())

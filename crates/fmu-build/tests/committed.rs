@@ -19,7 +19,10 @@ fn tables() -> Vec<PathBuf> {
     let mut out = Vec::new();
     for d in dirs {
         for e in std::fs::read_dir(&d).into_iter().flatten().flatten() {
-            if e.path().extension().is_some_and(|x| x == "toml") {
+            // The muscle set's own table is the template of every set (its XML is written
+            // per set by the package tool, with the muscles), not a model by itself.
+            let template = e.file_name() == "MuscleSet.toml";
+            if e.path().extension().is_some_and(|x| x == "toml") && !template {
                 out.push(e.path());
             }
         }

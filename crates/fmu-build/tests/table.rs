@@ -419,7 +419,7 @@ fn fmi2_xml_structure() {
     let idx: Vec<_> = unknowns.iter().map(|e| attr(e, "index").unwrap()).collect();
     assert_eq!(
         idx,
-        ["6", "7", "8", "9", "42", "10", "16", "6", "7", "8", "9", "10", "15", "16", "42"]
+        ["6", "7", "8", "9", "41", "10", "16", "6", "7", "8", "9", "10", "15", "16", "41"]
     );
     assert_eq!(attr(unknowns[4], "dependencies"), Some("2 7"));
     assert_eq!(attr(unknowns[6], "dependencies"), Some("5 15"));

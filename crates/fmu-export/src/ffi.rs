@@ -145,3 +145,57 @@ pub(crate) unsafe fn fill_f64<M: Model>(
         })
     }
 }
+
+/// The folder of an FMI 2 `fmuResourceLocation` (a `file:` URI, RFC 3986: `file:///p`,
+/// `file:/p`, `file://host/p` with host `localhost` or empty, percent-encoded octets;
+/// Windows `file:///C:/p`); None for any other scheme.
+pub(crate) fn uri_to_path(uri: &str) -> Option<std::path::PathBuf> {
+    let rest = uri.strip_prefix("file:")?;
+    let rest = match rest.strip_prefix("//") {
+        Some(r) => {
+            let (host, path) = r.split_at(r.find('/').unwrap_or(r.len()));
+            if !(host.is_empty() || host.eq_ignore_ascii_case("localhost")) {
+                return None;
+            }
+            path
+        }
+        None => rest,
+    };
+    let mut bytes = Vec::with_capacity(rest.len());
+    let mut it = rest.bytes();
+    while let Some(b) = it.next() {
+        if b == b'%' {
+            let hex = [it.next()?, it.next()?];
+            let v = u8::from_str_radix(std::str::from_utf8(&hex).ok()?, 16).ok()?;
+            bytes.push(v);
+        } else {
+            bytes.push(b);
+        }
+    }
+    let mut path = String::from_utf8(bytes).ok()?;
+    // file:///C:/dir -> C:/dir on Windows
+    if cfg!(windows) && path.len() > 2 && path.as_bytes()[2] == b':' {
+        path.remove(0);
+    }
+    Some(std::path::PathBuf::from(path))
+}
+
+#[cfg(test)]
+mod uri_tests {
+    use super::uri_to_path;
+    use std::path::PathBuf;
+
+    #[test]
+    fn file_uris() {
+        for (uri, path) in [
+            ("file:///tmp/a%20b/resources", "/tmp/a b/resources"),
+            ("file:/tmp/x", "/tmp/x"),
+            ("file://localhost/tmp/x/", "/tmp/x/"),
+        ] {
+            assert_eq!(uri_to_path(uri), Some(PathBuf::from(path)), "{uri}");
+        }
+        for uri in ["http://x/y", "file://server/share", "file:///bad%zz", "/tmp/x"] {
+            assert_eq!(uri_to_path(uri), None, "{uri}");
+        }
+    }
+}

@@ -43,7 +43,7 @@ pub unsafe fn fmi2Instantiate<M: Model>(
     instance_name: Fmi2String,
     fmu_type: c_int,
     guid: Fmi2String,
-    _resource_location: Fmi2String,
+    resource_location: Fmi2String,
     functions: *const Fmi2CallbackFunctions,
     _visible: Fmi2Boolean,
     logging_on: Fmi2Boolean,
@@ -72,6 +72,17 @@ pub unsafe fn fmi2Instantiate<M: Model>(
         };
         if name.is_empty() {
             return fail("instanceName is NULL or empty".into());
+        }
+        // SAFETY: NUL-terminated strings from the importer (or NULL).
+        let (resources, token) = unsafe {
+            (
+                c_str(resource_location, "fmuResourceLocation").ok(),
+                c_str(guid, "fmuGUID").unwrap_or(""),
+            )
+        };
+        let resources = resources.and_then(crate::ffi::uri_to_path);
+        if let Err(msg) = M::prepare(resources.as_deref(), token) {
+            return fail(msg);
         }
         let interface = match fmu_type {
             FMI2_CO_SIMULATION => Interface::CoSimulation,

@@ -49,7 +49,7 @@ fn refuse_instantiation(
 pub unsafe fn fmi3InstantiateCoSimulation<M: Model>(
     instance_name: Fmi3String,
     token: Fmi3String,
-    _resource_path: Fmi3String,
+    resource_path: Fmi3String,
     _visible: bool,
     logging_on: bool,
     event_mode_used: bool,
@@ -65,7 +65,7 @@ pub unsafe fn fmi3InstantiateCoSimulation<M: Model>(
         // SAFETY: NUL-terminated strings from the importer (NULL refused).
         let name = unsafe { c_str(instance_name, "instanceName") }.unwrap_or("");
         // SAFETY: as above.
-        if let Err(msg) = unsafe { check_identity::<M>(name, token) } {
+        if let Err(msg) = unsafe { check_identity::<M>(name, token, resource_path) } {
             return refuse_instantiation(logger, env, name, F, &msg);
         }
         if event_mode_used {
@@ -81,14 +81,27 @@ pub unsafe fn fmi3InstantiateCoSimulation<M: Model>(
     })
 }
 
-/// The instance name must be given and the token must be this FMU's.
+/// The instance name must be given, the model prepared from its resources
+/// ([`crate::Binding::prepare`]) and the token must be this FMU's.
 ///
 /// # Safety
-/// `token` is NULL or a NUL-terminated string valid for the call.
-unsafe fn check_identity<M: Model>(name: &str, token: Fmi3String) -> Result<(), String> {
+/// `token` and `resources` are NULL or NUL-terminated strings valid for the call.
+unsafe fn check_identity<M: Model>(
+    name: &str,
+    token: Fmi3String,
+    resources: Fmi3String,
+) -> Result<(), String> {
     if name.is_empty() {
         return Err("instanceName is NULL or empty".into());
     }
+    // SAFETY: by the contract above.
+    let (dir, given) = unsafe {
+        (
+            c_str(resources, "resourcePath").ok(),
+            c_str(token, "instantiationToken").unwrap_or(""),
+        )
+    };
+    M::prepare(dir.map(std::path::Path::new), given)?;
     // SAFETY: by the contract above.
     match unsafe { c_str(token, "instantiationToken") } {
         Ok(t) if t == M::info().instantiation_token => Ok(()),
@@ -124,7 +137,7 @@ fn new_instance<M: Model>(
 pub unsafe fn fmi3InstantiateModelExchange<M: Model>(
     instance_name: Fmi3String,
     token: Fmi3String,
-    _resource_path: Fmi3String,
+    resource_path: Fmi3String,
     _visible: bool,
     logging_on: bool,
     env: *mut c_void,
@@ -142,7 +155,7 @@ pub unsafe fn fmi3InstantiateModelExchange<M: Model>(
             return refuse_instantiation(logger, env, name, F, &msg);
         }
         // SAFETY: as above.
-        if let Err(msg) = unsafe { check_identity::<M>(name, token) } {
+        if let Err(msg) = unsafe { check_identity::<M>(name, token, resource_path) } {
             return refuse_instantiation(logger, env, name, F, &msg);
         }
         new_instance::<M>(Interface::ModelExchange, name, logging_on, env, logger)

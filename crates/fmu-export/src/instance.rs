@@ -153,6 +153,10 @@ pub struct Instance<M: Model> {
     pub(crate) phase: Phase,
     pub(crate) time: f64,
     pub(crate) model: M,
+    /// The rollback buffer of doStep: a copy of the model before the step
+    /// (`clone_from`, which reuses a model's heap parts, so a step allocates nothing),
+    /// swapped back in when the step fails.
+    spare: M,
     /// The model's outputs must be recomputed before the next get.
     pub(crate) stale: bool,
     /// The current call logged itself with its arguments (`logCalls`).
@@ -181,6 +185,7 @@ impl<M: Model> Instance<M> {
         logging_on: bool,
     ) -> Self {
         let categories = M::info().log_categories;
+        let model: M = fresh(interface);
         Self {
             magic: INSTANCE_MAGIC,
             version,
@@ -195,7 +200,8 @@ impl<M: Model> Instance<M> {
             interface,
             phase: Phase::Instantiated,
             time: 0.0,
-            model: fresh(interface),
+            spare: model.clone(),
+            model,
             stale: true,
             call_logged: false,
         }
@@ -594,11 +600,11 @@ impl<M: Model> Instance<M> {
         }
         self.log_call(func, || format!("t = {t}, h = {h}"));
         // The layer, not each model, keeps the instance unchanged by a failed step:
-        // a plain-data copy on the stack (no allocation).
-        let before = self.model.clone();
+        // the model before the step in the spare buffer (no allocation).
+        self.spare.clone_from(&self.model);
         self.stale = true;
         if let Err(e) = self.model.do_step(t, h, &self.log) {
-            self.model = before;
+            std::mem::swap(&mut self.model, &mut self.spare);
             return Err(Refusal::from(e));
         }
         self.time = t + h;

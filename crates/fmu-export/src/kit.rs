@@ -162,7 +162,8 @@ impl Persist for Integration {
 }
 
 /// The checks of a set call (finite, declared min/max), as the reason of a refusal.
-pub(crate) fn range_problem(var: &VariableInfo, value: f64) -> Option<String> {
+/// Why `value` is outside what `var` declares (finite, min/max, enumeration items).
+pub fn range_problem(var: &VariableInfo, value: f64) -> Option<String> {
     if !value.is_finite() {
         Some("is not finite".to_string())
     } else if var.min.is_some_and(|m| value < m) {

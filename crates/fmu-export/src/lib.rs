@@ -17,18 +17,19 @@ pub mod log;
 pub mod model;
 pub mod state;
 mod state_abi;
+pub mod repeated;
 pub mod tolerance;
 pub mod variables;
 
-pub use kit::{check_loaded_f64, check_loaded_int, Direct, Integration, Persist};
+pub use kit::{check_loaded_f64, check_loaded_int, range_problem, Direct, Integration, Persist};
 pub use log::{Category, Log};
 pub use model::{
-    Binding, Capabilities, DirectionalDerivatives, ErrorStatus, Experiment, Interface, Model,
-    ModelError, ModelExchange, OutputDerivatives,
+    Binding, Capabilities, DirectionalDerivatives, ErrorStatus, Experiment, Interface, LoadCheck,
+    Model, ModelError, ModelExchange, OutputDerivatives, UnitBinding,
 };
 pub use state::{StateError, StateReader, StateWriter};
 pub use tolerance::Tolerance;
-pub use variables::{Causality, ModelInfo, VarType, Variability, VariableInfo};
+pub use variables::{Causality, ModelInfo, Repeat, VarType, Variability, VariableInfo};
 
 /// Status values, identical in FMI 2.0 (`fmi2Status`) and FMI 3.0 (`fmi3Status`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]

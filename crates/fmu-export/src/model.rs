@@ -83,6 +83,15 @@ pub struct Capabilities {
 pub trait Binding: Sized {
     /// The generated variable table.
     fn info() -> &'static ModelInfo;
+    /// Called first at instantiation with the FMU's resources folder (FMI 2
+    /// `fmuResourceLocation` as a path, FMI 3 `resourcePath`; None when not given) and
+    /// the importer's instantiation token: a model whose table is data (a muscle set)
+    /// reads and checks it here, before [`Binding::info`] is used. Err refuses the
+    /// instantiation with the message.
+    fn prepare(resources: Option<&std::path::Path>, token: &str) -> Result<(), String> {
+        let _ = (resources, token);
+        Ok(())
+    }
     const CAPABILITIES: Capabilities;
     /// Every bound variable at its start value.
     fn apply_starts(&mut self);
@@ -244,3 +253,50 @@ pub trait OutputDerivatives {
 /// Log category handed to [`Log::enabled`]/[`Log::log`]; generated per model as
 /// `category::LOG_SOLVER` etc., so a misspelt category does not compile.
 pub type LogCategory = Category;
+
+/// Checks of a loaded value of a unit's variable (local value reference), the same a
+/// set call makes: the caller knows the unit's place (its muscle, for the message).
+pub trait LoadCheck {
+    fn f64(&mut self, vr: u32, value: f64) -> Result<f64, StateError>;
+    fn int(&mut self, vr: u32, value: i64) -> Result<i64, StateError>;
+}
+
+/// What `fmu-build` generates for a repeated unit from its unit table
+/// (`include!(concat!(env!("OUT_DIR"), "/unit_binding.rs"))`): the [`Binding`] of one
+/// unit on its local value references, without the model-level parts (variable table,
+/// capabilities, tolerance). A model of N units (a muscle set) is N of these at
+/// `vr = base + stride i + local` (crate::repeated).
+pub trait UnitBinding: Sized {
+    /// The unit's rows (local value references, names without a prefix).
+    fn variables() -> &'static [VariableInfo];
+    fn apply_starts(&mut self);
+    fn bound_get_f64(&self, vr: u32) -> Option<f64>;
+    fn bound_set_f64(&mut self, vr: u32, value: f64) -> bool;
+    fn bound_get_int(&self, vr: u32) -> Option<i64>;
+    fn bound_set_int(&mut self, vr: u32, value: i64) -> bool;
+    fn bound_get_bool(&self, vr: u32) -> Option<bool>;
+    fn bound_set_bool(&mut self, vr: u32, value: bool) -> bool;
+    /// The bound parameters and inputs, as [`Binding::save_bound`].
+    fn save_bound(&self, w: &mut StateWriter);
+    /// Reads what [`UnitBinding::save_bound`] wrote (a state of layout `version`), each
+    /// value through `check`.
+    fn load_bound_at(
+        &mut self,
+        version: u32,
+        r: &mut StateReader,
+        check: &mut dyn LoadCheck,
+    ) -> Result<(), StateError>;
+    const STATE_VERSION: u32;
+    fn save_fields(&self, w: &mut StateWriter);
+    fn load_fields(&mut self, r: &mut StateReader) -> Result<(), StateError>;
+    /// As [`Binding::input_derivative`], on local value references (`Ok(Some(vr))`: a
+    /// local value reference).
+    fn input_derivative(
+        &mut self,
+        var: &VariableInfo,
+        order: i32,
+        value: f64,
+    ) -> Result<Option<u32>, String>;
+    /// The bound first time derivative of an output (local value reference).
+    fn bound_output_derivative(&self, vr: u32) -> Option<f64>;
+}

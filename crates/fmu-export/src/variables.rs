@@ -49,21 +49,70 @@ pub struct ModelInfo {
     pub model_exchange: bool,
     /// `providesDirectionalDerivative(s)`.
     pub directional_derivatives: bool,
+    /// A model of repeated units (crate::repeated): `variables` is the shared rows
+    /// (`by_vr` covers them) followed by the units' rows, found by arithmetic.
+    pub repeat: Option<Repeat>,
+}
+
+/// The layout of a model of `count` units of one unit table: unit `i`'s variable of
+/// local value reference `local` has `vr = BASE + STRIDE i + local`
+/// (crate::repeated::{BASE, STRIDE}) and is row `shared + per_unit i + local_index[local]`.
+#[derive(Debug, Clone, Copy)]
+pub struct Repeat {
+    pub count: u32,
+    /// Rows of one unit.
+    pub per_unit: u32,
+    /// Shared rows before the units'.
+    pub shared: u32,
+    /// Local value reference -> position in the unit's rows (u32::MAX: none).
+    pub local_index: &'static [u32],
+    /// The unit's (state, derivative) local value references (Model Exchange).
+    pub unit_states: &'static [(u32, u32)],
+}
+
+impl Repeat {
+    /// The unit and local value reference of `vr`, if it is a unit's variable.
+    pub fn unit_of(&self, vr: u32) -> Option<(usize, u32)> {
+        let off = vr.checked_sub(crate::repeated::BASE)?;
+        let (i, local) = (off / crate::repeated::STRIDE, off % crate::repeated::STRIDE);
+        let known = self.local_index.get(local as usize).is_some_and(|&x| x != u32::MAX);
+        (i < self.count && known).then_some((i as usize, local))
+    }
+
+    fn row(&self, vr: u32) -> Option<usize> {
+        let (i, local) = self.unit_of(vr)?;
+        let at = self.local_index[local as usize] as usize;
+        Some(self.shared as usize + self.per_unit as usize * i + at)
+    }
 }
 
 impl ModelInfo {
     pub fn variable(&self, vr: u32) -> Option<&'static VariableInfo> {
+        if let Some(row) = self.repeat.and_then(|r| r.row(vr)) {
+            return self.variables.get(row);
+        }
         let i = self.by_vr.binary_search_by_key(&vr, |e| e.0).ok()?;
         self.variables.get(self.by_vr[i].1 as usize)
     }
 
-    /// Position of `vr` in the state vector, if it is a continuous state.
+    /// Position of `vr` in the state vector, if it is a continuous state (a repeated
+    /// model's: unit i's states at `i * unit_states.len()`, after none shared).
     pub fn state_index(&self, vr: u32) -> Option<usize> {
+        if let Some(r) = self.repeat {
+            let (i, local) = r.unit_of(vr)?;
+            let j = r.unit_states.iter().position(|s| s.0 == local)?;
+            return Some(i * r.unit_states.len() + j);
+        }
         self.continuous_states.iter().position(|s| s.0 == vr)
     }
 
     /// Is `vr` the derivative of a continuous state?
     pub fn is_state_derivative(&self, vr: u32) -> bool {
+        if let Some(r) = self.repeat {
+            return r
+                .unit_of(vr)
+                .is_some_and(|(_, local)| r.unit_states.iter().any(|s| s.1 == local));
+        }
         self.continuous_states.iter().any(|s| s.1 == vr)
     }
 }

@@ -499,25 +499,21 @@ fn thesis_option_keeps_law_1_and_the_defaults() {
 #[test]
 fn set_table_and_documentation_carry_the_new_parameters() {
     let set = parse(&law2_model()).unwrap();
-    let text = muscle_set::fmu::fmu_table(&set, "Tiny").unwrap();
-    let t: toml::Table = text.parse().unwrap();
-    let vars = t["variable"].as_array().unwrap();
-    let start = |name: &str| {
-        vars.iter()
-            .find(|v| v["name"].as_str() == Some(name))
-            .and_then(|v| v.get("start").cloned())
+    let start = |muscle: &str, name: &str| {
+        muscle_set::fmu::start_value(set.get(muscle).unwrap(), name)
     };
-    assert_eq!(
-        start("t.forceVelocityLaw"),
-        Some(toml::Value::Integer(2)),
-        "an Enumeration start"
+    assert_eq!(start("t", "forceVelocityLaw"), Some(2.0), "an Enumeration start");
+    assert_eq!(start("t", "eccentricForceMax"), Some(1.6));
+    assert_eq!(start("m", "pennationAngleAtOptimal"), Some(0.3));
+    assert_eq!(start("m", "fiberDamping"), Some(0.05));
+    assert_eq!(start("m", "muscleLength"), None, "not a parameter the set gives");
+    // the token follows the table text
+    let text = muscle_set::table::to_string(&set);
+    assert_eq!(muscle_set::fmu::token(&text), muscle_set::fmu::token(&text.clone()));
+    assert_ne!(
+        muscle_set::fmu::token(&text),
+        muscle_set::fmu::token(&text.replacen("1.6", "1.7", 1))
     );
-    assert_eq!(start("t.eccentricForceMax"), Some(toml::Value::Float(1.6)));
-    assert_eq!(
-        start("m.pennationAngleAtOptimal"),
-        Some(toml::Value::Float(0.3))
-    );
-    assert_eq!(start("m.fiberDamping"), Some(toml::Value::Float(0.05)));
     let html = muscle_set::fmu::documentation_fragment(&set);
     assert!(html.contains("<table>") && html.ends_with("</table>\n"));
     assert!(html.contains("<td>Thelen2003Muscle</td>"), "{html}");

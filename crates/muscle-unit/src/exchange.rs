@@ -37,32 +37,35 @@ pub enum Known {
 }
 
 impl Unknown {
-    /// The unknown of a value reference of HillMuscle's table
-    /// (modelDescription/HillMuscle.toml; the muscle set repeats it per muscle).
-    pub fn from_hill_vr(vr: u32) -> Option<Self> {
-        Some(match vr {
-            10 => Self::TendonForce,
-            11 => Self::MuscleLength,
-            12 => Self::TendonLength,
-            13 => Self::MuscleActivation,
-            20 => Self::MuscleVelocity,
-            14 => Self::PennationAngle,
-            26 => Self::ActivationRate,
+    /// The unknown of a local value reference of the unit's table (unit.toml; HillMuscle
+    /// has the same, a muscle set repeats them per muscle).
+    pub fn from_unit_vr(local: u32) -> Option<Self> {
+        use crate::table::vr;
+        Some(match local {
+            vr::TENDON_FORCE => Self::TendonForce,
+            vr::MUSCLE_LENGTH => Self::MuscleLength,
+            vr::TENDON_LENGTH => Self::TendonLength,
+            vr::MUSCLE_ACTIVATION => Self::MuscleActivation,
+            vr::MUSCLE_VELOCITY => Self::MuscleVelocity,
+            vr::PENNATION_ANGLE => Self::PennationAngle,
+            vr::ACTIVATION_RATE => Self::ActivationRate,
             _ => return None,
         })
     }
 }
 
 impl Known {
-    /// The known of a value reference of HillMuscle's table (as [`Unknown::from_hill_vr`]).
-    pub fn from_hill_vr(vr: u32) -> Option<Self> {
-        Some(match vr {
-            1 => Self::TotalLength,
-            2 => Self::TotalLengthRate,
-            3 => Self::Activation,
-            4 => Self::Excitation,
-            11 => Self::MuscleLength,
-            25 => Self::ActivationState,
+    /// The known of a local value reference of the unit's table (as
+    /// [`Unknown::from_unit_vr`]).
+    pub fn from_unit_vr(local: u32) -> Option<Self> {
+        use crate::table::vr;
+        Some(match local {
+            vr::TOTAL_LENGTH => Self::TotalLength,
+            vr::TOTAL_LENGTH_RATE => Self::TotalLengthRate,
+            vr::ACTIVATION => Self::Activation,
+            vr::EXCITATION => Self::Excitation,
+            vr::MUSCLE_LENGTH => Self::MuscleLength,
+            vr::ACTIVATION_STATE => Self::ActivationState,
             _ => return None,
         })
     }

@@ -10,6 +10,9 @@
 //! extrapolated `L(t_k + h)` until the master sets it again.
 #![forbid(unsafe_code)]
 
+// The generated binding names the unit's enumerations as `muscle_unit::...`.
+extern crate self as muscle_unit;
+
 use fmu_export::Integration;
 use hill_physics::{
     check_param, clutch_force_cubic, equilibrium_muscle_length, force_length, rigid_regions_at,
@@ -20,6 +23,12 @@ use stiff_ode::{integrate, Options, SolverError};
 
 mod activation;
 mod exchange;
+/// The unit's variable table (crates/muscle-unit/unit.toml), generated: local value
+/// references (`table::vr`), the rows (`table::VARIABLES`) and `UnitBinding for Unit`.
+pub mod table {
+    use crate::Unit;
+    include!(concat!(env!("OUT_DIR"), "/unit_binding.rs"));
+}
 mod ode;
 
 pub use activation::{activation_rate, activation_rate_du, ActivationParams};
@@ -164,6 +173,8 @@ pub struct Unit {
     pub me: bool,
     /// `minimumFiberLength` of `params` (refreshed with the kernel).
     pub lm_min: f64,
+    /// A regularised region has been reported (a log warning) and not yet left.
+    pub warned: bool,
 }
 
 impl Unit {

@@ -1,47 +1,110 @@
-//! MuscleSet: many HillMuscle units in one FMU. Every muscle is a
-//! [`muscle_unit::Unit`] advanced exactly as the HillMuscle FMU advances its one, with
-//! the interface of HillMuscle repeated per muscle (`<muscle>.totalLength`, ...;
-//! generated from HillMuscle's table and the set's muscle file by build.rs). One
-//! `relativeTolerance` for the set; a refused value names its muscle in the variable.
+//! MuscleSet: many HillMuscle units in one FMU, one library for every set. The muscles
+//! are data: the FMU's `resources/muscles.toml` (a TOML muscle table) is read and
+//! validated at instantiation ([`Binding::prepare`]); its hash is the instantiation
+//! token, so a table that was altered, or belongs to another set, is refused. Every
+//! muscle is a [`muscle_unit::Unit`] with the unit's table (crates/muscle-unit/unit.toml)
+//! at `vr = 1000 (i + 1) + local` ([`fmu_export::repeated`]), advanced exactly as the
+//! HillMuscle FMU advances its one. One `relativeTolerance` for the set; a refused value
+//! names its muscle in the variable (docs/muscle-set.md).
 #![deny(unsafe_code)]
 // The library file is renamed to <modelIdentifier>.so by the package tool.
 #![allow(non_snake_case)]
 
+use std::path::Path;
+use std::sync::OnceLock;
+
+use fmu_export::repeated::{self, Units};
 use fmu_export::{
-    Causality, DirectionalDerivatives, Interface, Log, Model, ModelError, ModelExchange,
-    OutputDerivatives, StateError, Tolerance, VariableInfo,
+    Binding, Capabilities, Causality, DirectionalDerivatives, Interface, LoadCheck, Log, Model,
+    ModelError, ModelExchange, ModelInfo, OutputDerivatives, StateError, StateReader,
+    StateWriter, Tolerance, UnitBinding, VariableInfo,
 };
+use muscle_set::fmu::{start_value, token, TABLE_FILE};
+use muscle_unit::table::{vr as unit_vr, CONTINUOUS_STATES, VARIABLES};
 use muscle_unit::{Known, StepError, Unit, Unknown};
 
+mod binding;
+
 include!(concat!(env!("OUT_DIR"), "/model_info.rs"));
-include!(concat!(env!("OUT_DIR"), "/muscles.rs"));
 
-/// HillMuscle's value reference of a variable of muscle `i` is `vr - 1000 (i + 1)`.
-const VR_STRIDE: u32 = 1000;
-
-/// The set: plain data, so `Clone` is the FMU state snapshot.
-#[derive(Debug, Clone)]
-pub struct MuscleSet {
-    muscles: [Unit; MUSCLES],
-    tolerance: Tolerance,
-    /// A regularised region has been reported for muscle i and not yet left.
-    warned: [bool; MUSCLES],
+/// The set this loaded library serves: its table, names and start values, built once.
+struct Layout {
+    info: &'static ModelInfo,
+    names: Vec<String>,
+    /// Each muscle's unit at its start values (the table's parameters applied).
+    starts: Vec<Unit>,
+    token: String,
 }
 
-impl Default for MuscleSet {
-    fn default() -> Self {
+static LAYOUT: OnceLock<Layout> = OnceLock::new();
+
+fn layout() -> Option<&'static Layout> {
+    LAYOUT.get()
+}
+
+/// The muscle names (empty before instantiation).
+pub fn muscle_names() -> &'static [String] {
+    layout().map_or(&[], |l| &l.names)
+}
+
+/// Reads, checks and lays out the muscle table of `resources` for `token`.
+fn load_layout(resources: Option<&Path>, given: &str) -> Result<Layout, String> {
+    let dir = resources.ok_or(
+        "no resource location given: a muscle set reads its muscles from resources/muscles.toml",
+    )?;
+    let path = dir.join(TABLE_FILE);
+    let text = std::fs::read_to_string(&path)
+        .map_err(|e| format!("{}: cannot read the muscle table: {e}", path.display()))?;
+    let tok = token(&text);
+    if tok != given {
+        return Err(format!(
+            "{}: the muscle table does not belong to this FMU (its hash gives the token {tok}, \
+             the instantiation token is {given}): the resources were altered or are another \
+             set's",
+            path.display()
+        ));
+    }
+    let set = muscle_set::table::parse(&text, &path.display().to_string(), "MuscleSet")
+        .map_err(|e| e.to_string())?;
+    let names: Vec<String> = set.muscles.iter().map(|m| m.name.clone()).collect();
+    let start = |i: usize, row: &VariableInfo| start_value(&set.muscles[i], row.name);
+    let units = Units {
+        names: &names,
+        rows: &VARIABLES,
+        states: &CONTINUOUS_STATES,
+        start: &start,
+    };
+    let info = repeated::build(&MODEL_INFO, &units, (&set.name, &set.name, &tok))?;
+    let starts = (0..names.len())
+        .map(|i| binding::unit_at_start(i, info))
+        .collect();
+    Ok(Layout {
+        info,
+        names,
+        starts,
+        token: tok,
+    })
+}
+
+/// The set: its units (one per muscle) and the shared tolerance.
+#[derive(Debug, Default)]
+pub struct MuscleSet {
+    units: Vec<Unit>,
+    tolerance: Tolerance,
+}
+
+impl Clone for MuscleSet {
+    fn clone(&self) -> Self {
         Self {
-            muscles: std::array::from_fn(|_| Unit::default()),
-            tolerance: Tolerance::default(),
-            warned: [false; MUSCLES],
+            units: self.units.clone(),
+            tolerance: self.tolerance,
         }
     }
-}
-
-/// The muscle of a value reference and HillMuscle's value reference of the variable.
-fn muscle_of(vr: u32) -> Option<(usize, u32)> {
-    let i = (vr / VR_STRIDE).checked_sub(1)? as usize;
-    (i < MUSCLES).then_some((i, vr % VR_STRIDE))
+    /// Reuses the units' buffer: the export layer's rollback copy allocates nothing.
+    fn clone_from(&mut self, source: &Self) {
+        self.units.clone_from(&source.units);
+        self.tolerance = source.tolerance;
+    }
 }
 
 impl MuscleSet {
@@ -49,66 +112,66 @@ impl MuscleSet {
         if !log.warnings_enabled() {
             return;
         }
-        for (i, (u, warned)) in self.muscles.iter().zip(&mut self.warned).enumerate() {
+        for (u, name) in self.units.iter_mut().zip(muscle_names()) {
             let r = u.regions();
             let inside = r.any_departure();
-            if inside && !*warned {
+            if inside && !u.warned {
                 log.warning(&format!(
-                    "t = {t}: {}: regularised region entered ({r:?}); see docs/regularisation.md",
-                    MUSCLE_NAMES[i]
+                    "t = {t}: {name}: regularised region entered ({r:?}); see docs/regularisation.md"
                 ));
             }
-            *warned = inside;
+            u.warned = inside;
         }
     }
 
     /// The muscles (for benchmarks and tests).
     pub fn units(&self) -> &[Unit] {
-        &self.muscles
+        &self.units
+    }
+
+    /// The muscle and the unit variable of a value reference.
+    fn unit_var(&self, vr: u32) -> Option<(usize, &'static VariableInfo)> {
+        let r = Self::info().repeat?;
+        let (i, local) = r.unit_of(vr)?;
+        Some((i, &VARIABLES[r.local_index[local as usize] as usize]))
     }
 }
 
-// HillMuscle's value references the hooks need.
-const TOTAL_LENGTH: u32 = 1;
-const TOTAL_LENGTH_RATE: u32 = 2;
-const TENDON_FORCE: u32 = 10;
-const MUSCLE_ACTIVATION: u32 = 13;
-
 impl Model for MuscleSet {
     fn check_f64(&self, var: &VariableInfo, value: f64) -> Result<(), String> {
-        let Some((i, _)) = muscle_of(var.value_reference) else {
-            return Ok(());
-        };
-        let local = var.name.rsplit_once('.').map_or(var.name, |(_, n)| n);
-        self.muscles[i].check_set(local, value)
+        match self.unit_var(var.value_reference) {
+            Some((i, v)) => self.units[i].check_set(v.name, value),
+            None => Ok(()),
+        }
     }
 
     fn after_set(&mut self, var: &VariableInfo) {
-        let Some((i, local)) = muscle_of(var.value_reference) else {
+        let Some((i, v)) = self.unit_var(var.value_reference) else {
             return;
         };
-        match local {
-            TOTAL_LENGTH_RATE => self.muscles[i].rate_given = true,
-            TOTAL_LENGTH => self.muscles[i].carry_fiber(),
-            _ if var.causality == Causality::Parameter => self.muscles[i].refresh(),
+        let u = &mut self.units[i];
+        match v.value_reference {
+            unit_vr::TOTAL_LENGTH_RATE => u.rate_given = true,
+            unit_vr::TOTAL_LENGTH => u.carry_fiber(),
+            _ if var.causality == Causality::Parameter => u.refresh(),
             _ => {}
         }
     }
 
     fn update_outputs(&mut self) {
-        for u in &mut self.muscles {
+        for u in &mut self.units {
             u.update_outputs();
         }
     }
 
     fn set_interface(&mut self, interface: Interface) {
-        for u in &mut self.muscles {
+        for u in &mut self.units {
             u.me = interface == Interface::ModelExchange;
         }
     }
 
     fn exit_initialization(&mut self, log: &Log) -> Result<(), ModelError> {
-        for (u, name) in self.muscles.iter_mut().zip(MUSCLE_NAMES) {
+        for (u, name) in self.units.iter_mut().zip(muscle_names()) {
             u.initialize().map_err(|e| {
                 ModelError::error(format!("fmiExitInitializationMode: {name}: {e}"))
             })?;
@@ -122,7 +185,7 @@ impl Model for MuscleSet {
 
     fn do_step(&mut self, t: f64, h: f64, log: &Log) -> Result<(), ModelError> {
         let rtol = self.tolerance.value();
-        for (u, name) in self.muscles.iter_mut().zip(MUSCLE_NAMES) {
+        for (u, name) in self.units.iter_mut().zip(muscle_names()) {
             let integrated = u.step(t, h, rtol).map_err(|e| match e {
                 StepError::Length { .. } => ModelError::discard(format!(
                     "fmiDoStep: {name}: {e} at t = {}; instance unchanged, retry with a smaller step",
@@ -145,7 +208,7 @@ impl Model for MuscleSet {
     }
 
     fn validate_loaded(&mut self) -> Result<(), StateError> {
-        for (u, name) in self.muscles.iter_mut().zip(MUSCLE_NAMES) {
+        for (u, name) in self.units.iter_mut().zip(muscle_names()) {
             u.revalidate().map_err(|e| StateError::Invalid {
                 field: e.name,
                 reason: format!("{name}.{} = {}: {}", e.name, e.value, e.reason),
@@ -157,11 +220,16 @@ impl Model for MuscleSet {
 
 impl OutputDerivatives for MuscleSet {
     fn get_output_derivative(&mut self, var: &VariableInfo, _order: i32) -> Result<f64, String> {
-        let (i, local) = muscle_of(var.value_reference).ok_or("not an output of a muscle")?;
-        let u = &self.muscles[i];
-        match local {
-            TENDON_FORCE => Ok(u.tendon_force_rate()),
-            MUSCLE_ACTIVATION => Ok(u.activation_rate_now()),
+        let (i, v) = self
+            .unit_var(var.value_reference)
+            .ok_or("not an output of a muscle")?;
+        let u = &self.units[i];
+        if let Some(d) = u.bound_output_derivative(v.value_reference) {
+            return Ok(d);
+        }
+        match v.value_reference {
+            unit_vr::TENDON_FORCE => Ok(u.tendon_force_rate()),
+            unit_vr::MUSCLE_ACTIVATION => Ok(u.activation_rate_now()),
             _ => Err("not an output".into()),
         }
     }
@@ -170,24 +238,24 @@ impl OutputDerivatives for MuscleSet {
 /// Model Exchange: muscle i's states (LM, a) are x[2 i], x[2 i + 1] (the table order).
 impl ModelExchange for MuscleSet {
     fn get_continuous_states(&self, x: &mut [f64]) {
-        for (u, x) in self.muscles.iter().zip(x.chunks_exact_mut(2)) {
+        for (u, x) in self.units.iter().zip(x.chunks_exact_mut(2)) {
             x.copy_from_slice(&u.continuous_states());
         }
     }
     fn check_continuous_states(&self, x: &[f64]) -> Result<(), (usize, String)> {
-        for (i, (u, x)) in self.muscles.iter().zip(x.chunks_exact(2)).enumerate() {
+        for (i, (u, x)) in self.units.iter().zip(x.chunks_exact(2)).enumerate() {
             u.check_continuous_states(&[x[0], x[1]])
                 .map_err(|(j, r)| (2 * i + j, r))?;
         }
         Ok(())
     }
     fn set_continuous_states(&mut self, x: &[f64]) {
-        for (u, x) in self.muscles.iter_mut().zip(x.chunks_exact(2)) {
+        for (u, x) in self.units.iter_mut().zip(x.chunks_exact(2)) {
             u.set_continuous_states(&[x[0], x[1]]);
         }
     }
     fn get_nominals(&self, x: &mut [f64]) {
-        for (u, x) in self.muscles.iter().zip(x.chunks_exact_mut(2)) {
+        for (u, x) in self.units.iter().zip(x.chunks_exact_mut(2)) {
             x.copy_from_slice(&u.nominals());
         }
     }
@@ -196,11 +264,12 @@ impl ModelExchange for MuscleSet {
 /// Each muscle depends on its own inputs and states only.
 impl DirectionalDerivatives for MuscleSet {
     fn partial_derivative(&self, unknown: u32, known: u32) -> Result<f64, String> {
-        let (Some((i, u)), Some((j, k))) = (muscle_of(unknown), muscle_of(known)) else {
+        let (Some((i, u)), Some((j, k))) = (self.unit_var(unknown), self.unit_var(known)) else {
             return Err("not a variable of a muscle".into());
         };
-        match (Unknown::from_hill_vr(u), Known::from_hill_vr(k)) {
-            (Some(u), Some(k)) if i == j => Ok(self.muscles[i].partial(u, k)),
+        let (u, k) = (u.value_reference, k.value_reference);
+        match (Unknown::from_unit_vr(u), Known::from_unit_vr(k)) {
+            (Some(u), Some(k)) if i == j => Ok(self.units[i].partial(u, k)),
             (Some(_), Some(_)) => Ok(0.0),
             _ => Err("no partial derivative for this pair".into()),
         }
