@@ -487,7 +487,11 @@ pub fn scale(root: &Path, tables: &Path, out: &Path) {
     let ns: Vec<usize> = std::env::var("HILLBENCH_SET_N")
         .unwrap_or_else(|_| "1000,10000".into())
         .split(',')
-        .map(|x| x.trim().parse().expect("HILLBENCH_SET_N: a comma list of N"))
+        .map(|x| {
+            x.trim()
+                .parse()
+                .expect("HILLBENCH_SET_N: a comma list of N")
+        })
         .collect();
     let fmus = std::env::var_os("HILLBENCH_SET_FMUS")
         .map(PathBuf::from)
@@ -506,7 +510,15 @@ pub fn scale(root: &Path, tables: &Path, out: &Path) {
         let r = run(&fmu, Some(&muscles), &muscles, Act::None, 1e-6, 0, false);
         let init = w1.elapsed().as_secs_f64() - r.cpu;
         let steps = 1000;
-        let r = run(&fmu, Some(&muscles), &muscles, Act::None, 1e-6, steps, false);
+        let r = run(
+            &fmu,
+            Some(&muscles),
+            &muscles,
+            Act::None,
+            1e-6,
+            steps,
+            false,
+        );
         let per = 1e6 * r.cpu / (steps as f64 * n as f64);
         let _ = writeln!(
             md,

@@ -268,6 +268,47 @@ fn step_status_ok(s: i32) -> bool {
     s == OK || s == WARNING
 }
 
+/// The resources handed to instantiate (URI for FMI 2, path for FMI 3) and the token.
+pub struct Resources {
+    uri: CString,
+    path: CString,
+    token: CString,
+}
+
+/// A model with a static table: /tmp and its own token.
+#[cfg(not(feature = "set"))]
+fn resources(token: &str) -> &'static Resources {
+    static R: std::sync::OnceLock<Resources> = std::sync::OnceLock::new();
+    R.get_or_init(|| Resources {
+        uri: c"file:///tmp".to_owned(),
+        path: c"/tmp/".to_owned(),
+        token: CString::new(token).unwrap(),
+    })
+}
+
+/// The muscle set: a 3-muscle set (the first three of Gait10dof18musc: hamstrings,
+/// bifemsh, glut_max) written once to a temporary resources folder; its token.
+#[cfg(feature = "set")]
+fn resources(_token: &str) -> &'static Resources {
+    static R: std::sync::OnceLock<Resources> = std::sync::OnceLock::new();
+    R.get_or_init(|| {
+        let osim = concat!(env!("CARGO_MANIFEST_DIR"), "/../data/opensim/Gait10dof18musc/subject01.osim");
+        let mut set = muscle_set::read_file(osim).expect("Gait10dof18musc");
+        set.muscles.truncate(3);
+        set.name = "Fuzz3".into();
+        let text = muscle_set::table::to_string(&set);
+        let dir = std::env::temp_dir().join(format!("hillmuscle-fuzz-set-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).expect("temp dir");
+        std::fs::write(dir.join(muscle_set::fmu::TABLE_FILE), &text).expect("write table");
+        let p = dir.display().to_string();
+        Resources {
+            uri: CString::new(format!("file://{p}")).unwrap(),
+            path: CString::new(p).unwrap(),
+            token: CString::new(muscle_set::fmu::token(&text)).unwrap(),
+        }
+    })
+}
+
 impl<M: Model> Driver<M> {
     /// Instantiates; `None` if the FMU refused (only when the fuzzer asked for a bad
     /// instantiation on purpose).
@@ -281,10 +322,11 @@ impl<M: Model> Driver<M> {
         } else {
             c"fuzz".to_owned()
         };
+        let res = resources(info.instantiation_token);
         let token = if bad && flags & 4 != 0 {
             CString::new("{not-the-token}").unwrap()
         } else {
-            CString::new(info.instantiation_token).unwrap()
+            res.token.clone()
         };
         let c = match (ver, me) {
             (Ver::Fmi2, _) => {
@@ -313,7 +355,7 @@ impl<M: Model> Driver<M> {
                         name.as_ptr(),
                         ty,
                         token.as_ptr(),
-                        c"file:///tmp".as_ptr(),
+                        res.uri.as_ptr(),
                         &cb,
                         0,
                         c_int::from(logging_on),
@@ -331,7 +373,7 @@ impl<M: Model> Driver<M> {
                     f3::fmi3InstantiateModelExchange::<M>(
                         name.as_ptr(),
                         token.as_ptr(),
-                        c"/tmp/".as_ptr(),
+                        res.path.as_ptr(),
                         false,
                         logging_on,
                         LOG_CONTEXT.as_env(),
@@ -346,7 +388,7 @@ impl<M: Model> Driver<M> {
                     f3::fmi3InstantiateCoSimulation::<M>(
                         name.as_ptr(),
                         token.as_ptr(),
-                        c"/tmp/".as_ptr(),
+                        res.path.as_ptr(),
                         false,
                         logging_on,
                         ev,
@@ -372,6 +414,8 @@ impl<M: Model> Driver<M> {
             assert!(bad, "FINDING: a valid instantiation was refused");
             return None;
         }
+        // a set's table is read at instantiation
+        let info = M::info();
         let vars = info.variables;
         let sel = |f: &dyn Fn(&fmu_export::VariableInfo) -> bool| -> Vec<u32> {
             vars.iter()

@@ -510,7 +510,11 @@ fn run(args: Args) -> Result<()> {
     let read_lib = |file: &str| -> Result<(Vec<u8>, PathBuf)> {
         let path = lib_dir.join(file);
         let lib = std::fs::read(&path).map_err(|e| {
-            let hint = if args.no_build { " (run without --no-build to build it)" } else { "" };
+            let hint = if args.no_build {
+                " (run without --no-build to build it)"
+            } else {
+                ""
+            };
             format!("{}: {e}{hint}", path.display())
         })?;
         Ok((lib, path))
@@ -527,14 +531,23 @@ fn run(args: Args) -> Result<()> {
                 }
                 None => None,
             };
-            let bin = Binaries { lib: &lib, lib_path: &lib_path, dll: dll.as_deref() };
+            let bin = Binaries {
+                lib: &lib,
+                lib_path: &lib_path,
+                dll: dll.as_deref(),
+            };
             write_model(&table, None, &bin, &[], &out, ztime)?;
         }
     }
     // Every set: the one prebuilt set library around its table and resources.
     let sets = match user_set {
         Some(s) => vec![s],
-        None => vec![set_fmu(root, &root.join(DEFAULT_SET.0), DEFAULT_SET.1, &opts)?],
+        None => vec![set_fmu(
+            root,
+            &root.join(DEFAULT_SET.0),
+            DEFAULT_SET.1,
+            &opts,
+        )?],
     };
     let (lib, lib_path) = read_lib("libMuscleSet.so")?;
     for set in sets {
@@ -543,8 +556,19 @@ fn run(args: Args) -> Result<()> {
             Some(tools) => Some(tools.dll(root, args.debug, "MuscleSet", id)?),
             None => None,
         };
-        let bin = Binaries { lib: &lib, lib_path: &lib_path, dll: dll.as_deref() };
-        write_model(&set.table, Some(&set.fragment), &bin, &set.resources, &out, ztime)?;
+        let bin = Binaries {
+            lib: &lib,
+            lib_path: &lib_path,
+            dll: dll.as_deref(),
+        };
+        write_model(
+            &set.table,
+            Some(&set.fragment),
+            &bin,
+            &set.resources,
+            &out,
+            ztime,
+        )?;
     }
     if !only_set && !args.no_ssp {
         write_ssps(root, &out)?;

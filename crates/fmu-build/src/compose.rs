@@ -8,7 +8,9 @@ use std::path::{Path, PathBuf};
 
 use serde::Deserialize;
 
-use crate::table::{Capabilities, Enumeration, Error, ModelSection, ModelTable, RawTable, Unit, Variable};
+use crate::table::{
+    Capabilities, Enumeration, Error, ModelSection, ModelTable, RawTable, Unit, Variable,
+};
 
 /// `[model] compose`: the unit table (relative to the model table's folder), the
 /// model's field that holds the unit, the variable after which the unit's rows go
@@ -220,10 +222,7 @@ pub fn repeat(
             w.derivative_bind = prefixed(&format!("units[{i}]"), &v.derivative_bind);
             w.derivative = v.derivative.as_ref().map(local);
             w.state_derivative = v.state_derivative.as_ref().map(local);
-            w.depends_on = v
-                .depends_on
-                .as_ref()
-                .map(|d| d.iter().map(local).collect());
+            w.depends_on = v.depends_on.as_ref().map(|d| d.iter().map(local).collect());
             if let Some(s) = start(i, &v.name) {
                 w.start = Some(s);
             }
@@ -231,6 +230,8 @@ pub fn repeat(
         }
     }
     t.model.state.clear();
-    t.model.rust_type.get_or_insert_with(|| unit.unit_model.rust_type.clone() + "s");
+    t.model
+        .rust_type
+        .get_or_insert_with(|| unit.unit_model.rust_type.clone() + "s");
     t.reindexed()
 }

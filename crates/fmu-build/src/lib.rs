@@ -48,7 +48,10 @@ pub fn unit_build_script(table: &str) {
         write_if_changed(&out_dir.join("unit_binding.rs"), &t.rust_source())
     };
     if let Err(e) = run() {
-        panic!("cannot generate unit_binding.rs from {}:\n{e}", path.display());
+        panic!(
+            "cannot generate unit_binding.rs from {}:\n{e}",
+            path.display()
+        );
     }
 }
 

@@ -390,7 +390,10 @@ impl ModelTable {
                 let _ = if get {
                     writeln!(o, "            _ => None,\n        }}\n    }}")
                 } else {
-                    writeln!(o, "            _ => return false,\n        }}\n        true\n    }}")
+                    writeln!(
+                        o,
+                        "            _ => return false,\n        }}\n        true\n    }}"
+                    )
                 };
             }
         }
@@ -402,7 +405,12 @@ impl ModelTable {
             move |v: &Variable| v.causality == Causality::Parameter && v.var_type == t && !is_tol(v)
         };
         let mut order: Vec<(&Variable, String)> = Vec::new();
-        for t in [VarType::Float64, VarType::Enumeration, VarType::Int32, VarType::Boolean] {
+        for t in [
+            VarType::Float64,
+            VarType::Enumeration,
+            VarType::Int32,
+            VarType::Boolean,
+        ] {
             order.extend(self.bound(param(t)));
         }
         order.extend(self.bound(is_tol));
@@ -412,7 +420,10 @@ impl ModelTable {
 
     fn bound_state(&self, o: &mut String, unit: bool) {
         let order = self.state_order();
-        let _ = writeln!(o, "    fn save_bound(&self, w: &mut ::fmu_export::StateWriter) {{");
+        let _ = writeln!(
+            o,
+            "    fn save_bound(&self, w: &mut ::fmu_export::StateWriter) {{"
+        );
         for (v, p) in &order {
             let line = match v.var_type {
                 _ if is_tol(v) => format!("w.put(&{p});"),
@@ -456,7 +467,10 @@ impl ModelTable {
                 _ => format!("{p} = {f64_check}r.f64({n:?})?)?;"),
             };
             let _ = match v.since_state {
-                Some(since) => writeln!(o, "        if version >= {since} {{\n            {line}\n        }}"),
+                Some(since) => writeln!(
+                    o,
+                    "        if version >= {since} {{\n            {line}\n        }}"
+                ),
                 None => writeln!(o, "        {line}"),
             };
         }
@@ -469,7 +483,10 @@ impl ModelTable {
             "    const STATE_VERSION: u32 = {};",
             self.model.state_version.unwrap_or(1)
         );
-        let _ = writeln!(o, "    fn save_fields(&self, w: &mut ::fmu_export::StateWriter) {{");
+        let _ = writeln!(
+            o,
+            "    fn save_fields(&self, w: &mut ::fmu_export::StateWriter) {{"
+        );
         for path in &self.model.state {
             let _ = writeln!(o, "        w.put(&self.{path});");
         }
@@ -485,7 +502,11 @@ impl ModelTable {
         let _ = writeln!(o, "    fn input_derivative(&mut self, var: &::fmu_export::VariableInfo, order: i32, value: f64) -> Result<Option<u32>, String> {{");
         let _ = writeln!(o, "        match var.value_reference {{");
         let ord = "if order != 1 {\n                    return Err(\"only order 1 is supported (canInterpolateInputs: first-order hold)\".into());\n                }";
-        for v in self.variables.iter().filter(|v| v.causality == Causality::Input) {
+        for v in self
+            .variables
+            .iter()
+            .filter(|v| v.causality == Causality::Input)
+        {
             let k = format!("vr::{}", v.const_name());
             if let Some(d) = &v.derivative {
                 let dk = self
@@ -503,7 +524,11 @@ impl ModelTable {
     /// The bound first derivatives of outputs (`derivative_bind`), by value reference.
     fn bound_output_derivatives(&self, o: &mut String) {
         let _ = writeln!(o, "    #[allow(unreachable_patterns)]\n    fn bound_output_derivative(&self, vr: u32) -> Option<f64> {{\n        match vr {{");
-        for v in self.variables.iter().filter(|v| v.causality == Causality::Output) {
+        for v in self
+            .variables
+            .iter()
+            .filter(|v| v.causality == Causality::Output)
+        {
             if let Some(b) = &v.derivative_bind {
                 let _ = writeln!(o, "            vr::{} => Some(self.{b}),", v.const_name());
             }
@@ -517,7 +542,11 @@ impl ModelTable {
         if c.max_output_derivative_order > 0 {
             let m = c.max_output_derivative_order;
             let _ = writeln!(o, "        if order < 1 || order > {m} {{\n            return Err(format!(\"order {{order}} is not provided (maxOutputDerivativeOrder = {m})\"));\n        }}");
-            for v in self.variables.iter().filter(|v| v.causality == Causality::Output) {
+            for v in self
+                .variables
+                .iter()
+                .filter(|v| v.causality == Causality::Output)
+            {
                 if let Some(b) = &v.derivative_bind {
                     let _ = writeln!(o, "        if order == 1 && var.value_reference == vr::{} {{\n            return Ok(self.{b});\n        }}", v.const_name());
                 }
@@ -590,36 +619,63 @@ impl UnitTable {
         let t = &self.table;
         let ty = &self.unit_model.rust_type;
         let mut o = String::new();
-        let _ = writeln!(o, "// @generated by fmu-build from the unit table of {ty}. Do not edit.
-");
-        let _ = writeln!(o, "/// Local value references, one per variable of the unit.
-pub mod vr {{");
+        let _ = writeln!(
+            o,
+            "// @generated by fmu-build from the unit table of {ty}. Do not edit.
+"
+        );
+        let _ = writeln!(
+            o,
+            "/// Local value references, one per variable of the unit.
+pub mod vr {{"
+        );
         for v in &t.variables {
             if let Some(d) = &v.description {
                 doc_line(&mut o, "    ", d);
             }
             let _ = writeln!(o, "    pub const {}: u32 = {};", v.const_name(), v.vr);
         }
-        let _ = writeln!(o, "}}
-");
-        let _ = writeln!(o, "/// The unit's variables (local value references, names without a prefix).
-pub static VARIABLES: [::fmu_export::VariableInfo; {}] = [", t.variables.len());
+        let _ = writeln!(
+            o,
+            "}}
+"
+        );
+        let _ = writeln!(
+            o,
+            "/// The unit's variables (local value references, names without a prefix).
+pub static VARIABLES: [::fmu_export::VariableInfo; {}] = [",
+            t.variables.len()
+        );
         t.variable_rows(&mut o);
-        let _ = writeln!(o, "];
-");
+        let _ = writeln!(
+            o,
+            "];
+"
+        );
         let states: Vec<String> = t
             .continuous_states()
             .iter()
             .map(|(s, d)| format!("({}, {})", s.vr, d.vr))
             .collect();
-        let _ = writeln!(o, "/// Model Exchange: local (state, derivative) value references.
+        let _ = writeln!(
+            o,
+            "/// Model Exchange: local (state, derivative) value references.
 pub const CONTINUOUS_STATES: [(u32, u32); {}] = [{}];
-", states.len(), states.join(", "));
-        let _ = writeln!(o, "#[allow(clippy::all)]
-impl ::fmu_export::UnitBinding for {ty} {{");
-        let _ = writeln!(o, "    fn variables() -> &'static [::fmu_export::VariableInfo] {{
+",
+            states.len(),
+            states.join(", ")
+        );
+        let _ = writeln!(
+            o,
+            "#[allow(clippy::all)]
+impl ::fmu_export::UnitBinding for {ty} {{"
+        );
+        let _ = writeln!(
+            o,
+            "    fn variables() -> &'static [::fmu_export::VariableInfo] {{
         &VARIABLES
-    }}");
+    }}"
+        );
         t.binding_common(&mut o, true);
         t.bound_output_derivatives(&mut o);
         let _ = writeln!(o, "}}");

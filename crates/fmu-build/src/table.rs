@@ -524,7 +524,10 @@ impl ModelTable {
 
     /// The state whose derivative `v` is.
     pub fn state_of_derivative(&self, v: &Variable) -> Option<&Variable> {
-        self.index.state_of.get(&v.name).map(|&i| &self.variables[i])
+        self.index
+            .state_of
+            .get(&v.name)
+            .map(|&i| &self.variables[i])
     }
 
     /// Every rule the table breaks (empty when valid).
@@ -928,7 +931,10 @@ impl ModelTable {
             }
         }
         // (a set's own table has no inputs: its units bring them)
-        let has_inputs = self.variables.iter().any(|v| v.causality == Causality::Input);
+        let has_inputs = self
+            .variables
+            .iter()
+            .any(|v| v.causality == Causality::Input);
         if self.capabilities.can_interpolate_inputs
             && has_inputs
             && !self.variables.iter().any(|v| {

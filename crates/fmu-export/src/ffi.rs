@@ -194,7 +194,12 @@ mod uri_tests {
         ] {
             assert_eq!(uri_to_path(uri), Some(PathBuf::from(path)), "{uri}");
         }
-        for uri in ["http://x/y", "file://server/share", "file:///bad%zz", "/tmp/x"] {
+        for uri in [
+            "http://x/y",
+            "file://server/share",
+            "file:///bad%zz",
+            "/tmp/x",
+        ] {
             assert_eq!(uri_to_path(uri), None, "{uri}");
         }
     }

@@ -15,9 +15,9 @@ pub mod instance;
 pub mod kit;
 pub mod log;
 pub mod model;
+pub mod repeated;
 pub mod state;
 mod state_abi;
-pub mod repeated;
 pub mod tolerance;
 pub mod variables;
 

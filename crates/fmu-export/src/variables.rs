@@ -75,7 +75,10 @@ impl Repeat {
     pub fn unit_of(&self, vr: u32) -> Option<(usize, u32)> {
         let off = vr.checked_sub(crate::repeated::BASE)?;
         let (i, local) = (off / crate::repeated::STRIDE, off % crate::repeated::STRIDE);
-        let known = self.local_index.get(local as usize).is_some_and(|&x| x != u32::MAX);
+        let known = self
+            .local_index
+            .get(local as usize)
+            .is_some_and(|&x| x != u32::MAX);
         (i < self.count && known).then_some((i as usize, local))
     }
 

@@ -112,7 +112,10 @@ fn hill_constant_hill_1938() {
     assert!((0.2..=0.3).contains(&hill_a_over_p0(&v, &f, v0)));
     let (v, f, v0) = shortening_branch(&p1, 0.1);
     let fit = hill_a_over_p0(&v, &f, v0);
-    assert!((fit - 2.5).abs() < 0.01, "law 1 at a = 0.1: a/P0 = {fit} (k/a = 2.5)");
+    assert!(
+        (fit - 2.5).abs() < 0.01,
+        "law 1 at a = 0.1: a/P0 = {fit} (k/a = 2.5)"
+    );
     assert!(
         (v0 / p1.vmax - 0.1).abs() < 1e-6,
         "law 1 at a = 0.1: v0 {v0}"

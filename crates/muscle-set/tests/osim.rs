@@ -499,17 +499,27 @@ fn thesis_option_keeps_law_1_and_the_defaults() {
 #[test]
 fn set_table_and_documentation_carry_the_new_parameters() {
     let set = parse(&law2_model()).unwrap();
-    let start = |muscle: &str, name: &str| {
-        muscle_set::fmu::start_value(set.get(muscle).unwrap(), name)
-    };
-    assert_eq!(start("t", "forceVelocityLaw"), Some(2.0), "an Enumeration start");
+    let start =
+        |muscle: &str, name: &str| muscle_set::fmu::start_value(set.get(muscle).unwrap(), name);
+    assert_eq!(
+        start("t", "forceVelocityLaw"),
+        Some(2.0),
+        "an Enumeration start"
+    );
     assert_eq!(start("t", "eccentricForceMax"), Some(1.6));
     assert_eq!(start("m", "pennationAngleAtOptimal"), Some(0.3));
     assert_eq!(start("m", "fiberDamping"), Some(0.05));
-    assert_eq!(start("m", "muscleLength"), None, "not a parameter the set gives");
+    assert_eq!(
+        start("m", "muscleLength"),
+        None,
+        "not a parameter the set gives"
+    );
     // the token follows the table text
     let text = muscle_set::table::to_string(&set);
-    assert_eq!(muscle_set::fmu::token(&text), muscle_set::fmu::token(&text.clone()));
+    assert_eq!(
+        muscle_set::fmu::token(&text),
+        muscle_set::fmu::token(&text.clone())
+    );
     assert_ne!(
         muscle_set::fmu::token(&text),
         muscle_set::fmu::token(&text.replacen("1.6", "1.7", 1))

@@ -45,13 +45,14 @@ struct Check<'a> {
 
 impl Check<'_> {
     fn problem(&self, vr: u32, value: f64) -> Result<&'static VariableInfo, StateError> {
-        let row = VARIABLES
-            .iter()
-            .find(|r| r.value_reference == vr)
-            .ok_or(StateError::Invalid {
-                field: "value reference",
-                reason: format!("{vr} is no variable of a muscle"),
-            })?;
+        let row =
+            VARIABLES
+                .iter()
+                .find(|r| r.value_reference == vr)
+                .ok_or(StateError::Invalid {
+                    field: "value reference",
+                    reason: format!("{vr} is no variable of a muscle"),
+                })?;
         let why = fmu_export::range_problem(row, value)
             .or_else(|| self.probe.check_set(row.name, value).err());
         match why {
@@ -105,7 +106,10 @@ impl Binding for MuscleSet {
         if won.token == token {
             Ok(())
         } else {
-            Err(format!("another set ({}) was loaded concurrently", won.token))
+            Err(format!(
+                "another set ({}) was loaded concurrently",
+                won.token
+            ))
         }
     }
 

@@ -16,8 +16,8 @@ use std::sync::OnceLock;
 use fmu_export::repeated::{self, Units};
 use fmu_export::{
     Binding, Capabilities, Causality, DirectionalDerivatives, Interface, LoadCheck, Log, Model,
-    ModelError, ModelExchange, ModelInfo, OutputDerivatives, StateError, StateReader,
-    StateWriter, Tolerance, UnitBinding, VariableInfo,
+    ModelError, ModelExchange, ModelInfo, OutputDerivatives, StateError, StateReader, StateWriter,
+    Tolerance, UnitBinding, VariableInfo,
 };
 use muscle_set::fmu::{start_value, token, TABLE_FILE};
 use muscle_unit::table::{vr as unit_vr, CONTINUOUS_STATES, VARIABLES};
