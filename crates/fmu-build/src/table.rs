@@ -618,6 +618,13 @@ impl ModelTable {
             }
         }
 
+        // how many states name each derivative (one pass: a set has 2 N states)
+        let mut sd_count: HashMap<&str, usize> = HashMap::new();
+        for v in &self.variables {
+            if let Some(sd) = &v.state_derivative {
+                *sd_count.entry(sd.as_str()).or_default() += 1;
+            }
+        }
         let mut names: HashSet<&str> = HashSet::new();
         let mut vrs: BTreeMap<u32, &str> = BTreeMap::new();
         let mut consts: HashMap<String, &str> = HashMap::new();
@@ -878,13 +885,7 @@ impl ModelTable {
                         "state_derivative names {sd:?}, which is not a continuous Float64 local (that is not a state itself)"
                     )),
                 }
-                if self
-                    .variables
-                    .iter()
-                    .filter(|o| o.state_derivative.as_deref() == Some(sd.as_str()))
-                    .count()
-                    > 1
-                {
+                if sd_count.get(sd.as_str()).copied().unwrap_or(0) > 1 {
                     bad(format!("{sd:?} is the derivative of more than one state"));
                 }
             }

@@ -129,17 +129,26 @@ pub fn parse(text: &str, source: &str, default_name: &str) -> Result<MuscleSet, 
         }
     })?;
     let mut muscles: Vec<MuscleSpec> = Vec::new();
+    // lines by binary search and names by hash: a table of 10,000 muscles reads in O(N)
+    let newlines: Vec<usize> = text
+        .bytes()
+        .enumerate()
+        .filter(|(_, b)| *b == b'\n')
+        .map(|(i, _)| i)
+        .collect();
+    let line_of = |pos: usize| newlines.partition_point(|&p| p < pos) + 1;
+    let mut seen = std::collections::HashSet::new();
     for entry in &table.muscle {
         let m = entry.get_ref();
         let name = m.name.get_ref().clone();
         let class = m.source_class.clone().unwrap_or_else(|| TABLE_CLASS.into());
-        let line = line_of(text, m.name.span().start);
+        let line = line_of(m.name.span().start);
         let fail = |kind: ErrorKind, line: usize| {
             Error::new(source, kind)
                 .at_line(line)
                 .with_muscle(&name, &class)
         };
-        if muscles.iter().any(|o| o.name == name) {
+        if !seen.insert(name.clone()) {
             return Err(fail(ErrorKind::DuplicateName, line));
         }
         // The value of `key`, or `default` (None: required), checked finite and
@@ -154,7 +163,7 @@ pub fn parse(text: &str, source: &str, default_name: &str) -> Result<MuscleSet, 
                 } else if nonneg {
                     Err(fail(
                         ErrorKind::Invalid(format!("{key} = {x} must be finite and >= 0").into()),
-                        line_of(text, s.span().start),
+                        line_of(s.span().start),
                     ))
                 } else {
                     Err(fail(
@@ -162,7 +171,7 @@ pub fn parse(text: &str, source: &str, default_name: &str) -> Result<MuscleSet, 
                             property: key.into(),
                             value: x,
                         },
-                        line_of(text, s.span().start),
+                        line_of(s.span().start),
                     ))
                 }
             }
@@ -240,7 +249,7 @@ pub fn parse(text: &str, source: &str, default_name: &str) -> Result<MuscleSet, 
                         )
                         .into(),
                     ),
-                    line_of(text, law.span().start),
+                    line_of(law.span().start),
                 )
             })?;
         }
