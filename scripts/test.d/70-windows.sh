@@ -154,7 +154,7 @@ compare() {
   if [ "$fmi" = 2 ]; then lin=linux64 win=win64; else lin=x86_64-linux win=x86_64-windows; fi
   local token
   token=$(md "$dir/modelDescription.xml" token)
-  "$work/bin/driver" "$mode" "$dir/binaries/$lin/$id.so" "$token" "$@" \
+  "$work/bin/driver" "$mode" "$root/$dir/binaries/$lin/$id.so" "$token" "$@" \
     >"$work/$name.linux.txt" 2>"$work/$name.linux.err" || {
     cat "$work/$name.linux.err" >&2
     fail "$name: the Linux driver failed"

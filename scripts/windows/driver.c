@@ -98,6 +98,26 @@ static void print_row(double t, const double *y) {
     printf("\n");
 }
 
+/* The FMU's resources folder from the library's path (<fmu>/binaries/<platform>/<lib>):
+   res_dir for FMI 3's resourcePath, res_uri (file:///...) for FMI 2's fmuResourceLocation.
+   A muscle set reads its muscle table there. */
+static char res_dir[4096], res_uri[4200];
+static void resources_of(const char *lib) {
+    int up, k, n;
+    strncpy(res_dir, lib, sizeof res_dir - 16);
+    res_dir[sizeof res_dir - 16] = 0;
+    for (up = 0; up < 3; up++) {
+        char *a = strrchr(res_dir, '/'), *b = strrchr(res_dir, '\\');
+        char *p = a > b ? a : b;
+        if (p) *p = 0;
+    }
+    strcat(res_dir, "/resources/");
+    n = snprintf(res_uri, sizeof res_uri, "file://%s", res_dir[0] == '/' ? "" : "/");
+    for (k = 0; res_dir[k] && n < (int)sizeof res_uri - 1; k++)
+        res_uri[n++] = res_dir[k] == '\\' ? '/' : res_dir[k];
+    res_uri[n] = 0;
+}
+
 /* Model Exchange: explicit Euler with step h on the FMU's states (at most 256). */
 #define MAX_NX 256
 static double xs[MAX_NX], dxs[MAX_NX];
@@ -145,6 +165,7 @@ int main(int argc, char **argv) {
     _setmode(_fileno(stdout), _O_BINARY);
     _setmode(_fileno(stderr), _O_BINARY);
 #endif
+    resources_of(argv[2]);
     lib = load(argv[2]);
     if (!lib) {
 #ifdef _WIN32
@@ -179,7 +200,7 @@ int main(int argc, char **argv) {
         Time set_t = (Time)sym("fmi2SetTime");
         Done done = (Done)sym("fmi2CompletedIntegratorStep");
         void *c = ((Inst)sym("fmi2Instantiate"))("driver", 0 /* fmi2ModelExchange */, token,
-                                                 "file:///unused/resources", &cb, 0, 0);
+                                                 res_uri, &cb, 0, 0);
         if (!c || nx == 0 || nx > MAX_NX) {
             fprintf(stderr, "driver: fmi2Instantiate (ME) returned NULL or bad NX\n");
             return 1;
@@ -231,7 +252,7 @@ int main(int argc, char **argv) {
         Time set_t = (Time)sym("fmi3SetTime");
         Done done = (Done)sym("fmi3CompletedIntegratorStep");
         void *c = ((Inst)sym("fmi3InstantiateModelExchange"))(
-            "driver", token, "/unused/resources/", false, false, NULL, logger3);
+            "driver", token, res_dir, false, false, NULL, logger3);
         if (!c) {
             fprintf(stderr, "driver: fmi3InstantiateModelExchange returned NULL\n");
             return 1;
@@ -282,7 +303,7 @@ int main(int argc, char **argv) {
         Inst inst = (Inst)sym("fmi2Instantiate");
         RealIO set = (RealIO)sym("fmi2SetReal"), get = (RealIO)sym("fmi2GetReal");
         Step step = (Step)sym("fmi2DoStep");
-        void *c = inst("driver", 1 /* fmi2CoSimulation */, token, "file:///unused/resources",
+        void *c = inst("driver", 1 /* fmi2CoSimulation */, token, res_uri,
                        &cb, 0, 0);
         if (!c) {
             fprintf(stderr, "driver: fmi2Instantiate returned NULL\n");
@@ -316,7 +337,7 @@ int main(int argc, char **argv) {
         Inst inst = (Inst)sym("fmi3InstantiateCoSimulation");
         F64IO set = (F64IO)sym("fmi3SetFloat64"), get = (F64IO)sym("fmi3GetFloat64");
         Step step = (Step)sym("fmi3DoStep");
-        void *c = inst("driver", token, "/unused/resources/", false, false, false, false, NULL,
+        void *c = inst("driver", token, res_dir, false, false, false, false, NULL,
                        0, NULL, logger3, NULL);
         if (!c) {
             fprintf(stderr, "driver: fmi3InstantiateCoSimulation returned NULL\n");

@@ -117,12 +117,14 @@ pub struct ModelDescription {
     pub default_experiment: DefaultExperiment,
     /// All variables, in document order.
     pub variables: Vec<Variable>,
+    /// Name -> position in `variables` (a muscle set of 10,000 muscles has 410,000).
+    by_name: std::collections::HashMap<String, usize>,
 }
 
 impl ModelDescription {
     /// Finds a variable by name.
     pub fn variable(&self, name: &str) -> Option<&Variable> {
-        self.variables.iter().find(|v| v.name == name)
+        self.by_name.get(name).map(|&i| &self.variables[i])
     }
 
     /// The variables of causality output, in document order.
@@ -459,12 +461,17 @@ pub fn parse(xml: &str) -> Result<ModelDescription, String> {
             })
         })
         .collect();
+    let names: std::collections::HashSet<&str> = variables.iter().map(|v| v.name.as_str()).collect();
     for a in &aliases {
-        if variables.iter().any(|v| v.name == a.name) {
+        if names.contains(a.name.as_str()) {
             return Err(format!("alias {} has the name of a variable", a.name));
         }
     }
     variables.extend(aliases);
+    let mut by_name = std::collections::HashMap::with_capacity(variables.len());
+    for (i, v) in variables.iter().enumerate() {
+        by_name.entry(v.name.clone()).or_insert(i);
+    }
     Ok(ModelDescription {
         fmi_version: version,
         fmi_version_string: get(&root, "fmiVersion").unwrap_or_default().to_string(),
@@ -473,6 +480,7 @@ pub fn parse(xml: &str) -> Result<ModelDescription, String> {
         co_simulation,
         default_experiment,
         variables,
+        by_name,
     })
 }
 
