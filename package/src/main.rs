@@ -506,6 +506,13 @@ fn run(args: Args) -> Result<()> {
             .join(if args.debug { "debug" } else { "release" })
     });
     let out = args.out.clone().unwrap_or_else(|| root.join("target/fmu"));
+    // absolute: the SSP packages name the FMUs from the scenarios' folder
+    let out = match out.is_absolute() {
+        true => out,
+        false => std::env::current_dir()
+            .map_err(|e| format!("current directory: {e}"))?
+            .join(out),
+    };
     let ztime = zip_time(t);
     let read_lib = |file: &str| -> Result<(Vec<u8>, PathBuf)> {
         let path = lib_dir.join(file);

@@ -461,7 +461,8 @@ pub fn parse(xml: &str) -> Result<ModelDescription, String> {
             })
         })
         .collect();
-    let names: std::collections::HashSet<&str> = variables.iter().map(|v| v.name.as_str()).collect();
+    let names: std::collections::HashSet<&str> =
+        variables.iter().map(|v| v.name.as_str()).collect();
     for a in &aliases {
         if names.contains(a.name.as_str()) {
             return Err(format!("alias {} has the name of a variable", a.name));
