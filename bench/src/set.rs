@@ -38,20 +38,21 @@ const BASE: &str = "data/opensim/Gait10dof18musc/subject01.osim";
 /// N of the sets: HILLBENCH_SET_N (a comma list, e.g. `1,10,100`), else 1, 10, 100, 1000
 /// (--quick: 1, 10).
 fn sizes(quick: bool) -> Vec<usize> {
-    if let Ok(s) = std::env::var("HILLBENCH_SET_N") {
-        return s
+    sizes_or(if quick { &[1, 10] } else { &[1, 10, 100, 1000] })
+}
+
+/// HILLBENCH_SET_N (a comma list), else `default`.
+fn sizes_or(default: &[usize]) -> Vec<usize> {
+    match std::env::var("HILLBENCH_SET_N") {
+        Ok(s) => s
             .split(',')
             .map(|x| {
                 x.trim()
                     .parse()
                     .expect("HILLBENCH_SET_N: a comma list of N")
             })
-            .collect();
-    }
-    if quick {
-        vec![1, 10]
-    } else {
-        vec![1, 10, 100, 1000]
+            .collect(),
+        Err(_) => default.to_vec(),
     }
 }
 
