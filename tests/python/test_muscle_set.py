@@ -156,3 +156,48 @@ def test_set_state_round_trip_and_foreign_state_refused(versions):
     assert "another model" in s.errors_text() + one.errors_text()
     for i in (s, one):
         i.free()
+
+
+def _edited_copy(src: Path, dst: Path, edit):
+    """A copy of the FMU `src` with its resources/muscles.toml changed by `edit(text)`
+    (None: the file left out)."""
+    import zipfile
+    with zipfile.ZipFile(src) as zin, zipfile.ZipFile(dst, "w") as zout:
+        for item in zin.infolist():
+            data = zin.read(item.filename)
+            if item.filename == "resources/muscles.toml":
+                text = edit(data.decode())
+                if text is None:
+                    continue
+                data = text.encode()
+            zout.writestr(item, data)
+    return dst
+
+
+def _instantiation_messages(path: Path):
+    """Instantiates `path`; (succeeded, the logged messages)."""
+    inst = hillfmu.Instance.__new__(hillfmu.Instance)
+    try:
+        inst.__init__(str(path), logging_on=True)
+    except Exception:
+        return False, " | ".join(m[2] for m in inst.messages)
+    inst.free()
+    return True, ""
+
+
+@pytest.mark.parametrize("fmi", VERSIONS)
+def test_missing_or_altered_muscle_table_is_refused_by_name(fmi, tmp_path):
+    src = _require(FMU_DIR / fmi / f"{SET}.fmu")
+    # the table as packaged: instantiates
+    ok, _ = _instantiation_messages(_edited_copy(src, tmp_path / "same.fmu", lambda t: t))
+    assert ok
+    # one number changed: the table's hash no longer gives the instantiation token
+    changed = _edited_copy(src, tmp_path / "changed.fmu",
+                           lambda t: t.replace("maxIsometricForce = 5137", "maxIsometricForce = 6000", 1))
+    ok, msg = _instantiation_messages(changed)
+    assert not ok
+    assert "muscles.toml" in msg and "does not belong to this FMU" in msg, msg
+    # no table at all
+    ok, msg = _instantiation_messages(_edited_copy(src, tmp_path / "none.fmu", lambda t: None))
+    assert not ok
+    assert "cannot read the muscle table" in msg, msg
