@@ -56,7 +56,7 @@ impl Model for HillMuscle {
     fn after_set(&mut self, var: &VariableInfo) {
         match var.value_reference {
             vr::TOTAL_LENGTH_RATE => self.unit.rate_given = true,
-            vr::TOTAL_LENGTH => self.unit.carry_fiber(),
+            vr::TOTAL_LENGTH => self.unit.length_set(),
             _ if var.causality == Causality::Parameter => self.unit.refresh(),
             _ => {}
         }
@@ -82,6 +82,9 @@ impl Model for HillMuscle {
     }
 
     fn do_step(&mut self, t: f64, h: f64, log: &Log) -> Result<(), ModelError> {
+        if self.unit.starts_estimating_rate() {
+            log.warning(&format!("t = {t}: {}", Unit::RATE_ESTIMATE_NOTE));
+        }
         let integrated = self
             .unit
             .step(t, h, self.tolerance.value())

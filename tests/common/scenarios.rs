@@ -800,7 +800,8 @@ pub fn input_semantics<S: Slave>(fmu: &'static Fmu) {
     );
 
     // Input hold: with a rate, totalLength reads back the extrapolated L(t_k + h);
-    // without one (only totalLength ever set), L is held.
+    // without one (only totalLength ever set), L is extrapolated with the backward
+    // difference of the last two values set (held in the first step).
     let mut s = S::new(fmu, "hold");
     Case::sine(0.005, 2.0, 1.0).init(&mut s, None);
     for k in 0..20 {
@@ -818,12 +819,18 @@ pub fn input_semantics<S: Slave>(fmu: &'static Fmu) {
     }
     let mut s = S::new(fmu, "holdNoRate");
     Case::Twitch.init(&mut s, None);
+    let mut prev = None;
     for k in 0..20 {
         let (l, _) = Case::sine_inputs(0.005, 2.0, k);
         assert_eq!(s.set("totalLength", l), OK);
         assert_eq!(s.do_step(k as f64 * H, H), OK);
-        assert_eq!(s.get("totalLength").to_bits(), l.to_bits(), "step {k}");
-        assert_eq!(s.get("totalLengthRate"), 0.0);
+        let expected = match prev {
+            None => l,
+            Some(p) => l + (l - p) / H * H,
+        };
+        assert_eq!(s.get("totalLength").to_bits(), expected.to_bits(), "step {k}");
+        assert_eq!(s.get("totalLengthRate"), 0.0, "the input itself is not set");
+        prev = Some(l);
     }
 
     // Rigid mode with only totalLength: dL/dt is the backward difference.

@@ -171,11 +171,11 @@ impl Unit {
                 let (rate, drate) = if self.me {
                     (self.l_dot, one(Known::TotalLengthRate))
                 } else if self.rate_given {
-                    (self.rigid_rate(), one(Known::TotalLengthRate))
-                } else if self.h_last > 0.0 {
-                    (self.rigid_rate(), dl / self.h_last)
+                    (self.input_rate(), one(Known::TotalLengthRate))
+                } else if self.h_last != 0.0 {
+                    (self.input_rate(), dl / self.h_last.abs())
                 } else {
-                    (self.rigid_rate(), 0.0)
+                    (self.input_rate(), 0.0)
                 };
                 let (v, dv) = if held {
                     (0.0, 0.0)

@@ -152,7 +152,9 @@ pub struct Unit {
     /// within a step (zero-order hold).
     pub rate_given: bool,
     /// L at the start of the last step and that step's length (for the backward
-    /// difference when `rate_given` is false); h_last = 0 before the first step.
+    /// difference when `rate_given` is false); h_last = 0 before the first step, < 0
+    /// (minus the step's length) after a step until the master sets `totalLength` again
+    /// ([`Unit::length_set`]): then there is no new value to difference.
     pub l_step_start: f64,
     pub h_last: f64,
     /// Muscle length state (elastic tendon).
@@ -219,6 +221,13 @@ impl Unit {
     /// along (docs/force-velocity.md, "Geometry"): a fully slack musculotendon, the
     /// tendon at length 0 and LM cos(alpha) = L. No-op otherwise (and in Model Exchange
     /// or rigid mode, where LM follows L anyway).
+    /// The master set `totalLength` (Co-Simulation): a new value for the rate estimate
+    /// ([`Unit::input_rate`]), and the fibre carried along where the path is shorter.
+    pub fn length_set(&mut self) {
+        self.h_last = self.h_last.abs();
+        self.carry_fiber();
+    }
+
     pub fn carry_fiber(&mut self) {
         if self.me || !self.initialized || self.tendon == Tendon::Rigid {
             return;
@@ -248,12 +257,28 @@ impl Unit {
         rtol * (self.params.lt0() - self.params.lts)
     }
 
-    /// dL/dt used by the rigid-mode force law.
-    pub fn rigid_rate(&self) -> f64 {
+    /// The first step of a run (Co-Simulation) in which no master has set
+    /// `totalLengthRate`: from here on the rate is estimated ([`Unit::input_rate`]).
+    pub fn starts_estimating_rate(&self) -> bool {
+        !self.me && !self.rate_given && self.h_last == 0.0
+    }
+
+    /// The message logged once when the rate is estimated.
+    pub const RATE_ESTIMATE_NOTE: &'static str = "totalLengthRate has not been set: dL/dt is estimated from successive totalLength values, (L_k - L_(k-1))/h (error O(h^2 d2L/dt2) in L); set totalLengthRate (or an FMI 2 input derivative) for the exact rate, it is used from the first set on";
+
+    /// dL/dt of the inputs (docs/model.md §1, "Rigid-tendon mode"): `totalLengthRate` (or
+    /// an FMI 2 input derivative) once a master set it; else estimated causally from the
+    /// last two `totalLength` values, (L_k - L_(k-1)) / h (right after a step, before
+    /// the master sets the next value: the rate the step extrapolated with), 0 before
+    /// the first step. The rigid force law uses it, and the elastic step extrapolates L
+    /// with it (first-order hold; [`Unit::step`] holds L when no new value was set): its
+    /// error against the exact rate is O(h^2 d2L/dt2) in L (docs/fmi.md, "Masters that give
+    /// only totalLength").
+    pub fn input_rate(&self) -> f64 {
         if self.rate_given {
             self.l_dot
-        } else if self.h_last > 0.0 {
-            (self.l - self.l_step_start) / self.h_last
+        } else if self.h_last != 0.0 {
+            (self.l - self.l_step_start) / self.h_last.abs()
         } else {
             0.0
         }
@@ -363,7 +388,7 @@ impl Unit {
                 &self.params,
                 self.rigid_tendon_length(),
                 self.l,
-                self.rigid_rate(),
+                self.input_rate(),
                 a,
             ),
         };
@@ -396,7 +421,7 @@ impl Unit {
                 &self.params,
                 self.rigid_tendon_length(),
                 self.l,
-                self.rigid_rate(),
+                self.input_rate(),
                 a,
             ),
         }
@@ -439,8 +464,21 @@ impl Unit {
     /// there is a state (elastic tendon, or activation dynamics). On `Err` the unit
     /// may be partly updated: the caller restores its snapshot (the FMU layer does).
     pub fn step(&mut self, t: f64, h: f64, rtol: f64) -> Result<bool, StepError> {
-        let l_start = self.l;
-        let l_dot = if self.rate_given { self.l_dot } else { 0.0 };
+        // Without a rate and without a new totalLength since the last step (h_last < 0),
+        // L is held at the last value set (the start of the last step), not at its
+        // extrapolation: a jump in L is then taken once, not carried on.
+        let l_start = if !self.rate_given && self.h_last < 0.0 {
+            self.l_step_start
+        } else {
+            self.l
+        };
+        // the given rate, or the estimate from a new totalLength (h_last > 0); no new
+        // value since the last step (h_last < 0) or none before (0): L held
+        let l_dot = if self.rate_given || self.h_last > 0.0 {
+            self.input_rate()
+        } else {
+            0.0
+        };
         let l_end = l_start + l_dot * h;
         if !l_end.is_finite() || l_end.abs() > LENGTH_LIMIT {
             return Err(StepError::Length { l_end });
@@ -504,7 +542,8 @@ impl Unit {
             return Err(StepError::Geometry(why));
         }
         self.l_step_start = l_start;
-        self.h_last = h;
+        // no new totalLength yet (length_set makes it positive again)
+        self.h_last = -h;
         self.l = l_end;
         self.carry_fiber();
         Ok(stats.is_some())
@@ -539,7 +578,7 @@ impl Unit {
             Tendon::Elastic => tendon_stiffness(&self.params, s.lt) * s.lt_dot,
             // Rigid: FT(L(t)) with the rate held, differentiated centrally in time.
             Tendon::Rigid => {
-                let v = self.rigid_rate();
+                let v = self.input_rate();
                 let a = self.current_activation();
                 let lt = self.rigid_tendon_length();
                 let dt = 1e-6;

@@ -152,7 +152,7 @@ impl Model for MuscleSet {
         let u = &mut self.units[i];
         match v.value_reference {
             unit_vr::TOTAL_LENGTH_RATE => u.rate_given = true,
-            unit_vr::TOTAL_LENGTH => u.carry_fiber(),
+            unit_vr::TOTAL_LENGTH => u.length_set(),
             _ if var.causality == Causality::Parameter => u.refresh(),
             _ => {}
         }
@@ -184,6 +184,19 @@ impl Model for MuscleSet {
     }
 
     fn do_step(&mut self, t: f64, h: f64, log: &Log) -> Result<(), ModelError> {
+        let estimating = self
+            .units
+            .iter()
+            .filter(|u| u.starts_estimating_rate())
+            .count();
+        if estimating > 0 {
+            // one line for the set, not one per muscle
+            log.warning(&format!(
+                "t = {t}: {estimating} of {} muscles: {}",
+                self.units.len(),
+                Unit::RATE_ESTIMATE_NOTE
+            ));
+        }
         let rtol = self.tolerance.value();
         for (u, name) in self.units.iter_mut().zip(muscle_names()) {
             let integrated = u.step(t, h, rtol).map_err(|e| match e {
