@@ -828,7 +828,11 @@ pub fn input_semantics<S: Slave>(fmu: &'static Fmu) {
             None => l,
             Some(p) => l + (l - p) / H * H,
         };
-        assert_eq!(s.get("totalLength").to_bits(), expected.to_bits(), "step {k}");
+        assert_eq!(
+            s.get("totalLength").to_bits(),
+            expected.to_bits(),
+            "step {k}"
+        );
         assert_eq!(s.get("totalLengthRate"), 0.0, "the input itself is not set");
         prev = Some(l);
     }

@@ -41,8 +41,11 @@ impl Run {
 /// set, with FOH also `totalLengthRate` = the slope to L(t_k + h), and the outputs are
 /// recorded right after setting them, before the step: the thesis' sampling (its LM(i) and
 /// LMdot(i) are the values at the start of the interval over which Lmt(i) is held). The
-/// last row is the stop time with the last length set. With ZOH the rigid muscles take
-/// dL/dt as the backward difference (L(t_k) - L(t_k - h)) / h (docs/model.md section 1).
+/// last row is the stop time with the last length set. With ZOH (the thesis' loop) the
+/// elastic muscles get `totalLengthRate` = 0 (L held over the step) and the rigid ones
+/// the backward difference (L(t_k) - L(t_k - h)) / h, 0 at the first point: set
+/// explicitly, so the run does not depend on the FMU's own estimate for masters that
+/// give no rate (docs/fmi.md), and stays the thesis' bit for bit.
 fn simulate(system: &System, lengths: &Table, foh: bool, step: f64) -> Result<Table> {
     let (t0, stop) = (system.file.start_time, system.file.stop_time);
     let names: Vec<String> = system.file.fmus.iter().map(|f| f.name.clone()).collect();
@@ -55,6 +58,13 @@ fn simulate(system: &System, lengths: &Table, foh: bool, step: f64) -> Result<Ta
             .ok_or_else(|| Error::Config(format!("length table has no {n}.totalLength")))?;
         insts.push((c, instance(system, n, n, &[])?));
     }
+    let rigid: Vec<bool> = system
+        .file
+        .fmus
+        .iter()
+        .map(|f| f.parameters.get("tendonModel").and_then(|v| v.as_integer()) == Some(2))
+        .collect();
+    let mut previous: Vec<Option<f64>> = vec![None; insts.len()];
     let vars = system.file.output.variables.clone();
     let mut table = Table::new(vars.clone());
     let steps = ((stop - t0) / step).round() as u64;
@@ -66,17 +76,16 @@ fn simulate(system: &System, lengths: &Table, foh: bool, step: f64) -> Result<Ta
     }
     for k in 0..=steps {
         let t = time(k);
-        for (c, i) in &mut insts {
+        for (j, (c, i)) in insts.iter_mut().enumerate() {
             let l = lengths.value(*c, t);
             i.set("totalLength", l)?;
-            if foh {
-                let rate = if k < steps {
-                    (lengths.value(*c, time(k + 1)) - l) / step
-                } else {
-                    0.0
-                };
-                i.set("totalLengthRate", rate)?;
-            }
+            let rate = match (foh, rigid[j], previous[j]) {
+                (true, _, _) if k < steps => (lengths.value(*c, time(k + 1)) - l) / step,
+                (false, true, Some(p)) => (l - p) / step,
+                _ => 0.0,
+            };
+            i.set("totalLengthRate", rate)?;
+            previous[j] = Some(l);
         }
         let mut row = Vec::with_capacity(vars.len());
         for v in &vars {
