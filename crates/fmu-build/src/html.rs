@@ -36,7 +36,11 @@ impl ModelTable {
             ),
             (
                 "Interfaces",
-                "FMI 2.0 and FMI 3.0 Co-Simulation".to_string(),
+                if self.capabilities.model_exchange {
+                    "FMI 2.0 and FMI 3.0, Co-Simulation and Model Exchange".to_string()
+                } else {
+                    "FMI 2.0 and FMI 3.0 Co-Simulation".to_string()
+                },
             ),
         ];
         if let Some(v) = &m.version {
@@ -127,6 +131,15 @@ impl ModelTable {
         }
         x.end("table");
 
+        self.declarations_html(&mut x);
+
+        x.end("body");
+        x.end("html");
+        x.finish()
+    }
+
+    /// The enumerations' items and the log categories.
+    fn declarations_html(&self, x: &mut Xml) {
         for e in &self.enumerations {
             x.text_element("h3", &[], &format!("Enumeration {}", e.name));
             if let Some(d) = &e.description {
@@ -161,10 +174,6 @@ impl ModelTable {
             }
             x.end("ul");
         }
-
-        x.end("body");
-        x.end("html");
-        x.finish()
     }
 }
 

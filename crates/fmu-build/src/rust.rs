@@ -159,6 +159,16 @@ impl ModelTable {
         }
         let _ = writeln!(o, "}}\n");
 
+        self.model_info(&mut o);
+        if self.model.rust_type.is_some() {
+            self.binding(&mut o);
+        }
+        o
+    }
+
+    /// `MODEL_INFO`: the variable table for the FMI export layer.
+    fn model_info(&self, o: &mut String) {
+        let m = &self.model;
         let _ = writeln!(o, "/// The variable table, for the FMI export layer.");
         let _ = writeln!(
             o,
@@ -173,7 +183,7 @@ impl ModelTable {
         }
         let _ = writeln!(o, "    ],");
         let _ = writeln!(o, "    variables: &[");
-        self.variable_rows(&mut o);
+        self.variable_rows(o);
         let _ = writeln!(o, "    ],");
         let mut by_vr: Vec<(u32, usize)> = self
             .variables
@@ -207,10 +217,6 @@ impl ModelTable {
         );
         let _ = writeln!(o, "    repeat: None,");
         let _ = writeln!(o, "}};");
-        if self.model.rust_type.is_some() {
-            self.binding(&mut o);
-        }
-        o
     }
 
     fn enum_type(&self, o: &mut String, e: &crate::table::Enumeration) {

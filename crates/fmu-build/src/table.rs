@@ -530,9 +530,299 @@ impl ModelTable {
             .map(|&i| &self.variables[i])
     }
 
-    /// Every rule the table breaks (empty when valid).
-    fn problems(&self) -> Vec<String> {
-        let mut p = Vec::new();
+    /// Type, causality and variability, and the start value they require; true for the
+    /// independent variable.
+    fn kind_rules(&self, v: &Variable, bad: &mut dyn FnMut(String)) -> bool {
+        use Causality as C;
+        use Variability as V;
+        let mut independent = false;
+        if !matches!(
+            v.var_type,
+            VarType::Float64 | VarType::Int32 | VarType::Boolean | VarType::Enumeration
+        ) {
+            bad(format!(
+                "type {:?} is not supported by the export layer (Float64, Int32, Boolean, Enumeration)",
+                v.var_type
+            ));
+        }
+        let legal = match v.causality {
+            C::CalculatedParameter | C::StructuralParameter => false,
+            C::Independent => v.variability == V::Continuous,
+            C::Parameter => matches!(v.variability, V::Fixed | V::Tunable),
+            C::Input => matches!(v.variability, V::Discrete | V::Continuous),
+            C::Output => matches!(v.variability, V::Constant | V::Discrete | V::Continuous),
+            C::Local => true,
+        };
+        if !legal {
+            bad(format!(
+                "causality {} with variability {} is not allowed by FMI",
+                v.causality.as_str(),
+                v.variability.as_str()
+            ));
+        }
+        if v.var_type != VarType::Float64 && v.variability == V::Continuous {
+            bad("only Float64 variables can have variability continuous".into());
+        }
+
+        // start
+        match v.causality {
+            C::Independent => {
+                independent = true;
+                if v.var_type != VarType::Float64 {
+                    bad("the independent variable must be Float64".into());
+                }
+                if v.start.is_some() {
+                    bad("the independent variable must not have a start value".into());
+                }
+            }
+            C::Input | C::Parameter => {
+                if v.start.is_none() {
+                    bad(format!("{}s need a start value", v.causality.as_str()));
+                }
+            }
+            C::CalculatedParameter | C::StructuralParameter => {}
+            C::Output | C::Local => {
+                if v.variability == V::Constant {
+                    if v.start.is_none() {
+                        bad("constants need a start value".into());
+                    }
+                } else if v.start.is_some() {
+                    bad(format!(
+                        "{}s are calculated by the model and must not have a start value",
+                        v.causality.as_str()
+                    ));
+                }
+            }
+        }
+        independent
+    }
+
+    /// Start, min, max, nominal: finite and consistent.
+    fn value_rules(&self, v: &Variable, bad: &mut dyn FnMut(String)) {
+        for (what, x) in [
+            ("start", v.start),
+            ("min", v.min),
+            ("max", v.max),
+            ("nominal", v.nominal),
+        ] {
+            if let Some(x) = x {
+                if !x.is_finite() {
+                    bad(format!("{what} = {x} is not finite"));
+                }
+            }
+        }
+        if let (Some(lo), Some(hi)) = (v.min, v.max) {
+            if lo > hi {
+                bad(format!("min {lo} > max {hi}"));
+            }
+        }
+        if let Some(s) = v.start {
+            if v.min.is_some_and(|lo| s < lo) {
+                bad(format!("start {s} < min {}", v.min.unwrap_or_default()));
+            }
+            if v.max.is_some_and(|hi| s > hi) {
+                bad(format!("start {s} > max {}", v.max.unwrap_or_default()));
+            }
+        }
+    }
+
+    /// Binds, derivatives, the tolerance role.
+    fn binding_rules(&self, v: &Variable, bad: &mut dyn FnMut(String)) {
+        use Causality as C;
+        if let Some(b) = &v.bind {
+            if self.model.rust_type.is_none() {
+                bad("bind needs model.rust_type (the type the binding is generated for)".into());
+            }
+            if !is_field_path(b) {
+                bad(format!("bind {b:?} must be a field path like `params.f0`"));
+            }
+            if v.causality == C::Independent {
+                bad(
+                    "the independent variable is answered by the export layer; it cannot be bound"
+                        .into(),
+                );
+            }
+        }
+        if (v.derivative.is_some() || v.derivative_bind.is_some()) && v.bind.is_none() {
+            bad("derivative and derivative_bind need the variable itself bound".into());
+        }
+        if v.derivative.is_some() && v.derivative_bind.is_some() {
+            bad("give derivative or derivative_bind, not both".into());
+        }
+        if let Some(d) = &v.derivative {
+            match self.variable(d) {
+                Some(dv) if dv.causality == C::Input && dv.var_type == VarType::Float64 => {}
+                _ => bad(format!(
+                    "derivative names {d:?}, which is not a Float64 input"
+                )),
+            }
+        }
+        if (v.derivative.is_some() || v.derivative_bind.is_some())
+            && !matches!(v.causality, C::Input | C::Output)
+        {
+            bad("derivatives are declared for inputs and outputs only".into());
+        }
+        if v.derivative.is_some() && v.causality != C::Input {
+            bad("derivative (a variable) is for inputs; outputs use derivative_bind".into());
+        }
+        if v.causality == C::Input
+            && (v.derivative.is_some() || v.derivative_bind.is_some())
+            && !self.capabilities.can_interpolate_inputs
+        {
+            bad(
+                "an input derivative is declared but capabilities.can_interpolate_inputs is false"
+                    .into(),
+            );
+        }
+        if v.role == Some(Role::Tolerance)
+            && (v.var_type != VarType::Float64 || v.causality != C::Parameter || v.bind.is_none())
+        {
+            bad("role tolerance needs a bound Float64 parameter".into());
+        }
+    }
+
+    /// Units, declared types, enumeration items.
+    fn type_rules(&self, v: &Variable, bad: &mut dyn FnMut(String)) {
+        if let Some(u) = &v.unit {
+            if v.var_type != VarType::Float64 {
+                bad("only Float64 variables can have a unit".into());
+            } else if !self.units.iter().any(|x| &x.name == u) {
+                bad(format!("unit {u:?} is not declared in [[unit]]"));
+            }
+        }
+
+        match v.var_type {
+            VarType::Int32 | VarType::Boolean => {
+                if v.declared_type.is_some() || v.nominal.is_some() {
+                    bad("declared_type and nominal are not supported for Int32/Boolean".into());
+                }
+                for (what, x) in [("start", v.start), ("min", v.min), ("max", v.max)] {
+                    if let Some(x) = x {
+                        let ok = match v.var_type {
+                            VarType::Boolean => what == "start" && (x == 0.0 || x == 1.0),
+                            _ => x.fract() == 0.0 && x.abs() <= i32::MAX as f64,
+                        };
+                        if !ok {
+                            bad(format!("{what} {x} is not a legal {:?} value", v.var_type));
+                        }
+                    }
+                }
+            }
+            VarType::Float64 => {
+                if v.declared_type.is_some() {
+                    bad("declared_type is only supported for Enumeration variables".into());
+                }
+                if let Some(nom) = v.nominal {
+                    if nom <= 0.0 {
+                        bad(format!("nominal {nom} must be > 0"));
+                    }
+                }
+            }
+            VarType::Enumeration => {
+                if v.nominal.is_some() {
+                    bad("nominal is only allowed for Float64 variables".into());
+                }
+                match v.declared_type.as_deref() {
+                    None => bad("Enumeration variables need declared_type".into()),
+                    Some(t) => match self.enumeration(t) {
+                        None => bad(format!(
+                            "declared_type {t:?} is not a declared [[enumeration]]"
+                        )),
+                        Some(e) => {
+                            for (what, x) in [("start", v.start), ("min", v.min), ("max", v.max)] {
+                                if let Some(x) = x {
+                                    if x.fract() != 0.0
+                                        || !e.items.iter().any(|it| it.value as f64 == x)
+                                    {
+                                        let vals: Vec<String> =
+                                            e.items.iter().map(|it| it.value.to_string()).collect();
+                                        bad(format!(
+                                            "{what} {x} is not an item value of {t} ({})",
+                                            vals.join(", ")
+                                        ));
+                                    }
+                                }
+                            }
+                        }
+                    },
+                }
+            }
+            // refused above (not supported by the export layer)
+            _ => {}
+        }
+    }
+
+    /// State derivatives and dependencies.
+    fn structure_rules(
+        &self,
+        v: &Variable,
+        sd_count: &HashMap<&str, usize>,
+        bad: &mut dyn FnMut(String),
+    ) {
+        use Causality as C;
+        use Variability as V;
+        if let Some(sd) = &v.state_derivative {
+            if !self.capabilities.model_exchange {
+                bad("state_derivative needs capabilities.model_exchange".into());
+            }
+            if v.var_type != VarType::Float64
+                || v.variability != V::Continuous
+                || !matches!(v.causality, C::Output | C::Local)
+            {
+                bad("a continuous state must be a continuous Float64 output or local".into());
+            }
+            match self.variable(sd) {
+                Some(d)
+                    if d.var_type == VarType::Float64
+                        && d.variability == V::Continuous
+                        && d.causality == C::Local
+                        && d.state_derivative.is_none() => {}
+                _ => bad(format!(
+                    "state_derivative names {sd:?}, which is not a continuous Float64 local (that is not a state itself)"
+                )),
+            }
+            if sd_count.get(sd.as_str()).copied().unwrap_or(0) > 1 {
+                bad(format!("{sd:?} is the derivative of more than one state"));
+            }
+        }
+        if let Some(kinds) = &v.dependencies_kind {
+            const KINDS: [&str; 5] = ["dependent", "constant", "fixed", "tunable", "discrete"];
+            if v.depends_on.as_ref().map(Vec::len) != Some(kinds.len()) {
+                bad("dependencies_kind needs one entry per depends_on entry".into());
+            }
+            for k in kinds {
+                if !KINDS.contains(&k.as_str()) {
+                    bad(format!("dependencies_kind {k:?} is not one of {KINDS:?}"));
+                }
+            }
+        }
+        if let Some(deps) = &v.depends_on {
+            if v.causality != C::Output && !self.is_state_derivative(v) {
+                bad("depends_on is only for outputs and state derivatives".into());
+            }
+            let mut seen = HashSet::new();
+            for d in deps {
+                if !seen.insert(d.as_str()) {
+                    bad(format!("depends_on lists {d:?} twice"));
+                }
+                match self.variable(d) {
+                    None => bad(format!("depends_on names {d:?}, which is not a variable")),
+                    Some(dv)
+                        if dv.causality != C::Input && dv.state_derivative.is_none() =>
+                    {
+                        bad(format!(
+                            "depends_on names {d:?}, which is a {} (only inputs and continuous states are allowed)",
+                            dv.causality.as_str()
+                        ))
+                    }
+                    Some(_) => {}
+                }
+            }
+        }
+    }
+
+    /// The model section and the default experiment.
+    fn model_problems(&self, p: &mut Vec<String>) {
         let m = &self.model;
         if !is_c_identifier(&m.model_identifier) {
             p.push(format!(
@@ -574,7 +864,10 @@ impl ModelTable {
                 }
             }
         }
+    }
 
+    /// Log categories, units and enumerations: unique, non-empty.
+    fn declaration_problems(&self, p: &mut Vec<String>) {
         let mut seen = HashSet::new();
         for c in &self.log_categories {
             if !seen.insert(c.name.as_str()) {
@@ -617,6 +910,12 @@ impl ModelTable {
                 }
             }
         }
+    }
+    /// Every rule the table breaks (empty when valid).
+    fn problems(&self) -> Vec<String> {
+        let mut p = Vec::new();
+        self.model_problems(&mut p);
+        self.declaration_problems(&mut p);
 
         // how many states name each derivative (one pass: a set has 2 N states)
         let mut sd_count: HashMap<&str, usize> = HashMap::new();
@@ -655,274 +954,13 @@ impl ModelTable {
                 ));
             }
 
-            // causality / variability
-            use Causality as C;
-            use Variability as V;
-            if !matches!(
-                v.var_type,
-                VarType::Float64 | VarType::Int32 | VarType::Boolean | VarType::Enumeration
-            ) {
-                bad(format!(
-                    "type {:?} is not supported by the export layer (Float64, Int32, Boolean, Enumeration)",
-                    v.var_type
-                ));
+            if self.kind_rules(v, &mut bad) {
+                independents += 1;
             }
-            let legal = match v.causality {
-                C::CalculatedParameter | C::StructuralParameter => false,
-                C::Independent => v.variability == V::Continuous,
-                C::Parameter => matches!(v.variability, V::Fixed | V::Tunable),
-                C::Input => matches!(v.variability, V::Discrete | V::Continuous),
-                C::Output => matches!(v.variability, V::Constant | V::Discrete | V::Continuous),
-                C::Local => true,
-            };
-            if !legal {
-                bad(format!(
-                    "causality {} with variability {} is not allowed by FMI",
-                    v.causality.as_str(),
-                    v.variability.as_str()
-                ));
-            }
-            if v.var_type != VarType::Float64 && v.variability == V::Continuous {
-                bad("only Float64 variables can have variability continuous".into());
-            }
-
-            // start
-            match v.causality {
-                C::Independent => {
-                    independents += 1;
-                    if v.var_type != VarType::Float64 {
-                        bad("the independent variable must be Float64".into());
-                    }
-                    if v.start.is_some() {
-                        bad("the independent variable must not have a start value".into());
-                    }
-                }
-                C::Input | C::Parameter => {
-                    if v.start.is_none() {
-                        bad(format!("{}s need a start value", v.causality.as_str()));
-                    }
-                }
-                C::CalculatedParameter | C::StructuralParameter => {}
-                C::Output | C::Local => {
-                    if v.variability == V::Constant {
-                        if v.start.is_none() {
-                            bad("constants need a start value".into());
-                        }
-                    } else if v.start.is_some() {
-                        bad(format!(
-                            "{}s are calculated by the model and must not have a start value",
-                            v.causality.as_str()
-                        ));
-                    }
-                }
-            }
-
-            for (what, x) in [
-                ("start", v.start),
-                ("min", v.min),
-                ("max", v.max),
-                ("nominal", v.nominal),
-            ] {
-                if let Some(x) = x {
-                    if !x.is_finite() {
-                        bad(format!("{what} = {x} is not finite"));
-                    }
-                }
-            }
-            if let (Some(lo), Some(hi)) = (v.min, v.max) {
-                if lo > hi {
-                    bad(format!("min {lo} > max {hi}"));
-                }
-            }
-            if let Some(s) = v.start {
-                if v.min.is_some_and(|lo| s < lo) {
-                    bad(format!("start {s} < min {}", v.min.unwrap_or_default()));
-                }
-                if v.max.is_some_and(|hi| s > hi) {
-                    bad(format!("start {s} > max {}", v.max.unwrap_or_default()));
-                }
-            }
-
-            if let Some(b) = &v.bind {
-                if self.model.rust_type.is_none() {
-                    bad(
-                        "bind needs model.rust_type (the type the binding is generated for)".into(),
-                    );
-                }
-                if !is_field_path(b) {
-                    bad(format!("bind {b:?} must be a field path like `params.f0`"));
-                }
-                if v.causality == C::Independent {
-                    bad("the independent variable is answered by the export layer; it cannot be bound".into());
-                }
-            }
-            if (v.derivative.is_some() || v.derivative_bind.is_some()) && v.bind.is_none() {
-                bad("derivative and derivative_bind need the variable itself bound".into());
-            }
-            if v.derivative.is_some() && v.derivative_bind.is_some() {
-                bad("give derivative or derivative_bind, not both".into());
-            }
-            if let Some(d) = &v.derivative {
-                match self.variable(d) {
-                    Some(dv) if dv.causality == C::Input && dv.var_type == VarType::Float64 => {}
-                    _ => bad(format!(
-                        "derivative names {d:?}, which is not a Float64 input"
-                    )),
-                }
-            }
-            if (v.derivative.is_some() || v.derivative_bind.is_some())
-                && !matches!(v.causality, C::Input | C::Output)
-            {
-                bad("derivatives are declared for inputs and outputs only".into());
-            }
-            if v.derivative.is_some() && v.causality != C::Input {
-                bad("derivative (a variable) is for inputs; outputs use derivative_bind".into());
-            }
-            if v.causality == C::Input
-                && (v.derivative.is_some() || v.derivative_bind.is_some())
-                && !self.capabilities.can_interpolate_inputs
-            {
-                bad("an input derivative is declared but capabilities.can_interpolate_inputs is false".into());
-            }
-            if v.role == Some(Role::Tolerance)
-                && (v.var_type != VarType::Float64
-                    || v.causality != C::Parameter
-                    || v.bind.is_none())
-            {
-                bad("role tolerance needs a bound Float64 parameter".into());
-            }
-
-            if let Some(u) = &v.unit {
-                if v.var_type != VarType::Float64 {
-                    bad("only Float64 variables can have a unit".into());
-                } else if !self.units.iter().any(|x| &x.name == u) {
-                    bad(format!("unit {u:?} is not declared in [[unit]]"));
-                }
-            }
-
-            match v.var_type {
-                VarType::Int32 | VarType::Boolean => {
-                    if v.declared_type.is_some() || v.nominal.is_some() {
-                        bad("declared_type and nominal are not supported for Int32/Boolean".into());
-                    }
-                    for (what, x) in [("start", v.start), ("min", v.min), ("max", v.max)] {
-                        if let Some(x) = x {
-                            let ok = match v.var_type {
-                                VarType::Boolean => what == "start" && (x == 0.0 || x == 1.0),
-                                _ => x.fract() == 0.0 && x.abs() <= i32::MAX as f64,
-                            };
-                            if !ok {
-                                bad(format!("{what} {x} is not a legal {:?} value", v.var_type));
-                            }
-                        }
-                    }
-                }
-                VarType::Float64 => {
-                    if v.declared_type.is_some() {
-                        bad("declared_type is only supported for Enumeration variables".into());
-                    }
-                    if let Some(nom) = v.nominal {
-                        if nom <= 0.0 {
-                            bad(format!("nominal {nom} must be > 0"));
-                        }
-                    }
-                }
-                VarType::Enumeration => {
-                    if v.nominal.is_some() {
-                        bad("nominal is only allowed for Float64 variables".into());
-                    }
-                    match v.declared_type.as_deref() {
-                        None => bad("Enumeration variables need declared_type".into()),
-                        Some(t) => match self.enumeration(t) {
-                            None => bad(format!(
-                                "declared_type {t:?} is not a declared [[enumeration]]"
-                            )),
-                            Some(e) => {
-                                for (what, x) in
-                                    [("start", v.start), ("min", v.min), ("max", v.max)]
-                                {
-                                    if let Some(x) = x {
-                                        if x.fract() != 0.0
-                                            || !e.items.iter().any(|it| it.value as f64 == x)
-                                        {
-                                            let vals: Vec<String> = e
-                                                .items
-                                                .iter()
-                                                .map(|it| it.value.to_string())
-                                                .collect();
-                                            bad(format!(
-                                                "{what} {x} is not an item value of {t} ({})",
-                                                vals.join(", ")
-                                            ));
-                                        }
-                                    }
-                                }
-                            }
-                        },
-                    }
-                }
-                // refused above (not supported by the export layer)
-                _ => {}
-            }
-
-            if let Some(sd) = &v.state_derivative {
-                if !self.capabilities.model_exchange {
-                    bad("state_derivative needs capabilities.model_exchange".into());
-                }
-                if v.var_type != VarType::Float64
-                    || v.variability != V::Continuous
-                    || !matches!(v.causality, C::Output | C::Local)
-                {
-                    bad("a continuous state must be a continuous Float64 output or local".into());
-                }
-                match self.variable(sd) {
-                    Some(d)
-                        if d.var_type == VarType::Float64
-                            && d.variability == V::Continuous
-                            && d.causality == C::Local
-                            && d.state_derivative.is_none() => {}
-                    _ => bad(format!(
-                        "state_derivative names {sd:?}, which is not a continuous Float64 local (that is not a state itself)"
-                    )),
-                }
-                if sd_count.get(sd.as_str()).copied().unwrap_or(0) > 1 {
-                    bad(format!("{sd:?} is the derivative of more than one state"));
-                }
-            }
-            if let Some(kinds) = &v.dependencies_kind {
-                const KINDS: [&str; 5] = ["dependent", "constant", "fixed", "tunable", "discrete"];
-                if v.depends_on.as_ref().map(Vec::len) != Some(kinds.len()) {
-                    bad("dependencies_kind needs one entry per depends_on entry".into());
-                }
-                for k in kinds {
-                    if !KINDS.contains(&k.as_str()) {
-                        bad(format!("dependencies_kind {k:?} is not one of {KINDS:?}"));
-                    }
-                }
-            }
-            if let Some(deps) = &v.depends_on {
-                if v.causality != C::Output && !self.is_state_derivative(v) {
-                    bad("depends_on is only for outputs and state derivatives".into());
-                }
-                let mut seen = HashSet::new();
-                for d in deps {
-                    if !seen.insert(d.as_str()) {
-                        bad(format!("depends_on lists {d:?} twice"));
-                    }
-                    match self.variable(d) {
-                        None => bad(format!("depends_on names {d:?}, which is not a variable")),
-                        Some(dv)
-                            if dv.causality != C::Input && dv.state_derivative.is_none() =>
-                        {
-                            bad(format!(
-                                "depends_on names {d:?}, which is a {} (only inputs and continuous states are allowed)",
-                                dv.causality.as_str()
-                            ))
-                        }
-                        Some(_) => {}
-                    }
-                }
-            }
+            self.value_rules(v, &mut bad);
+            self.binding_rules(v, &mut bad);
+            self.type_rules(v, &mut bad);
+            self.structure_rules(v, &sd_count, &mut bad);
         }
         for (name, _, _) in self.float_types() {
             if self.enumeration(&name).is_some() {
