@@ -525,7 +525,12 @@ pub fn run(cx: &mut Context) -> Result<()> {
         });
     }
 
-    // The grid plot: every muscle's tendon force, elastic, rigid and CMC.
+    grid_plot(cx, &ms, [&el, &ri, &cmc_t])?;
+    report(cx, &system, &rows)
+}
+
+/// The grid plot: every muscle's tendon force, elastic, rigid (law 2) and CMC.
+fn grid_plot(cx: &mut Context, ms: &[Muscle], [el, ri, cmc_t]: [&Table; 3]) -> Result<()> {
     let panels = ms
         .iter()
         .map(|m| {
@@ -546,9 +551,9 @@ pub fn run(cx: &mut Context) -> Result<()> {
                 "time [s]",
                 "FT [N]",
                 vec![
-                    s(&el, "elastic tendon")?,
-                    s(&ri, "rigid tendon")?,
-                    s(&cmc_t, "OpenSim CMC (Millard)")?,
+                    s(el, "elastic tendon")?,
+                    s(ri, "rigid tendon")?,
+                    s(cmc_t, "OpenSim CMC (Millard)")?,
                 ],
             ))
         })
@@ -561,8 +566,7 @@ pub fn run(cx: &mut Context) -> Result<()> {
     fig.panel_width = 560;
     fig.panel_height = 260;
     cx.save(&fig, "gait.png")?;
-
-    report(cx, &system, &rows)
+    Ok(())
 }
 
 fn report(cx: &mut Context, system: &System, rows: &[Row]) -> Result<()> {
