@@ -594,41 +594,30 @@ pub fn integrate<const N: usize, S: OdeSystem<N>>(
 
         attempts += 1;
         let outcome = ros_step(sys, &tab, t, t_next, h, &yc, &f0, &jac, &dfdt, &mut stats);
-        let (y_new, err_v) = match outcome {
-            StepOutcome::Done { y_new, err } => (y_new, err),
+        // (y_new, its error norm) of a step with a finite outcome and error, else None
+        let done = match outcome {
+            StepOutcome::Done { y_new, err } => {
+                singular_count = 0;
+                let e = error_norm(opts, &yc, &y_new, &err);
+                e.is_finite().then_some((y_new, e))
+            }
             StepOutcome::Singular => {
                 singular_count += 1;
                 if singular_count > 5 {
                     return Err(SolverError::SingularMatrix { t });
                 }
-                habs = h_used * 0.5;
-                if habs < h_min {
-                    return Err(SolverError::SingularMatrix { t });
-                }
+                habs = shrunk(h_used, 0.5, h_min, SolverError::SingularMatrix { t })?;
                 reject = true;
                 continue;
             }
-            StepOutcome::NonFinite => {
-                stats.rejected += 1;
-                habs = h_used * opts.fac_min;
-                if habs < h_min {
-                    return Err(SolverError::NonFinite { t });
-                }
-                reject = true;
-                continue;
-            }
+            StepOutcome::NonFinite => None,
         };
-        singular_count = 0;
-        let err = error_norm(opts, &yc, &y_new, &err_v);
-        if !err.is_finite() {
+        let Some((y_new, err)) = done else {
             stats.rejected += 1;
-            habs = h_used * opts.fac_min;
-            if habs < h_min {
-                return Err(SolverError::NonFinite { t });
-            }
+            habs = shrunk(h_used, opts.fac_min, h_min, SolverError::NonFinite { t })?;
             reject = true;
             continue;
-        }
+        };
         let ep = root(err);
         let mut fac = (ep / safe).clamp(fac_lo, fac_hi);
         if err <= 1.0 {
@@ -677,6 +666,16 @@ pub fn integrate<const N: usize, S: OdeSystem<N>>(
     *y = yc;
     *state = st;
     Ok(stats)
+}
+
+/// A rejected attempt's next step size, `h_used * factor`, or `fail` below `h_min`.
+fn shrunk(h_used: f64, factor: f64, h_min: f64, fail: SolverError) -> Result<f64, SolverError> {
+    let h = h_used * factor;
+    if h < h_min {
+        Err(fail)
+    } else {
+        Ok(h)
+    }
 }
 
 /// Fixed-step integration with `n` equal steps (no error control), for
