@@ -103,21 +103,11 @@ struct Args {
     no_ssp: bool,
 }
 
-/// The experiments shipped as SSP packages (scenarios/NAME.toml; docs/ssp.md).
-const SSP_SYSTEMS: &[&str] = &[
-    "biceps-curl",
-    "isotonic",
-    "isometric",
-    "curl-dynamic",
-    "sinusoid",
-    "twitch-elastic-rigid",
-];
-
-/// Writes `<out>/../ssp/NAME.ssp` for each of [`SSP_SYSTEMS`], with the FMUs just
+/// Writes `<out>/../ssp/NAME.ssp` for each of [`harness::ssp::EXPERIMENTS`], with the FMUs just
 /// packaged under `out` (the scenarios name `target/fmu/fmiN/<file>`).
 fn write_ssps(root: &Path, out: &Path) -> Result<()> {
     let dir = out.parent().unwrap_or(Path::new(".")).join("ssp");
-    for name in SSP_SYSTEMS {
+    for name in harness::ssp::EXPERIMENTS {
         let file = root.join("scenarios").join(format!("{name}.toml"));
         let mut system = harness::system::System::read(&file).map_err(|e| e.to_string())?;
         for f in &mut system.file.fmus {

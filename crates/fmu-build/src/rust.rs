@@ -166,9 +166,20 @@ impl ModelTable {
         o
     }
 
-    /// `MODEL_INFO`: the variable table for the FMI export layer.
+    /// `CAPABILITIES` and `MODEL_INFO`: the variable table for the FMI export layer.
     fn model_info(&self, o: &mut String) {
         let m = &self.model;
+        let c = &self.capabilities;
+        let _ = writeln!(
+            o,
+            "/// The `<CoSimulation>` capabilities of the table.\npub const CAPABILITIES: ::fmu_export::Capabilities = ::fmu_export::Capabilities {{\n    can_handle_variable_communication_step_size: {},\n    can_interpolate_inputs: {},\n    max_output_derivative_order: {},\n    can_get_and_set_fmu_state: {},\n    can_serialize_fmu_state: {},\n}};",
+            c.can_handle_variable_communication_step_size,
+            c.can_interpolate_inputs,
+            c.max_output_derivative_order,
+            c.can_get_and_set_fmu_state,
+            c.can_serialize_fmu_state
+        );
+
         let _ = writeln!(o, "/// The variable table, for the FMI export layer.");
         let _ = writeln!(
             o,
@@ -288,7 +299,6 @@ impl ModelTable {
     /// declares.
     fn binding(&self, o: &mut String) {
         let ty = self.model.rust_type.clone().unwrap_or_default();
-        let c = &self.capabilities;
         let _ = writeln!(o, "\n// Generated: match arms per variable, even where a type has one or none.\n#[allow(clippy::all)]\nimpl ::fmu_export::Binding for {ty} {{");
         let _ = writeln!(
             o,
@@ -296,12 +306,7 @@ impl ModelTable {
         );
         let _ = writeln!(
             o,
-            "    const CAPABILITIES: ::fmu_export::Capabilities = ::fmu_export::Capabilities {{\n        can_handle_variable_communication_step_size: {},\n        can_interpolate_inputs: {},\n        max_output_derivative_order: {},\n        can_get_and_set_fmu_state: {},\n        can_serialize_fmu_state: {},\n    }};",
-            c.can_handle_variable_communication_step_size,
-            c.can_interpolate_inputs,
-            c.max_output_derivative_order,
-            c.can_get_and_set_fmu_state,
-            c.can_serialize_fmu_state
+            "    const CAPABILITIES: ::fmu_export::Capabilities = CAPABILITIES;"
         );
         self.binding_common(o, false);
         match self.bound(is_tol).next() {

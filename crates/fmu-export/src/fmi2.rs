@@ -77,11 +77,11 @@ pub unsafe fn fmi2Instantiate<M: Model>(
         let (resources, token) = unsafe {
             (
                 c_str(resource_location, "fmuResourceLocation").ok(),
-                c_str(guid, "fmuGUID").unwrap_or(""),
+                c_str(guid, "fmuGUID"),
             )
         };
         let resources = resources.and_then(crate::ffi::uri_to_path);
-        if let Err(msg) = M::prepare(resources.as_deref(), token) {
+        if let Err(msg) = M::prepare(resources.as_deref(), token.as_ref().unwrap_or(&"")) {
             return fail(msg);
         }
         let interface = match fmu_type {
@@ -100,8 +100,7 @@ pub unsafe fn fmi2Instantiate<M: Model>(
                 ))
             }
         };
-        // SAFETY: as above.
-        match unsafe { c_str(guid, "fmuGUID") } {
+        match token {
             Ok(g) if g == M::info().instantiation_token => {}
             Ok(g) => {
                 return fail(format!(

@@ -98,12 +98,11 @@ unsafe fn check_identity<M: Model>(
     let (dir, given) = unsafe {
         (
             c_str(resources, "resourcePath").ok(),
-            c_str(token, "instantiationToken").unwrap_or(""),
+            c_str(token, "instantiationToken"),
         )
     };
-    M::prepare(dir.map(std::path::Path::new), given)?;
-    // SAFETY: by the contract above.
-    match unsafe { c_str(token, "instantiationToken") } {
+    M::prepare(dir.map(std::path::Path::new), given.as_ref().unwrap_or(&""))?;
+    match given {
         Ok(t) if t == M::info().instantiation_token => Ok(()),
         Ok(t) => Err(format!(
             "instantiationToken '{t}' does not match '{}'",

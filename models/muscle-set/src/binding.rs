@@ -4,16 +4,6 @@
 
 use super::*;
 
-/// The table's capabilities (modelDescription/MuscleSet.toml, `[capabilities]`; the
-/// package tool writes the same into modelDescription.xml).
-const CAPS: Capabilities = Capabilities {
-    can_handle_variable_communication_step_size: true,
-    can_interpolate_inputs: true,
-    max_output_derivative_order: 1,
-    can_get_and_set_fmu_state: true,
-    can_serialize_fmu_state: true,
-};
-
 /// Muscle `i`'s unit at its start values: the unit table's, then the set's (the rows
 /// of `info`), its derived constants refreshed.
 pub(crate) fn unit_at_start(i: usize, info: &ModelInfo) -> Unit {
@@ -37,22 +27,19 @@ pub(crate) fn unit_at_start(i: usize, info: &ModelInfo) -> Unit {
     u
 }
 
-/// The checks of a set call for a loaded value of muscle `muscle`'s variable.
+/// The checks of a set call for a loaded value of muscle `muscle`'s variable (`probe`:
+/// a unit at its defaults, for the parameters' physical rules).
 struct Check<'a> {
     muscle: &'a str,
-    probe: Unit,
+    probe: &'a Unit,
 }
 
 impl Check<'_> {
     fn problem(&self, vr: u32, value: f64) -> Result<&'static VariableInfo, StateError> {
-        let row =
-            VARIABLES
-                .iter()
-                .find(|r| r.value_reference == vr)
-                .ok_or(StateError::Invalid {
-                    field: "value reference",
-                    reason: format!("{vr} is no variable of a muscle"),
-                })?;
+        let row = unit_row(vr).ok_or(StateError::Invalid {
+            field: "value reference",
+            reason: format!("{vr} is no variable of a muscle"),
+        })?;
         let why = fmu_export::range_problem(row, value)
             .or_else(|| self.probe.check_set(row.name, value).err());
         match why {
@@ -113,7 +100,8 @@ impl Binding for MuscleSet {
         }
     }
 
-    const CAPABILITIES: Capabilities = CAPS;
+    // the set's own table (MuscleSet.toml) declares them; the package tool writes the same
+    const CAPABILITIES: Capabilities = CAPABILITIES;
 
     fn apply_starts(&mut self) {
         self.tolerance = Tolerance::new(start::RELATIVE_TOLERANCE);
@@ -175,10 +163,11 @@ impl Binding for MuscleSet {
 
     fn load_bound_at(&mut self, _version: u32, r: &mut StateReader) -> Result<(), StateError> {
         self.tolerance = r.get("relativeTolerance")?;
+        let probe = Unit::default();
         for (u, name) in self.units.iter_mut().zip(muscle_names()) {
             let mut check = Check {
                 muscle: name,
-                probe: Unit::default(),
+                probe: &probe,
             };
             u.load_bound_at(<Unit as UnitBinding>::STATE_VERSION, r, &mut check)?;
         }

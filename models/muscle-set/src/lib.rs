@@ -131,10 +131,16 @@ impl MuscleSet {
 
     /// The muscle and the unit variable of a value reference.
     fn unit_var(&self, vr: u32) -> Option<(usize, &'static VariableInfo)> {
-        let r = Self::info().repeat?;
-        let (i, local) = r.unit_of(vr)?;
-        Some((i, &VARIABLES[r.local_index[local as usize] as usize]))
+        let (i, local) = Self::info().repeat?.unit_of(vr)?;
+        Some((i, unit_row(local)?))
     }
+}
+
+/// The unit's variable of local value reference `local` (by the layout's index).
+fn unit_row(local: u32) -> Option<&'static VariableInfo> {
+    let r = MuscleSet::info().repeat?;
+    let at = *r.local_index.get(local as usize)?;
+    VARIABLES.get(at as usize)
 }
 
 impl Model for MuscleSet {

@@ -11,14 +11,7 @@ use harness::system::System;
 use harness::Table;
 
 /// The experiments shipped as target/ssp/NAME.ssp.
-const SYSTEMS: [&str; 6] = [
-    "biceps-curl",
-    "isotonic",
-    "isometric",
-    "curl-dynamic",
-    "sinusoid",
-    "twitch-elastic-rigid",
-];
+const SYSTEMS: [&str; 6] = harness::ssp::EXPERIMENTS;
 
 fn scenario(name: &str) -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join(format!("../../scenarios/{name}.toml"))

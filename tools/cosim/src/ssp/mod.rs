@@ -31,6 +31,17 @@ pub const NS_SSV: &str = "http://ssp-standard.org/SSP1/SystemStructureParameterV
 pub const NS_COSIM: &str = "https://hillmuscle.github.io/ssp/cosim/1.0";
 /// `ssc:Annotation type` of cosim's settings.
 pub const ANNOTATION_TYPE: &str = "com.hillmuscle.cosim";
+
+/// The experiments shipped as SSP packages, `target/ssp/NAME.ssp` from
+/// `scenarios/NAME.toml` (the package tool writes them; docs/ssp.md).
+pub const EXPERIMENTS: [&str; 6] = [
+    "biceps-curl",
+    "isotonic",
+    "isometric",
+    "curl-dynamic",
+    "sinusoid",
+    "twitch-elastic-rigid",
+];
 /// The MIME type of an FMU component.
 pub const FMU_TYPE: &str = "application/x-fmu-sharedlibrary";
 
