@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Smoke run of the issue-4 benchmark (scripts/bench.sh --quick): few repetitions, N <= 100
 # instances, no OpenSim; with the test venv (.venv: fmpy, numpy, scipy). Checks that the
-# pipeline runs end to end and writes its report; it asserts no timing. < 1 minute.
+# pipeline runs end to end and writes its report; it asserts no timing. < 1 minute here.
 # Then the muscle-set smoke run (scripts/bench.sh --sets --quick): Set1.fmu and Set10.fmu
 # built (about 10 s each), N = 1, 10 stepped for 0.1 s (< 1 s); < 1 minute.
 set -euo pipefail
@@ -10,7 +10,10 @@ py=${BENCH_PYTHON:-.venv/bin/python}
 out=target/bench/smoke
 rm -rf "$out"
 mkdir -p "$(dirname "$out")"
-BENCH_PYTHON=$py BENCH_OUT=$out timeout 110 bash scripts/bench.sh --quick >"$out.log" 2>&1 || {
+# Build first, outside the time limit: on a fresh 2-core machine compiling hillbench takes
+# longer than the whole smoke run. The limits only catch a hang (the runs take 15-60 s).
+cargo build --release -q -p bench -p package
+BENCH_PYTHON=$py BENCH_OUT=$out timeout 600 bash scripts/bench.sh --quick >"$out.log" 2>&1 || {
   tail -40 "$out.log"
   exit 1
 }
@@ -22,7 +25,7 @@ echo "bench smoke: ok ($out/report.md)"
 
 sets_out=target/bench/smoke-sets
 rm -rf "$sets_out"
-BENCH_OUT=$sets_out timeout 170 bash scripts/bench.sh --sets --quick >"$sets_out.log" 2>&1 || {
+BENCH_OUT=$sets_out timeout 600 bash scripts/bench.sh --sets --quick >"$sets_out.log" 2>&1 || {
   tail -40 "$sets_out.log"
   exit 1
 }
