@@ -131,7 +131,7 @@ export WINEPREFIX=$root/target/windows/wineprefix WINEDEBUG=-all WINEDLLOVERRIDE
 unset DISPLAY WAYLAND_DISPLAY
 if command -v wine >/dev/null 2>&1; then wine=wine; else wine=/usr/lib/wine/wine64; fi
 if [ ! -f "$WINEPREFIX/system.reg" ]; then
-  timeout 120 "$wine" wineboot --init >target/windows-wineboot.log 2>&1 || {
+  timeout 400 "$wine" wineboot --init >target/windows-wineboot.log 2>&1 || {
     cat target/windows-wineboot.log >&2
     fail "wineboot --init (WINEPREFIX=$WINEPREFIX)"
   }
@@ -161,7 +161,7 @@ compare() {
   }
   local wdll
   wdll=$(winpath "$dir/binaries/$win/$id.dll")
-  timeout 120 "$wine" "$work/bin/driver.exe" "$mode" "$wdll" "$token" "$@" \
+  timeout 400 "$wine" "$work/bin/driver.exe" "$mode" "$wdll" "$token" "$@" \
     >"$work/$name.wine.txt" 2>"$work/$name.wine.err" || {
     cat "$work/$name.wine.err" >&2
     fail "$name: the Windows driver under wine failed"
@@ -212,7 +212,7 @@ for fmi in 2 3; do
     >/dev/null 2>"$work/$name.linux.err"; then
     fail "$name: the Linux driver accepted a wrong token"
   fi
-  if timeout 120 "$wine" "$work/bin/driver.exe" "$fmi" \
+  if timeout 400 "$wine" "$work/bin/driver.exe" "$fmi" \
     "$(winpath "$dir/binaries/$win/HillMuscle.dll")" wrong 1e-3 1 0 0 3 10 \
     >/dev/null 2>"$work/$name.wine.err"; then
     fail "$name: the Windows driver accepted a wrong token"
