@@ -93,6 +93,10 @@ struct Args {
         default_value = "eccentric-saturating"
     )]
     force_velocity: ForceVelocity,
+    /// Leave the muscles of unsupported OpenSim classes out of the `--muscles` set (they
+    /// are listed) instead of refusing the model.
+    #[arg(long, requires = "muscles")]
+    skip_unsupported: bool,
     /// Also cross-build the Windows x86-64 DLLs (x86_64-pc-windows-gnu, in
     /// target/windows) and add them to every FMU (binaries/win64, binaries/x86_64-windows).
     /// Needs the Debian packages rustc-web, cargo-web, rust-web-src, gcc-mingw-w64-x86-64.
@@ -142,6 +146,7 @@ impl ForceVelocity {
                     muscle_set::ForceVelocityLaw::EccentricSaturating
                 }
             },
+            ..Default::default()
         }
     }
 }
@@ -181,9 +186,11 @@ fn map_set(
     dir: &Path,
     opts: &muscle_set::Options,
 ) -> Result<(muscle_set::MuscleSet, String)> {
-    let mut set = muscle_set::read_file_with(file, opts).map_err(|e| e.to_string())?;
+    let (mut set, skipped) =
+        muscle_set::read_file_listing(file, opts).map_err(|e| e.to_string())?;
     // The table's name is the FMU's model identifier (the set library reports it).
     set.name = id.to_string();
+    print_skipped(file, &skipped);
     println!(
         "muscle set {id} from {} ({} muscles):\n\n{}",
         file.display(),
@@ -210,6 +217,34 @@ fn map_set(
         ));
     }
     Ok((set, text))
+}
+
+/// Lists the ForceSet elements of `file` that are not in the set (never dropped silently).
+fn print_skipped(file: &Path, skipped: &[muscle_set::Skipped]) {
+    for (muscle, what) in [
+        (
+            true,
+            "muscles of unsupported classes, left out (--skip-unsupported)",
+        ),
+        (
+            false,
+            "forces that are no muscle (actuators, limit and contact forces), not in the set",
+        ),
+    ] {
+        let list: Vec<String> = skipped
+            .iter()
+            .filter(|s| s.muscle == muscle)
+            .map(|s| format!("  {} ({}, line {})", s.name, s.class, s.line))
+            .collect();
+        if !list.is_empty() {
+            println!(
+                "{}: {} {what}:\n{}",
+                file.display(),
+                list.len(),
+                list.join("\n")
+            );
+        }
+    }
 }
 
 /// The set FMU of `file` as model `id`: the set's variable table (the set's own table,
@@ -465,7 +500,10 @@ fn run(args: Args) -> Result<()> {
     let meta = metadata()?;
     let root = &meta.workspace_root;
     let t = timestamp(root);
-    let opts = args.force_velocity.options();
+    let opts = muscle_set::Options {
+        skip_unsupported: args.skip_unsupported,
+        ..args.force_velocity.options()
+    };
     // `--muscles`: that set only, its file and name checked before anything is built.
     let user_set = match &args.muscles {
         Some(file) => {

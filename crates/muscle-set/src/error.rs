@@ -36,6 +36,8 @@ pub enum ErrorKind {
     MissingElement(Box<str>),
     /// A muscle of an OpenSim class this reader does not support.
     UnsupportedClass(Box<str>),
+    /// Muscles of unsupported classes, all of them: `name (class, line N)`, comma separated.
+    UnsupportedClasses(Box<str>),
     /// A required property is absent.
     Missing(Box<str>),
     /// A property that is not a number.
@@ -87,6 +89,12 @@ impl fmt::Display for ErrorKind {
                 f,
                 "unsupported muscle class <{c}> (supported: Thelen2003Muscle, \
                  Millard2012EquilibriumMuscle, DeGrooteFregly2016Muscle)"
+            ),
+            ErrorKind::UnsupportedClasses(list) => write!(
+                f,
+                "muscles of unsupported classes: {list} (supported: Thelen2003Muscle, \
+                 Millard2012EquilibriumMuscle, DeGrooteFregly2016Muscle; leave them out of \
+                 the set with the package tool's --skip-unsupported)"
             ),
             ErrorKind::Missing(p) => write!(f, "missing required property <{p}>"),
             ErrorKind::NotANumber { property, text } => {

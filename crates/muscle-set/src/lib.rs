@@ -35,12 +35,31 @@ pub struct Options {
     /// leaves `eccentricForceMax`, `eccentricShapeFactor`, `fiberDamping` at their
     /// (unused) defaults. A TOML table carries its own `forceVelocityLaw`.
     pub force_velocity: ForceVelocityLaw,
+    /// Leave muscles of unsupported OpenSim classes out of the set (listed as
+    /// [`Skipped`]) instead of refusing the model.
+    pub skip_unsupported: bool,
+}
+
+/// An element of an OpenSim model's ForceSet that the set does not carry: a muscle of an
+/// unsupported class (with [`Options::skip_unsupported`]) or a force that is no muscle
+/// (an actuator, a contact or limit force).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Skipped {
+    /// The element's `name` attribute.
+    pub name: String,
+    /// Its OpenSim class (the element's tag).
+    pub class: String,
+    /// 1-based line in the file.
+    pub line: usize,
+    /// True for a muscle of an unsupported class, false for a force that is no muscle.
+    pub muscle: bool,
 }
 
 impl Default for Options {
     fn default() -> Self {
         Options {
             force_velocity: ForceVelocityLaw::EccentricSaturating,
+            skip_unsupported: false,
         }
     }
 }
@@ -175,6 +194,15 @@ pub fn read_file(path: impl AsRef<Path>) -> Result<MuscleSet, Error> {
 
 /// [`read_file`] with the mapping options `opts` (they apply to `.osim` files).
 pub fn read_file_with(path: impl AsRef<Path>, opts: &Options) -> Result<MuscleSet, Error> {
+    read_file_listing(path, opts).map(|(set, _)| set)
+}
+
+/// [`read_file_with`], with the ForceSet elements of an OpenSim model that the set does
+/// not carry (none for a TOML table).
+pub fn read_file_listing(
+    path: impl AsRef<Path>,
+    opts: &Options,
+) -> Result<(MuscleSet, Vec<Skipped>), Error> {
     let path = path.as_ref();
     let label = path.display().to_string();
     let text = std::fs::read_to_string(path)
@@ -188,8 +216,8 @@ pub fn read_file_with(path: impl AsRef<Path>, opts: &Options) -> Result<MuscleSe
         .map(|e| e.to_string_lossy().to_ascii_lowercase())
         .as_deref()
     {
-        Some("osim") | Some("xml") => osim::parse_with(&text, &label, &stem, opts),
-        Some("toml") => table::parse(&text, &label, &stem),
+        Some("osim") | Some("xml") => osim::parse_listing(&text, &label, &stem, opts),
+        Some("toml") => table::parse(&text, &label, &stem).map(|set| (set, Vec::new())),
         _ => Err(Error::new(
             &label,
             ErrorKind::Invalid("unknown file type: expected a .osim or .toml file".into()),

@@ -10,7 +10,7 @@ use hill_physics::params::{ForceVelocityLaw, DEFAULT_DAMPING, DEFAULT_FECC, DEFA
 
 use crate::curves::{self, MillardForceVelocity, MILLARD_FV_PROPERTIES};
 use crate::error::line_of;
-use crate::{scaled_params, Error, ErrorKind, Mapping, MuscleSet, MuscleSpec, Options};
+use crate::{scaled_params, Error, ErrorKind, Mapping, MuscleSet, MuscleSpec, Options, Skipped};
 
 /// OpenSim's defaults (opensim-core `constructProperties()` of each class, cited in
 /// docs/muscle-set.md), used when a property is absent from the file.
@@ -164,9 +164,10 @@ fn parse_tree(text: &str) -> Result<Node, (usize, String)> {
 /// Parses the muscles of an OpenSim model. `source` names the file in errors;
 /// the set's name is the `<Model name=...>` attribute, else `default_name`.
 ///
-/// Non-muscle forces in the ForceSet (an element whose name does not contain
-/// `Muscle`, e.g. `CoordinateLimitForce`) are skipped; a muscle of another class is
-/// an error, as is a file without muscles. The muscles get law 2 ([`Options::default`]).
+/// Forces in the ForceSet that are no muscle (an element whose name does not contain
+/// `Muscle`, e.g. `CoordinateLimitForce`, `McKibbenActuator`) are not in the set; muscles
+/// of other classes are an error naming all of them, as is a file without muscles. The
+/// muscles get law 2 ([`Options::default`]).
 pub fn parse(text: &str, source: &str, default_name: &str) -> Result<MuscleSet, Error> {
     parse_with(text, source, default_name, &Options::default())
 }
@@ -178,8 +179,14 @@ pub fn parse_with(
     default_name: &str,
     opts: &Options,
 ) -> Result<MuscleSet, Error> {
-    let err = |kind: ErrorKind, pos: usize| Error::new(source, kind).at_line(line_of(text, pos));
-    let doc = parse_tree(text).map_err(|(pos, msg)| err(ErrorKind::Xml(msg.into()), pos))?;
+    parse_listing(text, source, default_name, opts).map(|(set, _)| set)
+}
+
+/// The `<objects>` of the model's `<ForceSet>`.
+fn force_objects<'a>(
+    doc: &'a Node,
+    err: &dyn Fn(ErrorKind, usize) -> Error,
+) -> Result<(&'a Node, Option<String>), Error> {
     let root = &doc.children[0];
     let model = if root.tag == "Model" {
         root
@@ -193,22 +200,42 @@ pub fn parse_with(
     let objects = force_set
         .child("objects")
         .ok_or_else(|| err(ErrorKind::MissingElement("objects".into()), force_set.pos))?;
+    Ok((objects, model.name.clone()))
+}
 
+/// [`parse_with`], with the ForceSet elements the set does not carry: the forces that are
+/// no muscle, and (with `opts.skip_unsupported`) the muscles of unsupported classes.
+pub fn parse_listing(
+    text: &str,
+    source: &str,
+    default_name: &str,
+    opts: &Options,
+) -> Result<(MuscleSet, Vec<Skipped>), Error> {
+    let err = |kind: ErrorKind, pos: usize| Error::new(source, kind).at_line(line_of(text, pos));
+    let doc = parse_tree(text).map_err(|(pos, msg)| err(ErrorKind::Xml(msg.into()), pos))?;
+    let (objects, model_name) = force_objects(&doc, &err)?;
     let mut muscles: Vec<MuscleSpec> = Vec::new();
+    let mut skipped = Vec::new();
     for el in &objects.children {
-        if !el.tag.contains("Muscle") {
-            continue;
-        }
         let line = line_of(text, el.pos);
         let name = el.name.clone().unwrap_or_default();
+        let supported = SUPPORTED_CLASSES.contains(&el.tag.as_str());
+        if !supported {
+            let muscle = el.tag.contains("Muscle");
+            let (class, line) = (el.tag.clone(), line);
+            skipped.push(Skipped {
+                name,
+                class,
+                line,
+                muscle,
+            });
+            continue;
+        }
         let here = |kind: ErrorKind| {
             Error::new(source, kind)
                 .at_line(line)
                 .with_muscle(&name, &el.tag)
         };
-        if !SUPPORTED_CLASSES.contains(&el.tag.as_str()) {
-            return Err(here(ErrorKind::UnsupportedClass(el.tag.as_str().into())));
-        }
         if name.trim().is_empty() {
             return Err(here(ErrorKind::Invalid(
                 "muscle without a name attribute".into(),
@@ -221,15 +248,28 @@ pub fn parse_with(
         spec.validate().map_err(here)?;
         muscles.push(spec);
     }
+    let unsupported: Vec<&Skipped> = skipped.iter().filter(|s| s.muscle).collect();
+    if let ([one], false) = (unsupported.as_slice(), opts.skip_unsupported) {
+        let kind = ErrorKind::UnsupportedClass(one.class.as_str().into());
+        return Err(Error::new(source, kind)
+            .at_line(one.line)
+            .with_muscle(&one.name, &one.class));
+    }
+    if !unsupported.is_empty() && !opts.skip_unsupported {
+        let list: Vec<String> = unsupported
+            .iter()
+            .map(|s| format!("{} ({}, line {})", s.name, s.class, s.line))
+            .collect();
+        let kind = ErrorKind::UnsupportedClasses(list.join(", ").into());
+        return Err(Error::new(source, kind).at_line(unsupported[0].line));
+    }
     if muscles.is_empty() {
         return Err(err(ErrorKind::NoMuscles, objects.pos));
     }
-    let name = model
-        .name
-        .clone()
+    let name = model_name
         .filter(|n| !n.trim().is_empty())
         .unwrap_or_else(|| default_name.to_string());
-    Ok(MuscleSet { name, muscles })
+    Ok((MuscleSet { name, muscles }, skipped))
 }
 
 /// `[source] (OpenSim default)` when the value is OpenSim's default, else `source`.

@@ -222,6 +222,50 @@ fn unsupported_class_is_refused_with_name_and_line() {
 }
 
 #[test]
+fn unsupported_muscles_are_all_named_or_skipped_and_other_forces_listed() {
+    let text = model(
+        "<Thelen2003Muscle name=\"ok\">\n\
+           <max_isometric_force>100</max_isometric_force>\n\
+           <optimal_fiber_length>0.1</optimal_fiber_length>\n\
+           <tendon_slack_length>0.2</tendon_slack_length>\n\
+         </Thelen2003Muscle>\n\
+         <Schutte1993Muscle_Deprecated name=\"ecrl\"><max_isometric_force>1</max_isometric_force></Schutte1993Muscle_Deprecated>\n\
+         <McKibbenActuator name=\"pneu\"><thread_stiffness>1</thread_stiffness></McKibbenActuator>\n\
+         <RigidTendonMuscle name=\"rt\"><max_isometric_force>1</max_isometric_force></RigidTendonMuscle>",
+    );
+    let e = parse(&text).unwrap_err();
+    let msg = e.to_string();
+    assert!(
+        msg.starts_with(
+            "tiny.osim:11: muscles of unsupported classes: ecrl (Schutte1993Muscle_Deprecated, \
+             line 11), rt (RigidTendonMuscle, line 13)"
+        ),
+        "{msg}"
+    );
+    assert!(msg.contains("--skip-unsupported"), "{msg}");
+    let opts = muscle_set::Options {
+        skip_unsupported: true,
+        ..Default::default()
+    };
+    let (set, skipped) =
+        muscle_set::osim::parse_listing(&text, "tiny.osim", "tiny", &opts).unwrap();
+    assert_eq!(set.muscles.len(), 1);
+    assert_eq!(set.muscles[0].name, "ok");
+    let listed: Vec<(&str, &str, usize, bool)> = skipped
+        .iter()
+        .map(|s| (s.name.as_str(), s.class.as_str(), s.line, s.muscle))
+        .collect();
+    assert_eq!(
+        listed,
+        [
+            ("ecrl", "Schutte1993Muscle_Deprecated", 11, true),
+            ("pneu", "McKibbenActuator", 12, false),
+            ("rt", "RigidTendonMuscle", 13, true),
+        ]
+    );
+}
+
+#[test]
 fn missing_optimal_fiber_length_names_muscle_and_line() {
     let text = model(
         "<Millard2012EquilibriumMuscle name=\"soleus_r\">\n\
@@ -478,6 +522,7 @@ fn degroote_plateau_is_its_curve_at_vmax() {
 fn thesis_option_keeps_law_1_and_the_defaults() {
     let opts = muscle_set::Options {
         force_velocity: muscle_set::ForceVelocityLaw::Thesis,
+        ..Default::default()
     };
     let set = osim::parse_with(&law2_model(), "tiny.osim", "tiny", &opts).unwrap();
     let d = hill_physics::Params::default();
