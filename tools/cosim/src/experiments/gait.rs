@@ -404,18 +404,51 @@ fn run_mode(
     go().map_err(|e| Error::Config(format!("gait, {label} tendons: {e}")))
 }
 
+/// What a gait run compares: the lengths and excitations it is driven by, the reference
+/// forces (CMC's, or the user's `--forces`), the motion for the gait events, the words.
+pub struct Case {
+    lengths: Data,
+    excitations: Data,
+    forces: Option<Data>,
+    motion: Option<Motion>,
+    /// The figure's title.
+    title: String,
+    /// report.md's heading.
+    heading: String,
+    /// The command that made the report (report.md).
+    command: String,
+    /// The reference forces' curve label and where they come from (report.md).
+    reference: (String, String),
+}
+
+/// `cosim experiment gait`: the committed Gait10dof18musc walk (scenarios/gait.toml), CMC's
+/// forces and the IK motion beside the lengths table.
 pub fn run(cx: &mut Context) -> Result<()> {
     let system = cx.system()?;
-    if system.file.fmus.len() != 1 {
-        return Err(Error::Config(format!(
-            "{}: the gait scenario has one FMU (the muscle set), found {}",
-            cx.scenario.display(),
-            system.file.fmus.len()
-        )));
-    }
-    let ms = muscles(&system)?;
-    // The scenario's two input tables: the lengths and the excitations; CMC's forces
-    // beside the lengths.
+    let (lengths, excitations) = scenario_tables(cx, &system)?;
+    let dir = lengths
+        .path
+        .parent()
+        .unwrap_or(Path::new("."))
+        .to_path_buf();
+    let case = Case {
+        lengths,
+        excitations,
+        forces: Some(Data::read(dir.join("walk_cmc_forces.csv"))?),
+        motion: Some(Motion::read(&dir.join("subject01_walk_IK.mot"))?),
+        title: "Gait10dof18musc walking (subject01_walk_IK, CMC excitations): tendon force".into(),
+        heading: "gait: Gait10dof18musc walking, elastic vs rigid tendon vs OpenSim CMC".into(),
+        command: "cosim experiment gait".into(),
+        reference: (
+            "OpenSim CMC (Millard)".into(),
+            "CMC's Actuation_force".into(),
+        ),
+    };
+    run_case(cx, &system, &case)
+}
+
+/// The scenario's two input tables: the lengths and the excitations.
+fn scenario_tables(cx: &Context, system: &System) -> Result<(Data, Data)> {
     let mut lengths = None;
     let mut excitations = None;
     for i in &system.file.inputs {
@@ -432,105 +465,174 @@ pub fn run(cx: &mut Context) -> Result<()> {
             cx.scenario.display()
         ))
     };
-    let lengths = lengths.ok_or_else(|| missing("<muscle>.totalLength, .totalLengthRate"))?;
-    let excitations = excitations.ok_or_else(|| missing("<muscle>.excitation"))?;
-    let cmc_path: PathBuf = lengths
-        .path
-        .parent()
-        .unwrap_or(Path::new("."))
-        .join("walk_cmc_forces.csv");
-    let cmc = Data::read(cmc_path)?;
-    let motion = Motion::read(
-        &lengths
-            .path
-            .parent()
-            .unwrap_or(Path::new("."))
-            .join("subject01_walk_IK.mot"),
-    )?;
-    lengths.only(&ms, &["totalLength", "totalLengthRate"])?;
-    excitations.only(&ms, &["excitation"])?;
-    let (t0, t1) = (system.file.start_time, system.file.stop_time);
-    for d in [&lengths, &excitations, &cmc] {
-        d.covers(t0, t1)?;
-    }
-    let inputs = inputs_for(&system, &ms, &lengths, &excitations)?;
-    let el = run_mode(&system, &ms, &inputs, (1, None), "elastic")?;
-    let ri = run_mode(&system, &ms, &inputs, (2, None), "rigid")?;
-    let el1 = run_mode(&system, &ms, &inputs, (1, Some(1)), "elastic law-1")?;
-    let ri1 = run_mode(&system, &ms, &inputs, (2, Some(1)), "rigid law-1")?;
-    cx.write_csv(&el, "gait-elastic.csv")?;
-    cx.write_csv(&ri, "gait-rigid.csv")?;
-    cx.write_csv(&el1, "gait-elastic-law1.csv")?;
-    cx.write_csv(&ri1, "gait-rigid-law1.csv")?;
-    // CMC's forces on the same grid.
-    let mut cmc_t = Table::new(
+    Ok((
+        lengths.ok_or_else(|| missing("<muscle>.totalLength, .totalLengthRate"))?,
+        excitations.ok_or_else(|| missing("<muscle>.excitation"))?,
+    ))
+}
+
+/// The reference forces on the run's grid (NaN without a reference).
+fn reference_on(ms: &[Muscle], forces: Option<&Data>, time: &[f64]) -> Result<Table> {
+    let mut t = Table::new(
         ms.iter()
             .map(|m| format!("{}.tendonForce", m.name))
             .collect(),
     );
-    let cmc_cols: Vec<&[f64]> = ms
-        .iter()
-        .map(|m| cmc.column(&m.name, &format!("{}.tendonForce", m.name)))
-        .collect::<Result<_>>()?;
-    for &t in &el.time {
-        let row: Vec<f64> = cmc_cols
+    let cols: Vec<&[f64]> = match forces {
+        Some(f) => ms
             .iter()
-            .map(|c| lerp(&cmc.table.time, c, t))
-            .collect();
-        cmc_t.push(t, &row);
+            .map(|m| f.column(&m.name, &format!("{}.tendonForce", m.name)))
+            .collect::<Result<_>>()?,
+        None => Vec::new(),
+    };
+    for &x in time {
+        let row: Vec<f64> = match forces {
+            Some(f) => cols.iter().map(|c| lerp(&f.table.time, c, x)).collect(),
+            None => vec![f64::NAN; ms.len()],
+        };
+        t.push(x, &row);
     }
-    cx.write_csv(&cmc_t, "gait-cmc.csv")?;
-
-    // Measures over [t0 + SETTLE, t1].
-    let w0 = el.time.partition_point(|&x| x < t0 + SETTLE - 1e-9);
-    let win = |y: &[f64]| y[w0..].to_vec();
-    let mut rows = Vec::new();
-    for m in &ms {
-        let n = &m.name;
-        let g = |t: &Table, v: &str| -> Result<Vec<f64>> { Ok(win(col(t, &format!("{n}.{v}"))?)) };
-        let (fe, fr) = (g(&el, "tendonForce")?, g(&ri, "tendonForce")?);
-        let fc = win(col(&cmc_t, &format!("{n}.tendonForce"))?);
-        let rate = win(col(&inputs, &format!("{n}.totalLengthRate"))?);
-        rows.push(Row {
-            name: n.clone(),
-            f0: m.f0,
-            lts_lmopt: m.lts / m.lmopt,
-            peak_e: peak(&fe),
-            peak_r: peak(&fr),
-            peak_cmc: peak(&fc),
-            rms_er: rms_diff(&fe, &fr),
-            max_er: max_abs_diff(&fe, &fr),
-            r2_lm: modified_r2(&g(&el, "muscleLength")?, &g(&ri, "muscleLength")?),
-            share: share(&g(&el, "tendonVelocity")?, &rate),
-            work_e: work(&g(&el, "muscleLength")?, &g(&el, "activeForce")?),
-            work_r: work(&g(&ri, "muscleLength")?, &g(&ri, "activeForce")?),
-            corr_e: pearson(&fe, &fc),
-            corr_r: pearson(&fr, &fc),
-            rms_e: rms_diff(&fe, &fc),
-            rms_r: rms_diff(&fr, &fc),
-            vb_e: peak(&g(&el, "muscleVelocity")?) / m.beta,
-            vb_r: peak(&g(&ri, "muscleVelocity")?) / m.beta,
-            support: support(&motion, n, (t0 + SETTLE, t1), [&el, &el1, &ri])?,
-            law1: {
-                let (fe, fr) = (g(&el1, "tendonForce")?, g(&ri1, "tendonForce")?);
-                Law1 {
-                    peak_e: peak(&fe),
-                    peak_r: peak(&fr),
-                    corr_e: pearson(&fe, &fc),
-                    corr_r: pearson(&fr, &fc),
-                    rms_e: rms_diff(&fe, &fc),
-                    rms_r: rms_diff(&fr, &fc),
-                }
-            },
-        });
-    }
-
-    grid_plot(cx, &ms, [&el, &ri, &cmc_t])?;
-    report(cx, &system, &rows)
+    Ok(t)
 }
 
-/// The grid plot: every muscle's tendon force, elastic, rigid (law 2) and CMC.
-fn grid_plot(cx: &mut Context, ms: &[Muscle], [el, ri, cmc_t]: [&Table; 3]) -> Result<()> {
+/// Runs a gait case on the system's (one) set FMU: elastic and rigid, law 2 and law 1;
+/// writes the runs, report.md/.csv and the figures.
+pub fn run_case(cx: &mut Context, system: &System, case: &Case) -> Result<()> {
+    if system.file.fmus.len() != 1 {
+        return Err(Error::Config(format!(
+            "{}: the gait scenario has one FMU (the muscle set), found {}",
+            cx.scenario.display(),
+            system.file.fmus.len()
+        )));
+    }
+    let ms = muscles(system)?;
+    let (lengths, excitations) = (&case.lengths, &case.excitations);
+    lengths.only(&ms, &["totalLength", "totalLengthRate"])?;
+    excitations.only(&ms, &["excitation"])?;
+    let (t0, t1) = (system.file.start_time, system.file.stop_time);
+    for d in [Some(lengths), Some(excitations), case.forces.as_ref()]
+        .into_iter()
+        .flatten()
+    {
+        d.covers(t0, t1)?;
+    }
+    let inputs = inputs_for(system, &ms, lengths, excitations)?;
+    let el = run_mode(system, &ms, &inputs, (1, None), "elastic")?;
+    let ri = run_mode(system, &ms, &inputs, (2, None), "rigid")?;
+    let el1 = run_mode(system, &ms, &inputs, (1, Some(1)), "elastic law-1")?;
+    let ri1 = run_mode(system, &ms, &inputs, (2, Some(1)), "rigid law-1")?;
+    cx.write_csv(&el, "gait-elastic.csv")?;
+    cx.write_csv(&ri, "gait-rigid.csv")?;
+    cx.write_csv(&el1, "gait-elastic-law1.csv")?;
+    cx.write_csv(&ri1, "gait-rigid-law1.csv")?;
+    let cmc_t = reference_on(&ms, case.forces.as_ref(), &el.time)?;
+    if case.forces.is_some() {
+        cx.write_csv(&cmc_t, "gait-cmc.csv")?;
+    }
+    // Measures over [t0 + settle, t1] (half the run at most).
+    let settle = SETTLE.min((t1 - t0) / 2.0);
+    let w0 = el.time.partition_point(|&x| x < t0 + settle - 1e-9);
+    let runs = Runs {
+        el: &el,
+        ri: &ri,
+        el1: &el1,
+        ri1: &ri1,
+        cmc: &cmc_t,
+        inputs: &inputs,
+    };
+    let rows = ms
+        .iter()
+        .map(|m| row(m, &runs, w0, case.motion.as_ref(), (t0 + settle, t1)))
+        .collect::<Result<Vec<_>>>()?;
+    plots(cx, case, &ms, &rows, [&el, &ri, &cmc_t])?;
+    report(cx, system, case, settle, &rows)
+}
+
+/// The tables of one gait case's runs.
+struct Runs<'a> {
+    el: &'a Table,
+    ri: &'a Table,
+    el1: &'a Table,
+    ri1: &'a Table,
+    cmc: &'a Table,
+    inputs: &'a Table,
+}
+
+/// The report row of muscle `m`, measured from sample `w0` on.
+fn row(m: &Muscle, r: &Runs, w0: usize, motion: Option<&Motion>, span: (f64, f64)) -> Result<Row> {
+    let n = &m.name;
+    let win = |y: &[f64]| y[w0..].to_vec();
+    let g = |t: &Table, v: &str| -> Result<Vec<f64>> { Ok(win(col(t, &format!("{n}.{v}"))?)) };
+    let (fe, fr) = (g(r.el, "tendonForce")?, g(r.ri, "tendonForce")?);
+    let fc = win(col(r.cmc, &format!("{n}.tendonForce"))?);
+    let rate = win(col(r.inputs, &format!("{n}.totalLengthRate"))?);
+    let (fe1, fr1) = (g(r.el1, "tendonForce")?, g(r.ri1, "tendonForce")?);
+    Ok(Row {
+        name: n.clone(),
+        f0: m.f0,
+        lts_lmopt: m.lts / m.lmopt,
+        peak_e: peak(&fe),
+        peak_r: peak(&fr),
+        peak_cmc: peak(&fc),
+        rms_er: rms_diff(&fe, &fr),
+        max_er: max_abs_diff(&fe, &fr),
+        r2_lm: modified_r2(&g(r.el, "muscleLength")?, &g(r.ri, "muscleLength")?),
+        share: share(&g(r.el, "tendonVelocity")?, &rate),
+        work_e: work(&g(r.el, "muscleLength")?, &g(r.el, "activeForce")?),
+        work_r: work(&g(r.ri, "muscleLength")?, &g(r.ri, "activeForce")?),
+        corr_e: pearson(&fe, &fc),
+        corr_r: pearson(&fr, &fc),
+        rms_e: rms_diff(&fe, &fc),
+        rms_r: rms_diff(&fr, &fc),
+        vb_e: peak(&g(r.el, "muscleVelocity")?) / m.beta,
+        vb_r: peak(&g(r.ri, "muscleVelocity")?) / m.beta,
+        support: support(motion, n, span, [r.el, r.el1, r.ri])?,
+        law1: Law1 {
+            peak_e: peak(&fe1),
+            peak_r: peak(&fr1),
+            corr_e: pearson(&fe1, &fc),
+            corr_r: pearson(&fr1, &fc),
+            rms_e: rms_diff(&fe1, &fc),
+            rms_r: rms_diff(&fr1, &fc),
+        },
+    })
+}
+
+/// Muscles per page of the grid plot (4 columns x 6 rows); up to this many: one page, 3 columns.
+const PAGE: usize = 24;
+
+/// The grid plot (every muscle's tendon force: elastic, rigid, the reference) as gait.png
+/// for up to [`PAGE`] muscles; more muscles: pages gait-1.png, gait-2.png, ... and the
+/// summary figure gait.png (peak force and elastic - rigid difference per muscle).
+fn plots(
+    cx: &mut Context,
+    case: &Case,
+    ms: &[Muscle],
+    rows: &[Row],
+    runs: [&Table; 3],
+) -> Result<()> {
+    let reference = case.forces.as_ref().map(|_| case.reference.0.as_str());
+    if ms.len() <= PAGE {
+        return grid_plot(cx, &case.title, reference, ms, runs, (3, "gait.png".into()));
+    }
+    let pages = ms.len().div_ceil(PAGE);
+    for (k, chunk) in ms.chunks(PAGE).enumerate() {
+        let title = format!("{} (page {} of {pages})", case.title, k + 1);
+        let file = format!("gait-{}.png", k + 1);
+        grid_plot(cx, &title, reference, chunk, runs, (4, file))?;
+    }
+    summary_plot(cx, &case.title, reference, rows)
+}
+
+/// One page of the grid plot: `ms`' tendon forces in `columns` columns, saved as `file`.
+fn grid_plot(
+    cx: &mut Context,
+    title: &str,
+    reference: Option<&str>,
+    ms: &[Muscle],
+    [el, ri, cmc_t]: [&Table; 3],
+    (columns, file): (usize, String),
+) -> Result<()> {
     let panels = ms
         .iter()
         .map(|m| {
@@ -541,6 +643,10 @@ fn grid_plot(cx: &mut Context, ms: &[Muscle], [el, ri, cmc_t]: [&Table; 3]) -> R
                     col(t, &format!("{}.tendonForce", m.name))?.to_vec(),
                 ))
             };
+            let mut series = vec![s(el, "elastic tendon")?, s(ri, "rigid tendon")?];
+            if let Some(label) = reference {
+                series.push(s(cmc_t, label)?);
+            }
             Ok(panel(
                 &format!(
                     "{} (F0 {:.0} N, LTs/LMopt {:.2})",
@@ -550,35 +656,73 @@ fn grid_plot(cx: &mut Context, ms: &[Muscle], [el, ri, cmc_t]: [&Table; 3]) -> R
                 ),
                 "time [s]",
                 "FT [N]",
-                vec![
-                    s(el, "elastic tendon")?,
-                    s(ri, "rigid tendon")?,
-                    s(cmc_t, "OpenSim CMC (Millard)")?,
-                ],
+                series,
             ))
         })
         .collect::<Result<Vec<_>>>()?;
-    let mut fig = figure(
-        "Gait10dof18musc walking (subject01_walk_IK, CMC excitations): tendon force",
-        3,
-        panels,
-    );
+    let mut fig = figure(title, columns, panels);
     fig.panel_width = 560;
     fig.panel_height = 260;
-    cx.save(&fig, "gait.png")?;
+    cx.save(&fig, &file)?;
     Ok(())
 }
 
-fn report(cx: &mut Context, system: &System, rows: &[Row]) -> Result<()> {
+/// The summary figure of a many-muscle case: per muscle (by its row number in report.md)
+/// the peak tendon force over F0 and the elastic - rigid RMS and largest difference over F0.
+fn summary_plot(
+    cx: &mut Context,
+    title: &str,
+    reference: Option<&str>,
+    rows: &[Row],
+) -> Result<()> {
+    let x: Vec<f64> = (1..=rows.len()).map(|i| i as f64).collect();
+    let per = |label: &str, f: &dyn Fn(&Row) -> f64| {
+        Series::new(label, x.clone(), rows.iter().map(f).collect())
+    };
+    let mut peaks = vec![
+        per("elastic tendon", &|r| r.peak_e / r.f0),
+        per("rigid tendon", &|r| r.peak_r / r.f0),
+    ];
+    if let Some(label) = reference {
+        peaks.push(per(label, &|r| r.peak_cmc / r.f0));
+    }
+    let diffs = vec![
+        per("RMS elastic - rigid", &|r| r.rms_er / r.f0),
+        per("max |elastic - rigid|", &|r| r.max_er / r.f0),
+    ];
+    let mut fig = figure(
+        &format!("{title}: summary per muscle (numbers as in report.md)"),
+        1,
+        vec![
+            panel(
+                "peak tendon force",
+                "muscle (row of report.md)",
+                "peak FT / F0",
+                peaks,
+            ),
+            panel(
+                "elastic vs rigid tendon",
+                "muscle (row of report.md)",
+                "FT difference / F0",
+                diffs,
+            ),
+        ],
+    );
+    fig.panel_width = 1100;
+    fig.panel_height = 360;
+    cx.save(&fig, "gait.png")
+}
+
+fn report(cx: &mut Context, system: &System, case: &Case, settle: f64, rows: &[Row]) -> Result<()> {
     let f = &system.file;
     let mut md = format!(
-        "# gait: Gait10dof18musc walking, elastic vs rigid tendon vs OpenSim CMC\n\n\
-         `cosim experiment gait` (FMI {}.0): {} muscles, t = {} .. {} s, h = {} ms; measures \
+        "# {}\n\n\
+         `{}` (FMI {}.0): {} muscles, t = {} .. {} s, h = {} ms; measures \
          over t >= {} s. FT: tendon force. RMS/max FT e-r: elastic vs rigid. R^2 LM: the \
          modified R^2 of the muscle length (biceps-curl, elastic as reference). tendon share: \
          integral |dLT/dt| / integral |dL/dt| (elastic). W: signed muscle work integral \
          FM dLM (J; < 0: the fibre shortened under force, > 0: it was stretched). r, RMS vs \
-         CMC: Pearson correlation and RMS difference against CMC's Actuation_force. \
+         CMC: Pearson correlation and RMS difference against {}. \
          max v/beta: the largest fibre lengthening speed over beta = k vmax (the thesis' \
          law 1 has its pole there; law 2, the set's default and this table's, has none). \
          Every figure with forceVelocityLaw = 2 (docs/force-velocity.md); law 1 beside it \
@@ -587,12 +731,15 @@ fn report(cx: &mut Context, system: &System, rows: &[Row]) -> Result<()> {
          RMS FT e-r [N] | RMS e-r [% F0] | max FT e-r [N] | max e-r [% F0] | R^2 LM | \
          tendon share | W e [J] | W r [J] | r e-CMC | r r-CMC | RMS e-CMC [N] | RMS r-CMC [N] | max v/beta e | max v/beta r |\n\
          |---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n",
+        case.heading,
+        case.command,
         cx.fmi,
         rows.len(),
         f.start_time,
         f.stop_time,
         f.step * 1e3,
-        f.start_time + SETTLE
+        f.start_time + settle,
+        case.reference.1,
     );
     let mut csv = String::from(
         "muscle,F0_N,LTs_over_LMopt,peak_FT_elastic_N,peak_FT_rigid_N,peak_FT_cmc_N,\
@@ -708,11 +855,16 @@ fn report(cx: &mut Context, system: &System, rows: &[Row]) -> Result<()> {
 /// The length changes of muscle `n` over its leg's first single support inside `span`
 /// (the leg from the name's suffix `_r`/`_l`; NaN for a muscle without one) in the runs
 /// elastic law 2, elastic law 1, rigid law 2.
-fn support(motion: &Motion, n: &str, span: (f64, f64), runs: [&Table; 3]) -> Result<Support> {
+fn support(
+    motion: Option<&Motion>,
+    n: &str,
+    span: (f64, f64),
+    runs: [&Table; 3],
+) -> Result<Support> {
     let side = n.rsplit('_').next().filter(|s| *s == "r" || *s == "l");
-    let window = match side {
-        Some(s) => motion.single_support(s, span.0, span.1)?,
-        None => None,
+    let window = match (side, motion) {
+        (Some(s), Some(motion)) => motion.single_support(s, span.0, span.1)?,
+        _ => None,
     };
     let Some(w) = window else {
         let nan = f64::NAN;

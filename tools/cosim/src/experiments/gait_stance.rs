@@ -20,12 +20,15 @@ use harness::{Error, Result};
 const LTH: f64 = 0.40;
 const LSH: f64 = 0.425;
 
-/// An OpenSim motion (.mot): time and the coordinates in degrees.
+/// An OpenSim motion (.mot): time and the coordinates (rotations in degrees).
 pub struct Motion {
     file: String,
     time: Vec<f64>,
     columns: HashMap<String, Vec<f64>>,
 }
+
+/// The coordinates the events need (OpenSim's gait models' names).
+const EVENT_COLUMNS: [&str; 3] = ["pelvis_tilt", "hip_flexion_", "knee_angle_"];
 
 impl Motion {
     /// Reads a .mot file (header up to `endheader`, a tab-separated column line, rows).
@@ -40,8 +43,9 @@ impl Motion {
             .split_whitespace()
             .map(str::to_string)
             .collect();
-        if !text.contains("inDegrees=yes") {
-            return Err(what("expected inDegrees=yes"));
+        let degrees = text.contains("inDegrees=yes");
+        if !degrees && !text.contains("inDegrees=no") {
+            return Err(what("the header has no inDegrees=yes/no"));
         }
         let mut cols = vec![Vec::new(); names.len()];
         for (i, l) in lines.filter(|l| !l.trim().is_empty()).enumerate() {
@@ -61,6 +65,14 @@ impl Motion {
         let time = columns
             .remove("time")
             .ok_or_else(|| what("no time column"))?;
+        if !degrees {
+            // the event coordinates are rotations: radians to the degrees used below
+            for (n, c) in columns.iter_mut() {
+                if EVENT_COLUMNS.iter().any(|p| n.starts_with(p)) {
+                    c.iter_mut().for_each(|x| *x = x.to_degrees());
+                }
+            }
+        }
         let file = path.display().to_string();
         Ok(Motion {
             file,
@@ -100,9 +112,17 @@ impl Motion {
     }
 
     /// The first complete single-support phase of leg `side` inside `[t0, t1]`: the other
-    /// leg's toe-off to its next heel strike.
+    /// leg's toe-off to its next heel strike. None also for a motion without the
+    /// coordinates `pelvis_tilt`, `hip_flexion_<side>`, `knee_angle_<side>` of both legs.
     pub fn single_support(&self, side: &str, t0: f64, t1: f64) -> Result<Option<(f64, f64)>> {
         let other = if side == "r" { "l" } else { "r" };
+        let has = |n: String| self.columns.contains_key(&n);
+        if !(has("pelvis_tilt".into())
+            && has(format!("hip_flexion_{other}"))
+            && has(format!("knee_angle_{other}")))
+        {
+            return Ok(None);
+        }
         let (hs, to) = self.events(other)?;
         Ok(to
             .iter()
