@@ -33,7 +33,9 @@ fi
 
 case "${1:-}" in
   "") "$py" scripts/gait_lengths.py lengths ;;
-  --check) GAIT_REQUIRE_OPENSIM=1 "$py" -m pytest -q -ra -p no:cacheprovider --noconftest tests/python/test_gait_lengths.py ;;
+  --check) GAIT_REQUIRE_OPENSIM=1 "$py" -m pytest -q -ra -p no:cacheprovider --noconftest \
+    tests/python/test_gait_lengths.py tests/python/test_gait_workflow.py ;;
   --cmc) "$py" scripts/gait_lengths.py cmc --src "${2:?--cmc needs a directory}" ;;
-  *) echo "usage: $0 [--check | --cmc DIR]" >&2; exit 2 ;;
+  model) shift; "$py" scripts/gait_lengths.py model "$@" ;;
+  *) echo "usage: $0 [--check | --cmc DIR | model ARGS (scripts/gait.sh)]" >&2; exit 2 ;;
 esac

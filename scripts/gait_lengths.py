@@ -1,7 +1,15 @@
 """Musculotendon lengths of OpenSim's Gait10dof18musc over its walking motion, and the
-CMC reference data resampled, for `cosim experiment gait` (docs/experiments.md, "gait").
+CMC reference data resampled, for `cosim experiment gait` (docs/experiments.md, "gait");
+and the same for any model and motion, for scripts/gait.sh (docs/gait.md).
 
 Run through scripts/gait-lengths.sh (it makes the pinned venv with opensim==4.6).
+
+    python scripts/gait_lengths.py model --model M.osim --motion M.mot --fmu SET.fmu
+            --out DIR [--excitations E.sto] [--forces F.sto]
+        OpenSim 4.6: DIR/lengths.csv, every muscle of the set FMU over the motion's
+        frames; DIR/excitations.csv and DIR/forces.csv from OpenSim storage files (the
+        set's muscles' columns; other columns, e.g. CMC's reserve actuators, ignored and
+        counted); the model's forces that are not in the set listed.
 
     python scripts/gait_lengths.py lengths [--out CSV]
         OpenSim 4.6: every musculotendon length L and lengthening speed dL/dt of the 18
@@ -28,6 +36,10 @@ import sys
 import numpy as np
 
 ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), ".."))
+# the shared OpenSim data code (python/hillmuscle/opensim_data.py), without importing the
+# package (its native extension is not built here)
+sys.path.insert(0, os.path.join(ROOT, "python", "hillmuscle"))
+import opensim_data  # noqa: E402
 DATA = os.path.join(ROOT, "data", "opensim", "Gait10dof18musc")
 MODEL = os.path.join(DATA, "subject01.osim")
 MOTION = os.path.join(DATA, "subject01_walk_IK.mot")
@@ -37,85 +49,15 @@ LENGTHS = os.path.join(DATA, "walk_lengths.csv")
 CMC_WINDOW = 0.005
 
 
-def read_sto(path):
-    """An OpenSim .mot/.sto file: (header dict, column names, array rows x columns)."""
-    header = {}
-    with open(path) as f:
-        lines = f.read().splitlines()
-    for i, line in enumerate(lines):
-        if line.strip().lower() == "endheader":
-            break
-        if "=" in line:
-            k, v = line.split("=", 1)
-            header[k.strip()] = v.strip()
-    else:
-        raise ValueError(f"{path}: no endheader line")
-    names = lines[i + 1].split("\t")
-    names = [n.strip() for n in names]
-    rows = [
-        [float(x) for x in line.split()] for line in lines[i + 2 :] if line.strip()
-    ]
-    data = np.array(rows)
-    if data.shape[1] != len(names):
-        raise ValueError(f"{path}: {data.shape[1]} columns, header names {len(names)}")
-    return header, names, data
+read_sto = opensim_data.read_sto
+in_degrees = opensim_data.in_degrees
 
 
-def in_degrees(header, path):
-    v = header.get("inDegrees", "").lower()
-    if v not in ("yes", "no"):
-        raise ValueError(f"{path}: header has no inDegrees=yes/no")
-    return v == "yes"
+class Lengths(opensim_data.Lengths):
+    """opensim_data.Lengths of Gait10dof18musc over its walking motion by default."""
 
-
-class Lengths:
-    """The model with the motion's coordinate splines: lengths and speeds at any time."""
-
-    def __init__(self, model_path=MODEL, motion_path=MOTION):
-        import opensim
-        from scipy.interpolate import CubicSpline
-
-        self.opensim = opensim
-        # No opensim.log file; the model's missing visualisation meshes are not errors.
-        opensim.Logger.removeFileSink()
-        opensim.Logger.setLevelString("error")
-        self.model = opensim.Model(model_path)
-        self.state = self.model.initSystem()
-        header, names, data = read_sto(motion_path)
-        degrees = in_degrees(header, motion_path)
-        self.time = data[:, 0]
-        cs = self.model.getCoordinateSet()
-        self.coords = []
-        for j, n in enumerate(names[1:], start=1):
-            if not cs.contains(n):
-                raise ValueError(f"{motion_path}: column {n} is no coordinate of the model")
-            c = cs.get(n)
-            q = data[:, j].copy()
-            if degrees and c.getMotionType() == opensim.Coordinate.Rotational:
-                q = np.deg2rad(q)
-            self.coords.append((c, CubicSpline(self.time, q)))
-        missing = [
-            cs.get(i).getName()
-            for i in range(cs.getSize())
-            if cs.get(i).getName() not in names
-        ]
-        if missing:
-            raise ValueError(f"{motion_path}: no column for coordinate(s) {missing}")
-        ms = self.model.getMuscles()
-        self.muscles = [ms.get(i) for i in range(ms.getSize())]
-        self.names = [m.getName() for m in self.muscles]
-
-    def at(self, t):
-        """(lengths, lengthening speeds) of every muscle at time t, in model order."""
-        for c, s in self.coords:
-            c.setValue(self.state, float(s(t)), False)
-        for c, s in self.coords:
-            c.setSpeedValue(self.state, float(s(t, 1)))
-        self.model.realizeVelocity(self.state)
-        return (
-            [m.getLength(self.state) for m in self.muscles],
-            [m.getLengtheningSpeed(self.state) for m in self.muscles],
-        )
+    def __init__(self, model_path=MODEL, motion_path=MOTION, muscles=None):
+        super().__init__(model_path, motion_path, muscles)
 
 
 def write_lengths(out):
@@ -194,6 +136,49 @@ def write_cmc(src, out_dir):
     print(f"wrote walk_cmc_excitations.csv, walk_cmc_forces.csv: {len(grid)} rows")
 
 
+def write_model_data(args):
+    """`model`: the inputs of `cosim gait` for any model and motion (scripts/gait.sh)."""
+    muscles = opensim_data.fmu_muscles(args.fmu)
+    lt = opensim_data.Lengths(args.model, args.motion, muscles)
+    time, ls, vs = lt.frames()
+    cols = {}
+    for k, m in enumerate(muscles):
+        cols[f"{m}.totalLength"] = ls[:, k]
+        cols[f"{m}.totalLengthRate"] = vs[:, k]
+    prec = {n: ("{:.9f}" if n.endswith("Length") else "{:.7f}") for n in cols}
+    os.makedirs(args.out, exist_ok=True)
+    opensim_data.write_csv(
+        os.path.join(args.out, "lengths.csv"),
+        time,
+        cols,
+        f"musculotendon lengths L [m] and lengthening speeds dL/dt [m/s] of {args.model}\n"
+        f"over {args.motion}, OpenSim {lt.opensim.__version__} (scripts/gait_lengths.py model)",
+        prec,
+    )
+    print(f"lengths.csv: {len(time)} frames {time[0]:g} .. {time[-1]:g} s, {len(muscles)} muscles")
+    if lt.held:
+        print(f"coordinates without a motion column, held at their defaults: {lt.held}")
+    others = [(n, c) for n, c, is_muscle in opensim_data.forces_of(args.model) if n not in muscles]
+    if others:
+        print(f"{len(others)} force(s) of the model not in the set: "
+              + ", ".join(f"{n} ({c})" for n, c in others))
+    for path, what, var, name in (
+        (args.excitations, "excitation", "excitation", "excitations.csv"),
+        (args.forces, "tendon force", "tendonForce", "forces.csv"),
+    ):
+        if path is None:
+            continue
+        t, y, ignored = opensim_data.muscle_columns(path, muscles, what)
+        opensim_data.write_csv(
+            os.path.join(args.out, name),
+            t,
+            {f"{m}.{var}": y[:, k] for k, m in enumerate(muscles)},
+            f"{what} of the set's muscles from {path} (scripts/gait_lengths.py model)",
+        )
+        print(f"{name}: {len(t)} rows {t[0]:g} .. {t[-1]:g} s from {path}"
+              + (f"; {len(ignored)} other column(s) ignored" if ignored else ""))
+
+
 def main(argv=None):
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     sub = p.add_subparsers(dest="cmd", required=True)
@@ -202,11 +187,22 @@ def main(argv=None):
     b = sub.add_parser("cmc")
     b.add_argument("--src", required=True)
     b.add_argument("--out-dir", default=DATA)
+    c = sub.add_parser("model")
+    for a in ("--model", "--motion", "--fmu", "--out"):
+        c.add_argument(a, required=True)
+    c.add_argument("--excitations")
+    c.add_argument("--forces")
     args = p.parse_args(argv)
-    if args.cmd == "lengths":
-        write_lengths(args.out)
-    else:
-        write_cmc(args.src, args.out_dir)
+    try:
+        if args.cmd == "lengths":
+            write_lengths(args.out)
+        elif args.cmd == "model":
+            write_model_data(args)
+        else:
+            write_cmc(args.src, args.out_dir)
+    except (ValueError, OSError) as e:
+        print(f"gait_lengths.py: error: {e}", file=sys.stderr)
+        return 1
 
 
 if __name__ == "__main__":

@@ -22,7 +22,7 @@ mod curl_dynamic;
 #[path = "experiments/curl_thesis.rs"]
 mod curl_thesis;
 #[path = "experiments/gait.rs"]
-mod gait;
+pub mod gait;
 #[path = "experiments/gait_stance.rs"]
 mod gait_stance;
 #[path = "experiments/isometric.rs"]

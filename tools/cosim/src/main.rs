@@ -45,6 +45,10 @@ enum Command {
     /// Run one of the thesis' experiments (scenarios/NAME.toml): CSV, PNG and a summary
     /// into OUT_DIR/NAME/ (see docs/experiments.md).
     Experiment(experiment::ExperimentArgs),
+    /// A muscle-set FMU over a model's musculotendon lengths (from a motion): elastic and
+    /// rigid tendon, both force-velocity laws, against reference forces; report.md/.csv
+    /// and figures (scripts/gait.sh makes the inputs from an OpenSim model and motion).
+    Gait(experiment::gait::GaitArgs),
 }
 
 #[derive(Subcommand, Debug)]
@@ -399,6 +403,7 @@ fn main() -> ExitCode {
         Command::Run(a) => run(a),
         Command::Info { fmu } => info(&fmu),
         Command::Experiment(a) => experiment::run(a),
+        Command::Gait(a) => experiment::gait::run_user(a),
         Command::Ssp {
             command: SspCommand::Export { system, output },
         } => System::read(&system).and_then(|s| {

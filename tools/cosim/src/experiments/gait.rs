@@ -56,7 +56,12 @@ fn start_value(fmu: &Fmu, name: &str) -> Result<f64> {
 
 /// The muscles of the set FMU: every input `<muscle>.totalLength`, in FMU order.
 fn muscles(system: &System) -> Result<Vec<Muscle>> {
-    let fmu = Fmu::load(system.resolve(&system.file.fmus[0].path))?;
+    muscles_of(&system.resolve(&system.file.fmus[0].path))
+}
+
+/// The muscles of the set FMU at `path`.
+fn muscles_of(path: &Path) -> Result<Vec<Muscle>> {
+    let fmu = Fmu::load(path)?;
     let names: Vec<String> = fmu
         .model_description()
         .variables
@@ -956,4 +961,194 @@ fn law1_table(rows: &[Row]) -> String {
         ));
     }
     md
+}
+
+/// `cosim gait`: a muscle-set FMU driven by a model's musculotendon lengths over a motion
+/// (scripts/gait.sh makes the inputs with OpenSim and packages the FMU).
+#[derive(clap::Args, Debug)]
+pub struct GaitArgs {
+    /// The muscle-set FMU (`package --muscles MODEL.osim`), FMI 2 or 3.
+    #[arg(long)]
+    pub fmu: PathBuf,
+    /// CSV: `time`, then `<muscle>.totalLength` [m] and `<muscle>.totalLengthRate` [m/s]
+    /// of every muscle of the FMU (cubic Hermite between the rows).
+    #[arg(long)]
+    pub lengths: PathBuf,
+    /// CSV: `time`, then `<muscle>.excitation` of every muscle, each value held to the
+    /// next row (as CMC applies its controls); activation dynamics on.
+    #[arg(
+        long,
+        required_unless_present = "activation",
+        conflicts_with = "activation"
+    )]
+    pub excitations: Option<PathBuf>,
+    /// Instead of --excitations: the same constant excitation A in [0, 1] for every
+    /// muscle (the activation starts and stays at A).
+    #[arg(long, value_name = "A")]
+    pub activation: Option<f64>,
+    /// CSV: `time`, then `<muscle>.tendonForce` [N] of every muscle: the reference the
+    /// report compares with (RMS, correlation; the `cmc` columns of report.csv).
+    #[arg(long)]
+    pub forces: Option<PathBuf>,
+    /// The motion (.mot) the lengths come from, for the single-support table (gait
+    /// events from pelvis_tilt, hip_flexion_r/l, knee_angle_r/l when it has them).
+    #[arg(long)]
+    pub motion: Option<PathBuf>,
+    /// Start time [s] (default: the latest start of the tables).
+    #[arg(long)]
+    pub start: Option<f64>,
+    /// Stop time [s] (default: the earliest end of the tables).
+    #[arg(long)]
+    pub stop: Option<f64>,
+    /// Communication step [s].
+    #[arg(long, default_value_t = 1e-3)]
+    pub step: f64,
+    /// Result directory: scenario.toml, report.md/.csv, gait*.png/.svg, the runs' CSVs.
+    #[arg(long, default_value = "results/gait-user")]
+    pub out: PathBuf,
+    /// The figures' title (default: the FMU's name and the lengths file's).
+    #[arg(long)]
+    pub title: Option<String>,
+}
+
+/// `cosim gait`: writes OUT/scenario.toml (rerun it with `cosim run`), then the case.
+pub fn run_user(a: GaitArgs) -> Result<()> {
+    std::fs::create_dir_all(&a.out).map_err(|e| Error::io(&a.out, e))?;
+    let abs = |p: &Path| std::fs::canonicalize(p).map_err(|e| Error::io(p, e));
+    let fmu = abs(&a.fmu)?;
+    let ms = muscles_of(&fmu)?;
+    let lengths = Data::read(abs(&a.lengths)?)?;
+    let forces = a
+        .forces
+        .as_deref()
+        .map(|p| Data::read(abs(p)?))
+        .transpose()?;
+    let excitations = match (&a.excitations, a.activation) {
+        (Some(p), _) => Data::read(abs(p)?)?,
+        (None, Some(x)) => constant_excitation(&a.out, &ms, x, &lengths)?,
+        (None, None) => return Err(Error::Config("give --excitations or --activation".into())),
+    };
+    let (t0, t1) = window(&a, [Some(&lengths), Some(&excitations), forces.as_ref()])?;
+    let scenario = a.out.join("scenario.toml");
+    let text = scenario_text(&fmu, &ms, (t0, t1, a.step), [&lengths, &excitations]);
+    std::fs::write(&scenario, text).map_err(|e| Error::io(&scenario, e))?;
+    let system = System::read(&scenario)?;
+    let fmi = match Fmu::load(&fmu)?.model_description().fmi_version {
+        harness::import::FmiVersion::Fmi2 => 2,
+        harness::import::FmiVersion::Fmi3 => 3,
+    };
+    let stem = |p: &Path| {
+        p.file_stem()
+            .unwrap_or_default()
+            .to_string_lossy()
+            .into_owned()
+    };
+    let over = a.motion.as_deref().unwrap_or(&lengths.path);
+    let title = a
+        .title
+        .clone()
+        .unwrap_or_else(|| format!("{} over {}: tendon force", stem(&fmu), stem(over)));
+    let reference = forces
+        .as_ref()
+        .map(|f| f.file())
+        .unwrap_or_else(|| "none".into());
+    let case = Case {
+        lengths,
+        excitations,
+        forces,
+        motion: a.motion.as_deref().map(Motion::read).transpose()?,
+        heading: format!("gait: {title}, elastic vs rigid tendon"),
+        title,
+        command: "cosim gait".into(),
+        reference: (
+            "reference (--forces)".into(),
+            format!("the --forces file {reference}"),
+        ),
+    };
+    let mut cx = Context {
+        scenario,
+        out: a.out.clone(),
+        fmi,
+        summary: vec![format!("cosim gait (FMI {fmi}.0): {} muscles", ms.len())],
+    };
+    run_case(&mut cx, &system, &case)?;
+    let mut text = cx.summary.join("\n");
+    text.push('\n');
+    println!("{text}");
+    cx.write_text("summary.txt", &text)
+}
+
+/// `--activation A`: OUT/excitations.csv, A for every muscle over the lengths' time range.
+fn constant_excitation(out: &Path, ms: &[Muscle], x: f64, lengths: &Data) -> Result<Data> {
+    if !(0.0..=1.0).contains(&x) {
+        return Err(Error::Config(format!(
+            "--activation {x}: outside the excitation's range [0, 1]"
+        )));
+    }
+    let mut t = Table::new(
+        ms.iter()
+            .map(|m| format!("{}.excitation", m.name))
+            .collect(),
+    );
+    let time = &lengths.table.time;
+    for x0 in [time[0], *time.last().unwrap()] {
+        t.push(x0, &vec![x; ms.len()]);
+    }
+    let path = out.join("excitations.csv");
+    t.write_csv(&path)?;
+    Data::read(path)
+}
+
+/// The run's interval: --start/--stop, else where every table has data; whole steps.
+fn window(a: &GaitArgs, tables: [Option<&Data>; 3]) -> Result<(f64, f64)> {
+    if !(a.step.is_finite() && a.step > 0.0) {
+        return Err(Error::Config(format!("--step {}: must be > 0", a.step)));
+    }
+    let present = tables.iter().flatten();
+    let first = present
+        .clone()
+        .map(|d| d.table.time[0])
+        .fold(f64::MIN, f64::max);
+    let last = present
+        .map(|d| *d.table.time.last().unwrap())
+        .fold(f64::MAX, f64::min);
+    let t0 = a.start.unwrap_or(first);
+    let t1 = a.stop.unwrap_or(last);
+    let n = ((t1 - t0) / a.step + 1e-9).floor();
+    if !(n >= 1.0) {
+        return Err(Error::Config(format!(
+            "the run's interval {t0} .. {t1} s holds no step of {} s (the tables overlap \
+             in {first} .. {last} s)",
+            a.step
+        )));
+    }
+    Ok((t0, t0 + n * a.step))
+}
+
+/// The scenario file of a `cosim gait` run: the FMU with every muscle's elastic tendon
+/// and activation dynamics, the two input tables.
+fn scenario_text(
+    fmu: &Path,
+    ms: &[Muscle],
+    (t0, t1, h): (f64, f64, f64),
+    inputs: [&Data; 2],
+) -> String {
+    let q = |p: &Path| format!("{:?}", p.display().to_string());
+    let mut s = format!(
+        "# written by `cosim gait`; `cosim run` reruns it (linear interpolation of the\n\
+         # inputs; `cosim gait` resamples the lengths by cubic Hermite first)\n\
+         start_time = {t0:?}\nstop_time = {t1:?}\nstep = {h:?}\nscheme = \"jacobi\"\n\n\
+         [[fmu]]\nname = \"muscles\"\npath = {}\n[fmu.parameters]\n",
+        q(fmu)
+    );
+    for m in ms {
+        s.push_str(&format!(
+            "\"{0}.tendonModel\" = 1\n\"{0}.activationDynamics\" = 2\n",
+            m.name
+        ));
+    }
+    for d in inputs {
+        s.push_str(&format!("\n[[input]]\nfile = {}\n", q(&d.path)));
+    }
+    s
 }
