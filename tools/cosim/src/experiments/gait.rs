@@ -1115,7 +1115,7 @@ fn window(a: &GaitArgs, tables: [Option<&Data>; 3]) -> Result<(f64, f64)> {
     let t0 = a.start.unwrap_or(first);
     let t1 = a.stop.unwrap_or(last);
     let n = ((t1 - t0) / a.step + 1e-9).floor();
-    if !(n >= 1.0) {
+    if n.is_nan() || n < 1.0 {
         return Err(Error::Config(format!(
             "the run's interval {t0} .. {t1} s holds no step of {} s (the tables overlap \
              in {first} .. {last} s)",
