@@ -161,13 +161,36 @@ pub struct Instance<M: Model> {
     pub(crate) stale: bool,
     /// The current call logged itself with its arguments (`logCalls`).
     pub(crate) call_logged: bool,
+    /// An input just outside its range was taken as the bound (logged once).
+    tolerated: bool,
+}
+
+/// How far outside its declared min/max an input may be set and be taken as the bound,
+/// relative to max(1, |bound|): a master's numerical probe (pathsim perturbs every input
+/// by 1e-8 around 0 while it assembles its graph) or rounding, not a physical value.
+pub const INPUT_TOLERANCE: f64 = 1e-6;
+
+/// `value` for input `var`: the bound when it lies outside min/max by at most
+/// [`INPUT_TOLERANCE`], else `value` as given (refused later when outside).
+fn tolerated(var: &VariableInfo, value: f64) -> f64 {
+    if var.causality != Causality::Input {
+        return value;
+    }
+    let near = |b: f64| (value - b).abs() <= INPUT_TOLERANCE * b.abs().max(1.0);
+    match (var.min, var.max) {
+        (Some(m), _) if value < m && near(m) => m,
+        (_, Some(m)) if value > m && near(m) => m,
+        _ => value,
+    }
 }
 
 /// A new model with every start value applied (and announced through `after_set`).
 fn fresh<M: Model>(interface: Interface) -> M {
     let mut m = M::default();
-    m.set_interface(interface);
     m.apply_starts();
+    // after the start values: a model whose starts rebuild its parts (the set's units,
+    // cloned from the table's start rows) must not lose the interface
+    m.set_interface(interface);
     for var in M::info().variables {
         if var.causality == Causality::Parameter {
             m.after_set(var);
@@ -204,6 +227,7 @@ impl<M: Model> Instance<M> {
             model,
             stale: true,
             call_logged: false,
+            tolerated: false,
         }
     }
 
@@ -376,15 +400,33 @@ impl<M: Model> Instance<M> {
     pub(crate) fn set_f64(&mut self, func: &str, vrs: &[u32], values: &[f64]) -> CallResult {
         self.log_call(func, || format!("vr = {vrs:?}, value = {values:?}"));
         // Check every value before applying any, so a refused call changes nothing.
-        for (vr, v) in vrs.iter().zip(values) {
+        let mut moved = None;
+        for (vr, given) in vrs.iter().zip(values) {
             let var = Self::variable(*vr, &[VarType::Float64], func)?;
+            let v = &tolerated(var, *given);
+            if v != given && moved.is_none() {
+                moved = Some((var, *given, *v));
+            }
             self.check_settable(var, func)?;
             Self::check_range(var, *v, func)?;
             self.model
                 .check_f64(var, *v)
                 .map_err(|r| Self::model_refusal(var, v, r, func))?;
         }
-        for (vr, v) in vrs.iter().zip(values) {
+        if let (Some((var, given, v)), false) = (moved, self.tolerated) {
+            self.tolerated = true;
+            self.log.warning(&format!(
+                "{func}: variable '{}' (vr {}): value {given} lies outside its range by less \
+                 than {INPUT_TOLERANCE:e} (relative): taken as {v} (a master's probe or \
+                 rounding); such values of any input are taken as the bound from now on \
+                 without a further message",
+                var.name, var.value_reference
+            ));
+        }
+        for (vr, given) in vrs.iter().zip(values) {
+            let v = &M::info()
+                .variable(*vr)
+                .map_or(*given, |var| tolerated(var, *given));
             if !self.model.bound_set_f64(*vr, *v) {
                 self.model.set_f64(*vr, *v);
             }

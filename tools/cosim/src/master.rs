@@ -271,9 +271,34 @@ impl Master {
 
     /// Sets a parameter or start value by name (before the run), parsed by the variable's
     /// type (see [`Instance::set_start`]).
+    ///
+    /// `*` (any run of characters) and `?` (one character) in the name set every
+    /// matching variable (`*.tendonModel`, `soleus_?.activation`, `muscles.*.tendonModel`);
+    /// a pattern that matches nothing is an error.
     pub fn set_start(&mut self, name: &str, value: &str) -> Result<()> {
-        let p = self.resolve(name)?;
-        self.members[p.member].inst.set_start(&p.var.name, value)
+        if !name.contains(['*', '?']) {
+            let p = self.resolve(name)?;
+            return self.members[p.member].inst.set_start(&p.var.name, value);
+        }
+        let single = self.members.len() == 1;
+        let mut targets = Vec::new();
+        for (i, m) in self.members.iter().enumerate() {
+            for v in &m.inst.model_description().variables {
+                let full = format!("{}.{}", m.name, v.name);
+                if glob(name, &full) || (single && glob(name, &v.name)) {
+                    targets.push((i, v.name.clone()));
+                }
+            }
+        }
+        if targets.is_empty() {
+            return Err(Error::Config(format!(
+                "\"{name}\": the pattern matches no variable"
+            )));
+        }
+        for (i, v) in targets {
+            self.members[i].inst.set_start(&v, value)?;
+        }
+        Ok(())
     }
 
     /// Connects an output (or any readable variable) to an input.
@@ -702,5 +727,46 @@ impl Master {
         }
         self.propagate(None, t + h, false)?;
         Ok((true, ratio, terminate))
+    }
+}
+
+/// `name` matches `pattern`: `*` any run of characters (also none), `?` one character.
+pub fn glob(pattern: &str, name: &str) -> bool {
+    let (p, n): (Vec<char>, Vec<char>) = (pattern.chars().collect(), name.chars().collect());
+    // the last `*` seen and where in `name` it resumes: linear backtracking
+    let (mut i, mut j, mut star, mut resume) = (0, 0, None, 0);
+    while j < n.len() {
+        if i < p.len() && (p[i] == '?' || p[i] == n[j]) {
+            i += 1;
+            j += 1;
+        } else if i < p.len() && p[i] == '*' {
+            star = Some(i);
+            resume = j;
+            i += 1;
+        } else if let Some(s) = star {
+            i = s + 1;
+            resume += 1;
+            j = resume;
+        } else {
+            return false;
+        }
+    }
+    p[i..].iter().all(|&c| c == '*')
+}
+
+#[cfg(test)]
+mod glob_tests {
+    use super::glob;
+
+    #[test]
+    fn stars_and_question_marks() {
+        assert!(glob("*.tendonModel", "soleus_r.tendonModel"));
+        assert!(glob("soleus_?.activation", "soleus_l.activation"));
+        assert!(!glob("soleus_?.activation", "soleus_rr.activation"));
+        assert!(glob("m.*.x*", "m.a.b.xyz"));
+        assert!(glob("*", ""));
+        assert!(!glob("*.tendonModel", "soleus_r.tendonModelX"));
+        assert!(!glob("a*b", "acd"));
+        assert!(glob("a*b*c", "aXbYbZc"));
     }
 }
