@@ -17,7 +17,7 @@ use fmu_export::repeated::{self, Units};
 use fmu_export::{
     Binding, Capabilities, Causality, DirectionalDerivatives, Interface, LoadCheck, Log, Model,
     ModelError, ModelExchange, ModelInfo, OutputDerivatives, StateError, StateReader, StateWriter,
-    Tolerance, UnitBinding, VariableInfo,
+    Status, Tolerance, UnitBinding, VariableInfo,
 };
 use muscle_set::fmu::{start_value, token, TABLE_FILE};
 use muscle_unit::table::{vr as unit_vr, CONTINUOUS_STATES, VARIABLES};
@@ -84,6 +84,45 @@ fn load_layout(resources: Option<&Path>, given: &str) -> Result<Layout, String> 
         starts,
         token: tok,
     })
+}
+
+/// One `logSolver` line per set step (not one per muscle): the muscles' solver work
+/// summed, and the muscle that needed the most steps.
+#[derive(Default)]
+struct StepSummary {
+    integrated: usize,
+    total: stiff_ode::Stats,
+    most: Option<(u64, &'static str)>,
+}
+
+impl StepSummary {
+    fn add(&mut self, s: &stiff_ode::Stats, name: &'static str) {
+        self.integrated += 1;
+        self.total.add(s);
+        if self.most.is_none_or(|(n, _)| s.steps > n) {
+            self.most = Some((s.steps, name));
+        }
+    }
+
+    fn log(&self, log: &Log, t: f64, h: f64, n: usize) {
+        let (Some((most, name)), true) = (self.most, log.enabled(category::LOG_SOLVER)) else {
+            return;
+        };
+        let s = &self.total;
+        let most = match most {
+            0 | 1 => String::new(),
+            _ => format!(" (most: {name}, {most})"),
+        };
+        log.log(
+            Status::Ok,
+            category::LOG_SOLVER,
+            &format!(
+                "t = {t}, h = {h}: {} of {n} muscles integrated: {} steps{most}, {} rejected, \
+                 {} RHS, {} Jacobians",
+                self.integrated, s.steps, s.rejected, s.rhs_evals, s.jac_evals
+            ),
+        );
+    }
 }
 
 /// The set: its units (one per muscle) and the shared tolerance.
@@ -204,6 +243,7 @@ impl Model for MuscleSet {
             ));
         }
         let rtol = self.tolerance.value();
+        let mut summary = StepSummary::default();
         for (u, name) in self.units.iter_mut().zip(muscle_names()) {
             let integrated = u.step(t, h, rtol).map_err(|e| match e {
                 StepError::Length { .. } => ModelError::discard(format!(
@@ -219,9 +259,10 @@ impl Model for MuscleSet {
                 )),
             })?;
             if integrated {
-                u.integration.log_step(log, category::LOG_SOLVER, t, h);
+                summary.add(&u.integration.last, name.as_str());
             }
         }
+        summary.log(log, t, h, self.units.len());
         self.report_regions(log, t + h);
         Ok(())
     }
