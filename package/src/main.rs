@@ -209,6 +209,7 @@ fn map_set(
                 && a.params == b.params
                 && a.activation_time_constant == b.activation_time_constant
                 && a.deactivation_time_constant == b.deactivation_time_constant
+                && a.starts == b.starts
         });
     if !same {
         return Err(format!(

@@ -60,9 +60,11 @@ pub fn start_value(m: &MuscleSpec, name: &str) -> Option<f64> {
         "forceVelocityLaw" => p.law.value() as f64,
         "activationTimeConstant" => m.activation_time_constant,
         "deactivationTimeConstant" => m.deactivation_time_constant,
-        // the muscle at its slack total length, LMopt + LTs
-        "totalLength" => p.lm_opt + p.lts,
-        _ => return None,
+        _ => return m.starts.get(name).copied().or_else(|| match name {
+            // the muscle at its slack total length, LMopt + LTs
+            "totalLength" => Some(p.lm_opt + p.lts),
+            _ => None,
+        }),
     })
 }
 

@@ -91,6 +91,10 @@ pub struct MuscleSpec {
     /// What was carried over, fitted, defaulted and dropped (docs/muscle-set.md);
     /// informative, not part of the FMU's parameters.
     pub mapping: Mapping,
+    /// Start values of the unit's other per-muscle variables a TOML table gives
+    /// (`tendonModel`, `activationDynamics`, `activation`, ...; HillMuscle's names,
+    /// Enumerations by item value); empty for OpenSim muscles.
+    pub starts: std::collections::BTreeMap<String, f64>,
 }
 
 /// sigma / LMopt of the default (brachialis) Gaussian force-length curve:

@@ -640,5 +640,6 @@ fn read_muscle(
         deactivation_time_constant: tau_deact,
         source_class: class.to_string(),
         mapping: map,
+        starts: Default::default(),
     })
 }

@@ -65,6 +65,54 @@ struct MuscleIn {
     deactivation_time_constant: Num,
     pennation_angle_at_optimal: Num,
     source_class: Option<String>,
+    // the unit's other per-muscle variables: start values (MuscleSpec::starts)
+    tendon_model: Option<Spanned<i64>>,
+    activation_dynamics: Option<Spanned<i64>>,
+    initialization: Option<Spanned<i64>>,
+    rigid_tendon_length: Option<Spanned<i64>>,
+    clutch_law: Option<Spanned<i64>>,
+    initial_tendon_force: Num,
+    total_length: Num,
+    total_length_rate: Num,
+    activation: Num,
+    excitation: Num,
+}
+
+/// The Enumeration keys among [`MuscleIn`]'s start values (written as integers).
+pub const START_ENUMS: [&str; 5] = [
+    "tendonModel",
+    "activationDynamics",
+    "initialization",
+    "rigidTendonLength",
+    "clutchLaw",
+];
+
+impl MuscleIn {
+    /// The start values of the unit's other variables given for this muscle.
+    fn starts(&self) -> std::collections::BTreeMap<String, f64> {
+        let ints = [
+            &self.tendon_model,
+            &self.activation_dynamics,
+            &self.initialization,
+            &self.rigid_tendon_length,
+            &self.clutch_law,
+        ];
+        let floats = [
+            ("initialTendonForce", &self.initial_tendon_force),
+            ("totalLength", &self.total_length),
+            ("totalLengthRate", &self.total_length_rate),
+            ("activation", &self.activation),
+            ("excitation", &self.excitation),
+        ];
+        let i = START_ENUMS
+            .iter()
+            .zip(ints)
+            .filter_map(|(k, v)| v.as_ref().map(|v| (k.to_string(), *v.get_ref() as f64)));
+        let f = floats
+            .into_iter()
+            .filter_map(|(k, v)| v.as_ref().map(|v| (k.to_string(), *v.get_ref())));
+        i.chain(f).collect()
+    }
 }
 
 #[derive(Serialize)]
@@ -98,6 +146,8 @@ struct MuscleOut<'a> {
     deactivation_time_constant: f64,
     pennation_angle_at_optimal: f64,
     source_class: &'a str,
+    #[serde(flatten)]
+    starts: std::collections::BTreeMap<&'a str, toml::Value>,
 }
 
 /// Parses a TOML muscle table. `source` names the file in errors; the set's name is
@@ -302,6 +352,7 @@ pub fn parse(text: &str, source: &str, default_name: &str) -> Result<MuscleSet, 
             )?,
             source_class: class.clone(),
             mapping,
+            starts: m.starts(),
         };
         spec.validate().map_err(|k| fail(k, line))?;
         muscles.push(spec);
@@ -362,6 +413,17 @@ pub fn to_string(set: &MuscleSet) -> String {
                     deactivation_time_constant: m.deactivation_time_constant,
                     pennation_angle_at_optimal: p.penn0,
                     source_class: &m.source_class,
+                    starts: m
+                        .starts
+                        .iter()
+                        .map(|(k, &v)| {
+                            let v = match START_ENUMS.contains(&k.as_str()) {
+                                true => toml::Value::Integer(v as i64),
+                                false => toml::Value::Float(v),
+                            };
+                            (k.as_str(), v)
+                        })
+                        .collect(),
                 }
             })
             .collect(),

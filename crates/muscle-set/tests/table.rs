@@ -193,3 +193,33 @@ fn law_2_keys_are_read_and_checked() {
     let e = parse(&format!("{base}eccentricForceMax = 1.0\n")).unwrap_err();
     assert!(e.to_string().contains("eccentricForceMax"), "{e}");
 }
+
+#[test]
+fn the_units_other_variables_are_start_values_of_the_table() {
+    let text = "name = \"pair\"\n\
+        [[muscle]]\nname = \"a\"\nmaxIsometricForce = 300.0\noptimalMuscleLength = 0.1\n\
+        tendonSlackLength = 0.2\ntendonModel = 2\nactivationDynamics = 2\nexcitation = 1.0\n\
+        [[muscle]]\nname = \"b\"\nmaxIsometricForce = 300.0\noptimalMuscleLength = 0.1\n\
+        tendonSlackLength = 0.2\nactivation = 0.5\ntotalLength = 0.31\n";
+    let set = muscle_set::table::parse(text, "pair.toml", "pair").unwrap();
+    let a = &set.muscles[0];
+    let b = &set.muscles[1];
+    let start = muscle_set::fmu::start_value;
+    assert_eq!(start(a, "tendonModel"), Some(2.0));
+    assert_eq!(start(a, "activationDynamics"), Some(2.0));
+    assert_eq!(start(a, "excitation"), Some(1.0));
+    assert_eq!(start(b, "tendonModel"), None, "not given: the unit's own default");
+    assert_eq!(start(b, "activation"), Some(0.5));
+    assert_eq!(start(b, "totalLength"), Some(0.31));
+    assert_eq!(start(a, "totalLength"), Some(0.1 + 0.2), "default: LMopt + LTs");
+    // written back with the Enumerations as integers, read back the same
+    let out = muscle_set::table::to_string(&set);
+    assert!(out.contains("tendonModel = 2\n"), "{out}");
+    let back = muscle_set::table::parse(&out, "back.toml", "pair").unwrap();
+    assert_eq!(back.muscles[0].starts, a.starts);
+    assert_eq!(back.muscles[1].starts, b.starts);
+    // a misspelt key is refused by name
+    let e = muscle_set::table::parse(&text.replace("tendonModel", "tendonModle"), "t.toml", "t")
+        .unwrap_err();
+    assert_eq!(e.to_string(), "t.toml:7: unknown key `tendonModle`");
+}
