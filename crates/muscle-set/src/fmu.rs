@@ -60,11 +60,9 @@ pub fn start_value(m: &MuscleSpec, name: &str) -> Option<f64> {
         "forceVelocityLaw" => p.law.value() as f64,
         "activationTimeConstant" => m.activation_time_constant,
         "deactivationTimeConstant" => m.deactivation_time_constant,
-        _ => return m.starts.get(name).copied().or_else(|| match name {
-            // the muscle at its slack total length, LMopt + LTs
-            "totalLength" => Some(p.lm_opt + p.lts),
-            _ => None,
-        }),
+        // the muscle at its slack total length, LMopt + LTs, unless the table gives one
+        "totalLength" => m.starts.get(name).copied().unwrap_or(p.lm_opt + p.lts),
+        _ => return m.starts.get(name).copied(),
     })
 }
 
