@@ -208,10 +208,18 @@ fn the_units_other_variables_are_start_values_of_the_table() {
     assert_eq!(start(a, "tendonModel"), Some(2.0));
     assert_eq!(start(a, "activationDynamics"), Some(2.0));
     assert_eq!(start(a, "excitation"), Some(1.0));
-    assert_eq!(start(b, "tendonModel"), None, "not given: the unit's own default");
+    assert_eq!(
+        start(b, "tendonModel"),
+        None,
+        "not given: the unit's own default"
+    );
     assert_eq!(start(b, "activation"), Some(0.5));
     assert_eq!(start(b, "totalLength"), Some(0.31));
-    assert_eq!(start(a, "totalLength"), Some(0.1 + 0.2), "default: LMopt + LTs");
+    assert_eq!(
+        start(a, "totalLength"),
+        Some(0.1 + 0.2),
+        "default: LMopt + LTs"
+    );
     // written back with the Enumerations as integers, read back the same
     let out = muscle_set::table::to_string(&set);
     assert!(out.contains("tendonModel = 2\n"), "{out}");
