@@ -120,8 +120,15 @@ pub fn run(cx: &mut Context) -> Result<()> {
             col(&t, y)?.to_vec(),
         ))
     };
+    // elastic - rigid of a variable, scaled (the curves alone lie on top of each other)
+    let diff = |v: &str, scale: f64| -> Result<Vec<Series>> {
+        let (e, r) = (col(&t, &format!("elastic.{v}"))?, col(&t, &format!("rigid.{v}"))?);
+        let d = e.iter().zip(r).map(|(a, b)| scale * (a - b)).collect();
+        Ok(vec![Series::new("elastic - rigid", t.time.clone(), d)])
+    };
     let fig = figure(
-        "biceps curl: prescribed elbow flexion 0 -> 90 deg in 1 s (Limb), a = 1, same L(t)",
+        "biceps curl: prescribed elbow flexion 0 -> 90 deg in 1 s (Limb), a = 1, same L(t); \
+         right column: elastic - rigid",
         2,
         vec![
             panel(
@@ -131,16 +138,34 @@ pub fn run(cx: &mut Context) -> Result<()> {
                 both("elastic.muscleLength", "rigid.muscleLength")?,
             ),
             panel(
+                "LM, elastic - rigid",
+                "time [s]",
+                "delta LM [mm]",
+                diff("muscleLength", 1e3)?,
+            ),
+            panel(
                 "muscle velocity dLM/dt",
                 "time [s]",
                 "dLM/dt [m/s]",
                 both("elastic.muscleVelocity", "rigid.muscleVelocity")?,
             ),
             panel(
+                "dLM/dt, elastic - rigid",
+                "time [s]",
+                "delta dLM/dt [mm/s]",
+                diff("muscleVelocity", 1e3)?,
+            ),
+            panel(
                 "muscle (clutch) force FM",
                 "time [s]",
                 "FM [N]",
                 both("elastic.activeForce", "rigid.activeForce")?,
+            ),
+            panel(
+                "FM, elastic - rigid",
+                "time [s]",
+                "delta FM [N]",
+                diff("activeForce", 1.0)?,
             ),
             panel(
                 "FM over LM",
@@ -154,6 +179,12 @@ pub fn run(cx: &mut Context) -> Result<()> {
                     )?,
                     xy("rigid.muscleLength", "rigid.activeForce", "rigid tendon")?,
                 ],
+            ),
+            panel(
+                "tendon force FT, elastic - rigid",
+                "time [s]",
+                "delta FT [N]",
+                diff("tendonForce", 1.0)?,
             ),
         ],
     );
