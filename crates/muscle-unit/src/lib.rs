@@ -397,6 +397,13 @@ impl Unit {
             o.fm = clutch_force_cubic(&self.params, force_length(&self.params, o.lm), a, o.lm_dot);
             o.fd = o.ft - o.fpe - o.fm;
         }
+        // Model Exchange: the importer's trial state may put the fibre's projection beyond
+        // the path (LM cos(alpha) > L); a tendon cannot be compressed, so it is reported
+        // slack at length 0 (its force is 0 there anyway: LT < LTs), never negative
+        // (docs/model.md §6). Co-Simulation never gets here: it carries the fibre along.
+        if self.out.lt < 0.0 {
+            self.out.lt = 0.0;
+        }
     }
 
     /// Warnings about the options in force, logged at initialisation: the cubic clutch
