@@ -866,7 +866,14 @@ impl<M: Model> Driver<M> {
         } else {
             (lm * alpha.cos(), 16.0)
         };
+        assert!(lt >= 0.0, "FINDING: OK tendonLength {lt:e} < 0");
         let scale = l.abs().max(lm.abs()).max(lt.abs());
+        if lt == 0.0 && proj > l - ulps * f64::EPSILON * scale {
+            // Model Exchange: a trial state beyond the path reports a slack tendon at
+            // length 0 (docs/model.md §6)
+            check_log();
+            return;
+        }
         let diff = (l - (proj + lt)).abs();
         assert!(
             diff <= ulps * f64::EPSILON * scale,
