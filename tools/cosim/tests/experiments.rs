@@ -717,15 +717,103 @@ fn gait_bad_data_is_named() {
         err.contains("tib_post_l.excitation") && err.contains("names no muscle"),
         "{err}"
     );
-    // A motion without the coordinates the gait events need.
-    let err = gait_fails_with(|f, text| {
-        if f != "subject01_walk_IK.mot" {
-            return text;
-        }
-        text.replace("knee_angle_r", "knee_r")
-    });
+}
+
+/// Runs `cosim gait ARGS --out OUT`; (success, stdout + stderr).
+fn cosim_gait(args: &[&str], out: &Path) -> (bool, String) {
+    let o = Command::new(env!("CARGO_BIN_EXE_cosim"))
+        .arg("gait")
+        .args(args)
+        .arg("--out")
+        .arg(out)
+        .output()
+        .unwrap();
+    let text =
+        String::from_utf8_lossy(&o.stdout).into_owned() + &String::from_utf8_lossy(&o.stderr);
+    (o.status.success(), text)
+}
+
+#[test]
+fn cosim_gait_runs_a_set_over_lengths_with_a_constant_activation() {
+    let fmu = repo().join("target/fmu/fmi2/Gait10dof18musc.fmu");
+    if !fmu.is_file() {
+        harness::import::packaged::fmu(2, "HillMuscle"); // packages target/fmu
+    }
+    let data = repo().join("data/opensim/Gait10dof18musc");
+    let dir = tempfile::tempdir().unwrap();
+    // a motion whose right knee is renamed: no right-leg events, so no single support
+    // for the left leg's muscles (their window is the right leg's swing)
+    let mot = std::fs::read_to_string(data.join("subject01_walk_IK.mot")).unwrap();
+    let mot_path = dir.path().join("walk.mot");
+    std::fs::write(&mot_path, mot.replace("knee_angle_r", "knee_r")).unwrap();
+    let lengths = data.join("walk_lengths.csv");
+    let (l, m, f) = (
+        lengths.to_str().unwrap(),
+        mot_path.to_str().unwrap(),
+        fmu.to_str().unwrap(),
+    );
+    let out = dir.path().join("out");
+    let (ok, text) = cosim_gait(
+        &[
+            "--fmu",
+            f,
+            "--lengths",
+            l,
+            "--activation",
+            "0.3",
+            "--motion",
+            m,
+            "--stop",
+            "1.5",
+        ],
+        &out,
+    );
+    assert!(ok, "{text}");
+    let report = std::fs::read_to_string(out.join("report.csv")).unwrap();
+    let head: Vec<&str> = report.lines().next().unwrap().split(',').collect();
+    let col = |name: &str| head.iter().position(|h| *h == name).unwrap();
+    let rows: Vec<Vec<&str>> = report
+        .lines()
+        .skip(1)
+        .map(|r| r.split(',').collect())
+        .collect();
+    assert_eq!(rows.len(), 18);
+    for r in &rows {
+        let name = r[0];
+        let peak: f64 = r[col("peakFT_elastic")].parse().unwrap();
+        let f0: f64 = r[col("F0")].parse().unwrap();
+        // a = 0.3 along the walk: some force, below the eccentric plateau
+        assert!(peak > 0.0 && peak < 1.8 * f0, "{name}: {peak}");
+        assert_eq!(
+            r[col("corr_elastic_cmc")],
+            "NaN",
+            "{name}: no reference given"
+        );
+        let start = r[col("single_support_start_s")];
+        assert_eq!(start == "NaN", name.ends_with("_l"), "{name}: {start}");
+    }
+    assert!(out.join("scenario.toml").is_file() && out.join("gait.png").is_file());
+    // named refusals
+    let (ok, text) = cosim_gait(&["--fmu", f, "--lengths", l, "--activation", "1.5"], &out);
     assert!(
-        err.contains("subject01_walk_IK.mot") && err.contains("no column knee_angle_r"),
-        "{err}"
+        !ok && text.contains("--activation 1.5: outside the excitation's range"),
+        "{text}"
+    );
+    let (ok, text) = cosim_gait(
+        &[
+            "--fmu",
+            f,
+            "--lengths",
+            l,
+            "--activation",
+            "0.3",
+            "--start",
+            "-1",
+        ],
+        &out,
+    );
+    assert!(
+        !ok && text.contains("walk_lengths.csv: covers 0 .. 2.5 s"),
+        "{text}"
     );
 }

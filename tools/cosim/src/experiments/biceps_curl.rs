@@ -122,7 +122,10 @@ pub fn run(cx: &mut Context) -> Result<()> {
     };
     // elastic - rigid of a variable, scaled (the curves alone lie on top of each other)
     let diff = |v: &str, scale: f64| -> Result<Vec<Series>> {
-        let (e, r) = (col(&t, &format!("elastic.{v}"))?, col(&t, &format!("rigid.{v}"))?);
+        let (e, r) = (
+            col(&t, &format!("elastic.{v}"))?,
+            col(&t, &format!("rigid.{v}"))?,
+        );
         let d = e.iter().zip(r).map(|(a, b)| scale * (a - b)).collect();
         Ok(vec![Series::new("elastic - rigid", t.time.clone(), d)])
     };

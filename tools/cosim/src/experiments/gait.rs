@@ -995,10 +995,10 @@ pub struct GaitArgs {
     #[arg(long)]
     pub motion: Option<PathBuf>,
     /// Start time [s] (default: the latest start of the tables).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub start: Option<f64>,
     /// Stop time [s] (default: the earliest end of the tables).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub stop: Option<f64>,
     /// Communication step [s].
     #[arg(long, default_value_t = 1e-3)]
