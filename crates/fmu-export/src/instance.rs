@@ -424,9 +424,13 @@ impl<M: Model> Instance<M> {
             ));
         }
         for (vr, given) in vrs.iter().zip(values) {
-            let v = &M::info()
-                .variable(*vr)
-                .map_or(*given, |var| tolerated(var, *given));
+            // the lookup again only when this call had a value to move (rare)
+            let v = match moved {
+                None => given,
+                Some(_) => &M::info()
+                    .variable(*vr)
+                    .map_or(*given, |var| tolerated(var, *given)),
+            };
             if !self.model.bound_set_f64(*vr, *v) {
                 self.model.set_f64(*vr, *v);
             }
