@@ -20,12 +20,13 @@
 //! (`SOURCE_DATE_EPOCH`, else the commit time of `HEAD`, else now), and so does
 //! `generationDateAndTime`, so packaging the same build twice gives the same bytes.
 
-use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
 use clap::Parser;
 use fmu_build::ModelTable;
+// The functions the Python package's extension shares (src/lib.rs).
+use package::{check_platform, set_id, zip_time, Binaries, Result, SetFmu, SetTables};
 
 mod windows;
 
@@ -152,106 +153,19 @@ const DEFAULT_SET: (&str, &str) = (
     "Gait10dof18musc",
 );
 
-/// A C identifier from a file stem (`my-leg.osim` -> `my_leg`).
-fn identifier(stem: &str) -> String {
-    let mut id: String = stem
-        .chars()
-        .map(|c| if c.is_ascii_alphanumeric() { c } else { '_' })
-        .collect();
-    if !id.starts_with(|c: char| c.is_ascii_alphabetic() || c == '_') {
-        id.insert(0, '_');
-    }
-    id
-}
-
-/// A muscle set to package: its variable table, documentation fragment and the muscle
-/// table that goes into `resources/` (the prebuilt set library reads it).
-struct SetFmu {
-    table: ModelTable,
-    fragment: String,
-    resources: Vec<(String, Vec<u8>)>,
-}
-
-/// Reads `file` with `opts` as the set `id`, prints the mapping report, and writes the
-/// mapped set as a TOML muscle table (`dir/<id>.muscles.toml`, which must read back as
-/// the same set): the text that goes into the FMU's resources. Returns the set and text.
-fn map_set(
-    file: &Path,
-    id: &str,
-    dir: &Path,
-    opts: &muscle_set::Options,
-) -> Result<(muscle_set::MuscleSet, String)> {
-    let mut set = muscle_set::read_file_with(file, opts).map_err(|e| e.to_string())?;
-    // The table's name is the FMU's model identifier (the set library reports it).
-    set.name = id.to_string();
-    println!(
-        "muscle set {id} from {} ({} muscles):\n\n{}",
-        file.display(),
-        set.muscles.len(),
-        muscle_set::mapping::markdown_report(&set)
-    );
-    let path = dir.join(format!("{id}.muscles.toml"));
-    let text = muscle_set::table::to_string(&set);
-    std::fs::write(&path, &text).map_err(|e| format!("{}: {e}", path.display()))?;
-    let back = muscle_set::table::parse(&text, &path.display().to_string(), id)
-        .map_err(|e| e.to_string())?;
-    let same = back.name == set.name
-        && back.muscles.len() == set.muscles.len()
-        && back.muscles.iter().zip(&set.muscles).all(|(a, b)| {
-            a.name == b.name
-                && a.params == b.params
-                && a.activation_time_constant == b.activation_time_constant
-                && a.deactivation_time_constant == b.deactivation_time_constant
-        });
-    if !same {
-        return Err(format!(
-            "{}: the muscle table does not read back as the mapped set",
-            path.display()
-        ));
-    }
-    Ok((set, text))
-}
-
-/// The set FMU of `file` as model `id`: the set's variable table (the set's own table,
-/// models/muscle-set/modelDescription/MuscleSet.toml, plus the unit's table repeated per
-/// muscle, O(N)), its documentation and `resources/muscles.toml`. No compiler: the set
-/// library is the same prebuilt binary for every set.
+/// The set FMU of `file` as model `id` ([`package::set_fmu`]); prints the mapping report
+/// and writes the muscle table to `target/muscle-sets/<id>/<id>.muscles.toml`.
 fn set_fmu(root: &Path, file: &Path, id: &str, opts: &muscle_set::Options) -> Result<SetFmu> {
+    let tables = SetTables::load(root)?;
+    let set = package::set_fmu(&tables, file, id, opts)?;
+    println!("{}", set.report);
     let dir = root.join("target/muscle-sets").join(id);
-    std::fs::create_dir_all(&dir).map_err(|e| format!("{}: {e}", dir.display()))?;
-    let (set, text) = map_set(file, id, &dir, opts)?;
-    let base = ModelTable::load(&root.join(SET_TABLE)).map_err(|e| e.to_string())?;
-    let unit = fmu_build::UnitTable::load(&root.join(UNIT_TABLE)).map_err(|e| e.to_string())?;
-    let names: Vec<String> = set.muscles.iter().map(|m| m.name.clone()).collect();
-    let start = |i: usize, v: &str| muscle_set::fmu::start_value(&set.muscles[i], v);
-    let mut table = fmu_build::repeat(&base, &unit, &names, &start);
-    let m = &mut table.model;
-    m.name = id.to_string();
-    m.model_identifier = id.to_string();
-    m.instantiation_token = muscle_set::fmu::token(&text);
-    m.description = Some(format!(
-        "{} HillMuscle musculotendon units of the muscle set '{id}' in one FMU (each as HillMuscle, see its documentation)",
-        set.muscles.len()
-    ));
-    let problems = table.check();
-    if !problems.is_empty() {
-        return Err(format!("muscle set {id}: {}", problems.join("; ")));
-    }
-    Ok(SetFmu {
-        table,
-        fragment: muscle_set::fmu::documentation_fragment(&set),
-        resources: vec![(
-            format!("resources/{}", muscle_set::fmu::TABLE_FILE),
-            text.into_bytes(),
-        )],
-    })
+    let path = dir.join(format!("{id}.muscles.toml"));
+    std::fs::create_dir_all(&dir)
+        .and_then(|()| std::fs::write(&path, &set.muscles_toml))
+        .map_err(|e| format!("{}: {e}", path.display()))?;
+    Ok(set)
 }
-
-/// The set's own table and the unit's table (relative to the workspace root).
-const SET_TABLE: &str = "models/muscle-set/modelDescription/MuscleSet.toml";
-const UNIT_TABLE: &str = "crates/muscle-unit/unit.toml";
-
-type Result<T> = std::result::Result<T, String>;
 
 fn main() {
     if let Err(e) = run(Args::parse()) {
@@ -313,163 +227,16 @@ fn build(debug: bool, workspace_root: &Path, packages: &[&str]) -> Result<()> {
     Ok(())
 }
 
-/// Seconds since the epoch used for every timestamp in the FMUs.
-fn timestamp(workspace_root: &Path) -> i64 {
-    if let Some(t) = std::env::var("SOURCE_DATE_EPOCH")
-        .ok()
-        .and_then(|s| s.trim().parse().ok())
-    {
-        return t;
-    }
-    let git = Command::new("git")
-        .current_dir(workspace_root)
-        .args(["log", "-1", "--format=%ct"])
-        .output();
-    if let Ok(out) = git {
-        if out.status.success() {
-            if let Ok(t) = String::from_utf8_lossy(&out.stdout).trim().parse() {
-                return t;
-            }
-        }
-    }
-    std::time::SystemTime::now()
-        .duration_since(std::time::UNIX_EPOCH)
-        .map(|d| d.as_secs() as i64)
-        .unwrap_or(0)
-}
-
-/// (year, month, day, hour, minute, second) in UTC of a Unix time.
-fn civil(t: i64) -> (i64, u32, u32, u32, u32, u32) {
-    let days = t.div_euclid(86_400);
-    let secs = t.rem_euclid(86_400);
-    // Howard Hinnant's days_from_civil inverse.
-    let z = days + 719_468;
-    let era = z.div_euclid(146_097);
-    let doe = z.rem_euclid(146_097);
-    let yoe = (doe - doe / 1460 + doe / 36_524 - doe / 146_096) / 365;
-    let doy = doe - (365 * yoe + yoe / 4 - yoe / 100);
-    let mp = (5 * doy + 2) / 153;
-    let d = (doy - (153 * mp + 2) / 5 + 1) as u32;
-    let m = if mp < 10 { mp + 3 } else { mp - 9 } as u32;
-    let y = yoe + era * 400 + i64::from(m <= 2);
-    (
-        y,
-        m,
-        d,
-        (secs / 3600) as u32,
-        (secs % 3600 / 60) as u32,
-        (secs % 60) as u32,
-    )
-}
-
-fn zip_time(t: i64) -> zip::DateTime {
-    let (y, mo, d, h, mi, s) = civil(t);
-    // The zip format cannot go before 1980.
-    zip::DateTime::from_date_and_time(
-        y.clamp(1980, 2107) as u16,
-        mo as u8,
-        d as u8,
-        h as u8,
-        mi as u8,
-        s as u8,
-    )
-    .unwrap_or_default()
-}
-
-struct Fmi {
-    dir: &'static str,
-    platform: &'static str,
-    /// The binaries folder of the Windows x86-64 DLL (`--windows`).
-    windows_platform: &'static str,
-    xml: fn(&ModelTable) -> String,
-    /// A function every FMU of this version exports (sanity check of the cdylib).
-    probe: &'static str,
-}
-
-const FMI_VERSIONS: [Fmi; 2] = [
-    Fmi {
-        dir: "fmi2",
-        platform: "linux64",
-        windows_platform: "win64",
-        xml: ModelTable::fmi2_model_description,
-        probe: "fmi2DoStep",
-    },
-    Fmi {
-        dir: "fmi3",
-        platform: "x86_64-linux",
-        windows_platform: "x86_64-windows",
-        xml: ModelTable::fmi3_model_description,
-        probe: "fmi3DoStep",
-    },
-];
-
-/// The FMUs hold Linux x86-64 binaries (the only platform this project builds on).
-fn check_platform() -> Result<()> {
-    if std::env::consts::OS == "linux" && std::env::consts::ARCH == "x86_64" {
-        Ok(())
-    } else {
-        Err(format!(
-            "packaging for {}-{} is not supported (binaries/linux64 and binaries/x86_64-linux only)",
-            std::env::consts::ARCH,
-            std::env::consts::OS
-        ))
-    }
-}
-
-/// Whether `name` occurs in the library (its dynamic symbol table holds the
-/// exported names); catches packaging a library that is not an FMU.
-fn mentions(lib: &[u8], name: &str) -> bool {
-    lib.windows(name.len()).any(|w| w == name.as_bytes())
-}
-
-fn write_fmu(path: &Path, entries: &[(String, Vec<u8>, u32)], time: zip::DateTime) -> Result<()> {
-    let err = |e: &dyn std::fmt::Display| format!("{}: {e}", path.display());
-    if let Some(parent) = path.parent() {
-        std::fs::create_dir_all(parent).map_err(|e| err(&e))?;
-    }
-    // Write to a temporary name first so a failed run never leaves a broken FMU.
-    let tmp = path.with_extension(format!("fmu.{}.part", std::process::id()));
-    let file = std::fs::File::create(&tmp).map_err(|e| err(&e))?;
-    let mut z = zip::ZipWriter::new(file);
-    for (name, data, mode) in entries {
-        let opts = zip::write::SimpleFileOptions::default()
-            .compression_method(zip::CompressionMethod::Deflated)
-            .last_modified_time(time)
-            .unix_permissions(*mode);
-        z.start_file(name.as_str(), opts).map_err(|e| err(&e))?;
-        z.write_all(data).map_err(|e| err(&e))?;
-    }
-    z.finish().map_err(|e| err(&e))?;
-    std::fs::rename(&tmp, path).map_err(|e| err(&e))?;
-    Ok(())
-}
-
-/// The `--muscles` set's model identifier: `--name` or the file's stem made one.
-fn set_id(file: &Path, name: Option<&String>) -> Result<String> {
-    let id = match name {
-        Some(n) => n.clone(),
-        None => identifier(&file.file_stem().unwrap_or_default().to_string_lossy()),
-    };
-    let ok = id.starts_with(|c: char| c.is_ascii_alphabetic() || c == '_')
-        && id.chars().all(|c| c.is_ascii_alphanumeric() || c == '_');
-    if !ok {
-        return Err(format!(
-            "--name {id:?}: a model identifier must be a C identifier (letters, digits, _; not starting with a digit)"
-        ));
-    }
-    Ok(id)
-}
-
 fn run(args: Args) -> Result<()> {
     check_platform()?;
     let meta = metadata()?;
     let root = &meta.workspace_root;
-    let t = timestamp(root);
+    let t = package::timestamp(Some(root));
     let opts = args.force_velocity.options();
     // `--muscles`: that set only, its file and name checked before anything is built.
     let user_set = match &args.muscles {
         Some(file) => {
-            let id = set_id(file, args.name.as_ref())?;
+            let id = set_id(file, args.name.as_deref())?;
             Some(set_fmu(root, file, &id, &opts)?)
         }
         None => None,
@@ -576,16 +343,8 @@ fn run(args: Args) -> Result<()> {
 /// The cargo package of the set library (built once, for every set).
 const SET_PACKAGE: &str = "muscle-set-fmu";
 
-/// A model's libraries: the Linux one (and its path, for messages), the Windows DLL.
-struct Binaries<'a> {
-    lib: &'a [u8],
-    lib_path: &'a Path,
-    dll: Option<&'a [u8]>,
-}
-
-/// Zips one model's FMI 2.0 and FMI 3.0 FMUs into `out/fmi{2,3}/<id>.fmu`, with the
-/// Windows DLL `dll` beside the Linux library when given. The documentation fragment is
-/// `fragment`, else the table's `documentation_fragment` file.
+/// Zips one model's FMI 2.0 and FMI 3.0 FMUs ([`package::write_model`]) and prints
+/// their paths.
 fn write_model(
     table: &ModelTable,
     fragment: Option<&str>,
@@ -594,62 +353,8 @@ fn write_model(
     out: &Path,
     ztime: zip::DateTime,
 ) -> Result<()> {
-    let (lib, lib_path, dll) = (bin.lib, bin.lib_path, bin.dll);
-    let id = table.model_identifier().to_string();
-    {
-        let fragment = match (fragment, table.documentation_fragment_path()) {
-            (Some(f), _) => f.to_string(),
-            (None, Some(p)) => {
-                std::fs::read_to_string(&p).map_err(|e| format!("{}: {e}", p.display()))?
-            }
-            (None, None) => String::new(),
-        };
-        let html = table.documentation_html(&fragment);
-        for fmi in &FMI_VERSIONS {
-            if !mentions(lib, fmi.probe) {
-                return Err(format!(
-                    "{} does not export {} (is it an FMU cdylib?)",
-                    lib_path.display(),
-                    fmi.probe
-                ));
-            }
-            let mut entries = vec![
-                (
-                    "modelDescription.xml".to_string(),
-                    (fmi.xml)(table).into_bytes(),
-                    0o644,
-                ),
-                (
-                    format!("binaries/{}/{id}.so", fmi.platform),
-                    lib.to_vec(),
-                    0o755,
-                ),
-            ];
-            if let Some(dll) = dll {
-                if !mentions(dll, fmi.probe) {
-                    return Err(format!(
-                        "the Windows DLL of {id} does not export {}",
-                        fmi.probe
-                    ));
-                }
-                entries.push((
-                    format!("binaries/{}/{id}.dll", fmi.windows_platform),
-                    dll.to_vec(),
-                    0o755,
-                ));
-            }
-            entries.push((
-                "documentation/index.html".to_string(),
-                html.clone().into_bytes(),
-                0o644,
-            ));
-            for (name, data) in resources {
-                entries.push((name.clone(), data.clone(), 0o644));
-            }
-            let path = out.join(fmi.dir).join(format!("{id}.fmu"));
-            write_fmu(&path, &entries, ztime)?;
-            println!("{}", path.display());
-        }
+    for path in package::write_model(table, fragment, bin, resources, out, ztime)? {
+        println!("{}", path.display());
     }
     Ok(())
 }
@@ -657,13 +362,6 @@ fn write_model(
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn civil_dates() {
-        assert_eq!(civil(0), (1970, 1, 1, 0, 0, 0));
-        assert_eq!(civil(951_782_400), (2000, 2, 29, 0, 0, 0));
-        assert_eq!(civil(1_700_000_000), (2023, 11, 14, 22, 13, 20));
-    }
 
     #[test]
     fn models_have_distinct_identifiers_and_valid_tables() {

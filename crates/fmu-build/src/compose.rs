@@ -64,7 +64,13 @@ impl UnitTable {
             path: path.to_path_buf(),
             source,
         })?;
-        let raw: RawUnitTable = toml::from_str(&text).map_err(|e| Error::Parse {
+        UnitTable::from_toml_str(&text, path)
+    }
+
+    /// Parses and validates unit table text (embedded copies, e.g. the Python package's
+    /// set packager); `path` names the source in errors and is the table's directory.
+    pub fn from_toml_str(text: &str, path: &Path) -> Result<UnitTable, Error> {
+        let raw: RawUnitTable = toml::from_str(text).map_err(|e| Error::Parse {
             path: path.to_path_buf(),
             message: e.to_string(),
         })?;
