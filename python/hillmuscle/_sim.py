@@ -1,0 +1,255 @@
+"""Runs an FMU over a lengths table with the project's co-simulation master."""
+
+import math
+import numbers
+import xml.etree.ElementTree as ET
+import zipfile
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from ._native_loader import native
+
+TENDON = {"elastic": 1, "rigid": 2}
+# Recorded per muscle when the FMU has them: the outputs and the main locals.
+RECORD = [
+    "tendonForce", "muscleLength", "tendonLength", "muscleVelocity", "tendonVelocity",
+    "activeForce", "passiveForce", "dampingForce", "muscleActivation", "pennationAngle",
+    "totalLength", "totalLengthRate",
+]
+
+
+def fmu_variables(fmu):
+    """(fmiVersion, {variable name: causality}) of an FMU's modelDescription.xml."""
+    try:
+        with zipfile.ZipFile(fmu) as z:
+            root = ET.fromstring(z.read("modelDescription.xml"))
+    except (zipfile.BadZipFile, KeyError, ET.ParseError) as e:
+        raise ValueError(f"{fmu}: not an FMU with a readable modelDescription.xml ({e})") from None
+    mv = root.find("ModelVariables")
+    if mv is None:
+        raise ValueError(f"{fmu}: modelDescription.xml has no ModelVariables")
+    variables = {v.get("name"): v.get("causality", "local") for v in mv if v.get("name")}
+    return root.get("fmiVersion", ""), variables
+
+
+def fmu_muscles(variables):
+    """The variable-name prefixes of the FMU's muscles: ``"<muscle>."`` for each input
+    ``<muscle>.totalLength`` of a set FMU, ``""`` for the single HillMuscle FMU."""
+    prefixes = [
+        n[: -len("totalLength")]
+        for n, c in variables.items()
+        if c == "input" and (n == "totalLength" or n.endswith(".totalLength"))
+    ]
+    if not prefixes:
+        raise ValueError("the FMU has no totalLength input: not a HillMuscle FMU")
+    return prefixes
+
+
+def _label(prefix):
+    return prefix[:-1] if prefix else "HillMuscle"
+
+
+def _column(frame, name, what):
+    try:
+        x = np.asarray(frame[name], dtype=np.float64)
+    except (TypeError, ValueError) as e:
+        raise ValueError(f"{what}: column {name!r} is not numeric ({e})") from None
+    if x.ndim != 1:
+        raise ValueError(f"{what}: column {name!r} is not one-dimensional")
+    return x
+
+
+def _lengths_table(lengths, prefixes):
+    """(time, names, columns) of the length inputs; a ValueError naming every muscle
+    of the FMU that has no totalLength/totalLengthRate column."""
+    if not hasattr(lengths, "__getitem__") or not hasattr(lengths, "keys"):
+        raise ValueError("lengths: a pandas.DataFrame (or a dict of columns) with a time column")
+    keys = set(lengths.keys())
+    if "time" not in keys:
+        raise ValueError("lengths: no 'time' column")
+    missing = [
+        _label(p) for p in prefixes
+        if f"{p}totalLength" not in keys or f"{p}totalLengthRate" not in keys
+    ]
+    if missing:
+        need = "'totalLength' and 'totalLengthRate'" if prefixes == [""] else (
+            "'<muscle>.totalLength' and '<muscle>.totalLengthRate'")
+        raise ValueError(
+            f"lengths: no {need} columns for muscle(s) {missing} of the FMU "
+            f"(the table's columns: {sorted(map(str, keys))[:20]})"
+        )
+    time = _column(lengths, "time", "lengths")
+    names, columns = [], []
+    for p in prefixes:
+        for v in ("totalLength", "totalLengthRate"):
+            names.append(p + v)
+            columns.append(_column(lengths, p + v, "lengths"))
+    return time, names, columns
+
+
+def _drive_values(value, prefixes, time, what):
+    """{prefix: array on `time`} from a number, a 1-D array on `time`, or a dict per
+    muscle of numbers or arrays."""
+    def one(v, label):
+        if isinstance(v, numbers.Real) and not isinstance(v, bool):
+            return np.full(len(time), float(v))
+        x = np.asarray(v, dtype=np.float64)
+        if x.shape != time.shape:
+            raise ValueError(
+                f"{what} of {label}: {x.shape[0] if x.ndim else 'a scalar'} values for "
+                f"{len(time)} times of the lengths table"
+            )
+        return x
+
+    if isinstance(value, dict):
+        by_name = {_label(p): p for p in prefixes}
+        unknown = [k for k in value if k not in by_name]
+        absent = [m for m in by_name if m not in value]
+        if unknown or absent:
+            raise ValueError(
+                f"{what}: the dict must name every muscle of the FMU once; "
+                f"missing {absent}, unknown {unknown}"
+            )
+        return {by_name[k]: one(v, k) for k, v in value.items()}
+    x = one(value, "every muscle")
+    return {p: x for p in prefixes}
+
+
+def _drive_frame(frame, prefixes, what):
+    """(time, {prefix: array}) from a DataFrame with a time column and one column per
+    muscle, named ``<muscle>`` or ``<muscle>.<what>`` (``<what>`` for the single FMU)."""
+    if "time" not in frame.columns:
+        raise ValueError(f"{what}: a DataFrame needs a 'time' column")
+    out, absent = {}, []
+    for p in prefixes:
+        names = [f"{p}{what}"] + ([p[:-1]] if p else [])
+        found = [n for n in names if n in frame.columns]
+        if not found:
+            absent.append(_label(p))
+            continue
+        out[p] = _column(frame, found[0], what)
+    if absent:
+        raise ValueError(f"{what}: no column for muscle(s) {absent} of the FMU")
+    return _column(frame, "time", what), out
+
+
+def _drive_table(value, prefixes, time, what):
+    """The activation or excitation input table (time, names, columns), values in [0, 1]."""
+    if isinstance(value, pd.DataFrame):
+        t, cols = _drive_frame(value, prefixes, what)
+    else:
+        t, cols = time, _drive_values(value, prefixes, time, what)
+    for p, x in cols.items():
+        bad = ~((x >= 0.0) & (x <= 1.0))
+        if bad.any():
+            k = int(np.argmax(bad))
+            raise ValueError(f"{what} of {_label(p)}: {x[k]} at row {k} is outside [0, 1]")
+    return t, [p + what for p in cols], list(cols.values())
+
+
+def _f64(x):
+    return np.ascontiguousarray(x, dtype=np.float64).tobytes()
+
+
+def simulate(
+    fmu, lengths, activation=None, excitation=None, tendon="elastic", step=1e-3,
+    parameters=None,
+):
+    """Runs a HillMuscle FMU (the single FMU or a set FMU) over a table of musculotendon
+    lengths and rates with the project's co-simulation master (tools/cosim's Rust
+    ``harness``, the master every experiment of the project uses).
+
+    Coupling: a fixed communication step `step` on the grid ``t0 + k step`` from the
+    table's first to its last time. At every communication point ``t_k`` (and in
+    initialization mode at ``t0``, where the FMU finds the static equilibrium) each input
+    is set to its table's linear interpolation at ``t_k``: ``totalLength`` and
+    ``totalLengthRate`` from `lengths` (the rate always from the table, never estimated
+    from successive lengths), and the activation or excitation. Inside the step the FMU
+    holds the length as a first-order hold, ``L(t) = L(t_k) + dL/dt(t_k) (t - t_k)``, and
+    the activation (or excitation) constant. The table should therefore carry a rate
+    consistent with its length (e.g. :func:`musculotendon_lengths`, or the analytic
+    derivative) sampled at least as finely as `step`.
+
+    Parameters
+    ----------
+    fmu : str or os.PathLike
+        A HillMuscle FMU (:func:`single_fmu`, :func:`package_set`), FMI 2.0 or 3.0 (read
+        from its modelDescription.xml).
+    lengths : pandas.DataFrame
+        ``time`` (s, increasing) and, for every muscle of the FMU, ``<muscle>.totalLength``
+        (m) and ``<muscle>.totalLengthRate`` (m/s); for the single HillMuscle FMU, whose
+        variables have no prefix, ``totalLength`` and ``totalLengthRate``. Columns of
+        muscles the FMU lacks are ignored.
+    activation : float, array, dict or pandas.DataFrame
+        The activation in [0, 1] (activation dynamics off): a number for every muscle, an
+        array on the lengths' times, a dict ``{muscle: number or array}`` naming every
+        muscle, or a DataFrame with ``time`` and a column per muscle (``<muscle>`` or
+        ``<muscle>.activation``; ``activation`` for the single FMU) on its own times.
+    excitation : same forms as `activation`
+        The neural excitation in [0, 1], with first-order activation dynamics on
+        (``activationDynamics = 2``). Give exactly one of `activation` and `excitation`.
+    tendon : str
+        ``"elastic"`` (the evolution law) or ``"rigid"`` (``tendonModel`` 1 or 2).
+    step : float
+        The communication step (s).
+    parameters : dict, optional
+        Further start values, ``{variable: value}`` with the FMU's names (e.g.
+        ``{"soleus_r.maxIsometricForce": 3000}``, ``{"tendonSlackLength": 0.02}``).
+
+    Returns
+    -------
+    pandas.DataFrame
+        ``time``, then per muscle ``<muscle>.tendonForce``, ``.muscleLength``,
+        ``.tendonLength``, ``.muscleVelocity``, ``.tendonVelocity``, ``.activeForce``,
+        ``.passiveForce``, ``.dampingForce``, ``.muscleActivation``, ``.pennationAngle``,
+        ``.totalLength``, ``.totalLengthRate`` (no prefix for the single FMU), at every
+        communication point.
+
+    Raises
+    ------
+    FileNotFoundError
+        `fmu` does not exist.
+    ValueError
+        A bad tendon, step or parameter, a lengths table without a muscle's columns,
+        activations outside [0, 1], an FMU that is no HillMuscle FMU.
+    RuntimeError
+        The FMU failed during the run (the message carries its status and log).
+    """
+    fmu = Path(fmu)
+    if not fmu.is_file():
+        raise FileNotFoundError(f"simulate: no FMU file {str(fmu)!r}")
+    if tendon not in TENDON:
+        raise ValueError(f"simulate: tendon={tendon!r}: 'elastic' or 'rigid'")
+    if not (isinstance(step, numbers.Real) and math.isfinite(step) and step > 0):
+        raise ValueError(f"simulate: step={step!r} must be a positive number of seconds")
+    if (activation is None) == (excitation is None):
+        raise ValueError(
+            "simulate: give exactly one of activation= (activation dynamics off) and "
+            "excitation= (first-order activation dynamics)"
+        )
+    _, variables = fmu_variables(fmu)
+    prefixes = fmu_muscles(variables)
+    time, names, columns = _lengths_table(lengths, prefixes)
+    what = "activation" if excitation is None else "excitation"
+    drive = activation if excitation is None else excitation
+    dt, dnames, dcolumns = _drive_table(drive, prefixes, time, what)
+    tables = [(_f64(time), names, [_f64(c) for c in columns]),
+              (_f64(dt), dnames, [_f64(c) for c in dcolumns])]
+    starts = []
+    for p in prefixes:
+        starts.append((p + "tendonModel", str(TENDON[tendon])))
+        starts.append((p + "activationDynamics", "1" if excitation is None else "2"))
+    for k, v in (parameters or {}).items():
+        if k not in variables:
+            raise ValueError(f"simulate: parameters: the FMU has no variable {k!r}")
+        starts.append((k, str(v)))
+    record = [p + r for p in prefixes for r in RECORD if p + r in variables]
+    out_names, out_time, out_columns = native().simulate(
+        str(fmu), tables, starts, float(step), record
+    )
+    data = {"time": np.frombuffer(out_time, dtype=np.float64)}
+    for n, c in zip(out_names, out_columns):
+        data[n] = np.frombuffer(c, dtype=np.float64)
+    return pd.DataFrame(data)
