@@ -5,6 +5,7 @@
   (.osim) or a TOML muscle table, in about a second, with the prebuilt set library;
 - :func:`musculotendon_lengths` -- a model's musculotendon lengths and rates over a
   motion (needs OpenSim 4.6's ``opensim`` package);
+- :func:`muscle_parameters` -- every muscle's parameters in an FMU, as a DataFrame;
 - :func:`simulate` -- runs an FMU over a lengths table with the project's own
   co-simulation master (the Rust ``harness``), returning a pandas DataFrame.
 
@@ -15,7 +16,7 @@ Rust toolchain is needed at run time. User guide: docs/python.md in the reposito
 
 from ._fmu import package_set, single_fmu
 from ._lengths import musculotendon_lengths
-from ._sim import simulate
+from ._sim import muscle_parameters, simulate
 
 __version__ = "0.1.0"
-__all__ = ["single_fmu", "package_set", "musculotendon_lengths", "simulate"]
+__all__ = ["single_fmu", "package_set", "musculotendon_lengths", "muscle_parameters", "simulate"]

@@ -20,18 +20,66 @@ RECORD = [
 ]
 
 
-def fmu_variables(fmu):
-    """(fmiVersion, {variable name: causality}) of an FMU's modelDescription.xml."""
+def _model_variables(fmu):
+    """The <ModelVariables> element of an FMU's modelDescription.xml, and the root."""
     try:
         with zipfile.ZipFile(fmu) as z:
             root = ET.fromstring(z.read("modelDescription.xml"))
-    except (zipfile.BadZipFile, KeyError, ET.ParseError) as e:
+    except (OSError, zipfile.BadZipFile, KeyError, ET.ParseError) as e:
         raise ValueError(f"{fmu}: not an FMU with a readable modelDescription.xml ({e})") from None
     mv = root.find("ModelVariables")
     if mv is None:
         raise ValueError(f"{fmu}: modelDescription.xml has no ModelVariables")
+    return root, mv
+
+
+def fmu_variables(fmu):
+    """(fmiVersion, {variable name: causality}) of an FMU's modelDescription.xml."""
+    root, mv = _model_variables(fmu)
     variables = {v.get("name"): v.get("causality", "local") for v in mv if v.get("name")}
     return root.get("fmiVersion", ""), variables
+
+
+def _start(v):
+    """A variable's numeric start value (FMI 3: on the variable; FMI 2: on its type
+    element), or None."""
+    start = v.get("start")
+    if start is None:
+        start = next((c.get("start") for c in v if c.get("start") is not None), None)
+    try:
+        return None if start is None else float(start)
+    except ValueError:
+        return None
+
+
+def muscle_parameters(fmu):
+    """The parameters of every muscle of a HillMuscle FMU, as its modelDescription.xml
+    gives them (start values): one row per muscle (``HillMuscle`` for the single FMU),
+    one column per parameter (``maxIsometricForce``, ``optimalMuscleLength``,
+    ``tendonSlackLength``, ``pennationAngleAtOptimal``, ...; enumerations as their
+    integer values).
+
+    Raises FileNotFoundError for a missing file, ValueError for a file that is no
+    HillMuscle FMU.
+    """
+    fmu = Path(fmu)
+    if not fmu.is_file():
+        raise FileNotFoundError(f"muscle_parameters: no FMU file {str(fmu)!r}")
+    _, mv = _model_variables(fmu)
+    causality = {v.get("name"): v.get("causality", "local") for v in mv}
+    prefixes = fmu_muscles(causality)
+    rows = {}
+    for v in mv:
+        name = v.get("name", "")
+        if causality[name] != "parameter":
+            continue
+        p = next((p for p in prefixes if p and name.startswith(p)), "")
+        if p == "" and prefixes != [""]:
+            continue
+        value = _start(v)
+        if value is not None:
+            rows.setdefault(_label(p), {})[name[len(p):]] = value
+    return pd.DataFrame.from_dict(rows, orient="index")
 
 
 def fmu_muscles(variables):
