@@ -207,44 +207,39 @@ def simulate(
 ):
     """Runs a HillMuscle FMU (the single FMU or a set FMU) over a table of musculotendon
     lengths and rates with the project's co-simulation master (tools/cosim's Rust
-    ``harness``, the master every experiment of the project uses).
+    ``harness``, which every experiment of the project uses).
 
-    Coupling: a fixed communication step `step` on the grid ``t0 + k step`` from the
-    table's first to its last time. At every communication point ``t_k`` (and in
-    initialization mode at ``t0``, where the FMU finds the static equilibrium) each input
-    is set to its table's linear interpolation at ``t_k``: ``totalLength`` and
-    ``totalLengthRate`` from `lengths` (the rate always from the table, never estimated
-    from successive lengths), and the activation or excitation. Inside the step the FMU
-    holds the length as a first-order hold, ``L(t) = L(t_k) + dL/dt(t_k) (t - t_k)``, and
-    the activation (or excitation) constant. The table should therefore carry a rate
-    consistent with its length (e.g. :func:`musculotendon_lengths`, or the analytic
-    derivative) sampled at least as finely as `step`.
+    Coupling: a fixed communication step `step` from the table's first to its last time.
+    At every communication point ``t_k`` (and in initialization mode at ``t0``, where the
+    FMU starts from the static equilibrium) each input is set to its table's linear
+    interpolation at ``t_k``: ``totalLength`` and ``totalLengthRate`` from `lengths` (the
+    rate always from the table, never estimated), and the activation or excitation.
+    Inside the step the FMU holds ``L(t) = L(t_k) + dL/dt(t_k) (t - t_k)`` (first-order
+    hold) and the activation or excitation constant.
 
     Parameters
     ----------
     fmu : str or os.PathLike
-        A HillMuscle FMU (:func:`single_fmu`, :func:`package_set`), FMI 2.0 or 3.0 (read
-        from its modelDescription.xml).
+        A HillMuscle FMU (:func:`single_fmu`, :func:`package_set`), FMI 2.0 or 3.0.
     lengths : pandas.DataFrame
-        ``time`` (s, increasing) and, for every muscle of the FMU, ``<muscle>.totalLength``
-        (m) and ``<muscle>.totalLengthRate`` (m/s); for the single HillMuscle FMU, whose
-        variables have no prefix, ``totalLength`` and ``totalLengthRate``. Columns of
-        muscles the FMU lacks are ignored.
+        ``time`` (s, increasing) and, per muscle of the FMU, ``<muscle>.totalLength`` (m)
+        and ``<muscle>.totalLengthRate`` (m/s); ``totalLength``, ``totalLengthRate`` for
+        the single FMU (no prefix). Columns of other muscles are ignored.
     activation : float, array, dict or pandas.DataFrame
         The activation in [0, 1] (activation dynamics off): a number for every muscle, an
         array on the lengths' times, a dict ``{muscle: number or array}`` naming every
-        muscle, or a DataFrame with ``time`` and a column per muscle (``<muscle>`` or
+        muscle, or a DataFrame with ``time`` and one column per muscle (``<muscle>`` or
         ``<muscle>.activation``; ``activation`` for the single FMU) on its own times.
     excitation : same forms as `activation`
-        The neural excitation in [0, 1], with first-order activation dynamics on
-        (``activationDynamics = 2``). Give exactly one of `activation` and `excitation`.
+        The excitation in [0, 1], with first-order activation dynamics on. Give exactly
+        one of `activation` and `excitation`.
     tendon : str
-        ``"elastic"`` (the evolution law) or ``"rigid"`` (``tendonModel`` 1 or 2).
+        ``"elastic"`` or ``"rigid"`` (``tendonModel`` 1 or 2).
     step : float
         The communication step (s).
     parameters : dict, optional
-        Further start values, ``{variable: value}`` with the FMU's names (e.g.
-        ``{"soleus_r.maxIsometricForce": 3000}``, ``{"tendonSlackLength": 0.02}``).
+        Further start values by the FMU's names, e.g. ``{"soleus_r.maxIsometricForce":
+        3000}``.
 
     Returns
     -------
@@ -252,18 +247,17 @@ def simulate(
         ``time``, then per muscle ``<muscle>.tendonForce``, ``.muscleLength``,
         ``.tendonLength``, ``.muscleVelocity``, ``.tendonVelocity``, ``.activeForce``,
         ``.passiveForce``, ``.dampingForce``, ``.muscleActivation``, ``.pennationAngle``,
-        ``.totalLength``, ``.totalLengthRate`` (no prefix for the single FMU), at every
-        communication point.
+        ``.totalLength``, ``.totalLengthRate`` (no prefix for the single FMU).
 
     Raises
     ------
     FileNotFoundError
         `fmu` does not exist.
     ValueError
-        A bad tendon, step or parameter, a lengths table without a muscle's columns,
-        activations outside [0, 1], an FMU that is no HillMuscle FMU.
+        A bad tendon, step or parameter; lengths without some muscle's columns (all
+        named); activations outside [0, 1]; an FMU that is no HillMuscle FMU.
     RuntimeError
-        The FMU failed during the run (the message carries its status and log).
+        An FMU call failed during the run.
     """
     fmu = Path(fmu)
     if not fmu.is_file():
@@ -277,6 +271,19 @@ def simulate(
             "simulate: give exactly one of activation= (activation dynamics off) and "
             "excitation= (first-order activation dynamics)"
         )
+    tables, starts, record = _run_inputs(fmu, lengths, activation, excitation, tendon,
+                                         parameters)
+    out_names, out_time, out_columns = native().simulate(
+        str(fmu), tables, starts, float(step), record
+    )
+    data = {"time": np.frombuffer(out_time, dtype=np.float64)}
+    for n, c in zip(out_names, out_columns):
+        data[n] = np.frombuffer(c, dtype=np.float64)
+    return pd.DataFrame(data)
+
+
+def _run_inputs(fmu, lengths, activation, excitation, tendon, parameters):
+    """The native run's input tables, start values and recorded variables."""
     _, variables = fmu_variables(fmu)
     prefixes = fmu_muscles(variables)
     time, names, columns = _lengths_table(lengths, prefixes)
@@ -294,10 +301,4 @@ def simulate(
             raise ValueError(f"simulate: parameters: the FMU has no variable {k!r}")
         starts.append((k, str(v)))
     record = [p + r for p in prefixes for r in RECORD if p + r in variables]
-    out_names, out_time, out_columns = native().simulate(
-        str(fmu), tables, starts, float(step), record
-    )
-    data = {"time": np.frombuffer(out_time, dtype=np.float64)}
-    for n, c in zip(out_names, out_columns):
-        data[n] = np.frombuffer(c, dtype=np.float64)
-    return pd.DataFrame(data)
+    return tables, starts, record
