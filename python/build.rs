@@ -8,6 +8,12 @@
 //! 2. `HILLMUSCLE_EPOCH`: the FMUs' zip timestamp (`SOURCE_DATE_EPOCH`, else the commit
 //!    time of HEAD), so the sets the extension writes match the package tool's.
 //!
+//! With `HILLMUSCLE_PACKAGED=DIR` no cargo runs: the package tool has already run with
+//! the target directory DIR (`DIR/fmu/fmi{2,3}/HillMuscle.fmu`,
+//! `DIR/release/libMuscleSet.so`); scripts/test.d/85-python-package.sh does that, so the
+//! extension can be built in the root workspace's target directory, sharing its
+//! dependencies (a cold build: ~1 min instead of ~7).
+//!
 //! The nested cargo uses the root workspace's target directory (`<root>/target`, where
 //! `bash scripts/test.sh` and `cargo run -p package` already built everything), or
 //! `<root>/target/python-models` when this build itself runs in `<root>/target` (cargo
@@ -46,11 +52,22 @@ fn run() -> Result<(), String> {
         ));
     }
     let out = PathBuf::from(env("OUT_DIR")?);
-    let target = nested_target(&root, &out);
-    package(&root, &target, &out.join("fmu"))?;
-    let lib = target.join("release/libMuscleSet.so");
+    let (fmus, lib) = match std::env::var_os("HILLMUSCLE_PACKAGED") {
+        // The package tool has run with that target directory (scripts/test.d/85-...).
+        Some(dir) => {
+            let dir = PathBuf::from(dir);
+            (dir.join("fmu"), dir.join("release/libMuscleSet.so"))
+        }
+        None => {
+            let target = nested_target(&root, &out);
+            package(&root, &target, &out.join("fmu"))?;
+            (out.join("fmu"), target.join("release/libMuscleSet.so"))
+        }
+    };
     // The set library and the two tables a set's modelDescription.xml is made of.
     for (from, to) in [
+        (fmus.join("fmi2/HillMuscle.fmu"), "HillMuscle-fmi2.fmu"),
+        (fmus.join("fmi3/HillMuscle.fmu"), "HillMuscle-fmi3.fmu"),
         (lib, "libMuscleSet.so"),
         (root.join(SET_TABLE), "MuscleSet.toml"),
         (root.join(UNIT_TABLE), "unit.toml"),
@@ -71,7 +88,11 @@ fn run() -> Result<(), String> {
     ] {
         println!("cargo:rerun-if-changed={}", root.join(dir).display());
     }
-    for var in ["HILLMUSCLE_WORKSPACE", "SOURCE_DATE_EPOCH"] {
+    for var in [
+        "HILLMUSCLE_WORKSPACE",
+        "HILLMUSCLE_PACKAGED",
+        "SOURCE_DATE_EPOCH",
+    ] {
         println!("cargo:rerun-if-env-changed={var}");
     }
     Ok(())

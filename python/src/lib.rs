@@ -21,10 +21,8 @@ use pyo3::types::PyBytes;
 mod sim;
 
 /// The package tool's HillMuscle FMUs (build.rs).
-static HILLMUSCLE_FMI2: &[u8] =
-    include_bytes!(concat!(env!("OUT_DIR"), "/fmu/fmi2/HillMuscle.fmu"));
-static HILLMUSCLE_FMI3: &[u8] =
-    include_bytes!(concat!(env!("OUT_DIR"), "/fmu/fmi3/HillMuscle.fmu"));
+static HILLMUSCLE_FMI2: &[u8] = include_bytes!(concat!(env!("OUT_DIR"), "/HillMuscle-fmi2.fmu"));
+static HILLMUSCLE_FMI3: &[u8] = include_bytes!(concat!(env!("OUT_DIR"), "/HillMuscle-fmi3.fmu"));
 /// The prebuilt set library (models/muscle-set), the same binary in every set FMU.
 static SET_LIBRARY: &[u8] = include_bytes!(concat!(env!("OUT_DIR"), "/libMuscleSet.so"));
 /// The set's own table and the unit's table (package::SET_TABLE, package::UNIT_TABLE).

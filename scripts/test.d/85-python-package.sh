@@ -6,9 +6,11 @@
 # checkout; no opensim, whose absence musculotendon_lengths must name). The set FMU is
 # compared with the package tool's `--muscles subject01.osim --name X`.
 #
-# Build directories: the extension in target/python-ext (its own cargo workspace,
-# python/Cargo.toml); its build script runs `cargo run --release -p package` in the root
-# workspace's target/, which `bash scripts/test.sh` has already built. Times: docs/python.md.
+# Build directory: the root workspace's target/ (the extension is its own cargo workspace,
+# python/Cargo.toml, but shares the compiled dependencies), with HILLMUSCLE_PACKAGED
+# telling python/build.rs to embed the package tool's target/fmu/fmi{2,3}/HillMuscle.fmu
+# and target/release/libMuscleSet.so instead of running cargo itself (which would wait
+# for this target directory's lock). Times: docs/python.md.
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 root=$(pwd)
@@ -21,17 +23,21 @@ if ! "$work/build-venv/bin/maturin" --version 2>/dev/null | grep -q '^maturin 1\
   "$work/build-venv/bin/python" -m pip install -q --disable-pip-version-check maturin==1.16.0
 fi
 
-export CARGO_TARGET_DIR=$root/target/python-ext
+step "the package tool's FMUs (what the wheel embeds): cargo run --release -p package -- --no-ssp"
+cargo run -q --release -p package -- --no-ssp >/dev/null
+
+export HILLMUSCLE_PACKAGED=$root/target
 step "cargo fmt / clippy of the extension (python/Cargo.toml, not a root workspace member)"
 cargo fmt --manifest-path python/Cargo.toml -- --check
-cargo clippy -q --manifest-path python/Cargo.toml --release --all-targets -- -D warnings
+cargo clippy -q --manifest-path python/Cargo.toml --target-dir "$root/target" --all-targets -- -D warnings
 
 step "wheel (maturin build --release)"
 t=$SECONDS
 rm -rf "$work/wheels"
-"$work/build-venv/bin/maturin" build --release -m python/Cargo.toml -o "$work/wheels"
+CARGO_TARGET_DIR=$root/target "$work/build-venv/bin/maturin" build --release \
+  -m python/Cargo.toml -o "$work/wheels"
 wheel_s=$((SECONDS - t))
-unset CARGO_TARGET_DIR
+unset HILLMUSCLE_PACKAGED
 
 step "clean venv: the wheel, pandas, pytest"
 t=$SECONDS
