@@ -2,6 +2,7 @@
 
 import math
 import numbers
+import warnings
 import xml.etree.ElementTree as ET
 import zipfile
 from pathlib import Path
@@ -220,7 +221,7 @@ def simulate(
     Parameters
     ----------
     fmu : str or os.PathLike
-        A HillMuscle FMU (:func:`single_fmu`, :func:`package_set`), FMI 2.0 or 3.0.
+        A HillMuscle FMU, FMI 2.0 or 3.0 (:func:`single_fmu`, :func:`package_set`).
     lengths : pandas.DataFrame
         ``time`` (s, increasing) and, per muscle of the FMU, ``<muscle>.totalLength`` (m)
         and ``<muscle>.totalLengthRate`` (m/s); ``totalLength``, ``totalLengthRate`` for
@@ -229,17 +230,16 @@ def simulate(
         The activation in [0, 1] (activation dynamics off): a number for every muscle, an
         array on the lengths' times, a dict ``{muscle: number or array}`` naming every
         muscle, or a DataFrame with ``time`` and one column per muscle (``<muscle>`` or
-        ``<muscle>.activation``; ``activation`` for the single FMU) on its own times.
+        ``<muscle>.activation``; ``activation`` for the single FMU) on its own times
+        (held beyond them; the run spans the lengths' times).
     excitation : same forms as `activation`
-        The excitation in [0, 1], with first-order activation dynamics on. Give exactly
-        one of `activation` and `excitation`.
+        The excitation in [0, 1], activation dynamics on. Exactly one of the two.
     tendon : str
         ``"elastic"`` or ``"rigid"`` (``tendonModel`` 1 or 2).
     step : float
         The communication step (s).
     parameters : dict, optional
-        Further start values by the FMU's names, e.g. ``{"soleus_r.maxIsometricForce":
-        3000}``.
+        Start values by name, ``{"soleus_r.maxIsometricForce": 3000}``.
 
     Returns
     -------
@@ -252,12 +252,12 @@ def simulate(
     Raises
     ------
     FileNotFoundError
-        `fmu` does not exist.
+        No file `fmu`.
     ValueError
         A bad tendon, step or parameter; lengths without some muscle's columns (all
         named); activations outside [0, 1]; an FMU that is no HillMuscle FMU.
     RuntimeError
-        An FMU call failed during the run.
+        An FMU call failed (with the FMU's log; its warnings are RuntimeWarnings).
     """
     fmu = Path(fmu)
     if not fmu.is_file():
@@ -273,9 +273,11 @@ def simulate(
         )
     tables, starts, record = _run_inputs(fmu, lengths, activation, excitation, tendon,
                                          parameters)
-    out_names, out_time, out_columns = native().simulate(
+    out_names, out_time, out_columns, log = native().simulate(
         str(fmu), tables, starts, float(step), record
     )
+    for line in log:
+        warnings.warn(f"{fmu.name}: {line}", RuntimeWarning, stacklevel=2)
     data = {"time": np.frombuffer(out_time, dtype=np.float64)}
     for n, c in zip(out_names, out_columns):
         data[n] = np.frombuffer(c, dtype=np.float64)

@@ -105,14 +105,20 @@ fn epoch() -> i64 {
 
 /// An input table from Python: (time, column names, columns), float64 bytes.
 type InputTable<'py> = (Bound<'py, PyBytes>, Vec<String>, Vec<Bound<'py, PyBytes>>);
-/// A result for Python: (names, time, columns), float64 bytes.
-type Output<'py> = (Vec<String>, Bound<'py, PyBytes>, Vec<Bound<'py, PyBytes>>);
+/// A result for Python: (names, time, columns as float64 bytes, the FMU's warnings).
+type Output<'py> = (
+    Vec<String>,
+    Bound<'py, PyBytes>,
+    Vec<Bound<'py, PyBytes>>,
+    Vec<String>,
+);
 
-/// Runs `fmu` from the first to the last time of the input tables with communication step
-/// `step`. `tables`: `(time, names, columns)`, each array as float64 bytes in native byte
+/// Runs `fmu` from the first to the last time of the first input table (the others are
+/// held beyond their ends) with communication step `step`. `tables`: `(time, names, columns)`, each array as float64 bytes in native byte
 /// order; the columns name FMU inputs and are linearly interpolated at every communication
 /// point. `starts`: `(variable, value)` start values and parameters. `record`: the
-/// variables to return. Returns `(names, time, columns)` (float64 bytes).
+/// variables to return. Returns `(names, time, columns, log)`: float64 bytes, and the
+/// FMU's warnings (an error carries them in its message).
 #[pyfunction]
 #[pyo3(signature = (fmu, tables, starts, step, record))]
 fn simulate<'py>(
@@ -135,25 +141,27 @@ fn simulate<'py>(
         step,
         record,
     };
-    let table = py.detach(|| sim::run(&spec)).map_err(to_py)?;
+    let (result, log) = py.detach(|| sim::run(&spec));
+    let table = result.map_err(|e| to_py(e, &log))?;
     let columns = table
         .columns
         .iter()
         .map(|c| PyBytes::new(py, &sim::to_bytes(c)))
         .collect();
-    Ok((
-        table.names,
-        PyBytes::new(py, &sim::to_bytes(&table.time)),
-        columns,
-    ))
+    let time = PyBytes::new(py, &sim::to_bytes(&table.time));
+    Ok((table.names, time, columns, log))
 }
 
-/// The Python exception of a harness error: a missing file is FileNotFoundError, other
-/// I/O OSError, a bad FMU, variable or configuration ValueError, a failing FMU call
-/// RuntimeError.
-fn to_py(e: harness::Error) -> PyErr {
+/// The Python exception of a harness error, with the FMU's log lines: a missing file is
+/// FileNotFoundError, other I/O OSError, a bad FMU, variable or configuration
+/// ValueError, a failing FMU call RuntimeError.
+fn to_py(e: harness::Error, log: &[String]) -> PyErr {
     use harness::Error as E;
-    let msg = e.to_string();
+    let mut msg = e.to_string();
+    for line in log {
+        msg.push_str("\n  FMU: ");
+        msg.push_str(line);
+    }
     match &e {
         E::Io { source, .. } if source.kind() == std::io::ErrorKind::NotFound => {
             PyFileNotFoundError::new_err(msg)

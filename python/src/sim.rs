@@ -9,7 +9,9 @@
 //! (never estimated), and the activation or excitation constant.
 
 use std::path::PathBuf;
+use std::sync::Arc;
 
+use harness::import::logger::{LogContext, LogSink};
 use harness::import::Fmu;
 use harness::{Master, MasterConfig, Table};
 
@@ -94,19 +96,32 @@ pub fn table(time: &[u8], names: &[String], columns: &[&[u8]]) -> Result<Table, 
     Ok(t)
 }
 
-/// Runs the spec: from the earliest to the latest input time.
-pub fn run(spec: &Spec) -> harness::Result<Table> {
-    let first = |t: &Table| t.time.first().copied().unwrap_or(0.0);
-    let last = |t: &Table| t.time.last().copied().unwrap_or(0.0);
-    let start = spec.inputs.iter().map(first).fold(f64::INFINITY, f64::min);
-    let stop = spec
+/// Runs the spec, from the first to the last time of the first input table. Returns the result and
+/// the FMU's warnings and errors (`Status category: message`), captured, not printed.
+pub fn run(spec: &Spec) -> (harness::Result<Table>, Vec<String>) {
+    let sink = Arc::new(LogSink::new());
+    let result = run_logged(spec, &sink);
+    let log = sink
+        .take()
+        .into_iter()
+        .filter(|m| m.status > 0)
+        .map(|m| {
+            let status = harness::Status::from_raw(m.status);
+            format!("{status} {}: {}", m.category, m.message)
+        })
+        .collect();
+    (result, log)
+}
+
+fn run_logged(spec: &Spec, sink: &Arc<LogSink>) -> harness::Result<Table> {
+    // The run spans the first table (the lengths); the others are held beyond their ends.
+    let Some((&start, &stop)) = spec
         .inputs
-        .iter()
-        .map(last)
-        .fold(f64::NEG_INFINITY, f64::max);
-    if !(start.is_finite() && stop.is_finite()) {
+        .first()
+        .and_then(|t| t.time.first().zip(t.time.last()))
+    else {
         return Err(harness::Error::Config("no input table".into()));
-    }
+    };
     let fmu = Fmu::load(&spec.fmu)?;
     let cfg = MasterConfig {
         start_time: start,
@@ -115,7 +130,11 @@ pub fn run(spec: &Spec) -> harness::Result<Table> {
         ..MasterConfig::default()
     };
     let mut master = Master::new(cfg);
-    master.add(INSTANCE, &fmu, false)?;
+    let log = LogContext::Capture {
+        instance: INSTANCE.to_string(),
+        sink: Arc::clone(sink),
+    };
+    master.add_instance(INSTANCE, fmu.instantiate_with_log(INSTANCE, false, log)?)?;
     for (name, value) in &spec.starts {
         master.set_start(name, value)?;
     }

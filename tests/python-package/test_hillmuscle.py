@@ -176,6 +176,9 @@ def test_set_moving_length_dict_activation_and_excitation(subject01_sets):
     lengths = pd.DataFrame(cols)
     act = hillmuscle.simulate(fmu, lengths, activation={m: 0.7 for m in muscles})
     exc = hillmuscle.simulate(fmu, lengths, excitation=0.7)
+    frame = pd.DataFrame({"time": [0.0, 1.0], **{m: [0.7, 0.7] for m in muscles}})
+    by_frame = hillmuscle.simulate(fmu, lengths, activation=frame)
+    assert by_frame.equals(act)
     for m in muscles:
         ft = act[f"{m}.tendonForce"].to_numpy()
         assert np.all(np.isfinite(ft)) and ft.max() > 0, m
@@ -230,6 +233,15 @@ def test_bad_arguments(tmp_path):
     not_an_fmu.write_text("not a zip")
     with pytest.raises(ValueError, match="x.fmu"):
         hillmuscle.simulate(not_an_fmu, isometric(0.14), activation=1)
+
+
+def test_fmu_errors_carry_the_fmu_log():
+    """A length the FMU refuses: RuntimeError with the FMU's own reason, not a crash."""
+    fmu = hillmuscle.single_fmu(2)
+    with pytest.raises(RuntimeError, match=r"(?s)fmi2SetReal.*value -0\.1 is below min 0"):
+        hillmuscle.simulate(fmu, isometric(-0.1), activation=1)
+    with pytest.raises(RuntimeError, match="(?s)ExitInitializationMode.*shortest feasible length"):
+        hillmuscle.simulate(fmu, isometric(0.01), activation=1)
 
 
 def test_lengths_missing_a_muscle(subject01_sets):

@@ -218,6 +218,23 @@ impl Master {
 
     /// Instantiates `fmu` under the instance name `name` (unique, no dots).
     pub fn add(&mut self, name: &str, fmu: &Fmu, logging: bool) -> Result<()> {
+        self.check_name(name)?;
+        let inst = fmu.instantiate(name, logging)?;
+        self.add_instance(name, inst)
+    }
+
+    /// Adds an instance made by the caller (e.g. with its own log context,
+    /// [`Fmu::instantiate_with_log`]) under the name `name` (unique, no dots).
+    pub fn add_instance(&mut self, name: &str, inst: Instance) -> Result<()> {
+        self.check_name(name)?;
+        self.members.push(Member {
+            name: name.to_string(),
+            inst,
+        });
+        Ok(())
+    }
+
+    fn check_name(&self, name: &str) -> Result<()> {
         if name.is_empty() || name.contains('.') {
             return Err(Error::Config(format!(
                 "instance name \"{name}\" must be non-empty and contain no '.'"
@@ -228,11 +245,6 @@ impl Master {
                 "instance name \"{name}\" used twice"
             )));
         }
-        let inst = fmu.instantiate(name, logging)?;
-        self.members.push(Member {
-            name: name.to_string(),
-            inst,
-        });
         Ok(())
     }
 
