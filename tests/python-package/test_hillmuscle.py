@@ -279,3 +279,21 @@ def test_musculotendon_lengths_names_opensim_when_absent():
         hillmuscle.musculotendon_lengths(SUBJECT01, MOTION)
     assert e.value.name == "opensim"
     assert "pip install opensim==4.6" in str(e.value)
+
+
+def test_musculotendon_lengths_with_opensim(tmp_path):
+    """With opensim installed (not in the clean venv: skipped there): subject01's 18
+    muscles over its walk, end to end into a set FMU run. The rate is OpenSim's own
+    lengthening speed, consistent with the length (a central difference of L agrees)."""
+    pytest.importorskip("opensim")
+    lengths = hillmuscle.musculotendon_lengths(SUBJECT01, MOTION)
+    assert lengths.columns[0] == "time" and len(lengths.columns) == 1 + 2 * 18
+    t = lengths["time"].to_numpy()
+    L = lengths["soleus_r.totalLength"].to_numpy()
+    rate = lengths["soleus_r.totalLengthRate"].to_numpy()
+    fd = (L[2:] - L[:-2]) / (t[2:] - t[:-2])
+    assert np.max(np.abs(fd - rate[1:-1])) < 0.05 * np.max(np.abs(rate))
+    fmu = hillmuscle.package_set(SUBJECT01, name="Walk", out_dir=tmp_path)
+    out = hillmuscle.simulate(fmu, lengths, activation=0.2, tendon="elastic")
+    assert out["time"].iloc[-1] == pytest.approx(t[-1])
+    assert np.all(np.isfinite(out.filter(like=".tendonForce").to_numpy()))
