@@ -72,7 +72,15 @@ fn run() -> Result<(), String> {
         (root.join(SET_TABLE), "MuscleSet.toml"),
         (root.join(UNIT_TABLE), "unit.toml"),
     ] {
-        std::fs::copy(&from, out.join(to)).map_err(|e| format!("{}: {e}", from.display()))?;
+        std::fs::copy(&from, out.join(to)).map_err(|e| {
+            let hint = match std::env::var_os("HILLMUSCLE_PACKAGED") {
+                Some(_) => {
+                    " (HILLMUSCLE_PACKAGED is set: run `cargo run --release -p package` first)"
+                }
+                None => "",
+            };
+            format!("{}: {e}{hint}", from.display())
+        })?;
     }
     println!("cargo:rustc-env=HILLMUSCLE_EPOCH={}", epoch(&root));
     println!("cargo:rustc-env=HILLMUSCLE_ROOT={}", root.display());

@@ -8,9 +8,16 @@ import zipfile
 from pathlib import Path
 
 import numpy as np
-import pandas as pd
 
 from ._native_loader import native
+
+
+def _pandas():
+    # Imported on use: `import hillmuscle.opensim_data` (the gait workflow's venv has no
+    # pandas) must not need it.
+    import pandas
+
+    return pandas
 
 TENDON = {"elastic": 1, "rigid": 2}
 # Recorded per muscle when the FMU has them: the outputs and the main locals.
@@ -80,7 +87,7 @@ def muscle_parameters(fmu):
         value = _start(v)
         if value is not None:
             rows.setdefault(_label(p), {})[name[len(p):]] = value
-    return pd.DataFrame.from_dict(rows, orient="index")
+    return _pandas().DataFrame.from_dict(rows, orient="index")
 
 
 def fmu_muscles(variables):
@@ -186,7 +193,7 @@ def _drive_frame(frame, prefixes, what):
 
 def _drive_table(value, prefixes, time, what):
     """The activation or excitation input table (time, names, columns), values in [0, 1]."""
-    if isinstance(value, pd.DataFrame):
+    if isinstance(value, _pandas().DataFrame):
         t, cols = _drive_frame(value, prefixes, what)
     else:
         t, cols = time, _drive_values(value, prefixes, time, what)
@@ -281,7 +288,7 @@ def simulate(
     data = {"time": np.frombuffer(out_time, dtype=np.float64)}
     for n, c in zip(out_names, out_columns):
         data[n] = np.frombuffer(c, dtype=np.float64)
-    return pd.DataFrame(data)
+    return _pandas().DataFrame(data)
 
 
 def _run_inputs(fmu, lengths, activation, excitation, tendon, parameters):
