@@ -204,6 +204,170 @@ enum Target {
     },
 }
 
+impl Target {
+    /// One set instance: the tolerance, the activation inputs and the lengths at t = 0,
+    /// initialised.
+    fn set(
+        fmu: &Fmu,
+        muscles: &MuscleSet,
+        drives: &[Drive],
+        act: Act,
+        rtol: f64,
+        count: bool,
+    ) -> Self {
+        let n = muscles.muscles.len();
+        let mut s = instantiate(fmu, "set", count);
+        let names: Vec<&str> = muscles.muscles.iter().map(|m| m.name.as_str()).collect();
+        set_by_name(&mut s, fmu, "relativeTolerance", rtol);
+        let mut l_vrs = Vec::with_capacity(2 * n);
+        let mut vals = Vec::with_capacity(2 * n);
+        for (name, d) in names.iter().zip(drives) {
+            let (l, ld, u) = d.at(0.0);
+            l_vrs.push(vr(fmu, &format!("{name}.totalLength")));
+            l_vrs.push(vr(fmu, &format!("{name}.totalLengthRate")));
+            vals.extend([l, ld]);
+            if act == Act::FirstOrder {
+                set_by_name(&mut s, fmu, &format!("{name}.activationDynamics"), 2.0);
+                set_by_name(&mut s, fmu, &format!("{name}.excitation"), u);
+            } else {
+                set_by_name(&mut s, fmu, &format!("{name}.activation"), 1.0);
+            }
+        }
+        s.set_real(&l_vrs, &vals).expect("set");
+        s.enter_initialization_mode(None, 0.0, None).expect("init");
+        s.exit_initialization_mode().expect("exit init");
+        let u_vrs = names
+            .iter()
+            .map(|m| vr(fmu, &format!("{m}.excitation")))
+            .collect();
+        let ft_vrs = names
+            .iter()
+            .map(|m| vr(fmu, &format!("{m}.tendonForce")))
+            .collect();
+        Target::Set {
+            s,
+            l_vrs,
+            u_vrs,
+            ft_vrs,
+        }
+    }
+
+    /// One HillMuscle instance per muscle, each given the muscle's parameters,
+    /// initialised.
+    fn separate(
+        fmu: &Fmu,
+        muscles: &MuscleSet,
+        drives: &[Drive],
+        act: Act,
+        rtol: f64,
+        count: bool,
+    ) -> Self {
+        let mut v = Vec::with_capacity(muscles.muscles.len());
+        for (m, d) in muscles.muscles.iter().zip(drives) {
+            let mut s = instantiate(fmu, &m.name, count);
+            let p = &m.params;
+            for (name, x) in [
+                ("relativeTolerance", rtol),
+                ("maxIsometricForce", p.f0),
+                ("optimalMuscleLength", p.lm_opt),
+                ("tendonSlackLength", p.lts),
+                ("tendonStrainAtMaxForce", p.eps0),
+                ("tendonShapeFactor", p.jt),
+                ("maxContractionVelocity", p.vmax),
+                ("hillCurvature", p.k),
+                ("forceLengthCenter", p.mu),
+                ("forceLengthWidth", p.sigma),
+                ("passiveC1", p.c1),
+                ("passiveC2", p.c2),
+                ("activationTimeConstant", m.activation_time_constant),
+                ("deactivationTimeConstant", m.deactivation_time_constant),
+            ] {
+                set_by_name(&mut s, fmu, name, x);
+            }
+            let (l, ld, u) = d.at(0.0);
+            if act == Act::FirstOrder {
+                set_by_name(&mut s, fmu, "activationDynamics", 2.0);
+                set_by_name(&mut s, fmu, "excitation", u);
+            } else {
+                set_by_name(&mut s, fmu, "activation", 1.0);
+            }
+            set_by_name(&mut s, fmu, "totalLength", l);
+            set_by_name(&mut s, fmu, "totalLengthRate", ld);
+            s.enter_initialization_mode(None, 0.0, None).expect("init");
+            s.exit_initialization_mode().expect("exit init");
+            v.push(s);
+        }
+        Target::Separate {
+            s: v,
+            l_vrs: [vr(fmu, "totalLength"), vr(fmu, "totalLengthRate")],
+            u_vr: vr(fmu, "excitation"),
+            ft_vr: vr(fmu, "tendonForce"),
+        }
+    }
+
+    /// The tendon forces of all muscles into `out`.
+    fn tendon_forces(&mut self, out: &mut [f64]) {
+        match self {
+            Target::Set { s, ft_vrs, .. } => s.get_real(ft_vrs, out).expect("get"),
+            Target::Separate { s, ft_vr, .. } => {
+                for (i, s) in s.iter_mut().enumerate() {
+                    s.get_real(&[*ft_vr], &mut out[i..i + 1]).expect("get");
+                }
+            }
+        }
+    }
+
+    /// Sets the inputs at `t`, steps by H and reads the tendon forces into `out`
+    /// (`lvals`, `uvals`: the set's input buffers, allocated once).
+    fn step(
+        &mut self,
+        drives: &[Drive],
+        t: f64,
+        first_order: bool,
+        lvals: &mut [f64],
+        uvals: &mut [f64],
+        out: &mut [f64],
+    ) {
+        match self {
+            Target::Set {
+                s,
+                l_vrs,
+                u_vrs,
+                ft_vrs,
+            } => {
+                for (i, d) in drives.iter().enumerate() {
+                    let (l, ld, u) = d.at(t);
+                    lvals[2 * i] = l;
+                    lvals[2 * i + 1] = ld;
+                    uvals[i] = u;
+                }
+                s.set_real(l_vrs, lvals).expect("set");
+                if first_order {
+                    s.set_real(u_vrs, uvals).expect("set");
+                }
+                s.do_step(t, H, true).expect("doStep");
+                s.get_real(ft_vrs, out).expect("get");
+            }
+            Target::Separate {
+                s,
+                l_vrs,
+                u_vr,
+                ft_vr,
+            } => {
+                for (i, (s, d)) in s.iter_mut().zip(drives).enumerate() {
+                    let (l, ld, u) = d.at(t);
+                    s.set_real(l_vrs, &[l, ld]).expect("set");
+                    if first_order {
+                        s.set_real(&[*u_vr], &[u]).expect("set");
+                    }
+                    s.do_step(t, H, true).expect("doStep");
+                    s.get_real(&[*ft_vr], &mut out[i..i + 1]).expect("get");
+                }
+            }
+        }
+    }
+}
+
 struct Run {
     cpu: f64,
     /// FT of muscle i at step k: ft[k * n + i] (k = 0: after initialisation).
@@ -228,96 +392,12 @@ fn run(
         .map(|(i, m)| Drive::new(m, i))
         .collect();
     let mut target = match set {
-        Some(_) => {
-            let mut s = instantiate(fmu, "set", count);
-            let names: Vec<&str> = muscles.muscles.iter().map(|m| m.name.as_str()).collect();
-            set_by_name(&mut s, fmu, "relativeTolerance", rtol);
-            let mut l_vrs = Vec::with_capacity(2 * n);
-            let mut vals = Vec::with_capacity(2 * n);
-            for (name, d) in names.iter().zip(&drives) {
-                let (l, ld, u) = d.at(0.0);
-                l_vrs.push(vr(fmu, &format!("{name}.totalLength")));
-                l_vrs.push(vr(fmu, &format!("{name}.totalLengthRate")));
-                vals.extend([l, ld]);
-                if act == Act::FirstOrder {
-                    set_by_name(&mut s, fmu, &format!("{name}.activationDynamics"), 2.0);
-                    set_by_name(&mut s, fmu, &format!("{name}.excitation"), u);
-                } else {
-                    set_by_name(&mut s, fmu, &format!("{name}.activation"), 1.0);
-                }
-            }
-            s.set_real(&l_vrs, &vals).expect("set");
-            s.enter_initialization_mode(None, 0.0, None).expect("init");
-            s.exit_initialization_mode().expect("exit init");
-            let u_vrs = names
-                .iter()
-                .map(|m| vr(fmu, &format!("{m}.excitation")))
-                .collect();
-            let ft_vrs = names
-                .iter()
-                .map(|m| vr(fmu, &format!("{m}.tendonForce")))
-                .collect();
-            Target::Set {
-                s,
-                l_vrs,
-                u_vrs,
-                ft_vrs,
-            }
-        }
-        None => {
-            let mut v = Vec::with_capacity(n);
-            for (m, d) in muscles.muscles.iter().zip(&drives) {
-                let mut s = instantiate(fmu, &m.name, count);
-                let p = &m.params;
-                for (name, x) in [
-                    ("relativeTolerance", rtol),
-                    ("maxIsometricForce", p.f0),
-                    ("optimalMuscleLength", p.lm_opt),
-                    ("tendonSlackLength", p.lts),
-                    ("tendonStrainAtMaxForce", p.eps0),
-                    ("tendonShapeFactor", p.jt),
-                    ("maxContractionVelocity", p.vmax),
-                    ("hillCurvature", p.k),
-                    ("forceLengthCenter", p.mu),
-                    ("forceLengthWidth", p.sigma),
-                    ("passiveC1", p.c1),
-                    ("passiveC2", p.c2),
-                    ("activationTimeConstant", m.activation_time_constant),
-                    ("deactivationTimeConstant", m.deactivation_time_constant),
-                ] {
-                    set_by_name(&mut s, fmu, name, x);
-                }
-                let (l, ld, u) = d.at(0.0);
-                if act == Act::FirstOrder {
-                    set_by_name(&mut s, fmu, "activationDynamics", 2.0);
-                    set_by_name(&mut s, fmu, "excitation", u);
-                } else {
-                    set_by_name(&mut s, fmu, "activation", 1.0);
-                }
-                set_by_name(&mut s, fmu, "totalLength", l);
-                set_by_name(&mut s, fmu, "totalLengthRate", ld);
-                s.enter_initialization_mode(None, 0.0, None).expect("init");
-                s.exit_initialization_mode().expect("exit init");
-                v.push(s);
-            }
-            Target::Separate {
-                s: v,
-                l_vrs: [vr(fmu, "totalLength"), vr(fmu, "totalLengthRate")],
-                u_vr: vr(fmu, "excitation"),
-                ft_vr: vr(fmu, "tendonForce"),
-            }
-        }
+        Some(_) => Target::set(fmu, muscles, &drives, act, rtol, count),
+        None => Target::separate(fmu, muscles, &drives, act, rtol, count),
     };
     let mut ft = vec![0.0; (steps + 1) * n];
     // outputs after initialisation
-    match &mut target {
-        Target::Set { s, ft_vrs, .. } => s.get_real(ft_vrs, &mut ft[..n]).expect("get"),
-        Target::Separate { s, ft_vr, .. } => {
-            for (i, s) in s.iter_mut().enumerate() {
-                s.get_real(&[*ft_vr], &mut ft[i..i + 1]).expect("get");
-            }
-        }
-    }
+    target.tendon_forces(&mut ft[..n]);
     let first_order = act == Act::FirstOrder;
     let mut lvals = vec![0.0; 2 * n];
     let mut uvals = vec![0.0; n];
@@ -325,43 +405,7 @@ fn run(
     for k in 0..steps {
         let t = k as f64 * H;
         let out = &mut ft[(k + 1) * n..(k + 2) * n];
-        match &mut target {
-            Target::Set {
-                s,
-                l_vrs,
-                u_vrs,
-                ft_vrs,
-            } => {
-                for (i, d) in drives.iter().enumerate() {
-                    let (l, ld, u) = d.at(t);
-                    lvals[2 * i] = l;
-                    lvals[2 * i + 1] = ld;
-                    uvals[i] = u;
-                }
-                s.set_real(l_vrs, &lvals).expect("set");
-                if first_order {
-                    s.set_real(u_vrs, &uvals).expect("set");
-                }
-                s.do_step(t, H, true).expect("doStep");
-                s.get_real(ft_vrs, out).expect("get");
-            }
-            Target::Separate {
-                s,
-                l_vrs,
-                u_vr,
-                ft_vr,
-            } => {
-                for (i, (s, d)) in s.iter_mut().zip(&drives).enumerate() {
-                    let (l, ld, u) = d.at(t);
-                    s.set_real(l_vrs, &[l, ld]).expect("set");
-                    if first_order {
-                        s.set_real(&[*u_vr], &[u]).expect("set");
-                    }
-                    s.do_step(t, H, true).expect("doStep");
-                    s.get_real(&[*ft_vr], &mut out[i..i + 1]).expect("get");
-                }
-            }
-        }
+        target.step(&drives, t, first_order, &mut lvals, &mut uvals, out);
     }
     let cpu = cpu_time() - c0;
     Run { cpu, ft }

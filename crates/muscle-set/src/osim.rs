@@ -10,7 +10,7 @@ use hill_physics::params::{ForceVelocityLaw, DEFAULT_DAMPING, DEFAULT_FECC, DEFA
 
 use crate::curves::{self, MillardForceVelocity, MILLARD_FV_PROPERTIES};
 use crate::error::line_of;
-use crate::{scaled_params, Error, ErrorKind, Mapping, MuscleSet, MuscleSpec, Options};
+use crate::{scaled_params, Error, ErrorKind, Mapping, MuscleSet, MuscleSpec, Options, Params};
 
 /// OpenSim's defaults (opensim-core `constructProperties()` of each class, cited in
 /// docs/muscle-set.md), used when a property is absent from the file.
@@ -241,30 +241,34 @@ fn label(source: &str, given: bool) -> String {
     }
 }
 
-/// Reads one muscle element of a supported class and maps it (docs/muscle-set.md,
-/// section 1), recording what was carried over, fitted, defaulted and dropped.
-fn read_muscle(
-    el: &Node,
-    name: &str,
-    text: &str,
-    source: &str,
-    opts: &Options,
-) -> Result<MuscleSpec, Error> {
-    let class = el.tag.as_str();
-    let fail = |kind: ErrorKind, pos: usize| {
-        Error::new(source, kind)
-            .at_line(line_of(text, pos))
-            .with_muscle(name, class)
-    };
-    // The number of child `tag` of `parent`, if present: finite and > 0 (>= 0 where
-    // `nonneg`).
-    let get = |parent: &Node, tag: &str, nonneg: bool| -> Result<Option<f64>, Error> {
+/// One muscle element being read: where its values come from, for the error messages.
+struct MuscleElement<'a> {
+    el: &'a Node,
+    name: &'a str,
+    text: &'a str,
+    source: &'a str,
+}
+
+impl MuscleElement<'_> {
+    fn class(&self) -> &str {
+        self.el.tag.as_str()
+    }
+
+    fn fail(&self, kind: ErrorKind, pos: usize) -> Error {
+        Error::new(self.source, kind)
+            .at_line(line_of(self.text, pos))
+            .with_muscle(self.name, self.class())
+    }
+
+    /// The number of child `tag` of `parent`, if present: finite and > 0 (>= 0 where
+    /// `nonneg`; a pennation angle >= 0).
+    fn get(&self, parent: &Node, tag: &str, nonneg: bool) -> Result<Option<f64>, Error> {
         let Some(node) = parent.child(tag) else {
             return Ok(None);
         };
         let s = node.text.trim();
         let v: f64 = s.parse().map_err(|_| {
-            fail(
+            self.fail(
                 ErrorKind::NotANumber {
                     property: tag.into(),
                     text: s.into(),
@@ -280,7 +284,7 @@ fn read_muscle(
                 v > 0.0
             };
         if !ok {
-            return Err(fail(
+            return Err(self.fail(
                 if pennation {
                     ErrorKind::Invalid(format!("<{tag}> = {v} must be in [0, pi/2) rad").into())
                 } else if nonneg {
@@ -295,103 +299,108 @@ fn read_muscle(
             ));
         }
         Ok(Some(v))
-    };
-    let required = |tag: &str| -> Result<f64, Error> {
-        get(el, tag, false)?.ok_or_else(|| fail(ErrorKind::Missing(tag.into()), el.pos))
-    };
-    // The value of `tag` in `parent` or OpenSim's `default`, with its report label.
-    let or_default = |parent: Option<&Node>,
-                      tag: &str,
-                      default: f64,
-                      nonneg: bool|
-     -> Result<(f64, String), Error> {
+    }
+
+    fn required(&self, tag: &str) -> Result<f64, Error> {
+        self.get(self.el, tag, false)?
+            .ok_or_else(|| self.fail(ErrorKind::Missing(tag.into()), self.el.pos))
+    }
+
+    /// The value of `tag` in `parent` or OpenSim's `default`, with its report label.
+    fn or_default_in(
+        &self,
+        parent: Option<&Node>,
+        tag: &str,
+        default: f64,
+        nonneg: bool,
+    ) -> Result<(f64, String), Error> {
         let given = match parent {
-            Some(p) => get(p, tag, nonneg)?,
+            Some(p) => self.get(p, tag, nonneg)?,
             None => None,
         };
         Ok((given.unwrap_or(default), label(tag, given.is_some())))
-    };
+    }
 
+    /// [`Self::or_default_in`] of the muscle element itself, > 0.
+    fn or_default(&self, tag: &str, default: f64) -> Result<(f64, String), Error> {
+        self.or_default_in(Some(self.el), tag, default, false)
+    }
+
+    /// The class's tendon strain at F0 and the activation and deactivation time
+    /// constants, each with its report label.
+    fn strain_and_time_constants(&self) -> Result<[(f64, String); 3], Error> {
+        use defaults::*;
+        let el = self.el;
+        Ok(match self.class() {
+            "Thelen2003Muscle" => [
+                self.or_default("FmaxTendonStrain", THELEN_FMAX_TENDON_STRAIN)?,
+                self.or_default("activation_time_constant", THELEN_ACTIVATION)?,
+                self.or_default("deactivation_time_constant", THELEN_DEACTIVATION)?,
+            ],
+            "Millard2012EquilibriumMuscle" => {
+                let (eps0, src) = self.or_default_in(
+                    el.child("TendonForceLengthCurve"),
+                    "strain_at_one_norm_force",
+                    MILLARD_TENDON_STRAIN,
+                    false,
+                )?;
+                // OpenSim 4 writes the time constants on the muscle; files of OpenSim
+                // 3.x have them in a MuscleFirstOrderActivationDynamicModel child.
+                let model = el.child("MuscleFirstOrderActivationDynamicModel");
+                let tau = |tag: &str, default: f64| match (el.child(tag), model) {
+                    (None, Some(m)) => self.or_default_in(Some(m), tag, default, false),
+                    _ => self.or_default(tag, default),
+                };
+                [
+                    (eps0, format!("TendonForceLengthCurve/{src}")),
+                    tau("activation_time_constant", MILLARD_ACTIVATION)?,
+                    tau("deactivation_time_constant", MILLARD_DEACTIVATION)?,
+                ]
+            }
+            "DeGrooteFregly2016Muscle" => [
+                self.or_default("tendon_strain_at_one_norm_force", DEGROOTE_TENDON_STRAIN)?,
+                self.or_default("activation_time_constant", DEGROOTE_ACTIVATION)?,
+                self.or_default("deactivation_time_constant", DEGROOTE_DEACTIVATION)?,
+            ],
+            _ => unreachable!("checked against SUPPORTED_CLASSES"),
+        })
+    }
+}
+
+const THESIS_NOTE: &str = "unused: forceVelocityLaw = thesis";
+const WIDTH_DEFAULT: &str = "brachialis ratio 0.20427 LMopt";
+
+/// Reads one muscle element of a supported class and maps it (docs/muscle-set.md,
+/// section 1), recording what was carried over, fitted, defaulted and dropped.
+fn read_muscle(
+    el: &Node,
+    name: &str,
+    text: &str,
+    source: &str,
+    opts: &Options,
+) -> Result<MuscleSpec, Error> {
     use defaults::*;
+    let m = MuscleElement {
+        el,
+        name,
+        text,
+        source,
+    };
+    let class = m.class();
     let mut map = Mapping::default();
-    let f0 = required("max_isometric_force")?;
-    let lm_opt = required("optimal_fiber_length")?;
-    let lts = required("tendon_slack_length")?;
-    let (vmax_norm, vmax_src) = or_default(
-        Some(el),
-        "max_contraction_velocity",
-        MAX_CONTRACTION_VELOCITY,
-        false,
-    )?;
-    let (alpha0, alpha0_src) = or_default(
+    let f0 = m.required("max_isometric_force")?;
+    let lm_opt = m.required("optimal_fiber_length")?;
+    let lts = m.required("tendon_slack_length")?;
+    let (vmax_norm, vmax_src) =
+        m.or_default("max_contraction_velocity", MAX_CONTRACTION_VELOCITY)?;
+    let (alpha0, alpha0_src) = m.or_default_in(
         Some(el),
         "pennation_angle_at_optimal",
         PENNATION_ANGLE_AT_OPTIMAL,
         true,
     )?;
-    let ((eps0, eps0_src), (tau_act, act_src), (tau_deact, deact_src)) = match class {
-        "Thelen2003Muscle" => (
-            or_default(
-                Some(el),
-                "FmaxTendonStrain",
-                THELEN_FMAX_TENDON_STRAIN,
-                false,
-            )?,
-            or_default(
-                Some(el),
-                "activation_time_constant",
-                THELEN_ACTIVATION,
-                false,
-            )?,
-            or_default(
-                Some(el),
-                "deactivation_time_constant",
-                THELEN_DEACTIVATION,
-                false,
-            )?,
-        ),
-        "Millard2012EquilibriumMuscle" => {
-            let (eps0, src) = or_default(
-                el.child("TendonForceLengthCurve"),
-                "strain_at_one_norm_force",
-                MILLARD_TENDON_STRAIN,
-                false,
-            )?;
-            // OpenSim 4 writes the time constants on the muscle; files of OpenSim
-            // 3.x have them in a MuscleFirstOrderActivationDynamicModel child.
-            let model = el.child("MuscleFirstOrderActivationDynamicModel");
-            let tau = |tag: &str, default: f64| match (el.child(tag), model) {
-                (None, Some(m)) => or_default(Some(m), tag, default, false),
-                _ => or_default(Some(el), tag, default, false),
-            };
-            (
-                (eps0, format!("TendonForceLengthCurve/{src}")),
-                tau("activation_time_constant", MILLARD_ACTIVATION)?,
-                tau("deactivation_time_constant", MILLARD_DEACTIVATION)?,
-            )
-        }
-        "DeGrooteFregly2016Muscle" => (
-            or_default(
-                Some(el),
-                "tendon_strain_at_one_norm_force",
-                DEGROOTE_TENDON_STRAIN,
-                false,
-            )?,
-            or_default(
-                Some(el),
-                "activation_time_constant",
-                DEGROOTE_ACTIVATION,
-                false,
-            )?,
-            or_default(
-                Some(el),
-                "deactivation_time_constant",
-                DEGROOTE_DEACTIVATION,
-                false,
-            )?,
-        ),
-        _ => unreachable!("checked against SUPPORTED_CLASSES"),
-    };
+    let [(eps0, eps0_src), (tau_act, act_src), (tau_deact, deact_src)] =
+        m.strain_and_time_constants()?;
     let mut p = scaled_params(f0, lm_opt, lts, eps0, vmax_norm * lm_opt);
     p.penn0 = alpha0;
     p.law = opts.force_velocity;
@@ -408,184 +417,10 @@ fn read_muscle(
     map.carry("activationTimeConstant", act_src, tau_act);
     map.carry("deactivationTimeConstant", deact_src, tau_deact);
     map.carry("pennationAngleAtOptimal", alpha0_src, alpha0);
-    let thesis_note = "unused: forceVelocityLaw = thesis";
-    let width_default = "brachialis ratio 0.20427 LMopt";
-
     match class {
-        "Thelen2003Muscle" => {
-            let (flen, flen_src) = or_default(Some(el), "Flen", THELEN_FLEN, false)?;
-            let (af, af_src) = or_default(Some(el), "Af", THELEN_AF, false)?;
-            let (gamma, gamma_src) =
-                or_default(Some(el), "KshapeActive", THELEN_KSHAPE_ACTIVE, false)?;
-            // Thelen 2003 Eq. 6 solved for F is (3.38) with alpha = Af a fL F0 and
-            // beta = Af vmax: k = Af exactly.
-            p.k = af;
-            map.carry("hillCurvature", format!("{af_src}; Eq. 6: k = Af"), af);
-            // exp(-(l - 1)^2 / gamma) = exp(-(LM - LMopt)^2 / (2 sigma^2)).
-            p.sigma = lm_opt * (0.5 * gamma).sqrt();
-            map.carry(
-                "forceLengthWidth",
-                format!("{gamma_src}={gamma}; sigma = LMopt sqrt(gamma/2)"),
-                p.sigma,
-            );
-            if law2 {
-                p.fecc = flen;
-                map.carry("eccentricForceMax", flen_src, flen);
-                p.se = DEFAULT_SE;
-                map.carry(
-                    "eccentricShapeFactor",
-                    "Eq. 6 lengthening b = (2 + 2/Af)(a fL Flen - F)/(Flen - 1)",
-                    DEFAULT_SE,
-                );
-                p.damping = DEFAULT_DAMPING;
-                map.default_to(
-                    "fiberDamping",
-                    DEFAULT_DAMPING,
-                    "Thelen2003Muscle has no fibre damping",
-                );
-            } else {
-                map.drop(format!("{flen_src}={flen}"), thesis_note);
-            }
-            let (kp, kp_src) = or_default(Some(el), "KshapePassive", THELEN_KSHAPE_PASSIVE, false)?;
-            let (fm, fm_src) = or_default(
-                Some(el),
-                "FmaxMuscleStrain",
-                THELEN_FMAX_MUSCLE_STRAIN,
-                false,
-            )?;
-            map.drop(
-                format!("{kp_src}={kp}, {fm_src}={fm}"),
-                "passive curve: the brachialis' Holzapfel fit to Thelen's 5, 0.6, scaled",
-            );
-            let (th, th_src) = or_default(
-                Some(el),
-                "fv_linear_extrap_threshold",
-                THELEN_FV_EXTRAP,
-                false,
-            )?;
-            map.drop(
-                format!("{th_src}={th}"),
-                "the lengthening branch is the hyperbola throughout",
-            );
-            map.drop(
-                "Eq. 6 vmax (0.25 + 0.75 a)",
-                "HillMuscle's vmax does not depend on activation",
-            );
-        }
-        "Millard2012EquilibriumMuscle" => {
-            let fv_node = el.child("ForceVelocityCurve");
-            let d = MillardForceVelocity::default().values();
-            let mut v = [0.0; 8];
-            let mut given = [false; 8];
-            for (i, tag) in MILLARD_FV_PROPERTIES.iter().enumerate() {
-                let x = match fv_node {
-                    Some(n) => get(n, tag, true)?,
-                    None => None,
-                };
-                v[i] = x.unwrap_or(d[i]);
-                given[i] = x.is_some();
-            }
-            let fv = MillardForceVelocity::from_values(v);
-            fv.check().map_err(|why| {
-                fail(
-                    ErrorKind::Invalid(format!("ForceVelocityCurve: {why}").into()),
-                    fv_node.map_or(el.pos, |n| n.pos),
-                )
-            })?;
-            let fit = curves::fit_k(|x| fv.value(x));
-            p.k = fit.value;
-            map.fit(
-                "hillCurvature",
-                "ForceVelocityCurve, v/vmax in [-1, 0]",
-                fit,
-            );
-            let fmax = fv.max_eccentric_velocity_force_multiplier;
-            let fmax_src = format!(
-                "ForceVelocityCurve/{}",
-                label("max_eccentric_velocity_force_multiplier", given[5])
-            );
-            let (damp, damp_src) =
-                or_default(Some(el), "fiber_damping", MILLARD_FIBER_DAMPING, true)?;
-            if law2 {
-                p.fecc = fmax;
-                map.carry("eccentricForceMax", fmax_src, fmax);
-                let fit = curves::fit_se(p.k, fmax, |x| fv.value(x));
-                p.se = fit.value;
-                map.fit(
-                    "eccentricShapeFactor",
-                    "ForceVelocityCurve, v/vmax in [0, 1]",
-                    fit,
-                );
-                p.damping = damp;
-                map.carry("fiberDamping", damp_src, damp);
-            } else {
-                map.drop(format!("{fmax_src}={fmax}"), thesis_note);
-                map.drop(format!("{damp_src}={damp}"), thesis_note);
-            }
-            map.default_to(
-                "forceLengthWidth",
-                p.sigma,
-                "Millard's active curve is not fitted",
-            );
-            map.drop("ActiveForceLengthCurve", width_default);
-            map.drop(
-                "FiberForceLengthCurve",
-                "passive curve: the brachialis' Holzapfel fit, scaled",
-            );
-            map.drop(
-                "TendonForceLengthCurve shape",
-                "tendon law (4.6) with JT = 3; only the strain is carried",
-            );
-        }
-        "DeGrooteFregly2016Muscle" => {
-            let fit = curves::fit_k(curves::degroote_fv);
-            p.k = fit.value;
-            map.fit("hillCurvature", "fV(d1..d4), v/vmax in [-1, 0]", fit);
-            let (damp, damp_src) =
-                or_default(Some(el), "fiber_damping", DEGROOTE_FIBER_DAMPING, true)?;
-            let fecc = curves::degroote_fv(1.0);
-            if law2 {
-                p.fecc = fecc;
-                map.carry("eccentricForceMax", "fV(+1) of De Groote's curve", fecc);
-                let fit = curves::fit_se(p.k, fecc, curves::degroote_fv);
-                p.se = fit.value;
-                map.fit("eccentricShapeFactor", "fV(d1..d4), v/vmax in [0, 1]", fit);
-                p.damping = damp;
-                map.carry("fiberDamping", damp_src, damp);
-            } else {
-                map.drop(format!("fV(+1)={fecc:.4}"), thesis_note);
-                map.drop(format!("{damp_src}={damp}"), thesis_note);
-            }
-            let (w, w_src) = or_default(
-                Some(el),
-                "active_force_width_scale",
-                DEGROOTE_WIDTH_SCALE,
-                false,
-            )?;
-            map.default_to(
-                "forceLengthWidth",
-                p.sigma,
-                "De Groote's active curve is not fitted",
-            );
-            map.drop(
-                format!("active curve (3 Gaussians), {w_src}={w}"),
-                width_default,
-            );
-            let (ps, ps_src) = or_default(
-                Some(el),
-                "passive_fiber_strain_at_one_norm_force",
-                DEGROOTE_PASSIVE_STRAIN,
-                false,
-            )?;
-            map.drop(
-                format!("{ps_src}={ps}"),
-                "passive curve: the brachialis' Holzapfel fit, scaled",
-            );
-            map.drop(
-                "fV beyond |v| = vmax",
-                "De Groote's grows logarithmically; law 2 saturates at Fecc",
-            );
-        }
+        "Thelen2003Muscle" => map_thelen(&m, lm_opt, &mut p, &mut map, law2)?,
+        "Millard2012EquilibriumMuscle" => map_millard(&m, &mut p, &mut map, law2)?,
+        "DeGrooteFregly2016Muscle" => map_degroote(&m, &mut p, &mut map, law2)?,
         _ => unreachable!("checked against SUPPORTED_CLASSES"),
     }
     if !law2 {
@@ -601,4 +436,190 @@ fn read_muscle(
         source_class: class.to_string(),
         mapping: map,
     })
+}
+
+/// Thelen2003Muscle: the curvature and width from Af and KshapeActive, Flen as the
+/// eccentric maximum.
+fn map_thelen(
+    m: &MuscleElement,
+    lm_opt: f64,
+    p: &mut Params,
+    map: &mut Mapping,
+    law2: bool,
+) -> Result<(), Error> {
+    use defaults::*;
+    let (flen, flen_src) = m.or_default("Flen", THELEN_FLEN)?;
+    let (af, af_src) = m.or_default("Af", THELEN_AF)?;
+    let (gamma, gamma_src) = m.or_default("KshapeActive", THELEN_KSHAPE_ACTIVE)?;
+    // Thelen 2003 Eq. 6 solved for F is (3.38) with alpha = Af a fL F0 and
+    // beta = Af vmax: k = Af exactly.
+    p.k = af;
+    map.carry("hillCurvature", format!("{af_src}; Eq. 6: k = Af"), af);
+    // exp(-(l - 1)^2 / gamma) = exp(-(LM - LMopt)^2 / (2 sigma^2)).
+    p.sigma = lm_opt * (0.5 * gamma).sqrt();
+    map.carry(
+        "forceLengthWidth",
+        format!("{gamma_src}={gamma}; sigma = LMopt sqrt(gamma/2)"),
+        p.sigma,
+    );
+    if law2 {
+        p.fecc = flen;
+        map.carry("eccentricForceMax", flen_src, flen);
+        p.se = DEFAULT_SE;
+        map.carry(
+            "eccentricShapeFactor",
+            "Eq. 6 lengthening b = (2 + 2/Af)(a fL Flen - F)/(Flen - 1)",
+            DEFAULT_SE,
+        );
+        p.damping = DEFAULT_DAMPING;
+        map.default_to(
+            "fiberDamping",
+            DEFAULT_DAMPING,
+            "Thelen2003Muscle has no fibre damping",
+        );
+    } else {
+        map.drop(format!("{flen_src}={flen}"), THESIS_NOTE);
+    }
+    let (kp, kp_src) = m.or_default("KshapePassive", THELEN_KSHAPE_PASSIVE)?;
+    let (fm, fm_src) = m.or_default("FmaxMuscleStrain", THELEN_FMAX_MUSCLE_STRAIN)?;
+    map.drop(
+        format!("{kp_src}={kp}, {fm_src}={fm}"),
+        "passive curve: the brachialis' Holzapfel fit to Thelen's 5, 0.6, scaled",
+    );
+    let (th, th_src) = m.or_default("fv_linear_extrap_threshold", THELEN_FV_EXTRAP)?;
+    map.drop(
+        format!("{th_src}={th}"),
+        "the lengthening branch is the hyperbola throughout",
+    );
+    map.drop(
+        "Eq. 6 vmax (0.25 + 0.75 a)",
+        "HillMuscle's vmax does not depend on activation",
+    );
+    Ok(())
+}
+
+/// Millard2012EquilibriumMuscle: k (and Se) fitted to its ForceVelocityCurve.
+fn map_millard(
+    m: &MuscleElement,
+    p: &mut Params,
+    map: &mut Mapping,
+    law2: bool,
+) -> Result<(), Error> {
+    use defaults::*;
+    let el = m.el;
+    let fv_node = el.child("ForceVelocityCurve");
+    let d = MillardForceVelocity::default().values();
+    let mut v = [0.0; 8];
+    let mut given = [false; 8];
+    for (i, tag) in MILLARD_FV_PROPERTIES.iter().enumerate() {
+        let x = match fv_node {
+            Some(n) => m.get(n, tag, true)?,
+            None => None,
+        };
+        v[i] = x.unwrap_or(d[i]);
+        given[i] = x.is_some();
+    }
+    let fv = MillardForceVelocity::from_values(v);
+    fv.check().map_err(|why| {
+        m.fail(
+            ErrorKind::Invalid(format!("ForceVelocityCurve: {why}").into()),
+            fv_node.map_or(el.pos, |n| n.pos),
+        )
+    })?;
+    let fit = curves::fit_k(|x| fv.value(x));
+    p.k = fit.value;
+    map.fit(
+        "hillCurvature",
+        "ForceVelocityCurve, v/vmax in [-1, 0]",
+        fit,
+    );
+    let fmax = fv.max_eccentric_velocity_force_multiplier;
+    let fmax_src = format!(
+        "ForceVelocityCurve/{}",
+        label("max_eccentric_velocity_force_multiplier", given[5])
+    );
+    let (damp, damp_src) =
+        m.or_default_in(Some(el), "fiber_damping", MILLARD_FIBER_DAMPING, true)?;
+    if law2 {
+        p.fecc = fmax;
+        map.carry("eccentricForceMax", fmax_src, fmax);
+        let fit = curves::fit_se(p.k, fmax, |x| fv.value(x));
+        p.se = fit.value;
+        map.fit(
+            "eccentricShapeFactor",
+            "ForceVelocityCurve, v/vmax in [0, 1]",
+            fit,
+        );
+        p.damping = damp;
+        map.carry("fiberDamping", damp_src, damp);
+    } else {
+        map.drop(format!("{fmax_src}={fmax}"), THESIS_NOTE);
+        map.drop(format!("{damp_src}={damp}"), THESIS_NOTE);
+    }
+    map.default_to(
+        "forceLengthWidth",
+        p.sigma,
+        "Millard's active curve is not fitted",
+    );
+    map.drop("ActiveForceLengthCurve", WIDTH_DEFAULT);
+    map.drop(
+        "FiberForceLengthCurve",
+        "passive curve: the brachialis' Holzapfel fit, scaled",
+    );
+    map.drop(
+        "TendonForceLengthCurve shape",
+        "tendon law (4.6) with JT = 3; only the strain is carried",
+    );
+    Ok(())
+}
+
+/// DeGrooteFregly2016Muscle: k (and Se) fitted to its fixed force-velocity curve.
+fn map_degroote(
+    m: &MuscleElement,
+    p: &mut Params,
+    map: &mut Mapping,
+    law2: bool,
+) -> Result<(), Error> {
+    use defaults::*;
+    let fit = curves::fit_k(curves::degroote_fv);
+    p.k = fit.value;
+    map.fit("hillCurvature", "fV(d1..d4), v/vmax in [-1, 0]", fit);
+    let (damp, damp_src) =
+        m.or_default_in(Some(m.el), "fiber_damping", DEGROOTE_FIBER_DAMPING, true)?;
+    let fecc = curves::degroote_fv(1.0);
+    if law2 {
+        p.fecc = fecc;
+        map.carry("eccentricForceMax", "fV(+1) of De Groote's curve", fecc);
+        let fit = curves::fit_se(p.k, fecc, curves::degroote_fv);
+        p.se = fit.value;
+        map.fit("eccentricShapeFactor", "fV(d1..d4), v/vmax in [0, 1]", fit);
+        p.damping = damp;
+        map.carry("fiberDamping", damp_src, damp);
+    } else {
+        map.drop(format!("fV(+1)={fecc:.4}"), THESIS_NOTE);
+        map.drop(format!("{damp_src}={damp}"), THESIS_NOTE);
+    }
+    let (w, w_src) = m.or_default("active_force_width_scale", DEGROOTE_WIDTH_SCALE)?;
+    map.default_to(
+        "forceLengthWidth",
+        p.sigma,
+        "De Groote's active curve is not fitted",
+    );
+    map.drop(
+        format!("active curve (3 Gaussians), {w_src}={w}"),
+        WIDTH_DEFAULT,
+    );
+    let (ps, ps_src) = m.or_default(
+        "passive_fiber_strain_at_one_norm_force",
+        DEGROOTE_PASSIVE_STRAIN,
+    )?;
+    map.drop(
+        format!("{ps_src}={ps}"),
+        "passive curve: the brachialis' Holzapfel fit, scaled",
+    );
+    map.drop(
+        "fV beyond |v| = vmax",
+        "De Groote's grows logarithmically; law 2 saturates at Fecc",
+    );
+    Ok(())
 }
