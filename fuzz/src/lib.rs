@@ -292,7 +292,10 @@ fn resources(token: &str) -> &'static Resources {
 fn resources(_token: &str) -> &'static Resources {
     static R: std::sync::OnceLock<Resources> = std::sync::OnceLock::new();
     R.get_or_init(|| {
-        let osim = concat!(env!("CARGO_MANIFEST_DIR"), "/../data/opensim/Gait10dof18musc/subject01.osim");
+        let osim = concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/../data/opensim/Gait10dof18musc/subject01.osim"
+        );
         let mut set = muscle_set::read_file(osim).expect("Gait10dof18musc");
         set.muscles.truncate(3);
         set.name = "Fuzz3".into();
@@ -924,10 +927,61 @@ impl<M: Model> Driver<M> {
                 _ => 24 + (b - 246),
             }
         };
+        let r = match code {
+            0..=2 => self.op_initialization(code, input),
+            3..=6 if self.me => return self.integrator_step(input),
+            3..=6 => self.op_do_step(input),
+            7 | 8 => self.op_set_reals(input),
+            9 => self.op_get_reals(input),
+            10 => self.op_set_integers(input),
+            11 => {
+                let n = (input.u8() % 3) as usize;
+                let vrs: Vec<u32> = (0..n).map(|_| self.any_vr(input)).collect();
+                let mut out = vec![0i64; n];
+                ("getInteger", self.get_enums(&vrs, &mut out))
+            }
+            12 => {
+                let k = input.u8() as usize % SLOTS;
+                let mut slot = self.slots[k];
+                let st = self.get_state(&mut slot);
+                self.slots[k] = slot;
+                return (st != OK).then_some(("getFMUState", st));
+            }
+            // an OK set is outside the unchanged-on-refusal rule
+            13 => self.op_set_state(input)?,
+            14 => self.op_free_state(input),
+            15 => self.op_serialize(input),
+            16 | 17 => self.op_deserialize(input),
+            18 | 19 => self.op_reset_or_terminate(code),
+            20 => self.op_io_derivatives(input),
+            21 => self.op_debug_logging(input),
+            22 => self.op_status_or_unsupported(input),
+            23 => self.op_null_arguments(input),
+            24..=34 => self.me_op(code, input),
+            _ => unreachable!(),
+        };
+        let (name, st) = r;
+        if self.me && CS_ONLY.contains(&name) {
+            assert_ne!(
+                st, OK,
+                "FINDING: {name} accepted by a Model Exchange instance"
+            );
+        }
+        if !self.me && ME_ONLY.contains(&name) {
+            assert_ne!(
+                st, OK,
+                "FINDING: {name} accepted by a Co-Simulation instance"
+            );
+        }
+        Some(r)
+    }
+
+    /// Codes 0..=2: FMI 2 setupExperiment / enter / exit initialization; FMI 3 enter
+    /// (codes 0 and 1) and exit.
+    fn op_initialization(&mut self, code: u8, input: &mut Input) -> (&'static str, i32) {
         let c = self.c;
-        // SAFETY (whole match): c is this driver's live instance; every pointer passed
-        // is valid for the announced length; state slots hold NULL or live states.
-        let r = unsafe {
+        // SAFETY: c is this driver's live instance; no pointer arguments.
+        unsafe {
             match (code, self.ver) {
                 (0, Ver::Fmi2) => {
                     let (td, tol, t0, sd, t1) = (
@@ -966,300 +1020,317 @@ impl<M: Model> Driver<M> {
                     "fmi2EnterInitializationMode",
                     f2::fmi2EnterInitializationMode::<M>(c),
                 ),
-                (2, Ver::Fmi2) => (
+                (_, Ver::Fmi2) => (
                     "fmi2ExitInitializationMode",
                     f2::fmi2ExitInitializationMode::<M>(c),
                 ),
-                (2, Ver::Fmi3) => (
+                (_, Ver::Fmi3) => (
                     "fmi3ExitInitializationMode",
                     f3::fmi3ExitInitializationMode::<M>(c),
                 ),
-                (3..=6, _) if self.me => return self.integrator_step(input),
-                (3..=6, _) => {
-                    // doStep, the most frequent call
-                    let which = input.u8();
-                    let now = self.time();
-                    let t = match which % 8 {
-                        0..=5 => now,
-                        6 => now + input.f64(1e-3),
-                        _ => input.f64(now),
-                    };
-                    let h = input.step();
-                    if trace() {
-                        eprintln!("  doStep t = {t:e}, h = {h:e}");
-                    }
-                    let st = match self.ver {
-                        Ver::Fmi2 => f2::fmi2DoStep::<M>(c, t, h, 1),
-                        Ver::Fmi3 => {
-                            let (mut e, mut te, mut er, mut last) = (true, true, true, f64::NAN);
-                            let st = f3::fmi3DoStep::<M>(
-                                c, t, h, true, &mut e, &mut te, &mut er, &mut last,
-                            );
-                            assert!(!e && !te && !er, "FINDING: fmi3DoStep set a flag");
-                            if st == OK {
-                                assert!(last.is_finite(), "FINDING: lastSuccessfulTime {last}");
-                            }
-                            st
-                        }
-                    };
-                    if step_status_ok(st) {
-                        check_log();
-                        self.check_all_finite("doStep");
-                        self.check_lengths();
-                    }
-                    ("doStep", st)
-                }
-                (7 | 8, _) => {
-                    // set reals: 0..4 values, all-or-nothing
-                    let n = (input.u8() % 5) as usize;
-                    let vrs: Vec<u32> = (0..n).map(|_| self.any_vr(input)).collect();
-                    let vals: Vec<f64> =
-                        vrs.iter().map(|vr| input.f64(Self::nominal(*vr))).collect();
-                    if trace() {
-                        eprintln!("  set {vrs:?} = {vals:?}");
-                    }
-                    let st = match self.ver {
-                        Ver::Fmi2 => f2::fmi2SetReal::<M>(c, vrs.as_ptr(), n, vals.as_ptr()),
-                        Ver::Fmi3 => f3::fmi3SetFloat64::<M>(c, vrs.as_ptr(), n, vals.as_ptr(), n),
-                    };
+            }
+        }
+    }
+
+    /// doStep, the most frequent call (Co-Simulation).
+    fn op_do_step(&mut self, input: &mut Input) -> (&'static str, i32) {
+        let c = self.c;
+        let which = input.u8();
+        let now = self.time();
+        let t = match which % 8 {
+            0..=5 => now,
+            6 => now + input.f64(1e-3),
+            _ => input.f64(now),
+        };
+        let h = input.step();
+        if trace() {
+            eprintln!("  doStep t = {t:e}, h = {h:e}");
+        }
+        // SAFETY: c is this driver's live instance; the out-pointers are locals.
+        let st = unsafe {
+            match self.ver {
+                Ver::Fmi2 => f2::fmi2DoStep::<M>(c, t, h, 1),
+                Ver::Fmi3 => {
+                    let (mut e, mut te, mut er, mut last) = (true, true, true, f64::NAN);
+                    let st =
+                        f3::fmi3DoStep::<M>(c, t, h, true, &mut e, &mut te, &mut er, &mut last);
+                    assert!(!e && !te && !er, "FINDING: fmi3DoStep set a flag");
                     if st == OK {
-                        self.check_lengths();
+                        assert!(last.is_finite(), "FINDING: lastSuccessfulTime {last}");
                     }
-                    ("setReal", st)
+                    st
                 }
-                (9, _) => {
-                    let n = (input.u8() % 4) as usize;
-                    let vrs: Vec<u32> = (0..n).map(|_| self.any_vr(input)).collect();
-                    let mut out = vec![f64::NAN; n];
-                    let st = self.get_reals(&vrs, &mut out);
-                    if st == OK {
-                        for (vr, v) in vrs.iter().zip(&out) {
-                            assert!(v.is_finite(), "FINDING: OK get of vr {vr} = {v}");
-                        }
-                    }
-                    ("getReal", st)
+            }
+        };
+        if step_status_ok(st) {
+            check_log();
+            self.check_all_finite("doStep");
+            self.check_lengths();
+        }
+        ("doStep", st)
+    }
+
+    /// Set reals: 0..4 values, all-or-nothing.
+    fn op_set_reals(&mut self, input: &mut Input) -> (&'static str, i32) {
+        let c = self.c;
+        let n = (input.u8() % 5) as usize;
+        let vrs: Vec<u32> = (0..n).map(|_| self.any_vr(input)).collect();
+        let vals: Vec<f64> = vrs.iter().map(|vr| input.f64(Self::nominal(*vr))).collect();
+        if trace() {
+            eprintln!("  set {vrs:?} = {vals:?}");
+        }
+        // SAFETY: c is this driver's live instance; arrays of n values.
+        let st = unsafe {
+            match self.ver {
+                Ver::Fmi2 => f2::fmi2SetReal::<M>(c, vrs.as_ptr(), n, vals.as_ptr()),
+                Ver::Fmi3 => f3::fmi3SetFloat64::<M>(c, vrs.as_ptr(), n, vals.as_ptr(), n),
+            }
+        };
+        if st == OK {
+            self.check_lengths();
+        }
+        ("setReal", st)
+    }
+
+    fn op_get_reals(&mut self, input: &mut Input) -> (&'static str, i32) {
+        let n = (input.u8() % 4) as usize;
+        let vrs: Vec<u32> = (0..n).map(|_| self.any_vr(input)).collect();
+        let mut out = vec![f64::NAN; n];
+        let st = self.get_reals(&vrs, &mut out);
+        if st == OK {
+            for (vr, v) in vrs.iter().zip(&out) {
+                assert!(v.is_finite(), "FINDING: OK get of vr {vr} = {v}");
+            }
+        }
+        ("getReal", st)
+    }
+
+    fn op_set_integers(&mut self, input: &mut Input) -> (&'static str, i32) {
+        let c = self.c;
+        let n = (input.u8() % 3) as usize;
+        let vrs: Vec<u32> = (0..n).map(|_| self.any_vr(input)).collect();
+        let vals: Vec<i64> = (0..n)
+            .map(|_| match input.u8() {
+                k @ 0..=200 => i64::from(k % 4),
+                _ => input.u64() as i64,
+            })
+            .collect();
+        // SAFETY: c is this driver's live instance; arrays of n values.
+        let st = unsafe {
+            match self.ver {
+                Ver::Fmi2 => {
+                    let v: Vec<c_int> = vals.iter().map(|x| *x as c_int).collect();
+                    f2::fmi2SetInteger::<M>(c, vrs.as_ptr(), n, v.as_ptr())
                 }
-                (10, _) => {
-                    let n = (input.u8() % 3) as usize;
-                    let vrs: Vec<u32> = (0..n).map(|_| self.any_vr(input)).collect();
-                    let vals: Vec<i64> = (0..n)
-                        .map(|_| match input.u8() {
-                            k @ 0..=200 => i64::from(k % 4),
-                            _ => input.u64() as i64,
-                        })
-                        .collect();
-                    let st = match self.ver {
-                        Ver::Fmi2 => {
-                            let v: Vec<c_int> = vals.iter().map(|x| *x as c_int).collect();
-                            f2::fmi2SetInteger::<M>(c, vrs.as_ptr(), n, v.as_ptr())
-                        }
-                        Ver::Fmi3 => f3::fmi3SetInt64::<M>(c, vrs.as_ptr(), n, vals.as_ptr(), n),
-                    };
-                    ("setInteger", st)
+                Ver::Fmi3 => f3::fmi3SetInt64::<M>(c, vrs.as_ptr(), n, vals.as_ptr(), n),
+            }
+        };
+        ("setInteger", st)
+    }
+
+    /// Restores a state slot; `None` when accepted (an OK set changes the instance).
+    fn op_set_state(&mut self, input: &mut Input) -> Option<(&'static str, i32)> {
+        let c = self.c;
+        let k = input.u8() as usize % SLOTS;
+        let s = self.slots[k];
+        // SAFETY: c is this driver's live instance; s is NULL or a live state.
+        let st = unsafe {
+            match self.ver {
+                Ver::Fmi2 => f2::fmi2SetFMUstate::<M>(c, s),
+                Ver::Fmi3 => f3::fmi3SetFMUState::<M>(c, s),
+            }
+        };
+        if st == OK {
+            self.check_lengths();
+            let _ = self.fingerprint();
+            return None;
+        }
+        Some(("setFMUState", st))
+    }
+
+    fn op_free_state(&mut self, input: &mut Input) -> (&'static str, i32) {
+        let k = input.u8() as usize % SLOTS;
+        let mut slot = self.slots[k];
+        let st = self.free_state(&mut slot);
+        assert!(
+            st != OK || slot.is_null(),
+            "FINDING: freed state slot not NULLed"
+        );
+        self.slots[k] = slot;
+        ("freeFMUState", st)
+    }
+
+    /// Serialises a slot (sometimes into a too-small buffer) and checks the round trip.
+    fn op_serialize(&mut self, input: &mut Input) -> (&'static str, i32) {
+        let k = input.u8() as usize % SLOTS;
+        let delta = match input.u8() % 8 {
+            0 => -1,
+            1 => -(input.u8() as i64),
+            2 => 7,
+            _ => 0,
+        };
+        let (st, bytes) = self.serialize(self.slots[k], delta);
+        if st == OK {
+            let mut fresh: *mut c_void = std::ptr::null_mut();
+            let st = self.deserialize(&bytes, &mut fresh);
+            if st != OK {
+                check_log();
+            }
+            assert_eq!(st, OK, "FINDING: own serialised state refused");
+            let (st2, again) = self.serialize(fresh, 0);
+            assert_eq!(st2, OK);
+            assert_eq!(
+                bytes, again,
+                "FINDING: serialise/deserialise round trip differs"
+            );
+            assert_eq!(self.free_state(&mut fresh), OK);
+            self.bufs[k] = bytes;
+        }
+        ("serializeFMUState", st)
+    }
+
+    /// Deserialises fuzzed bytes: a mutated own state (CRC fixed or not) or raw bytes.
+    fn op_deserialize(&mut self, input: &mut Input) -> (&'static str, i32) {
+        let k = input.u8() as usize % SLOTS;
+        let mode = input.u8();
+        let mut bytes = self.bufs[k].clone();
+        match mode % 8 {
+            0 | 1 => {
+                let n = input.u8() as usize * 2;
+                bytes = input.bytes(n);
+            }
+            2 => {
+                let cut = input.u8() as usize;
+                bytes.truncate(bytes.len().saturating_sub(cut % 64 + 1));
+            }
+            3 => {
+                if !bytes.is_empty() {
+                    let i = input.u32() as usize % bytes.len();
+                    bytes[i] ^= 1 << (input.u8() % 8);
                 }
-                (11, _) => {
-                    let n = (input.u8() % 3) as usize;
-                    let vrs: Vec<u32> = (0..n).map(|_| self.any_vr(input)).collect();
-                    let mut out = vec![0i64; n];
-                    ("getInteger", self.get_enums(&vrs, &mut out))
-                }
-                (12, _) => {
-                    let k = input.u8() as usize % SLOTS;
-                    let mut slot = self.slots[k];
-                    let st = self.get_state(&mut slot);
-                    self.slots[k] = slot;
-                    return if st == OK {
-                        None
-                    } else {
-                        Some(("getFMUState", st))
-                    };
-                }
-                (13, _) => {
-                    let k = input.u8() as usize % SLOTS;
-                    let s = self.slots[k];
-                    let st = match self.ver {
-                        Ver::Fmi2 => f2::fmi2SetFMUstate::<M>(c, s),
-                        Ver::Fmi3 => f3::fmi3SetFMUState::<M>(c, s),
-                    };
-                    if st == OK {
-                        self.check_lengths();
-                        let _ = self.fingerprint();
-                        return None;
-                    }
-                    ("setFMUState", st)
-                }
-                (14, _) => {
-                    let k = input.u8() as usize % SLOTS;
-                    let mut slot = self.slots[k];
-                    let st = self.free_state(&mut slot);
-                    assert!(
-                        st != OK || slot.is_null(),
-                        "FINDING: freed state slot not NULLed"
-                    );
-                    self.slots[k] = slot;
-                    ("freeFMUState", st)
-                }
-                (15, _) => {
-                    // serialise a slot (sometimes into a too-small buffer)
-                    let k = input.u8() as usize % SLOTS;
-                    let delta = match input.u8() % 8 {
-                        0 => -1,
-                        1 => -(input.u8() as i64),
-                        2 => 7,
-                        _ => 0,
-                    };
-                    let (st, bytes) = self.serialize(self.slots[k], delta);
-                    if st == OK {
-                        // round trip
-                        let mut fresh: *mut c_void = std::ptr::null_mut();
-                        let st = self.deserialize(&bytes, &mut fresh);
-                        if st != OK {
-                            check_log();
-                        }
-                        assert_eq!(st, OK, "FINDING: own serialised state refused");
-                        let (st2, again) = self.serialize(fresh, 0);
-                        assert_eq!(st2, OK);
-                        assert_eq!(
-                            bytes, again,
-                            "FINDING: serialise/deserialise round trip differs"
-                        );
-                        assert_eq!(self.free_state(&mut fresh), OK);
-                        self.bufs[k] = bytes;
-                    }
-                    ("serializeFMUState", st)
-                }
-                (16 | 17, _) => {
-                    // deserialise fuzzed bytes: a mutated own state (CRC fixed or not) or raw
-                    let k = input.u8() as usize % SLOTS;
-                    let mode = input.u8();
-                    let mut bytes = self.bufs[k].clone();
-                    match mode % 8 {
-                        0 | 1 => {
-                            let n = input.u8() as usize * 2;
-                            bytes = input.bytes(n);
-                        }
-                        2 => {
-                            let cut = input.u8() as usize;
-                            bytes.truncate(bytes.len().saturating_sub(cut % 64 + 1));
-                        }
-                        3 => {
-                            if !bytes.is_empty() {
-                                let i = input.u32() as usize % bytes.len();
-                                bytes[i] ^= 1 << (input.u8() % 8);
-                            }
-                        }
-                        _ => {
-                            // overwrite an aligned 8-byte payload word with a fuzzed value
-                            // or one byte with a fuzzed byte, then fix the CRC so the
-                            // model's own validation is reached
-                            if bytes.len() > 32 {
-                                let payload = 24..bytes.len() - 4;
-                                let n = payload.len();
-                                let off = input.u32() as usize % n;
-                                if mode & 0x80 != 0 && off + 8 <= n {
-                                    let v = input.f64(0.1).to_bits().to_le_bytes();
-                                    bytes[24 + off..24 + off + 8].copy_from_slice(&v);
-                                } else {
-                                    bytes[24 + off] = input.u8();
-                                }
-                                let end = bytes.len() - 4;
-                                let crc = fmu_export::state::crc32(&bytes[..end]);
-                                bytes[end..].copy_from_slice(&crc.to_le_bytes());
-                            }
-                        }
-                    }
-                    let mut slot = self.slots[k];
-                    let st = self.deserialize(&bytes, &mut slot);
-                    self.slots[k] = slot;
-                    ("deserializeFMUState", st)
-                }
+            }
+            _ => overwrite_payload(&mut bytes, mode, input),
+        }
+        let mut slot = self.slots[k];
+        let st = self.deserialize(&bytes, &mut slot);
+        self.slots[k] = slot;
+        ("deserializeFMUState", st)
+    }
+
+    fn op_reset_or_terminate(&mut self, code: u8) -> (&'static str, i32) {
+        let c = self.c;
+        // SAFETY: c is this driver's live instance.
+        unsafe {
+            match (code, self.ver) {
                 (18, Ver::Fmi2) => ("fmi2Reset", f2::fmi2Reset::<M>(c)),
                 (18, Ver::Fmi3) => ("fmi3Reset", f3::fmi3Reset::<M>(c)),
-                (19, Ver::Fmi2) => ("fmi2Terminate", f2::fmi2Terminate::<M>(c)),
-                (19, Ver::Fmi3) => ("fmi3Terminate", f3::fmi3Terminate::<M>(c)),
-                (20, _) => {
-                    // input derivatives (FMI 2) / output derivatives (both)
-                    let n = (input.u8() % 3) as usize;
-                    let pick_in = input.u8() & 1 != 0;
-                    let vrs: Vec<u32> = (0..n)
-                        .map(|_| {
-                            let pool = if pick_in {
-                                &self.input_vrs
-                            } else {
-                                &self.output_vrs
-                            };
-                            let k = input.u8();
-                            if k < 200 && !pool.is_empty() {
-                                pool[k as usize % pool.len()]
-                            } else {
-                                self.any_vr(input)
-                            }
-                        })
-                        .collect();
-                    let orders: Vec<i32> = (0..n)
-                        .map(|_| match input.u8() % 8 {
-                            0..=5 => 1,
-                            6 => 2,
-                            _ => input.u32() as i32,
-                        })
-                        .collect();
-                    if pick_in && self.ver == Ver::Fmi2 {
-                        let vals: Vec<f64> = (0..n).map(|_| input.f64(0.1)).collect();
-                        let st = f2::fmi2SetRealInputDerivatives::<M>(
-                            c,
-                            vrs.as_ptr(),
-                            n,
-                            orders.as_ptr(),
-                            vals.as_ptr(),
-                        );
-                        ("fmi2SetRealInputDerivatives", st)
-                    } else {
-                        let mut out = vec![f64::NAN; n];
-                        let st = match self.ver {
-                            Ver::Fmi2 => f2::fmi2GetRealOutputDerivatives::<M>(
-                                c,
-                                vrs.as_ptr(),
-                                n,
-                                orders.as_ptr(),
-                                out.as_mut_ptr(),
-                            ),
-                            Ver::Fmi3 => f3::fmi3GetOutputDerivatives::<M>(
-                                c,
-                                vrs.as_ptr(),
-                                n,
-                                orders.as_ptr(),
-                                out.as_mut_ptr(),
-                                n,
-                            ),
-                        };
-                        if st == OK {
-                            for v in &out {
-                                assert!(v.is_finite(), "FINDING: OK output derivative {v}");
-                            }
-                        }
-                        ("getOutputDerivatives", st)
-                    }
+                (_, Ver::Fmi2) => ("fmi2Terminate", f2::fmi2Terminate::<M>(c)),
+                (_, Ver::Fmi3) => ("fmi3Terminate", f3::fmi3Terminate::<M>(c)),
+            }
+        }
+    }
+
+    /// Input derivatives (FMI 2) / output derivatives (both).
+    fn op_io_derivatives(&mut self, input: &mut Input) -> (&'static str, i32) {
+        let c = self.c;
+        let n = (input.u8() % 3) as usize;
+        let pick_in = input.u8() & 1 != 0;
+        let vrs: Vec<u32> = (0..n)
+            .map(|_| {
+                let pool = if pick_in {
+                    &self.input_vrs
+                } else {
+                    &self.output_vrs
+                };
+                let k = input.u8();
+                if k < 200 && !pool.is_empty() {
+                    pool[k as usize % pool.len()]
+                } else {
+                    self.any_vr(input)
                 }
-                (21, _) => {
-                    let cats = M::info().log_categories;
-                    let n = (input.u8() % 3) as usize;
-                    let names: Vec<CString> = (0..n)
-                        .map(|_| match input.u8() {
-                            k @ 0..=220 => CString::new(cats[k as usize % cats.len()]).unwrap(),
-                            _ => c"noSuchCategory".to_owned(),
-                        })
-                        .collect();
-                    let ptrs: Vec<*const c_char> = names.iter().map(|s| s.as_ptr()).collect();
-                    let on = input.u8() & 1 != 0;
-                    let st = match self.ver {
-                        Ver::Fmi2 => {
-                            f2::fmi2SetDebugLogging::<M>(c, c_int::from(on), n, ptrs.as_ptr())
-                        }
-                        Ver::Fmi3 => f3::fmi3SetDebugLogging::<M>(c, on, n, ptrs.as_ptr()),
-                    };
-                    ("setDebugLogging", st)
-                }
-                (22, Ver::Fmi2) => {
+            })
+            .collect();
+        let orders: Vec<i32> = (0..n)
+            .map(|_| match input.u8() % 8 {
+                0..=5 => 1,
+                6 => 2,
+                _ => input.u32() as i32,
+            })
+            .collect();
+        if pick_in && self.ver == Ver::Fmi2 {
+            let vals: Vec<f64> = (0..n).map(|_| input.f64(0.1)).collect();
+            // SAFETY: c is this driver's live instance; arrays of n values.
+            let st = unsafe {
+                f2::fmi2SetRealInputDerivatives::<M>(
+                    c,
+                    vrs.as_ptr(),
+                    n,
+                    orders.as_ptr(),
+                    vals.as_ptr(),
+                )
+            };
+            return ("fmi2SetRealInputDerivatives", st);
+        }
+        let mut out = vec![f64::NAN; n];
+        // SAFETY: c is this driver's live instance; arrays of n values.
+        let st = unsafe {
+            match self.ver {
+                Ver::Fmi2 => f2::fmi2GetRealOutputDerivatives::<M>(
+                    c,
+                    vrs.as_ptr(),
+                    n,
+                    orders.as_ptr(),
+                    out.as_mut_ptr(),
+                ),
+                Ver::Fmi3 => f3::fmi3GetOutputDerivatives::<M>(
+                    c,
+                    vrs.as_ptr(),
+                    n,
+                    orders.as_ptr(),
+                    out.as_mut_ptr(),
+                    n,
+                ),
+            }
+        };
+        if st == OK {
+            for v in &out {
+                assert!(v.is_finite(), "FINDING: OK output derivative {v}");
+            }
+        }
+        ("getOutputDerivatives", st)
+    }
+
+    fn op_debug_logging(&mut self, input: &mut Input) -> (&'static str, i32) {
+        let c = self.c;
+        let cats = M::info().log_categories;
+        let n = (input.u8() % 3) as usize;
+        let names: Vec<CString> = (0..n)
+            .map(|_| match input.u8() {
+                k @ 0..=220 => CString::new(cats[k as usize % cats.len()]).unwrap(),
+                _ => c"noSuchCategory".to_owned(),
+            })
+            .collect();
+        let ptrs: Vec<*const c_char> = names.iter().map(|s| s.as_ptr()).collect();
+        let on = input.u8() & 1 != 0;
+        // SAFETY: c is this driver's live instance; n category strings.
+        let st = unsafe {
+            match self.ver {
+                Ver::Fmi2 => f2::fmi2SetDebugLogging::<M>(c, c_int::from(on), n, ptrs.as_ptr()),
+                Ver::Fmi3 => f3::fmi3SetDebugLogging::<M>(c, on, n, ptrs.as_ptr()),
+            }
+        };
+        ("setDebugLogging", st)
+    }
+
+    /// FMI 2: the status getters, cancelStep, getBoolean; FMI 3: the functions of
+    /// variable types or modes the FMU does not have.
+    fn op_status_or_unsupported(&mut self, input: &mut Input) -> (&'static str, i32) {
+        let c = self.c;
+        // SAFETY: c is this driver's live instance; the out-pointers are locals and
+        // the arrays have the announced length.
+        unsafe {
+            match self.ver {
+                Ver::Fmi2 => {
                     let kind = c_int::from(input.u8() % 6);
                     let (mut i, mut r) = (0 as c_int, 0.0f64);
                     let st = match input.u8() % 6 {
@@ -1283,7 +1354,7 @@ impl<M: Model> Driver<M> {
                     };
                     ("fmi2 status/boolean", st)
                 }
-                (22, Ver::Fmi3) => {
+                Ver::Fmi3 => {
                     let vr = [self.any_vr(input)];
                     let n = (input.u8() % 2) as usize;
                     let st = match input.u8() % 4 {
@@ -1294,50 +1365,36 @@ impl<M: Model> Driver<M> {
                     };
                     ("fmi3 no-variable/unsupported", st)
                 }
-                (23, _) => {
-                    // NULL-pointer arguments with n > 0
-                    let n = 1 + (input.u8() % 3) as usize;
-                    let st = match (input.u8() % 3, self.ver) {
-                        (0, Ver::Fmi2) => {
-                            f2::fmi2GetReal::<M>(c, std::ptr::null(), n, std::ptr::null_mut())
-                        }
-                        (0, Ver::Fmi3) => {
-                            f3::fmi3GetFloat64::<M>(c, std::ptr::null(), n, std::ptr::null_mut(), n)
-                        }
-                        (1, Ver::Fmi2) => {
-                            f2::fmi2SetReal::<M>(c, self.real_vrs.as_ptr(), 1, std::ptr::null())
-                        }
-                        (1, Ver::Fmi3) => f3::fmi3SetFloat64::<M>(
-                            c,
-                            self.real_vrs.as_ptr(),
-                            1,
-                            std::ptr::null(),
-                            1,
-                        ),
-                        (_, Ver::Fmi2) => f2::fmi2GetFMUstate::<M>(c, std::ptr::null_mut()),
-                        (_, Ver::Fmi3) => f3::fmi3GetFMUState::<M>(c, std::ptr::null_mut()),
-                    };
-                    assert_ne!(st, OK, "FINDING: NULL array accepted");
-                    ("NULL arguments", st)
+            }
+        }
+    }
+
+    /// NULL-pointer arguments with n > 0: always refused.
+    fn op_null_arguments(&mut self, input: &mut Input) -> (&'static str, i32) {
+        let c = self.c;
+        let n = 1 + (input.u8() % 3) as usize;
+        // SAFETY: c is this driver's live instance; the NULL arrays with n > 0 are
+        // what is tested (the export layer must refuse them before reading).
+        let st = unsafe {
+            match (input.u8() % 3, self.ver) {
+                (0, Ver::Fmi2) => {
+                    f2::fmi2GetReal::<M>(c, std::ptr::null(), n, std::ptr::null_mut())
                 }
-                (24..=34, _) => self.me_op(code, input),
-                _ => unreachable!(),
+                (0, Ver::Fmi3) => {
+                    f3::fmi3GetFloat64::<M>(c, std::ptr::null(), n, std::ptr::null_mut(), n)
+                }
+                (1, Ver::Fmi2) => {
+                    f2::fmi2SetReal::<M>(c, self.real_vrs.as_ptr(), 1, std::ptr::null())
+                }
+                (1, Ver::Fmi3) => {
+                    f3::fmi3SetFloat64::<M>(c, self.real_vrs.as_ptr(), 1, std::ptr::null(), 1)
+                }
+                (_, Ver::Fmi2) => f2::fmi2GetFMUstate::<M>(c, std::ptr::null_mut()),
+                (_, Ver::Fmi3) => f3::fmi3GetFMUState::<M>(c, std::ptr::null_mut()),
             }
         };
-        let (name, st) = r;
-        if self.me && CS_ONLY.contains(&name) {
-            assert_ne!(
-                st, OK,
-                "FINDING: {name} accepted by a Model Exchange instance"
-            );
-        }
-        if !self.me && ME_ONLY.contains(&name) {
-            assert_ne!(
-                st, OK,
-                "FINDING: {name} accepted by a Co-Simulation instance"
-            );
-        }
-        Some(r)
+        assert_ne!(st, OK, "FINDING: NULL array accepted");
+        ("NULL arguments", st)
     }
 
     /// One step of an importer's explicit Euler integrator: read x and dx/dt, set
@@ -1416,357 +1473,399 @@ impl<M: Model> Driver<M> {
     /// and, on a Model Exchange instance, the Co-Simulation functions (34).
     fn me_op(&mut self, code: u8, input: &mut Input) -> (&'static str, i32) {
         let c = self.c;
+        match (code, self.ver) {
+            // SAFETY: c is this driver's live instance.
+            (24, Ver::Fmi2) => ("enterEventMode", unsafe { f2::fmi2EnterEventMode::<M>(c) }),
+            // SAFETY: as above.
+            (24, Ver::Fmi3) => ("enterEventMode", unsafe { f3::fmi3EnterEventMode::<M>(c) }),
+            (25, Ver::Fmi2) => self.fmi2_new_discrete_states(input),
+            (25, Ver::Fmi3) => self.fmi3_update_discrete_states(input),
+            (26, Ver::Fmi2) => (
+                "enterContinuousTimeMode",
+                // SAFETY: as above.
+                unsafe { f2::fmi2EnterContinuousTimeMode::<M>(c) },
+            ),
+            (26, Ver::Fmi3) => (
+                "enterContinuousTimeMode",
+                // SAFETY: as above.
+                unsafe { f3::fmi3EnterContinuousTimeMode::<M>(c) },
+            ),
+            (27, _) => {
+                let nsp = input.u8() & 1 != 0;
+                (
+                    "completedIntegratorStep",
+                    self.completed_integrator_step(nsp),
+                )
+            }
+            (28, _) => self.op_set_time(input),
+            (29, _) => self.op_set_states(input),
+            (30, _) => self.op_get_states_or_nominals(input),
+            (31, _) => self.op_get_derivatives(input),
+            (32, _) => self.op_counts_or_indicators(input),
+            (33, _) => self.partials(input),
+            (34, _) => self.op_cs_on_me(input),
+            _ => unreachable!(),
+        }
+    }
+
+    /// A length for a state-vector call: mostly nx, sometimes wrong.
+    fn n_of(&self, input: &mut Input) -> usize {
         let nx = self.nx;
-        // a length: mostly nx, sometimes wrong
-        let n_of = |input: &mut Input| -> usize {
-            match input.u8() % 16 {
-                0 => 0,
-                1 => nx + 1,
-                2 => nx.saturating_sub(1),
-                3 => (input.u8() % 8) as usize,
-                _ => nx,
+        match input.u8() % 16 {
+            0 => 0,
+            1 => nx + 1,
+            2 => nx.saturating_sub(1),
+            3 => (input.u8() % 8) as usize,
+            _ => nx,
+        }
+    }
+
+    fn fmi2_new_discrete_states(&mut self, input: &mut Input) -> (&'static str, i32) {
+        let mut e = f2::Fmi2EventInfo {
+            new_discrete_states_needed: 7,
+            terminate_simulation: 7,
+            nominals_of_continuous_states_changed: 7,
+            values_of_continuous_states_changed: 7,
+            next_event_time_defined: 7,
+            next_event_time: f64::NAN,
+        };
+        let null = input.u8().is_multiple_of(16);
+        let p: *mut f2::Fmi2EventInfo = if null { std::ptr::null_mut() } else { &mut e };
+        // SAFETY: c is this driver's live instance; p is NULL (to be refused) or a local.
+        let st = unsafe { f2::fmi2NewDiscreteStates::<M>(self.c, p) };
+        if st == OK {
+            assert!(
+                !null,
+                "FINDING: fmi2NewDiscreteStates with NULL eventInfo OK"
+            );
+            let flags = [
+                e.new_discrete_states_needed,
+                e.terminate_simulation,
+                e.nominals_of_continuous_states_changed,
+                e.values_of_continuous_states_changed,
+                e.next_event_time_defined,
+            ];
+            assert!(
+                flags.iter().all(|f| *f == 0 || *f == 1),
+                "FINDING: fmi2EventInfo flags {flags:?}"
+            );
+            assert!(
+                e.next_event_time_defined == 0 || e.next_event_time.is_finite(),
+                "FINDING: next event time {}",
+                e.next_event_time
+            );
+        }
+        ("newDiscreteStates", st)
+    }
+
+    fn fmi3_update_discrete_states(&mut self, input: &mut Input) -> (&'static str, i32) {
+        let c = self.c;
+        let mut f = [true; 5];
+        let mut next = f64::NAN;
+        let [a, b, cc, d, e] = &mut f;
+        let st = if input.u8().is_multiple_of(8) {
+            // NULL out-pointers are tolerated
+            // SAFETY: c is this driver's live instance; NULL out-pointers are allowed.
+            unsafe {
+                f3::fmi3UpdateDiscreteStates::<M>(
+                    c,
+                    std::ptr::null_mut(),
+                    std::ptr::null_mut(),
+                    std::ptr::null_mut(),
+                    std::ptr::null_mut(),
+                    std::ptr::null_mut(),
+                    std::ptr::null_mut(),
+                )
+            }
+        } else {
+            // SAFETY: c is this driver's live instance; the out-pointers are locals.
+            let st = unsafe { f3::fmi3UpdateDiscreteStates::<M>(c, a, b, cc, d, e, &mut next) };
+            if st == OK {
+                assert!(!f[4] || next.is_finite(), "FINDING: next event time {next}");
+            }
+            st
+        };
+        ("newDiscreteStates", st)
+    }
+
+    fn op_set_time(&mut self, input: &mut Input) -> (&'static str, i32) {
+        let now = self.time();
+        let t = match input.u8() % 8 {
+            0..=2 => now + input.step(),
+            3 => now,
+            4 => now - input.step(),
+            _ => input.f64(now),
+        };
+        if trace() {
+            eprintln!("  setTime {t:e}");
+        }
+        let st = self.set_time(t);
+        if !t.is_finite() {
+            assert_ne!(st, OK, "FINDING: setTime({t}) accepted");
+        }
+        if st == OK {
+            assert_eq!(self.time().to_bits(), t.to_bits(), "FINDING: time not set");
+        }
+        ("setTime", st)
+    }
+
+    fn op_set_states(&mut self, input: &mut Input) -> (&'static str, i32) {
+        let nx = self.nx;
+        let n = self.n_of(input);
+        let mut x = vec![0.0; nx];
+        let have = self.get_x(&mut x) == OK;
+        check_log();
+        let mode = input.u8();
+        let vals: Vec<f64> = (0..n)
+            .map(|i| {
+                let cur = x.get(i).copied().filter(|_| have).unwrap_or(0.1);
+                match mode % 4 {
+                    // the current state, slightly moved
+                    0 => cur * (1.0 + f64::from(input.u8() as i8) / 1024.0),
+                    1 => cur,
+                    _ => input.f64(cur),
+                }
+            })
+            .collect();
+        let null = mode & 0xF0 == 0xF0;
+        if trace() {
+            eprintln!("  setContinuousStates {vals:?} (null {null})");
+        }
+        let st = if null {
+            // SAFETY: c is this driver's live instance; NULL with n > 0 is to be refused.
+            unsafe {
+                match self.ver {
+                    Ver::Fmi2 => f2::fmi2SetContinuousStates::<M>(self.c, std::ptr::null(), n),
+                    Ver::Fmi3 => f3::fmi3SetContinuousStates::<M>(self.c, std::ptr::null(), n),
+                }
+            }
+        } else {
+            self.set_x(&vals)
+        };
+        if st == OK {
+            assert!(
+                n == nx && !(null && n > 0),
+                "FINDING: setContinuousStates n = {n} (nx = {nx}, NULL {null}) accepted"
+            );
+            assert!(
+                vals.iter().all(|v| v.is_finite()),
+                "FINDING: setContinuousStates {vals:?} accepted"
+            );
+            check_log();
+            self.check_states_read_back(&vals);
+        }
+        ("setContinuousStates", st)
+    }
+
+    fn op_get_states_or_nominals(&mut self, input: &mut Input) -> (&'static str, i32) {
+        let (c, nx) = (self.c, self.nx);
+        let n = self.n_of(input);
+        let nominals = input.u8() & 1 != 0;
+        let null = input.u8().is_multiple_of(16);
+        let mut x = vec![f64::NAN; n];
+        let p = if null {
+            std::ptr::null_mut()
+        } else {
+            x.as_mut_ptr()
+        };
+        // SAFETY: c is this driver's live instance; p is NULL or has room for n values.
+        let (name, st) = unsafe {
+            match (nominals, self.ver) {
+                (false, Ver::Fmi2) => (
+                    "getContinuousStates",
+                    f2::fmi2GetContinuousStates::<M>(c, p, n),
+                ),
+                (false, Ver::Fmi3) => (
+                    "getContinuousStates",
+                    f3::fmi3GetContinuousStates::<M>(c, p, n),
+                ),
+                (true, Ver::Fmi2) => (
+                    "getNominalsOfContinuousStates",
+                    f2::fmi2GetNominalsOfContinuousStates::<M>(c, p, n),
+                ),
+                (true, Ver::Fmi3) => (
+                    "getNominalsOfContinuousStates",
+                    f3::fmi3GetNominalsOfContinuousStates::<M>(c, p, n),
+                ),
             }
         };
-        // SAFETY (whole match): c is this driver's live instance; every array passed
-        // has the announced length (or is NULL, with n > 0, to be refused).
-        unsafe {
-            match (code, self.ver) {
-                (24, Ver::Fmi2) => ("enterEventMode", f2::fmi2EnterEventMode::<M>(c)),
-                (24, Ver::Fmi3) => ("enterEventMode", f3::fmi3EnterEventMode::<M>(c)),
-                (25, Ver::Fmi2) => {
-                    let mut e = f2::Fmi2EventInfo {
-                        new_discrete_states_needed: 7,
-                        terminate_simulation: 7,
-                        nominals_of_continuous_states_changed: 7,
-                        values_of_continuous_states_changed: 7,
-                        next_event_time_defined: 7,
-                        next_event_time: f64::NAN,
-                    };
-                    let null = input.u8().is_multiple_of(16);
-                    let p: *mut f2::Fmi2EventInfo =
-                        if null { std::ptr::null_mut() } else { &mut e };
-                    let st = f2::fmi2NewDiscreteStates::<M>(c, p);
-                    if st == OK {
-                        assert!(
-                            !null,
-                            "FINDING: fmi2NewDiscreteStates with NULL eventInfo OK"
-                        );
-                        let flags = [
-                            e.new_discrete_states_needed,
-                            e.terminate_simulation,
-                            e.nominals_of_continuous_states_changed,
-                            e.values_of_continuous_states_changed,
-                            e.next_event_time_defined,
-                        ];
-                        assert!(
-                            flags.iter().all(|f| *f == 0 || *f == 1),
-                            "FINDING: fmi2EventInfo flags {flags:?}"
-                        );
-                        assert!(
-                            e.next_event_time_defined == 0 || e.next_event_time.is_finite(),
-                            "FINDING: next event time {}",
-                            e.next_event_time
-                        );
-                    }
-                    ("newDiscreteStates", st)
-                }
-                (25, Ver::Fmi3) => {
-                    let mut f = [true; 5];
-                    let mut next = f64::NAN;
-                    let [a, b, cc, d, e] = &mut f;
-                    let st = if input.u8().is_multiple_of(8) {
-                        // NULL out-pointers are tolerated
-                        f3::fmi3UpdateDiscreteStates::<M>(
-                            c,
-                            std::ptr::null_mut(),
-                            std::ptr::null_mut(),
-                            std::ptr::null_mut(),
-                            std::ptr::null_mut(),
-                            std::ptr::null_mut(),
-                            std::ptr::null_mut(),
-                        )
-                    } else {
-                        let st = f3::fmi3UpdateDiscreteStates::<M>(c, a, b, cc, d, e, &mut next);
-                        if st == OK {
-                            assert!(!f[4] || next.is_finite(), "FINDING: next event time {next}");
-                        }
-                        st
-                    };
-                    ("newDiscreteStates", st)
-                }
-                (26, Ver::Fmi2) => (
-                    "enterContinuousTimeMode",
-                    f2::fmi2EnterContinuousTimeMode::<M>(c),
-                ),
-                (26, Ver::Fmi3) => (
-                    "enterContinuousTimeMode",
-                    f3::fmi3EnterContinuousTimeMode::<M>(c),
-                ),
-                (27, _) => {
-                    let nsp = input.u8() & 1 != 0;
+        if st == OK {
+            assert!(
+                n == nx && !(null && n > 0),
+                "FINDING: {name} n = {n} (nx = {nx}, NULL {null}) accepted"
+            );
+            for v in &x {
+                assert!(v.is_finite(), "FINDING: OK {name} returned {x:?}");
+                assert!(!nominals || *v > 0.0, "FINDING: nominal {v}");
+            }
+        }
+        (name, st)
+    }
+
+    fn op_get_derivatives(&mut self, input: &mut Input) -> (&'static str, i32) {
+        let (c, nx) = (self.c, self.nx);
+        let n = self.n_of(input);
+        let null = input.u8().is_multiple_of(16);
+        let mut dx = vec![f64::NAN; n];
+        let p = if null {
+            std::ptr::null_mut()
+        } else {
+            dx.as_mut_ptr()
+        };
+        // SAFETY: c is this driver's live instance; p is NULL or has room for n values.
+        let st = unsafe {
+            match self.ver {
+                Ver::Fmi2 => f2::fmi2GetDerivatives::<M>(c, p, n),
+                Ver::Fmi3 => f3::fmi3GetContinuousStateDerivatives::<M>(c, p, n),
+            }
+        };
+        if st == OK {
+            assert!(
+                n == nx && !(null && n > 0),
+                "FINDING: getDerivatives n = {n} (nx = {nx}, NULL {null}) accepted"
+            );
+            for v in &dx {
+                assert!(v.is_finite(), "FINDING: OK getDerivatives returned {dx:?}");
+            }
+        }
+        ("getDerivatives", st)
+    }
+
+    /// FMI 3 getNumberOf{ContinuousStates,EventIndicators}, or getEventIndicators.
+    fn op_counts_or_indicators(&mut self, input: &mut Input) -> (&'static str, i32) {
+        let c = self.c;
+        let which = input.u8() % 4;
+        let null = input.u8().is_multiple_of(8);
+        if self.ver == Ver::Fmi3 && (which == 2 || which == 3) {
+            let mut n = usize::MAX;
+            let p: *mut usize = if null { std::ptr::null_mut() } else { &mut n };
+            // SAFETY: c is this driver's live instance; p is NULL or a local.
+            let (name, st, want) = unsafe {
+                if which == 2 {
                     (
-                        "completedIntegratorStep",
-                        self.completed_integrator_step(nsp),
+                        "getNumberOfContinuousStates",
+                        f3::fmi3GetNumberOfContinuousStates::<M>(c, p),
+                        self.nx,
+                    )
+                } else {
+                    (
+                        "getNumberOfEventIndicators",
+                        f3::fmi3GetNumberOfEventIndicators::<M>(c, p),
+                        0,
                     )
                 }
-                (28, _) => {
-                    let now = self.time();
-                    let t = match input.u8() % 8 {
-                        0..=2 => now + input.step(),
-                        3 => now,
-                        4 => now - input.step(),
-                        _ => input.f64(now),
-                    };
-                    if trace() {
-                        eprintln!("  setTime {t:e}");
-                    }
-                    let st = self.set_time(t);
-                    if !t.is_finite() {
-                        assert_ne!(st, OK, "FINDING: setTime({t}) accepted");
-                    }
-                    if st == OK {
-                        assert_eq!(self.time().to_bits(), t.to_bits(), "FINDING: time not set");
-                    }
-                    ("setTime", st)
+            };
+            if st == OK {
+                assert!(!null, "FINDING: {name} with NULL accepted");
+                assert_eq!(n, want, "FINDING: {name} = {n}");
+            }
+            return (name, st);
+        }
+        let n = match input.u8() % 4 {
+            0 | 1 => 0,
+            _ => 1 + (input.u8() % 4) as usize,
+        };
+        let mut z = vec![f64::NAN; n];
+        let p = if null {
+            std::ptr::null_mut()
+        } else {
+            z.as_mut_ptr()
+        };
+        // SAFETY: c is this driver's live instance; p is NULL or has room for n values.
+        let st = unsafe {
+            match self.ver {
+                Ver::Fmi2 => f2::fmi2GetEventIndicators::<M>(c, p, n),
+                Ver::Fmi3 => f3::fmi3GetEventIndicators::<M>(c, p, n),
+            }
+        };
+        if st == OK {
+            assert_eq!(n, 0, "FINDING: {n} event indicators read (none declared)");
+        }
+        ("getEventIndicators", st)
+    }
+
+    /// A Co-Simulation function on a Model Exchange instance (to be refused).
+    fn op_cs_on_me(&mut self, input: &mut Input) -> (&'static str, i32) {
+        let c = self.c;
+        let now = self.time();
+        let h = input.step();
+        // SAFETY: c is this driver's live instance; the out-pointers are locals and the
+        // arrays hold one value each, as announced.
+        unsafe {
+            match (input.u8() % 4, self.ver) {
+                (0, Ver::Fmi2) => ("doStep", f2::fmi2DoStep::<M>(c, now, h, 1)),
+                (0, Ver::Fmi3) => {
+                    let (mut e, mut te, mut er, mut last) = (false, false, false, 0.0);
+                    let st =
+                        f3::fmi3DoStep::<M>(c, now, h, true, &mut e, &mut te, &mut er, &mut last);
+                    ("doStep", st)
                 }
-                (29, _) => {
-                    let n = n_of(input);
-                    let mut x = vec![0.0; nx];
-                    let have = self.get_x(&mut x) == OK;
-                    check_log();
-                    let mode = input.u8();
-                    let vals: Vec<f64> = (0..n)
-                        .map(|i| {
-                            let cur = x.get(i).copied().filter(|_| have).unwrap_or(0.1);
-                            match mode % 4 {
-                                // the current state, slightly moved
-                                0 => cur * (1.0 + f64::from(input.u8() as i8) / 1024.0),
-                                1 => cur,
-                                _ => input.f64(cur),
-                            }
-                        })
-                        .collect();
-                    let null = mode & 0xF0 == 0xF0;
-                    if trace() {
-                        eprintln!("  setContinuousStates {vals:?} (null {null})");
-                    }
-                    let st = if null {
-                        match self.ver {
-                            Ver::Fmi2 => f2::fmi2SetContinuousStates::<M>(c, std::ptr::null(), n),
-                            Ver::Fmi3 => f3::fmi3SetContinuousStates::<M>(c, std::ptr::null(), n),
-                        }
-                    } else {
-                        self.set_x(&vals)
-                    };
-                    if st == OK {
-                        assert!(n == nx && !(null && n > 0), "FINDING: setContinuousStates n = {n} (nx = {nx}, NULL {null}) accepted");
-                        assert!(
-                            vals.iter().all(|v| v.is_finite()),
-                            "FINDING: setContinuousStates {vals:?} accepted"
-                        );
-                        check_log();
-                        self.check_states_read_back(&vals);
-                    }
-                    ("setContinuousStates", st)
+                (1, Ver::Fmi2) => {
+                    let vr = [self.vr_from(&self.input_vrs, input)];
+                    let (o, v) = ([1], [input.f64(0.1)]);
+                    (
+                        "fmi2SetRealInputDerivatives",
+                        f2::fmi2SetRealInputDerivatives::<M>(
+                            c,
+                            vr.as_ptr(),
+                            1,
+                            o.as_ptr(),
+                            v.as_ptr(),
+                        ),
+                    )
                 }
-                (30, _) => {
-                    let n = n_of(input);
-                    let nominals = input.u8() & 1 != 0;
-                    let null = input.u8().is_multiple_of(16);
-                    let mut x = vec![f64::NAN; n];
-                    let p = if null {
-                        std::ptr::null_mut()
-                    } else {
-                        x.as_mut_ptr()
-                    };
-                    let (name, st) = match (nominals, self.ver) {
-                        (false, Ver::Fmi2) => (
-                            "getContinuousStates",
-                            f2::fmi2GetContinuousStates::<M>(c, p, n),
-                        ),
-                        (false, Ver::Fmi3) => (
-                            "getContinuousStates",
-                            f3::fmi3GetContinuousStates::<M>(c, p, n),
-                        ),
-                        (true, Ver::Fmi2) => (
-                            "getNominalsOfContinuousStates",
-                            f2::fmi2GetNominalsOfContinuousStates::<M>(c, p, n),
-                        ),
-                        (true, Ver::Fmi3) => (
-                            "getNominalsOfContinuousStates",
-                            f3::fmi3GetNominalsOfContinuousStates::<M>(c, p, n),
-                        ),
-                    };
-                    if st == OK {
-                        assert!(
-                            n == nx && !(null && n > 0),
-                            "FINDING: {name} n = {n} (nx = {nx}, NULL {null}) accepted"
-                        );
-                        for v in &x {
-                            assert!(v.is_finite(), "FINDING: OK {name} returned {x:?}");
-                            assert!(!nominals || *v > 0.0, "FINDING: nominal {v}");
-                        }
-                    }
-                    (name, st)
-                }
-                (31, _) => {
-                    let n = n_of(input);
-                    let null = input.u8().is_multiple_of(16);
-                    let mut dx = vec![f64::NAN; n];
-                    let p = if null {
-                        std::ptr::null_mut()
-                    } else {
-                        dx.as_mut_ptr()
-                    };
+                (1 | 2, _) => {
+                    let vr = [self.vr_from(&self.output_vrs, input)];
+                    let o = [1];
+                    let mut v = [f64::NAN];
                     let st = match self.ver {
-                        Ver::Fmi2 => f2::fmi2GetDerivatives::<M>(c, p, n),
-                        Ver::Fmi3 => f3::fmi3GetContinuousStateDerivatives::<M>(c, p, n),
+                        Ver::Fmi2 => f2::fmi2GetRealOutputDerivatives::<M>(
+                            c,
+                            vr.as_ptr(),
+                            1,
+                            o.as_ptr(),
+                            v.as_mut_ptr(),
+                        ),
+                        Ver::Fmi3 => f3::fmi3GetOutputDerivatives::<M>(
+                            c,
+                            vr.as_ptr(),
+                            1,
+                            o.as_ptr(),
+                            v.as_mut_ptr(),
+                            1,
+                        ),
                     };
-                    if st == OK {
-                        assert!(
-                            n == nx && !(null && n > 0),
-                            "FINDING: getDerivatives n = {n} (nx = {nx}, NULL {null}) accepted"
-                        );
-                        for v in &dx {
-                            assert!(v.is_finite(), "FINDING: OK getDerivatives returned {dx:?}");
-                        }
-                    }
-                    ("getDerivatives", st)
+                    ("getOutputDerivatives", st)
                 }
-                (32, _) => {
-                    let which = input.u8() % 4;
-                    let null = input.u8().is_multiple_of(8);
-                    match (which, self.ver) {
-                        (2, Ver::Fmi3) | (3, Ver::Fmi3) => {
-                            let mut n = usize::MAX;
-                            let p: *mut usize = if null { std::ptr::null_mut() } else { &mut n };
-                            let (name, st, want) = if which == 2 {
-                                (
-                                    "getNumberOfContinuousStates",
-                                    f3::fmi3GetNumberOfContinuousStates::<M>(c, p),
-                                    nx,
-                                )
-                            } else {
-                                (
-                                    "getNumberOfEventIndicators",
-                                    f3::fmi3GetNumberOfEventIndicators::<M>(c, p),
-                                    0,
-                                )
-                            };
-                            if st == OK {
-                                assert!(!null, "FINDING: {name} with NULL accepted");
-                                assert_eq!(n, want, "FINDING: {name} = {n}");
-                            }
-                            (name, st)
-                        }
-                        _ => {
-                            let n = match input.u8() % 4 {
-                                0 | 1 => 0,
-                                _ => 1 + (input.u8() % 4) as usize,
-                            };
-                            let mut z = vec![f64::NAN; n];
-                            let p = if null {
-                                std::ptr::null_mut()
-                            } else {
-                                z.as_mut_ptr()
-                            };
-                            let st = match self.ver {
-                                Ver::Fmi2 => f2::fmi2GetEventIndicators::<M>(c, p, n),
-                                Ver::Fmi3 => f3::fmi3GetEventIndicators::<M>(c, p, n),
-                            };
-                            if st == OK {
-                                assert_eq!(
-                                    n, 0,
-                                    "FINDING: {n} event indicators read (none declared)"
-                                );
-                            }
-                            ("getEventIndicators", st)
-                        }
+                (_, Ver::Fmi2) => {
+                    let mut r = f64::NAN;
+                    let mut b = 7 as c_int;
+                    if input.u8() & 1 != 0 {
+                        (
+                            "fmi2GetRealStatus",
+                            f2::fmi2GetRealStatus::<M>(c, 2, &mut r),
+                        )
+                    } else {
+                        (
+                            "fmi2GetBooleanStatus",
+                            f2::fmi2GetBooleanStatus::<M>(c, 3, &mut b),
+                        )
                     }
                 }
-                (33, _) => self.partials(input),
-                (34, _) => {
-                    // a Co-Simulation function on a Model Exchange instance
-                    let now = self.time();
-                    let h = input.step();
-                    match (input.u8() % 4, self.ver) {
-                        (0, Ver::Fmi2) => ("doStep", f2::fmi2DoStep::<M>(c, now, h, 1)),
-                        (0, Ver::Fmi3) => {
-                            let (mut e, mut te, mut er, mut last) = (false, false, false, 0.0);
-                            let st = f3::fmi3DoStep::<M>(
-                                c, now, h, true, &mut e, &mut te, &mut er, &mut last,
-                            );
-                            ("doStep", st)
-                        }
-                        (1, Ver::Fmi2) => {
-                            let vr = [self.vr_from(&self.input_vrs, input)];
-                            let (o, v) = ([1], [input.f64(0.1)]);
-                            (
-                                "fmi2SetRealInputDerivatives",
-                                f2::fmi2SetRealInputDerivatives::<M>(
-                                    c,
-                                    vr.as_ptr(),
-                                    1,
-                                    o.as_ptr(),
-                                    v.as_ptr(),
-                                ),
-                            )
-                        }
-                        (1 | 2, _) => {
-                            let vr = [self.vr_from(&self.output_vrs, input)];
-                            let o = [1];
-                            let mut v = [f64::NAN];
-                            let st = match self.ver {
-                                Ver::Fmi2 => f2::fmi2GetRealOutputDerivatives::<M>(
-                                    c,
-                                    vr.as_ptr(),
-                                    1,
-                                    o.as_ptr(),
-                                    v.as_mut_ptr(),
-                                ),
-                                Ver::Fmi3 => f3::fmi3GetOutputDerivatives::<M>(
-                                    c,
-                                    vr.as_ptr(),
-                                    1,
-                                    o.as_ptr(),
-                                    v.as_mut_ptr(),
-                                    1,
-                                ),
-                            };
-                            ("getOutputDerivatives", st)
-                        }
-                        (_, Ver::Fmi2) => {
-                            let mut r = f64::NAN;
-                            let mut b = 7 as c_int;
-                            if input.u8() & 1 != 0 {
-                                (
-                                    "fmi2GetRealStatus",
-                                    f2::fmi2GetRealStatus::<M>(c, 2, &mut r),
-                                )
-                            } else {
-                                (
-                                    "fmi2GetBooleanStatus",
-                                    f2::fmi2GetBooleanStatus::<M>(c, 3, &mut b),
-                                )
-                            }
-                        }
-                        (_, Ver::Fmi3) => {
-                            let (mut e, mut te, mut er, mut last) = (false, false, false, 0.0);
-                            let st = f3::fmi3DoStep::<M>(
-                                c,
-                                input.f64(now),
-                                h,
-                                false,
-                                &mut e,
-                                &mut te,
-                                &mut er,
-                                &mut last,
-                            );
-                            ("doStep", st)
-                        }
-                    }
+                (_, Ver::Fmi3) => {
+                    let (mut e, mut te, mut er, mut last) = (false, false, false, 0.0);
+                    let st = f3::fmi3DoStep::<M>(
+                        c,
+                        input.f64(now),
+                        h,
+                        false,
+                        &mut e,
+                        &mut te,
+                        &mut er,
+                        &mut last,
+                    );
+                    ("doStep", st)
                 }
-                _ => unreachable!(),
             }
         }
     }
@@ -1900,4 +1999,25 @@ pub fn run_state_bytes(data: &[u8]) {
         d.run(input, 16);
     }
     go::<Fuzzed>(&mut input, data)
+}
+
+/// Overwrites an aligned 8-byte payload word of a serialised state with a fuzzed value
+/// (mode bit 7) or one byte with a fuzzed byte, then fixes the CRC so that the model's
+/// own validation is reached.
+fn overwrite_payload(bytes: &mut [u8], mode: u8, input: &mut Input) {
+    if bytes.len() <= 32 {
+        return;
+    }
+    let payload = 24..bytes.len() - 4;
+    let n = payload.len();
+    let off = input.u32() as usize % n;
+    if mode & 0x80 != 0 && off + 8 <= n {
+        let v = input.f64(0.1).to_bits().to_le_bytes();
+        bytes[24 + off..24 + off + 8].copy_from_slice(&v);
+    } else {
+        bytes[24 + off] = input.u8();
+    }
+    let end = bytes.len() - 4;
+    let crc = fmu_export::state::crc32(&bytes[..end]);
+    bytes[end..].copy_from_slice(&crc.to_le_bytes());
 }
