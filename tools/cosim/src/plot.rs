@@ -500,31 +500,12 @@ fn draw_panel<DB: DrawingBackend>(
             [(60, 6), (w as i32 - 16, (h - caption_h) as i32 - 40)],
             BLACK.stroke_width(1),
         ))?;
-        body.draw(&Text::new("no finite data", (72, 18), font(DESC_SIZE)))?;
-        return Ok(());
+        return body.draw(&Text::new("no finite data", (72, 18), font(DESC_SIZE)));
     };
     let segs: Vec<Vec<Vec<(f64, f64)>>> =
         p.series.iter().map(|s| segments(s, w as usize)).collect();
 
-    // The legend: entries with a label, shown with more than one series or a label
-    // that differs from the title.
-    let entries: Vec<(usize, &Series)> = p
-        .series
-        .iter()
-        .enumerate()
-        .filter(|(_, s)| !s.label.is_empty())
-        .collect();
-    let show_legend = entries.len() > 1 || entries.first().is_some_and(|(_, s)| s.label != p.title);
-    let text_w = entries
-        .iter()
-        .map(|(_, s)| {
-            body.estimate_text_size(&s.label, &font(LEGEND_SIZE))
-                .map(|d| d.0)
-                .unwrap_or(8 * s.label.len() as u32)
-        })
-        .max()
-        .unwrap_or(0);
-    let legend = (text_w + 44, entries.len() as u32 * LEGEND_ROW + 8);
+    let (entries, show_legend, legend) = legend_entries(&body, p);
 
     // The layout (the plot area is what remains of the body).
     let (nx, ny) = (((w as usize).saturating_sub(120) / 80).clamp(3, 11), 6);
@@ -592,8 +573,7 @@ fn draw_panel<DB: DrawingBackend>(
         .axis_style(RGBColor(60, 60, 60))
         .draw()?;
     for (k, seg) in segs.iter().enumerate() {
-        let s = &p.series[k];
-        let style = rgb(s.color.unwrap_or(PALETTE[k % PALETTE.len()])).stroke_width(LINE_WIDTH);
+        let style = series_style(&p.series[k], k);
         for run in seg {
             chart.draw_series(std::iter::once(PathElement::new(run.clone(), style)))?;
         }
@@ -614,13 +594,54 @@ fn draw_panel<DB: DrawingBackend>(
     if !show_legend {
         return Ok(());
     }
-    let (lx, ly) = match place {
+    let at = match place {
         LegendPlace::Inside(fx, fy) => {
             let (dx, dy) = inside_box((fx, fy), legend, ((r - l) as u32, (b - t) as u32));
             (l + dx, t + dy)
         }
         LegendPlace::Outside => (r + 10, t),
     };
+    draw_legend(&body, &entries, legend, at)
+}
+
+/// A series' line: its colour or the palette's k-th.
+fn series_style(s: &Series, k: usize) -> ShapeStyle {
+    rgb(s.color.unwrap_or(PALETTE[k % PALETTE.len()])).stroke_width(LINE_WIDTH)
+}
+
+/// The legend's entries (series with a label), whether it is shown (more than one
+/// entry, or a label that differs from the title) and its size in pixels.
+fn legend_entries<'p, DB: DrawingBackend>(
+    body: &DrawingArea<DB, Shift>,
+    p: &'p Panel,
+) -> (Vec<(usize, &'p Series)>, bool, (u32, u32)) {
+    let entries: Vec<(usize, &Series)> = p
+        .series
+        .iter()
+        .enumerate()
+        .filter(|(_, s)| !s.label.is_empty())
+        .collect();
+    let show_legend = entries.len() > 1 || entries.first().is_some_and(|(_, s)| s.label != p.title);
+    let text_w = entries
+        .iter()
+        .map(|(_, s)| {
+            body.estimate_text_size(&s.label, &font(LEGEND_SIZE))
+                .map(|d| d.0)
+                .unwrap_or(8 * s.label.len() as u32)
+        })
+        .max()
+        .unwrap_or(0);
+    let legend = (text_w + 44, entries.len() as u32 * LEGEND_ROW + 8);
+    (entries, show_legend, legend)
+}
+
+/// The legend box of size `legend` at `(lx, ly)`: a line sample and the label per entry.
+fn draw_legend<DB: DrawingBackend>(
+    body: &DrawingArea<DB, Shift>,
+    entries: &[(usize, &Series)],
+    legend: (u32, u32),
+    (lx, ly): (i32, i32),
+) -> std::result::Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
     body.draw(&Rectangle::new(
         [(lx, ly), (lx + legend.0 as i32, ly + legend.1 as i32)],
         WHITE.mix(0.9).filled(),
@@ -631,7 +652,7 @@ fn draw_panel<DB: DrawingBackend>(
     ))?;
     for (row, (k, s)) in entries.iter().enumerate() {
         let y = ly + 4 + row as i32 * LEGEND_ROW as i32 + LEGEND_ROW as i32 / 2;
-        let style = rgb(s.color.unwrap_or(PALETTE[k % PALETTE.len()])).stroke_width(LINE_WIDTH);
+        let style = series_style(s, *k);
         body.draw(&PathElement::new(vec![(lx + 8, y), (lx + 30, y)], style))?;
         body.draw(&Text::new(
             s.label.clone(),

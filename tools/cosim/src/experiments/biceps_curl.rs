@@ -107,18 +107,21 @@ pub fn run(cx: &mut Context) -> Result<()> {
     };
     let fine = measures(&run_system(&system, Some(fine_cfg))?)?;
 
+    curl_figure(cx, &t)?;
+    let rows = report_rows(&m, &fine);
+    write_report(cx, system.file.step * 1e3, m.share_n, &rows)
+}
+
+/// `biceps-curl.png`: LM, dLM/dt, FM over time and FM over LM, elastic and rigid.
+fn curl_figure(cx: &mut Context, t: &Table) -> Result<()> {
     let both = |e: &str, r: &str| -> Result<Vec<Series>> {
         Ok(vec![
-            over_time(&t, e, "elastic tendon")?,
-            over_time(&t, r, "rigid tendon")?,
+            over_time(t, e, "elastic tendon")?,
+            over_time(t, r, "rigid tendon")?,
         ])
     };
     let xy = |x: &str, y: &str, label: &str| -> Result<Series> {
-        Ok(Series::new(
-            label,
-            col(&t, x)?.to_vec(),
-            col(&t, y)?.to_vec(),
-        ))
+        Ok(Series::new(label, col(t, x)?.to_vec(), col(t, y)?.to_vec()))
     };
     let fig = figure(
         "biceps curl: prescribed elbow flexion 0 -> 90 deg in 1 s (Limb), a = 1, same L(t)",
@@ -157,10 +160,12 @@ pub fn run(cx: &mut Context) -> Result<()> {
             ),
         ],
     );
-    cx.save(&fig, "biceps-curl.png")?;
+    cx.save(&fig, "biceps-curl.png")
+}
 
-    let h_ms = system.file.step * 1e3;
-    let rows: Vec<(&str, String, f64, f64)> = vec![
+/// The report's rows: (measure, unit, value at h, value at h / 10).
+fn report_rows(m: &Measures, fine: &Measures) -> Vec<(&'static str, String, f64, f64)> {
+    vec![
         (
             "modified R^2, LM (elastic vs rigid)",
             "1".into(),
@@ -229,7 +234,17 @@ pub fn run(cx: &mut Context) -> Result<()> {
             m.dft_max,
             fine.dft_max,
         ),
-    ];
+    ]
+}
+
+/// `report.md`, `report.csv` and the summary's table (`share_n`: the samples of the
+/// tendon-speed share).
+fn write_report(
+    cx: &mut Context,
+    h_ms: f64,
+    share_n: usize,
+    rows: &[(&str, String, f64, f64)],
+) -> Result<()> {
     let mut md = format!(
         "# biceps-curl: elastic vs rigid tendon on the same prescribed L(t)\n\n\
          `cosim experiment biceps-curl` (FMI {}.0). Modified R^2 (thesis section 4.4.1): \
@@ -240,7 +255,7 @@ pub fn run(cx: &mut Context) -> Result<()> {
          maximum (the rigid mode's share is 0 by construction).\n\n\
          | measure | unit | h = {h_ms} ms | h = {} ms |\n|---|---|---|---|\n",
         cx.fmi,
-        m.share_n,
+        share_n,
         h_ms / 10.0
     );
     let mut csv = format!("measure,unit,h={h_ms}ms,h={}ms\n", h_ms / 10.0);
@@ -251,12 +266,11 @@ pub fn run(cx: &mut Context) -> Result<()> {
         format!("h={h_ms}ms"),
         format!("h={}ms", h_ms / 10.0)
     ));
-    for (name, unit, a, b) in &rows {
+    for (name, unit, a, b) in rows {
         md.push_str(&format!("| {name} | {unit} | {a:.6} | {b:.6} |\n"));
         csv.push_str(&format!("\"{name}\",{unit},{a:.9},{b:.9}\n"));
         cx.say(format!("{name:<50} {unit:>4} {a:>12.6} {b:>12.6}"));
     }
     cx.write_text("report.md", &md)?;
-    cx.write_text("report.csv", &csv)?;
-    Ok(())
+    cx.write_text("report.csv", &csv)
 }

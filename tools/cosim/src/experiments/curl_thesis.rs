@@ -168,9 +168,22 @@ pub fn run(cx: &mut Context) -> Result<()> {
     }
     cx.write_csv(&runs[0].table, &format!("{name}.csv"))?;
     cx.write_csv(&runs[1].table, &format!("{name}-foh.csv"))?;
+    start_summary(cx, &name, &system, &lengths, f_given, &runs[0].table)?;
+    report(cx, &name, f_given, &runs)?;
+    curl_figure(cx, &name, f_given, h, &runs)
+}
 
-    // Start: the given force.
-    let t0 = &runs[0].table;
+/// The input, and the start (the given force) of the elastic and both rigid muscles
+/// in the ZOH run `t0`.
+fn start_summary(
+    cx: &mut Context,
+    name: &str,
+    system: &System,
+    lengths: &Table,
+    f_given: f64,
+    t0: &Table,
+) -> Result<()> {
+    let h = system.file.step;
     let first = |i: &str, v: &str| -> Result<f64> { Ok(col(t0, &format!("{i}.{v}"))?[0]) };
     let lm = col(t0, "elastic.muscleLength")?;
     cx.say(format!(
@@ -202,8 +215,12 @@ pub fn run(cx: &mut Context) -> Result<()> {
         first(ELASTIC, "tendonForce")?,
         col(t0, "elastic.tendonForce")?[lm.len() - 1]
     ));
+    Ok(())
+}
 
-    // The report: every run, both conventions.
+/// The report (`report.md`, `report.csv`, the summary's table): every run, both
+/// rigid conventions.
+fn report(cx: &mut Context, name: &str, f_given: f64, runs: &[Run]) -> Result<()> {
     let mut md = format!(
         "# {name}: elastic vs rigid tendon, zero- and first-order hold, both rigid \
          conventions\n\n`cosim experiment {name}` (FMI {}.0). Modified R^2 (thesis \
@@ -230,7 +247,7 @@ pub fn run(cx: &mut Context) -> Result<()> {
         "dW [%]",
         "dFM [N]"
     ));
-    for r in &runs {
+    for r in runs {
         for (inst, label) in RIGID {
             let m = measures(&r.table, inst)?;
             let dw = 100.0 * (m.work_r - m.work_e) / m.work_e;
@@ -274,9 +291,11 @@ pub fn run(cx: &mut Context) -> Result<()> {
         }
     }
     cx.write_text("report.md", &md)?;
-    cx.write_text("report.csv", &csv)?;
+    cx.write_text("report.csv", &csv)
+}
 
-    // The figure: the sample-step runs, ZOH and FOH.
+/// The figure of the sample-step runs, ZOH and FOH.
+fn curl_figure(cx: &mut Context, name: &str, f_given: f64, h: f64, runs: &[Run]) -> Result<()> {
     let (z, f) = (&runs[0].table, &runs[1].table);
     let five = |v: &str| -> Result<Vec<Series>> {
         Ok(vec![
@@ -334,6 +353,5 @@ pub fn run(cx: &mut Context) -> Result<()> {
             ),
         ],
     );
-    cx.save(&fig, &format!("{name}.png"))?;
-    Ok(())
+    cx.save(&fig, &format!("{name}.png"))
 }

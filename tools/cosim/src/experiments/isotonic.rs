@@ -352,13 +352,13 @@ pub fn run(cx: &mut Context) -> Result<()> {
     // The support released after lift-off: the deactivation phase.
     release_summary(cx, &system, &m, w, l0, &t)?;
 
-    let (lm, fm, fpe, ft, on) = (
-        col(&t, "muscle.muscleLength")?,
-        col(&t, "muscle.activeForce")?,
-        col(&t, "muscle.passiveForce")?,
-        col(&t, "muscle.tendonForce")?,
-        col(&t, "load.onSupport")?,
-    );
+    support_figure(cx, &system, w, &t)?;
+    support_summary(cx, &system, &m, w, l0, &t)?;
+    coupling_study(cx, &system, w, l0)
+}
+
+/// `isotonic-support.png`: the scenario as written.
+fn support_figure(cx: &mut Context, system: &System, w: f64, t: &Table) -> Result<()> {
     let fig = figure(
         &format!(
             "isotonic, support kept: W = {w} N on the tendon, a = 1 in [1, 2.2) s ({}, h = {} ms)",
@@ -367,22 +367,39 @@ pub fn run(cx: &mut Context) -> Result<()> {
         ),
         1,
         vec![
-            length_panel(&t, "load.totalLength")?,
-            force_panel(&t)?,
+            length_panel(t, "load.totalLength")?,
+            force_panel(t)?,
             panel(
                 "activation, weight on the support",
                 "time [s]",
                 "a, onSupport [1]",
                 vec![
-                    over_time(&t, "muscle.activation", "a")?,
-                    over_time(&t, "load.onSupport", "onSupport")?,
+                    over_time(t, "muscle.activation", "a")?,
+                    over_time(t, "load.onSupport", "onSupport")?,
                 ],
             ),
         ],
     );
-    cx.save(&fig, "isotonic-support.png")?;
+    cx.save(&fig, "isotonic-support.png")
+}
 
-    // Lift-off and the quasi-static comparison.
+/// The support run's summary: the coupling, lift-off against the quasi-static case,
+/// the hold and the landing.
+fn support_summary(
+    cx: &mut Context,
+    system: &System,
+    m: &Muscle,
+    w: f64,
+    l0: f64,
+    t: &Table,
+) -> Result<()> {
+    let (lm, fm, fpe, ft, on) = (
+        col(t, "muscle.muscleLength")?,
+        col(t, "muscle.activeForce")?,
+        col(t, "muscle.passiveForce")?,
+        col(t, "muscle.tendonForce")?,
+        col(t, "load.onSupport")?,
+    );
     let (ipk, fm_peak) = argmax(fm);
     let lo = (0..t.time.len()).find(|&i| t.time[i] >= 1.0 && on[i] < 0.5);
     let (fm_qs_opt, v_qs_opt) = m.quasi_static_fm(w, m.lmopt);
@@ -431,8 +448,8 @@ pub fn run(cx: &mut Context) -> Result<()> {
             fm[i]
         ));
     }
-    let lmin = argmin(col(&t, "load.totalLength")?);
-    let hold_lm = lm[at(&t, 2.19)];
+    let lmin = argmin(col(t, "load.totalLength")?);
+    let hold_lm = lm[at(t, 2.19)];
     cx.say(format!(
         "weight lifted by {:.2} mm (L min {:.5} m at t = {:.3} s); LM during the hold {hold_lm:.5} m \
          (F0 fL(LM) = {:.1} N = W - FPE: quasi-static FM = W - FPE(LM) = {:.1} N); FPE max {:.2} N",
@@ -451,8 +468,12 @@ pub fn run(cx: &mut Context) -> Result<()> {
             lm[lm.len() - 1]
         ));
     }
+    Ok(())
+}
 
-    // Coupling study.
+/// The coupling study's variants: each scheme and order at 1 and 0.1 ms and without the
+/// rate connection; Gauss-Seidel muscle first at 10 ms. Index 1 is the reference.
+fn coupling_variants() -> Vec<Variant> {
     let mut variants = Vec::new();
     for (scheme, muscle_first) in [
         (Scheme::GaussSeidel, true),
@@ -480,8 +501,14 @@ pub fn run(cx: &mut Context) -> Result<()> {
         step: 1e-2,
         rate: true,
     });
+    variants
+}
+
+/// The coupling study on the system with the support: `coupling.csv`, `coupling.png`.
+fn coupling_study(cx: &mut Context, system: &System, w: f64, l0: f64) -> Result<()> {
+    let variants = coupling_variants();
     // Reference: Gauss-Seidel muscle first at 0.1 ms (run first).
-    let reference = run_system(&variants[1].system(&system), None)?;
+    let reference = run_system(&variants[1].system(system), None)?;
     cx.say("coupling study on the system with the support (isotonic-support.csv):");
     let mut lines = vec![
         "variant,result,peak FT [N],peak FM [N],lift [mm],max |FT-W| in hold [N],landed,rms L - ref [mm]"
@@ -491,38 +518,11 @@ pub fn run(cx: &mut Context) -> Result<()> {
     cx.say("  (reference for rms: gs muscle>load h=0.1ms)");
     for v in &variants {
         let label = v.label();
-        let r = run_system(&v.system(&system), None);
-        let line = match r {
+        let line = match run_system(&v.system(system), None) {
             Ok(tv) => {
-                let mm = metrics(&tv, w, l0, Some(&reference))?;
-                let s = format!(
-                    "{label},{},{:.1},{:.1},{:.2},{:.3},{},{:.4}",
-                    mm.note,
-                    mm.peak_ft,
-                    mm.peak_fm,
-                    1e3 * mm.lift,
-                    mm.hold_dev,
-                    mm.landed,
-                    1e3 * mm.rms_l
-                );
-                cx.say(format!(
-                    "  {label:<28} {:<8} peak FT {:6.1} N, peak FM {:6.1} N, lift {:5.2} mm, \
-                     hold |FT-W| <= {:.3} N, rms dL {:.4} mm",
-                    if !mm.ok {
-                        "UNSTABLE"
-                    } else if mm.note == "stable" {
-                        "stable"
-                    } else {
-                        "inexact"
-                    },
-                    mm.peak_ft,
-                    mm.peak_fm,
-                    1e3 * mm.lift,
-                    mm.hold_dev,
-                    1e3 * mm.rms_l
-                ));
+                let line = coupling_line(cx, &label, &metrics(&tv, w, l0, Some(&reference))?);
                 curves.push((label, tv));
-                s
+                line
             }
             Err(e) => {
                 cx.say(format!("  {label:<28} FAILED: {e}"));
@@ -532,6 +532,42 @@ pub fn run(cx: &mut Context) -> Result<()> {
         lines.push(line);
     }
     cx.write_text("coupling.csv", &(lines.join("\n") + "\n"))?;
+    coupling_figure(cx, &curves)
+}
+
+/// One variant's summary line (said) and its `coupling.csv` row (returned).
+fn coupling_line(cx: &mut Context, label: &str, mm: &Metrics) -> String {
+    cx.say(format!(
+        "  {label:<28} {:<8} peak FT {:6.1} N, peak FM {:6.1} N, lift {:5.2} mm, \
+         hold |FT-W| <= {:.3} N, rms dL {:.4} mm",
+        if !mm.ok {
+            "UNSTABLE"
+        } else if mm.note == "stable" {
+            "stable"
+        } else {
+            "inexact"
+        },
+        mm.peak_ft,
+        mm.peak_fm,
+        1e3 * mm.lift,
+        mm.hold_dev,
+        1e3 * mm.rms_l
+    ));
+    format!(
+        "{label},{},{:.1},{:.1},{:.2},{:.3},{},{:.4}",
+        mm.note,
+        mm.peak_ft,
+        mm.peak_fm,
+        1e3 * mm.lift,
+        mm.hold_dev,
+        mm.landed,
+        1e3 * mm.rms_l
+    )
+}
+
+/// `coupling.png`: FT and L around lift-off of the variants with the rate connection
+/// and h <= 1 ms.
+fn coupling_figure(cx: &mut Context, curves: &[(String, Table)]) -> Result<()> {
     let window = |tv: &Table, name: &str, label: &str| -> Result<Series> {
         let y = col(tv, name)?;
         let idx: Vec<usize> = (0..tv.time.len())
@@ -545,7 +581,7 @@ pub fn run(cx: &mut Context) -> Result<()> {
     };
     let mut ft_series = Vec::new();
     let mut l_series = Vec::new();
-    for (label, tv) in &curves {
+    for (label, tv) in curves {
         if label.ends_with("no-rate") || label.contains("h=10ms") {
             continue;
         }
@@ -565,8 +601,7 @@ pub fn run(cx: &mut Context) -> Result<()> {
             ),
         ],
     );
-    cx.save(&fig, "coupling.png")?;
-    Ok(())
+    cx.save(&fig, "coupling.png")
 }
 
 /// The run with the support released at lift-off (`isotonic.csv`, `isotonic.png`) and its
