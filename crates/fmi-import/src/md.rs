@@ -256,22 +256,28 @@ impl Pending {
     }
 }
 
+/// The state of [`parse`] between XML events.
+#[derive(Default)]
+struct Parser {
+    root: Option<Vec<(String, String)>>,
+    version: Option<FmiVersion>,
+    co_sim: Option<CoSimulation>,
+    default_experiment: DefaultExperiment,
+    variables: Vec<Variable>,
+    /// The names of the open elements.
+    stack: Vec<Vec<u8>>,
+    pending: Option<Pending>,
+    float_types: FloatTypes,
+    /// The FMI 2 SimpleType whose Real child is next.
+    simple_type: Option<String>,
+}
+
 /// Parses the text of a modelDescription.xml. The error is a plain message; the caller
 /// adds the file name.
 pub fn parse(xml: &str) -> Result<ModelDescription, String> {
     let mut reader = Reader::from_str(xml);
     reader.config_mut().trim_text(true);
-
-    let mut root: Option<Vec<(String, String)>> = None;
-    let mut version = FmiVersion::Fmi2;
-    let mut co_sim: Option<CoSimulation> = None;
-    let mut default_experiment = DefaultExperiment::default();
-    let mut variables = Vec::new();
-    let mut stack: Vec<Vec<u8>> = Vec::new();
-    let mut pending: Option<Pending> = None;
-    let mut float_types = FloatTypes::new();
-    let mut simple_type: Option<String> = None;
-
+    let mut p = Parser::default();
     loop {
         let event = reader
             .read_event()
@@ -280,17 +286,14 @@ pub fn parse(xml: &str) -> Result<ModelDescription, String> {
             Event::Start(e) => (e, false),
             Event::Empty(e) => (e, true),
             Event::End(_) => {
-                let closed = stack.pop();
-                if stack.len() == 2 {
-                    if let Some(p) = pending.take() {
-                        variables.push(p.finish(version, &float_types)?);
-                    }
+                p.stack.pop();
+                if p.stack.len() == 2 {
+                    p.finish_variable()?;
                 }
-                let _ = closed;
                 continue;
             }
             Event::Eof => {
-                if let Some(open) = stack.last() {
+                if let Some(open) = p.stack.last() {
                     return Err(format!(
                         "unexpected end of file inside <{}>",
                         String::from_utf8_lossy(open)
@@ -301,19 +304,49 @@ pub fn parse(xml: &str) -> Result<ModelDescription, String> {
             _ => continue,
         };
         let name = e.name().as_ref().to_vec();
-        let a = attrs(e)?;
-        let depth = stack.len();
-        match (depth, name.as_slice()) {
+        let depth = p.stack.len();
+        p.element(&name, attrs(e)?)?;
+        if empty {
+            if depth == 2 {
+                p.finish_variable()?;
+            }
+        } else {
+            p.stack.push(name);
+        }
+    }
+    p.finish()
+}
+
+impl Parser {
+    fn version(&self) -> FmiVersion {
+        self.version.unwrap_or(FmiVersion::Fmi2)
+    }
+
+    /// The variable being read, if any, complete.
+    fn finish_variable(&mut self) -> Result<(), String> {
+        if let Some(p) = self.pending.take() {
+            let v = p.finish(self.version(), &self.float_types)?;
+            self.variables.push(v);
+        }
+        Ok(())
+    }
+
+    /// An element opened (or empty) below the open ones.
+    fn element(&mut self, name: &[u8], a: Vec<(String, String)>) -> Result<(), String> {
+        let version = self.version();
+        let in_section = |s: &[u8]| self.stack.get(1).is_some_and(|t| t == s);
+        let types = in_section(b"TypeDefinitions");
+        match (self.stack.len(), name) {
             (0, b"fmiModelDescription") => {
                 let v = get(&a, "fmiVersion").ok_or("no fmiVersion attribute")?;
-                version = if v.starts_with("2.") {
+                self.version = Some(if v.starts_with("2.") {
                     FmiVersion::Fmi2
                 } else if v.starts_with("3.") {
                     FmiVersion::Fmi3
                 } else {
                     return Err(format!("unsupported fmiVersion \"{v}\""));
-                };
-                root = Some(a);
+                });
+                self.root = Some(a);
             }
             (0, other) => {
                 return Err(format!(
@@ -321,133 +354,158 @@ pub fn parse(xml: &str) -> Result<ModelDescription, String> {
                     String::from_utf8_lossy(other)
                 ))
             }
-            (1, b"CoSimulation") => {
-                let state_key = match version {
-                    FmiVersion::Fmi2 => "canGetAndSetFMUstate",
-                    FmiVersion::Fmi3 => "canGetAndSetFMUState",
-                };
-                let order = match get(&a, "maxOutputDerivativeOrder") {
-                    None => 0,
-                    Some(s) => s.trim().parse::<u32>().map_err(|_| {
-                        format!("maxOutputDerivativeOrder=\"{s}\" is not an unsigned integer")
-                    })?,
-                };
-                co_sim = Some(CoSimulation {
-                    model_identifier: get(&a, "modelIdentifier")
-                        .ok_or("<CoSimulation> without modelIdentifier")?
-                        .to_string(),
-                    can_handle_variable_step: flag(&a, "canHandleVariableCommunicationStepSize"),
-                    can_get_and_set_state: flag(&a, state_key),
-                    can_interpolate_inputs: version == FmiVersion::Fmi2
-                        && flag(&a, "canInterpolateInputs"),
-                    max_output_derivative_order: order,
-                    has_event_mode: flag(&a, "hasEventMode"),
-                });
-            }
+            (1, b"CoSimulation") => self.co_sim = Some(co_simulation(version, &a)?),
             (1, b"DefaultExperiment") => {
-                default_experiment = DefaultExperiment {
+                self.default_experiment = DefaultExperiment {
                     start_time: float(&a, "startTime")?,
                     stop_time: float(&a, "stopTime")?,
                     tolerance: float(&a, "tolerance")?,
                     step_size: float(&a, "stepSize")?,
                 };
             }
-            (2, b"Float64Type" | b"Float32Type")
-                if stack[1] == b"TypeDefinitions" && version == FmiVersion::Fmi3 =>
-            {
+            (2, b"Float64Type" | b"Float32Type") if types && version == FmiVersion::Fmi3 => {
                 if let Some(n) = get(&a, "name") {
-                    float_types.insert(n.to_string(), float_type(&a));
+                    self.float_types.insert(n.to_string(), float_type(&a));
                 }
             }
-            (2, b"SimpleType") if stack[1] == b"TypeDefinitions" => {
-                simple_type = get(&a, "name").map(str::to_string);
+            (2, b"SimpleType") if types => {
+                self.simple_type = get(&a, "name").map(str::to_string);
             }
-            (3, b"Real") if stack[1] == b"TypeDefinitions" && version == FmiVersion::Fmi2 => {
-                if let Some(n) = simple_type.take() {
-                    float_types.insert(n, float_type(&a));
+            (3, b"Real") if types && version == FmiVersion::Fmi2 => {
+                if let Some(n) = self.simple_type.take() {
+                    self.float_types.insert(n, float_type(&a));
                 }
             }
-            (2, tag) if stack[1] == b"ModelVariables" => match version {
-                FmiVersion::Fmi2 if tag == b"ScalarVariable" => {
-                    pending = Some(Pending {
-                        attrs: a,
-                        var_type: None,
-                        type_attrs: Vec::new(),
-                        start_child: None,
-                        is_array: false,
-                        aliases: Vec::new(),
-                    });
-                }
-                FmiVersion::Fmi3 => {
-                    let t = VarType::from_element(tag).ok_or_else(|| {
+            (2, tag) if in_section(b"ModelVariables") => {
+                let var_type = match version {
+                    FmiVersion::Fmi2 if tag == b"ScalarVariable" => None,
+                    FmiVersion::Fmi3 => Some(VarType::from_element(tag).ok_or_else(|| {
                         format!(
                             "unknown variable element <{}>",
                             String::from_utf8_lossy(tag)
                         )
-                    })?;
-                    pending = Some(Pending {
-                        attrs: a,
-                        var_type: Some(t),
-                        type_attrs: Vec::new(),
-                        start_child: None,
-                        is_array: false,
-                        aliases: Vec::new(),
-                    });
-                }
-                _ => {}
-            },
+                    })?),
+                    _ => return Ok(()),
+                };
+                self.pending = Some(Pending {
+                    attrs: a,
+                    var_type,
+                    type_attrs: Vec::new(),
+                    start_child: None,
+                    is_array: false,
+                    aliases: Vec::new(),
+                });
+            }
             (3, tag) => {
-                if let Some(p) = pending.as_mut() {
-                    match version {
-                        FmiVersion::Fmi2 => {
-                            if let Some(t) = VarType::from_element(tag) {
-                                p.var_type = Some(t);
-                                p.type_attrs = a;
-                            }
-                        }
-                        FmiVersion::Fmi3 => match tag {
-                            b"Dimension" => p.is_array = true,
-                            b"Start" if p.start_child.is_none() => {
-                                p.start_child = get(&a, "value").map(str::to_string);
-                            }
-                            b"Alias" => {
-                                let name = get(&a, "name")
-                                    .ok_or("an <Alias> without a name")?
-                                    .to_string();
-                                p.aliases.push(Alias {
-                                    name,
-                                    description: get(&a, "description").map(str::to_string),
-                                    display_unit: get(&a, "displayUnit").map(str::to_string),
-                                });
-                            }
-                            _ => {}
-                        },
-                    }
+                if let Some(p) = self.pending.as_mut() {
+                    p.child(version, tag, a)?;
                 }
             }
             _ => {}
         }
-        if empty {
-            if depth == 2 {
-                if let Some(p) = pending.take() {
-                    variables.push(p.finish(version, &float_types)?);
-                }
-            }
-        } else {
-            stack.push(name);
-        }
+        Ok(())
     }
 
-    let root = root.ok_or("no <fmiModelDescription> element")?;
-    let co_simulation = co_sim.ok_or("no <CoSimulation> element: not a Co-Simulation FMU")?;
-    let guid_key = match version {
-        FmiVersion::Fmi2 => "guid",
-        FmiVersion::Fmi3 => "instantiationToken",
+    /// The model description of what was read: the FMI 3 aliases after the declared
+    /// variables, as fmpy lists them.
+    fn finish(self) -> Result<ModelDescription, String> {
+        let version = self.version();
+        let root = self.root.ok_or("no <fmiModelDescription> element")?;
+        let co_simulation = self
+            .co_sim
+            .ok_or("no <CoSimulation> element: not a Co-Simulation FMU")?;
+        let guid_key = match version {
+            FmiVersion::Fmi2 => "guid",
+            FmiVersion::Fmi3 => "instantiationToken",
+        };
+        let guid = get(&root, guid_key)
+            .ok_or_else(|| format!("no {guid_key} attribute"))?
+            .to_string();
+        let mut variables = self.variables;
+        let aliases = aliases(&variables)?;
+        variables.extend(aliases);
+        let mut by_name = std::collections::HashMap::with_capacity(variables.len());
+        for (i, v) in variables.iter().enumerate() {
+            by_name.entry(v.name.clone()).or_insert(i);
+        }
+        Ok(ModelDescription {
+            fmi_version: version,
+            fmi_version_string: get(&root, "fmiVersion").unwrap_or_default().to_string(),
+            model_name: get(&root, "modelName").unwrap_or_default().to_string(),
+            guid,
+            co_simulation,
+            default_experiment: self.default_experiment,
+            variables,
+            by_name,
+        })
+    }
+}
+
+impl Pending {
+    /// A child element of the variable: FMI 2 its type element, FMI 3 its dimensions,
+    /// start values and aliases.
+    fn child(
+        &mut self,
+        version: FmiVersion,
+        tag: &[u8],
+        a: Vec<(String, String)>,
+    ) -> Result<(), String> {
+        match version {
+            FmiVersion::Fmi2 => {
+                if let Some(t) = VarType::from_element(tag) {
+                    self.var_type = Some(t);
+                    self.type_attrs = a;
+                }
+            }
+            FmiVersion::Fmi3 => match tag {
+                b"Dimension" => self.is_array = true,
+                b"Start" if self.start_child.is_none() => {
+                    self.start_child = get(&a, "value").map(str::to_string);
+                }
+                b"Alias" => {
+                    let name = get(&a, "name")
+                        .ok_or("an <Alias> without a name")?
+                        .to_string();
+                    self.aliases.push(Alias {
+                        name,
+                        description: get(&a, "description").map(str::to_string),
+                        display_unit: get(&a, "displayUnit").map(str::to_string),
+                    });
+                }
+                _ => {}
+            },
+        }
+        Ok(())
+    }
+}
+
+fn co_simulation(version: FmiVersion, a: &[(String, String)]) -> Result<CoSimulation, String> {
+    let state_key = match version {
+        FmiVersion::Fmi2 => "canGetAndSetFMUstate",
+        FmiVersion::Fmi3 => "canGetAndSetFMUState",
     };
-    let guid = get(&root, guid_key)
-        .ok_or_else(|| format!("no {guid_key} attribute"))?
-        .to_string();
-    // FMI 3 aliases after the declared variables, as fmpy lists them.
+    let order = match get(a, "maxOutputDerivativeOrder") {
+        None => 0,
+        Some(s) => s
+            .trim()
+            .parse::<u32>()
+            .map_err(|_| format!("maxOutputDerivativeOrder=\"{s}\" is not an unsigned integer"))?,
+    };
+    Ok(CoSimulation {
+        model_identifier: get(a, "modelIdentifier")
+            .ok_or("<CoSimulation> without modelIdentifier")?
+            .to_string(),
+        can_handle_variable_step: flag(a, "canHandleVariableCommunicationStepSize"),
+        can_get_and_set_state: flag(a, state_key),
+        can_interpolate_inputs: version == FmiVersion::Fmi2 && flag(a, "canInterpolateInputs"),
+        max_output_derivative_order: order,
+        has_event_mode: flag(a, "hasEventMode"),
+    })
+}
+
+/// The FMI 3 aliases of `variables` as variables of their own; none may have the name
+/// of a declared variable.
+fn aliases(variables: &[Variable]) -> Result<Vec<Variable>, String> {
     let aliases: Vec<Variable> = variables
         .iter()
         .flat_map(|v| {
@@ -468,21 +526,7 @@ pub fn parse(xml: &str) -> Result<ModelDescription, String> {
             return Err(format!("alias {} has the name of a variable", a.name));
         }
     }
-    variables.extend(aliases);
-    let mut by_name = std::collections::HashMap::with_capacity(variables.len());
-    for (i, v) in variables.iter().enumerate() {
-        by_name.entry(v.name.clone()).or_insert(i);
-    }
-    Ok(ModelDescription {
-        fmi_version: version,
-        fmi_version_string: get(&root, "fmiVersion").unwrap_or_default().to_string(),
-        model_name: get(&root, "modelName").unwrap_or_default().to_string(),
-        guid,
-        co_simulation,
-        default_experiment,
-        variables,
-        by_name,
-    })
+    Ok(aliases)
 }
 
 #[cfg(test)]
