@@ -23,7 +23,7 @@ use crate::error::line_of;
 use hill_physics::params::ForceVelocityLaw;
 
 use crate::{
-    scaled_params, Error, ErrorKind, Mapping, MuscleSet, MuscleSpec,
+    scaled_params, Error, ErrorKind, Mapping, MuscleSet, MuscleSpec, Params,
     DEFAULT_ACTIVATION_TIME_CONSTANT, DEFAULT_DEACTIVATION_TIME_CONSTANT, DEFAULT_VMAX_PER_LMOPT,
 };
 
@@ -110,24 +110,7 @@ struct MuscleOut<'a> {
 /// pennation, and HillMuscle's defaults of `forceVelocityLaw` (1, thesis),
 /// `eccentricForceMax`, `eccentricShapeFactor`, `fiberDamping`.
 pub fn parse(text: &str, source: &str, default_name: &str) -> Result<MuscleSet, Error> {
-    let table: TableIn = toml::from_str(text).map_err(|e| {
-        let msg = e.message().to_string();
-        let kind = match msg
-            .strip_prefix("unknown field `")
-            .and_then(|r| r.split('`').next())
-        {
-            Some(key) => ErrorKind::UnknownKey(key.into()),
-            None => match e.span().and_then(|span| key_at(text, span.start)) {
-                Some(key) => ErrorKind::Toml(format!("{msg} (key `{key}`)").into()),
-                None => ErrorKind::Toml(msg.into()),
-            },
-        };
-        let err = Error::new(source, kind);
-        match e.span() {
-            Some(span) => err.at_line(line_of(text, span.start)),
-            None => err,
-        }
-    })?;
+    let table: TableIn = toml::from_str(text).map_err(|e| toml_error(&e, text, source))?;
     let mut muscles: Vec<MuscleSpec> = Vec::new();
     // lines by binary search and names by hash: a table of 10,000 muscles reads in O(N)
     let newlines: Vec<usize> = text
@@ -140,170 +123,35 @@ pub fn parse(text: &str, source: &str, default_name: &str) -> Result<MuscleSet, 
     let mut seen = std::collections::HashSet::new();
     for entry in &table.muscle {
         let m = entry.get_ref();
-        let name = m.name.get_ref().clone();
-        let class = m.source_class.clone().unwrap_or_else(|| TABLE_CLASS.into());
-        let line = line_of(m.name.span().start);
-        let fail = |kind: ErrorKind, line: usize| {
-            Error::new(source, kind)
-                .at_line(line)
-                .with_muscle(&name, &class)
+        let row = Row {
+            source,
+            name: m.name.get_ref(),
+            class: m.source_class.clone().unwrap_or_else(|| TABLE_CLASS.into()),
+            line: line_of(m.name.span().start),
+            line_of: &line_of,
         };
-        if !seen.insert(name.clone()) {
-            return Err(fail(ErrorKind::DuplicateName, line));
-        }
-        // The value of `key`, or `default` (None: required), checked finite and
-        // > 0 (>= 0 where `nonneg`).
-        let value = |v: &Num, key: &str, default: Option<f64>, nonneg: bool| match v {
-            None => default.ok_or_else(|| fail(ErrorKind::Missing(key.into()), line)),
-            Some(s) => {
-                let x = *s.get_ref();
-                let ok = x.is_finite() && (x > 0.0 || (nonneg && x == 0.0));
-                if ok {
-                    Ok(x)
-                } else if nonneg {
-                    Err(fail(
-                        ErrorKind::Invalid(format!("{key} = {x} must be finite and >= 0").into()),
-                        line_of(s.span().start),
-                    ))
-                } else {
-                    Err(fail(
-                        ErrorKind::NotPositive {
-                            property: key.into(),
-                            value: x,
-                        },
-                        line_of(s.span().start),
-                    ))
-                }
-            }
-        };
-        let f0 = value(&m.max_isometric_force, "maxIsometricForce", None, false)?;
-        let lm_opt = value(&m.optimal_muscle_length, "optimalMuscleLength", None, false)?;
-        let lts = value(&m.tendon_slack_length, "tendonSlackLength", None, false)?;
-        let d = scaled_params(
-            f0,
-            lm_opt,
-            lts,
-            hill_physics::Params::default().eps0,
-            DEFAULT_VMAX_PER_LMOPT * lm_opt,
-        );
-        let mut p = d;
-        p.eps0 = value(
-            &m.tendon_strain_at_max_force,
-            "tendonStrainAtMaxForce",
-            Some(d.eps0),
-            false,
-        )?;
-        p.jt = value(
-            &m.tendon_shape_factor,
-            "tendonShapeFactor",
-            Some(d.jt),
-            false,
-        )?;
-        p.vmax = value(
-            &m.max_contraction_velocity,
-            "maxContractionVelocity",
-            Some(d.vmax),
-            false,
-        )?;
-        p.k = value(&m.hill_curvature, "hillCurvature", Some(d.k), false)?;
-        p.mu = value(
-            &m.force_length_center,
-            "forceLengthCenter",
-            Some(d.mu),
-            false,
-        )?;
-        p.sigma = value(
-            &m.force_length_width,
-            "forceLengthWidth",
-            Some(d.sigma),
-            false,
-        )?;
-        p.c1 = value(&m.passive_c1, "passiveC1", Some(d.c1), true)?;
-        p.c2 = value(&m.passive_c2, "passiveC2", Some(d.c2), true)?;
-        p.fecc = value(
-            &m.eccentric_force_max,
-            "eccentricForceMax",
-            Some(d.fecc),
-            false,
-        )?;
-        p.se = value(
-            &m.eccentric_shape_factor,
-            "eccentricShapeFactor",
-            Some(d.se),
-            false,
-        )?;
-        p.damping = value(&m.fiber_damping, "fiberDamping", Some(d.damping), true)?;
-        p.penn0 = value(
-            &m.pennation_angle_at_optimal,
-            "pennationAngleAtOptimal",
-            Some(0.0),
-            true,
-        )?;
-        if let Some(law) = &m.force_velocity_law {
-            p.law = ForceVelocityLaw::from_i64(*law.get_ref()).ok_or_else(|| {
-                fail(
-                    ErrorKind::Invalid(
-                        format!(
-                            "forceVelocityLaw = {} must be 1 (thesis) or 2 (eccentricSaturating)",
-                            law.get_ref()
-                        )
-                        .into(),
-                    ),
-                    line_of(law.span().start),
-                )
-            })?;
-        }
-        // The table's own values are taken as they are: the report lists the keys given.
-        let mut mapping = Mapping::default();
-        for (key, v) in [
-            ("maxIsometricForce", &m.max_isometric_force),
-            ("optimalMuscleLength", &m.optimal_muscle_length),
-            ("tendonSlackLength", &m.tendon_slack_length),
-            ("tendonStrainAtMaxForce", &m.tendon_strain_at_max_force),
-            ("tendonShapeFactor", &m.tendon_shape_factor),
-            ("maxContractionVelocity", &m.max_contraction_velocity),
-            ("hillCurvature", &m.hill_curvature),
-            ("forceLengthCenter", &m.force_length_center),
-            ("forceLengthWidth", &m.force_length_width),
-            ("passiveC1", &m.passive_c1),
-            ("passiveC2", &m.passive_c2),
-            ("eccentricForceMax", &m.eccentric_force_max),
-            ("eccentricShapeFactor", &m.eccentric_shape_factor),
-            ("fiberDamping", &m.fiber_damping),
-            ("pennationAngleAtOptimal", &m.pennation_angle_at_optimal),
-            ("activationTimeConstant", &m.activation_time_constant),
-            ("deactivationTimeConstant", &m.deactivation_time_constant),
-        ] {
-            if let Some(x) = v {
-                mapping.carry(key, key, *x.get_ref());
-            }
-        }
-        if let Some(law) = &m.force_velocity_law {
-            mapping.carry(
-                "forceVelocityLaw",
-                "forceVelocityLaw",
-                *law.get_ref() as f64,
-            );
+        if !seen.insert(row.name.clone()) {
+            return Err(row.fail(ErrorKind::DuplicateName, row.line));
         }
         let spec = MuscleSpec {
-            name: name.clone(),
-            params: p,
-            activation_time_constant: value(
+            name: row.name.clone(),
+            params: row.params(m)?,
+            activation_time_constant: row.value(
                 &m.activation_time_constant,
                 "activationTimeConstant",
                 Some(DEFAULT_ACTIVATION_TIME_CONSTANT),
                 false,
             )?,
-            deactivation_time_constant: value(
+            deactivation_time_constant: row.value(
                 &m.deactivation_time_constant,
                 "deactivationTimeConstant",
                 Some(DEFAULT_DEACTIVATION_TIME_CONSTANT),
                 false,
             )?,
-            source_class: class.clone(),
-            mapping,
+            source_class: row.class.clone(),
+            mapping: given(m),
         };
-        spec.validate().map_err(|k| fail(k, line))?;
+        spec.validate().map_err(|k| row.fail(k, row.line))?;
         muscles.push(spec);
     }
     if muscles.is_empty() {
@@ -314,6 +162,213 @@ pub fn parse(text: &str, source: &str, default_name: &str) -> Result<MuscleSet, 
         .filter(|n| !n.trim().is_empty())
         .unwrap_or_else(|| default_name.to_string());
     Ok(MuscleSet { name, muscles })
+}
+
+/// A TOML error as the set's error: an unknown key by name, else the message with the
+/// key of its line, at its line.
+fn toml_error(e: &toml::de::Error, text: &str, source: &str) -> Error {
+    let msg = e.message().to_string();
+    let kind = match msg
+        .strip_prefix("unknown field `")
+        .and_then(|r| r.split('`').next())
+    {
+        Some(key) => ErrorKind::UnknownKey(key.into()),
+        None => match e.span().and_then(|span| key_at(text, span.start)) {
+            Some(key) => ErrorKind::Toml(format!("{msg} (key `{key}`)").into()),
+            None => ErrorKind::Toml(msg.into()),
+        },
+    };
+    let err = Error::new(source, kind);
+    match e.span() {
+        Some(span) => err.at_line(line_of(text, span.start)),
+        None => err,
+    }
+}
+
+/// One muscle row being read: what its errors name.
+struct Row<'a> {
+    source: &'a str,
+    name: &'a String,
+    class: String,
+    /// The line of the row's name.
+    line: usize,
+    /// The line of a byte position of the text.
+    line_of: &'a dyn Fn(usize) -> usize,
+}
+
+impl Row<'_> {
+    fn fail(&self, kind: ErrorKind, line: usize) -> Error {
+        Error::new(self.source, kind)
+            .at_line(line)
+            .with_muscle(self.name, &self.class)
+    }
+
+    /// The value of `key`, or `default` (None: required), checked finite and > 0
+    /// (>= 0 where `nonneg`).
+    fn value(&self, v: &Num, key: &str, default: Option<f64>, nonneg: bool) -> Result<f64, Error> {
+        match v {
+            None => default.ok_or_else(|| self.fail(ErrorKind::Missing(key.into()), self.line)),
+            Some(s) => {
+                let x = *s.get_ref();
+                let ok = x.is_finite() && (x > 0.0 || (nonneg && x == 0.0));
+                if ok {
+                    Ok(x)
+                } else if nonneg {
+                    Err(self.fail(
+                        ErrorKind::Invalid(format!("{key} = {x} must be finite and >= 0").into()),
+                        (self.line_of)(s.span().start),
+                    ))
+                } else {
+                    Err(self.fail(
+                        ErrorKind::NotPositive {
+                            property: key.into(),
+                            value: x,
+                        },
+                        (self.line_of)(s.span().start),
+                    ))
+                }
+            }
+        }
+    }
+
+    /// The row's parameters: the three required, the others or their defaults.
+    fn params(&self, m: &MuscleIn) -> Result<Params, Error> {
+        let f0 = self.value(&m.max_isometric_force, "maxIsometricForce", None, false)?;
+        let lm_opt = self.value(&m.optimal_muscle_length, "optimalMuscleLength", None, false)?;
+        let lts = self.value(&m.tendon_slack_length, "tendonSlackLength", None, false)?;
+        let d = scaled_params(
+            f0,
+            lm_opt,
+            lts,
+            hill_physics::Params::default().eps0,
+            DEFAULT_VMAX_PER_LMOPT * lm_opt,
+        );
+        let mut p = d;
+        // (field, key, default, >= 0 allowed)
+        let optional: [(&mut f64, &Num, &str, f64, bool); 12] = [
+            (
+                &mut p.eps0,
+                &m.tendon_strain_at_max_force,
+                "tendonStrainAtMaxForce",
+                d.eps0,
+                false,
+            ),
+            (
+                &mut p.jt,
+                &m.tendon_shape_factor,
+                "tendonShapeFactor",
+                d.jt,
+                false,
+            ),
+            (
+                &mut p.vmax,
+                &m.max_contraction_velocity,
+                "maxContractionVelocity",
+                d.vmax,
+                false,
+            ),
+            (&mut p.k, &m.hill_curvature, "hillCurvature", d.k, false),
+            (
+                &mut p.mu,
+                &m.force_length_center,
+                "forceLengthCenter",
+                d.mu,
+                false,
+            ),
+            (
+                &mut p.sigma,
+                &m.force_length_width,
+                "forceLengthWidth",
+                d.sigma,
+                false,
+            ),
+            (&mut p.c1, &m.passive_c1, "passiveC1", d.c1, true),
+            (&mut p.c2, &m.passive_c2, "passiveC2", d.c2, true),
+            (
+                &mut p.fecc,
+                &m.eccentric_force_max,
+                "eccentricForceMax",
+                d.fecc,
+                false,
+            ),
+            (
+                &mut p.se,
+                &m.eccentric_shape_factor,
+                "eccentricShapeFactor",
+                d.se,
+                false,
+            ),
+            (
+                &mut p.damping,
+                &m.fiber_damping,
+                "fiberDamping",
+                d.damping,
+                true,
+            ),
+            (
+                &mut p.penn0,
+                &m.pennation_angle_at_optimal,
+                "pennationAngleAtOptimal",
+                0.0,
+                true,
+            ),
+        ];
+        for (field, v, key, default, nonneg) in optional {
+            *field = self.value(v, key, Some(default), nonneg)?;
+        }
+        if let Some(law) = &m.force_velocity_law {
+            p.law = ForceVelocityLaw::from_i64(*law.get_ref()).ok_or_else(|| {
+                self.fail(
+                    ErrorKind::Invalid(
+                        format!(
+                            "forceVelocityLaw = {} must be 1 (thesis) or 2 (eccentricSaturating)",
+                            law.get_ref()
+                        )
+                        .into(),
+                    ),
+                    (self.line_of)(law.span().start),
+                )
+            })?;
+        }
+        Ok(p)
+    }
+}
+
+/// The report of a table row: its own values are taken as they are, so it lists the
+/// keys given.
+fn given(m: &MuscleIn) -> Mapping {
+    let mut mapping = Mapping::default();
+    for (key, v) in [
+        ("maxIsometricForce", &m.max_isometric_force),
+        ("optimalMuscleLength", &m.optimal_muscle_length),
+        ("tendonSlackLength", &m.tendon_slack_length),
+        ("tendonStrainAtMaxForce", &m.tendon_strain_at_max_force),
+        ("tendonShapeFactor", &m.tendon_shape_factor),
+        ("maxContractionVelocity", &m.max_contraction_velocity),
+        ("hillCurvature", &m.hill_curvature),
+        ("forceLengthCenter", &m.force_length_center),
+        ("forceLengthWidth", &m.force_length_width),
+        ("passiveC1", &m.passive_c1),
+        ("passiveC2", &m.passive_c2),
+        ("eccentricForceMax", &m.eccentric_force_max),
+        ("eccentricShapeFactor", &m.eccentric_shape_factor),
+        ("fiberDamping", &m.fiber_damping),
+        ("pennationAngleAtOptimal", &m.pennation_angle_at_optimal),
+        ("activationTimeConstant", &m.activation_time_constant),
+        ("deactivationTimeConstant", &m.deactivation_time_constant),
+    ] {
+        if let Some(x) = v {
+            mapping.carry(key, key, *x.get_ref());
+        }
+    }
+    if let Some(law) = &m.force_velocity_law {
+        mapping.carry(
+            "forceVelocityLaw",
+            "forceVelocityLaw",
+            *law.get_ref() as f64,
+        );
+    }
+    mapping
 }
 
 /// The bare key of the `key = value` line holding byte `pos`, if the line is one.
