@@ -100,9 +100,7 @@ impl Model for HillMuscle {
                 )),
             })?;
         if integrated {
-            self.unit
-                .integration
-                .log_step(log, category::LOG_SOLVER, t, h);
+            log.log_step(&self.unit.integration, category::LOG_SOLVER, t, h);
         }
         self.report_regions(log, t + h);
         Ok(())

@@ -4,7 +4,7 @@
 //! `fmi2GetDirectionalDerivative` and FMI 3's directional and adjoint derivatives.
 //! Every refusal leaves the instance unchanged, as in Co-Simulation.
 
-use crate::instance::{CallResult, Instance, Phase, Refusal};
+use crate::instance::{CallResult, Instance, Op, Phase, Refusal};
 use crate::model::{Interface, Model};
 use crate::variables::{Causality, VarType, Variability};
 
@@ -18,14 +18,6 @@ pub struct DiscreteStatesResult {
     pub values_changed: bool,
     pub next_event_time: Option<f64>,
 }
-
-/// The phases in which the continuous state vector and its derivatives can be read.
-const READ_PHASES: &[Phase] = &[
-    Phase::Initialization,
-    Phase::Event,
-    Phase::ContinuousTime,
-    Phase::Terminated,
-];
 
 impl<M: Model> Instance<M> {
     fn n_states() -> usize {
@@ -53,14 +45,14 @@ impl<M: Model> Instance<M> {
         }
     }
 
-    fn me(&self, func: &str, allowed: &[Phase]) -> CallResult {
+    fn me(&self, func: &str, op: Op) -> CallResult {
         self.require_interface(func, Interface::ModelExchange)?;
-        self.require(func, allowed)
+        self.require(func, op)
     }
 
     pub(crate) fn set_time(&mut self, func: &str, t: f64) -> CallResult {
         self.log_call(func, || format!("t = {t}"));
-        self.me(func, &[Phase::Event, Phase::ContinuousTime])?;
+        self.me(func, Op::SetTime)?;
         if !t.is_finite() {
             return Err(Refusal::error(format!(
                 "{func}: time = {t} is not finite; instance unchanged"
@@ -72,7 +64,7 @@ impl<M: Model> Instance<M> {
     }
 
     pub(crate) fn enter_event_mode(&mut self, func: &str) -> CallResult {
-        self.me(func, &[Phase::Event, Phase::ContinuousTime])?;
+        self.me(func, Op::EnterEventMode)?;
         self.phase = Phase::Event;
         Ok(())
     }
@@ -81,25 +73,25 @@ impl<M: Model> Instance<M> {
         &mut self,
         func: &str,
     ) -> CallResult<DiscreteStatesResult> {
-        self.me(func, &[Phase::Event])?;
+        self.me(func, Op::UpdateDiscreteStates)?;
         Ok(DiscreteStatesResult::default())
     }
 
     pub(crate) fn enter_continuous_time_mode(&mut self, func: &str) -> CallResult {
-        self.me(func, &[Phase::Event])?;
+        self.me(func, Op::EnterContinuousTimeMode)?;
         self.phase = Phase::ContinuousTime;
         Ok(())
     }
 
     /// `(enterEventMode, terminateSimulation)`: never an event, never a stop.
     pub(crate) fn completed_integrator_step(&mut self, func: &str) -> CallResult<(bool, bool)> {
-        self.me(func, &[Phase::ContinuousTime])?;
+        self.me(func, Op::CompletedIntegratorStep)?;
         Ok((false, false))
     }
 
     pub(crate) fn set_continuous_states(&mut self, func: &str, x: &[f64]) -> CallResult {
         self.log_call(func, || format!("x = {x:?}"));
-        self.me(func, &[Phase::ContinuousTime])?;
+        self.me(func, Op::SetContinuousStates)?;
         Self::check_nx(func, "nx", x.len())?;
         let name = |i: usize| {
             M::info()
@@ -130,7 +122,7 @@ impl<M: Model> Instance<M> {
     }
 
     pub(crate) fn get_continuous_states(&mut self, func: &str, out: &mut [f64]) -> CallResult {
-        self.me(func, READ_PHASES)?;
+        self.me(func, Op::ReadStates)?;
         Self::check_nx(func, "nx", out.len())?;
         if let Some(hooks) = self.model.model_exchange() {
             hooks.get_continuous_states(out);
@@ -161,16 +153,7 @@ impl<M: Model> Instance<M> {
     }
 
     pub(crate) fn get_nominals(&mut self, func: &str, out: &mut [f64]) -> CallResult {
-        self.me(
-            func,
-            &[
-                Phase::Instantiated,
-                Phase::Initialization,
-                Phase::Event,
-                Phase::ContinuousTime,
-                Phase::Terminated,
-            ],
-        )?;
+        self.me(func, Op::GetNominals)?;
         Self::check_nx(func, "nx", out.len())?;
         if let Some(hooks) = self.model.model_exchange() {
             hooks.get_nominals(out);
@@ -185,7 +168,7 @@ impl<M: Model> Instance<M> {
     }
 
     pub(crate) fn get_derivatives(&mut self, func: &str, out: &mut [f64]) -> CallResult {
-        self.me(func, READ_PHASES)?;
+        self.me(func, Op::ReadStates)?;
         Self::check_nx(func, "nx", out.len())?;
         self.fresh_outputs();
         for ((_, d), o) in M::info().continuous_states.iter().zip(out.iter_mut()) {
@@ -199,7 +182,7 @@ impl<M: Model> Instance<M> {
     }
 
     pub(crate) fn get_event_indicators(&mut self, func: &str, n: usize) -> CallResult {
-        self.me(func, READ_PHASES)?;
+        self.me(func, Op::ReadStates)?;
         if n == 0 {
             Ok(())
         } else {
@@ -268,7 +251,7 @@ impl<M: Model> Instance<M> {
                 "{func}: not supported: directional derivatives are not provided"
             )));
         }
-        self.require(func, Self::GET_PHASES)?;
+        self.require(func, Op::Get)?;
         let (n_seed, n_out) = if adjoint {
             (unknowns.len(), knowns.len())
         } else {

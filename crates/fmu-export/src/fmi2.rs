@@ -5,10 +5,11 @@
 use std::ffi::{c_char, c_int, c_uint, c_void, CString};
 
 use crate::ffi::{c_str, call, fill_f64, guard, slice, slice_mut};
-use crate::instance::{FmiVersion, Instance, Phase, Refusal};
+use crate::instance::{FmiVersion, Instance, Op, Refusal};
 use crate::log::{Callback, Log};
 use crate::state_abi;
-use crate::{Experiment, Interface, Model, Status, VarType};
+use crate::typed::{self, Float64, Fmi2Integer, FMI2_ARGS};
+use crate::{Experiment, Interface, Model, Status};
 
 pub type Fmi2Component = *mut c_void;
 pub type Fmi2FmuState = *mut c_void;
@@ -165,7 +166,7 @@ pub unsafe fn fmi2SetupExperiment<M: Model>(
     stop_time: f64,
 ) -> Fmi2Status {
     st(call::<M>(c, "fmi2SetupExperiment", |inst| {
-        inst.require("fmi2SetupExperiment", &[Phase::Instantiated])?;
+        inst.require("fmi2SetupExperiment", Op::SetupExperiment)?;
         let exp = Experiment {
             start_time,
             tolerance: (tolerance_defined != 0).then_some(tolerance),
@@ -200,107 +201,29 @@ pub unsafe fn fmi2Reset<M: Model>(c: Fmi2Component) -> Fmi2Status {
     }))
 }
 
-pub unsafe fn fmi2GetReal<M: Model>(
-    c: Fmi2Component,
-    vr: *const Fmi2Vr,
-    n: usize,
-    value: *mut f64,
-) -> Fmi2Status {
-    st(call::<M>(c, "fmi2GetReal", |inst| {
-        // SAFETY: importer passes n value references and room for n values.
-        let (vrs, out) = unsafe { (slice(vr, n, "vr")?, slice_mut(value, n, "value")?) };
-        inst.get_f64("fmi2GetReal", vrs, out)
-    }))
-}
-
-pub unsafe fn fmi2SetReal<M: Model>(
-    c: Fmi2Component,
-    vr: *const Fmi2Vr,
-    n: usize,
-    value: *const f64,
-) -> Fmi2Status {
-    st(call::<M>(c, "fmi2SetReal", |inst| {
-        // SAFETY: importer passes n value references and n values.
-        let (vrs, vals) = unsafe { (slice(vr, n, "vr")?, slice(value, n, "value")?) };
-        inst.set_f64("fmi2SetReal", vrs, vals)
-    }))
-}
-
-/// FMI 2 `Integer` and `Enumeration` variables both travel as `fmi2Integer`.
-pub unsafe fn fmi2GetInteger<M: Model>(
-    c: Fmi2Component,
-    vr: *const Fmi2Vr,
-    n: usize,
-    value: *mut c_int,
-) -> Fmi2Status {
-    st(call::<M>(c, "fmi2GetInteger", |inst| {
-        // SAFETY: as fmi2GetReal.
-        let (vrs, out) = unsafe { (slice(vr, n, "vr")?, slice_mut(value, n, "value")?) };
-        for (v, o) in vrs.iter().zip(out.iter_mut()) {
-            let mut x = [0i64];
-            inst.get_int(
-                "fmi2GetInteger",
-                &[VarType::Int32, VarType::Enumeration],
-                std::slice::from_ref(v),
-                &mut x,
-            )?;
-            *o = x[0] as c_int;
+/// The typed get/set functions: `n` value references and `n` values (room for them).
+macro_rules! typed_access {
+    ($($(#[$doc:meta])* $name:ident: $op:ident $kind:ty, $ptr:ty;)*) => {$(
+        $(#[$doc])*
+        pub unsafe fn $name<M: Model>(
+            c: Fmi2Component,
+            vr: *const Fmi2Vr,
+            n: usize,
+            value: $ptr,
+        ) -> Fmi2Status {
+            st(typed::$op::<M, $kind>(c, stringify!($name), (vr, n), (value, n), FMI2_ARGS))
         }
-        Ok(())
-    }))
+    )*};
 }
 
-pub unsafe fn fmi2SetInteger<M: Model>(
-    c: Fmi2Component,
-    vr: *const Fmi2Vr,
-    n: usize,
-    value: *const c_int,
-) -> Fmi2Status {
-    st(call::<M>(c, "fmi2SetInteger", |inst| {
-        // SAFETY: as fmi2SetReal.
-        let (vrs, vals) = unsafe { (slice(vr, n, "vr")?, slice(value, n, "value")?) };
-        let wide: Vec<i64> = vals.iter().map(|v| i64::from(*v)).collect();
-        inst.set_int("fmi2SetInteger", vrs, &wide)
-    }))
-}
-
-const ACCESS_PHASES: &[Phase] = &[
-    Phase::Instantiated,
-    Phase::Initialization,
-    Phase::Step,
-    Phase::Terminated,
-];
-
-pub unsafe fn fmi2GetBoolean<M: Model>(
-    c: Fmi2Component,
-    vr: *const Fmi2Vr,
-    n: usize,
-    value: *mut Fmi2Boolean,
-) -> Fmi2Status {
-    st(call::<M>(c, "fmi2GetBoolean", |inst| {
-        // SAFETY: as fmi2GetReal.
-        let (vrs, out) = unsafe { (slice(vr, n, "vr")?, slice_mut(value, n, "value")?) };
-        for (v, o) in vrs.iter().zip(out.iter_mut()) {
-            let mut x = [false];
-            inst.get_bool("fmi2GetBoolean", std::slice::from_ref(v), &mut x)?;
-            *o = Fmi2Boolean::from(x[0]);
-        }
-        Ok(())
-    }))
-}
-
-pub unsafe fn fmi2SetBoolean<M: Model>(
-    c: Fmi2Component,
-    vr: *const Fmi2Vr,
-    n: usize,
-    value: *const Fmi2Boolean,
-) -> Fmi2Status {
-    st(call::<M>(c, "fmi2SetBoolean", |inst| {
-        // SAFETY: as fmi2SetReal.
-        let (vrs, vals) = unsafe { (slice(vr, n, "vr")?, slice(value, n, "value")?) };
-        let bools: Vec<bool> = vals.iter().map(|v| *v != 0).collect();
-        inst.set_bool("fmi2SetBoolean", vrs, &bools)
-    }))
+typed_access! {
+    fmi2GetReal: get Float64, *mut f64;
+    fmi2SetReal: set Float64, *const f64;
+    /// FMI 2 `Integer` and `Enumeration` variables both travel as `fmi2Integer`.
+    fmi2GetInteger: get Fmi2Integer, *mut c_int;
+    fmi2SetInteger: set Fmi2Integer, *const c_int;
+    fmi2GetBoolean: get typed::Fmi2Boolean, *mut Fmi2Boolean;
+    fmi2SetBoolean: set typed::Fmi2Boolean, *const Fmi2Boolean;
 }
 
 pub unsafe fn fmi2GetString<M: Model>(
@@ -312,7 +235,7 @@ pub unsafe fn fmi2GetString<M: Model>(
     st(call::<M>(c, "fmi2GetString", |inst| {
         // SAFETY: importer passes n value references.
         let vrs = unsafe { slice(vr, n, "vr") }?;
-        inst.no_variables_of_type("fmi2GetString", vrs, ACCESS_PHASES)
+        inst.no_variables_of_type("fmi2GetString", vrs)
     }))
 }
 
@@ -325,7 +248,7 @@ pub unsafe fn fmi2SetString<M: Model>(
     st(call::<M>(c, "fmi2SetString", |inst| {
         // SAFETY: importer passes n value references.
         let vrs = unsafe { slice(vr, n, "vr") }?;
-        inst.no_variables_of_type("fmi2SetString", vrs, ACCESS_PHASES)
+        inst.no_variables_of_type("fmi2SetString", vrs)
     }))
 }
 

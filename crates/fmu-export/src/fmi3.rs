@@ -5,10 +5,11 @@
 use std::ffi::{c_char, c_void, CString};
 
 use crate::ffi::{c_str, call, fill_f64, guard, slice, slice_mut};
-use crate::instance::{CallResult, FmiVersion, Instance, Phase, Refusal};
+use crate::instance::{FmiVersion, Instance, Op, Refusal};
 use crate::log::{Callback, Fmi3Logger, Log};
 use crate::state_abi;
-use crate::{Experiment, Interface, Model, Status, VarType};
+use crate::typed::{self, check_counts, Boolean, Float64, Int32, Int64, FMI3_ARGS};
+use crate::{Experiment, Interface, Model, Status};
 
 pub type Fmi3Instance = *mut c_void;
 pub type Fmi3FmuState = *mut c_void;
@@ -229,7 +230,7 @@ pub unsafe fn fmi3EnterInitializationMode<M: Model>(
 ) -> Fmi3Status {
     st(call::<M>(c, "fmi3EnterInitializationMode", |inst| {
         const F: &str = "fmi3EnterInitializationMode";
-        inst.require(F, &[Phase::Instantiated])?;
+        inst.require(F, Op::SetupExperiment)?;
         let exp = Experiment {
             start_time,
             tolerance: tolerance_defined.then_some(tolerance),
@@ -259,194 +260,34 @@ pub unsafe fn fmi3Reset<M: Model>(c: Fmi3Instance) -> Fmi3Status {
     }))
 }
 
-fn check_counts(func: &str, nvr: usize, n_values: usize) -> CallResult {
-    if nvr == n_values {
-        Ok(())
-    } else {
-        Err(Refusal::error(format!(
-            "{func}: nValues = {n_values} but nValueReferences = {nvr} (this FMU has scalar variables only)"
-        )))
-    }
-}
-
-pub unsafe fn fmi3GetFloat64<M: Model>(
-    c: Fmi3Instance,
-    vr: *const Fmi3Vr,
-    nvr: usize,
-    values: *mut f64,
-    n: usize,
-) -> Fmi3Status {
-    st(call::<M>(c, "fmi3GetFloat64", |inst| {
-        check_counts("fmi3GetFloat64", nvr, n)?;
-        // SAFETY: importer passes nvr value references and room for n values.
-        let (vrs, out) = unsafe {
-            (
-                slice(vr, nvr, "valueReferences")?,
-                slice_mut(values, n, "values")?,
-            )
-        };
-        inst.get_f64("fmi3GetFloat64", vrs, out)
-    }))
-}
-
-pub unsafe fn fmi3SetFloat64<M: Model>(
-    c: Fmi3Instance,
-    vr: *const Fmi3Vr,
-    nvr: usize,
-    values: *const f64,
-    n: usize,
-) -> Fmi3Status {
-    st(call::<M>(c, "fmi3SetFloat64", |inst| {
-        check_counts("fmi3SetFloat64", nvr, n)?;
-        // SAFETY: importer passes nvr value references and n values.
-        let (vrs, vals) = unsafe {
-            (
-                slice(vr, nvr, "valueReferences")?,
-                slice(values, n, "values")?,
-            )
-        };
-        inst.set_f64("fmi3SetFloat64", vrs, vals)
-    }))
-}
-
-/// FMI 3 enumerations travel as `fmi3Int64`.
-pub unsafe fn fmi3GetInt64<M: Model>(
-    c: Fmi3Instance,
-    vr: *const Fmi3Vr,
-    nvr: usize,
-    values: *mut i64,
-    n: usize,
-) -> Fmi3Status {
-    st(call::<M>(c, "fmi3GetInt64", |inst| {
-        check_counts("fmi3GetInt64", nvr, n)?;
-        // SAFETY: as fmi3GetFloat64.
-        let (vrs, out) = unsafe {
-            (
-                slice(vr, nvr, "valueReferences")?,
-                slice_mut(values, n, "values")?,
-            )
-        };
-        inst.get_int("fmi3GetInt64", &[VarType::Enumeration], vrs, out)
-    }))
-}
-
-pub unsafe fn fmi3SetInt64<M: Model>(
-    c: Fmi3Instance,
-    vr: *const Fmi3Vr,
-    nvr: usize,
-    values: *const i64,
-    n: usize,
-) -> Fmi3Status {
-    st(call::<M>(c, "fmi3SetInt64", |inst| {
-        check_counts("fmi3SetInt64", nvr, n)?;
-        // SAFETY: as fmi3SetFloat64.
-        let (vrs, vals) = unsafe {
-            (
-                slice(vr, nvr, "valueReferences")?,
-                slice(values, n, "values")?,
-            )
-        };
-        inst.set_int_of("fmi3SetInt64", &[VarType::Enumeration], vrs, vals)
-    }))
-}
-
-pub unsafe fn fmi3GetInt32<M: Model>(
-    c: Fmi3Instance,
-    vr: *const Fmi3Vr,
-    nvr: usize,
-    values: *mut i32,
-    n: usize,
-) -> Fmi3Status {
-    st(call::<M>(c, "fmi3GetInt32", |inst| {
-        check_counts("fmi3GetInt32", nvr, n)?;
-        // SAFETY: as fmi3GetFloat64.
-        let (vrs, out) = unsafe {
-            (
-                slice(vr, nvr, "valueReferences")?,
-                slice_mut(values, n, "values")?,
-            )
-        };
-        for (v, o) in vrs.iter().zip(out.iter_mut()) {
-            let mut x = [0i64];
-            inst.get_int(
-                "fmi3GetInt32",
-                &[VarType::Int32],
-                std::slice::from_ref(v),
-                &mut x,
-            )?;
-            *o = x[0] as i32;
+/// The typed get/set functions: `nvr` value references and `n` values (room for them).
+macro_rules! typed_access {
+    ($($(#[$doc:meta])* $name:ident: $op:ident $kind:ty, $ptr:ty;)*) => {$(
+        $(#[$doc])*
+        pub unsafe fn $name<M: Model>(
+            c: Fmi3Instance,
+            vr: *const Fmi3Vr,
+            nvr: usize,
+            values: $ptr,
+            n: usize,
+        ) -> Fmi3Status {
+            st(typed::$op::<M, $kind>(c, stringify!($name), (vr, nvr), (values, n), FMI3_ARGS))
         }
-        Ok(())
-    }))
+    )*};
 }
 
-pub unsafe fn fmi3SetInt32<M: Model>(
-    c: Fmi3Instance,
-    vr: *const Fmi3Vr,
-    nvr: usize,
-    values: *const i32,
-    n: usize,
-) -> Fmi3Status {
-    st(call::<M>(c, "fmi3SetInt32", |inst| {
-        check_counts("fmi3SetInt32", nvr, n)?;
-        // SAFETY: as fmi3SetFloat64.
-        let (vrs, vals) = unsafe {
-            (
-                slice(vr, nvr, "valueReferences")?,
-                slice(values, n, "values")?,
-            )
-        };
-        let wide: Vec<i64> = vals.iter().map(|v| i64::from(*v)).collect();
-        inst.set_int_of("fmi3SetInt32", &[VarType::Int32], vrs, &wide)
-    }))
+typed_access! {
+    fmi3GetFloat64: get Float64, *mut f64;
+    fmi3SetFloat64: set Float64, *const f64;
+    /// FMI 3 enumerations travel as `fmi3Int64`.
+    fmi3GetInt64: get Int64, *mut i64;
+    fmi3SetInt64: set Int64, *const i64;
+    fmi3GetInt32: get Int32, *mut i32;
+    fmi3SetInt32: set Int32, *const i32;
+    fmi3GetBoolean: get Boolean, *mut bool;
+    /// The importer passes fmi3Boolean (C bool) values.
+    fmi3SetBoolean: set Boolean, *const bool;
 }
-
-pub unsafe fn fmi3GetBoolean<M: Model>(
-    c: Fmi3Instance,
-    vr: *const Fmi3Vr,
-    nvr: usize,
-    values: *mut bool,
-    n: usize,
-) -> Fmi3Status {
-    st(call::<M>(c, "fmi3GetBoolean", |inst| {
-        check_counts("fmi3GetBoolean", nvr, n)?;
-        // SAFETY: as fmi3GetFloat64.
-        let (vrs, out) = unsafe {
-            (
-                slice(vr, nvr, "valueReferences")?,
-                slice_mut(values, n, "values")?,
-            )
-        };
-        inst.get_bool("fmi3GetBoolean", vrs, out)
-    }))
-}
-
-pub unsafe fn fmi3SetBoolean<M: Model>(
-    c: Fmi3Instance,
-    vr: *const Fmi3Vr,
-    nvr: usize,
-    values: *const bool,
-    n: usize,
-) -> Fmi3Status {
-    st(call::<M>(c, "fmi3SetBoolean", |inst| {
-        check_counts("fmi3SetBoolean", nvr, n)?;
-        // SAFETY: as fmi3SetFloat64; the importer passes fmi3Boolean (C bool) values.
-        let (vrs, vals) = unsafe {
-            (
-                slice(vr, nvr, "valueReferences")?,
-                slice(values, n, "values")?,
-            )
-        };
-        inst.set_bool("fmi3SetBoolean", vrs, vals)
-    }))
-}
-
-const ACCESS_PHASES: &[Phase] = &[
-    Phase::Instantiated,
-    Phase::Initialization,
-    Phase::Step,
-    Phase::Terminated,
-];
 
 /// Get/set of a type this FMU has no variables of (Float32, Int8…UInt64 but Int64,
 /// Boolean, String, Binary, Clock): legal only with an empty list.
@@ -459,7 +300,7 @@ pub unsafe fn no_variables<M: Model>(
     st(call::<M>(c, func, |inst| {
         // SAFETY: importer passes nvr value references.
         let vrs = unsafe { slice(vr, nvr, "valueReferences") }?;
-        inst.no_variables_of_type(func, vrs, ACCESS_PHASES)
+        inst.no_variables_of_type(func, vrs)
     }))
 }
 

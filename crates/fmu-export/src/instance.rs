@@ -83,6 +83,71 @@ impl Phase {
     }
 }
 
+/// The function groups of the phase table ([`Op::phases`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Op {
+    SetupExperiment,
+    EnterInitialization,
+    ExitInitialization,
+    /// Getting values, partial derivatives.
+    Get,
+    Terminate,
+    /// Get/set of a type the model has no variables of.
+    NoVariables,
+    /// Get/set/serialise the FMU state.
+    State,
+    DoStep,
+    SetInputDerivatives,
+    GetOutputDerivatives,
+    SetTime,
+    EnterEventMode,
+    UpdateDiscreteStates,
+    EnterContinuousTimeMode,
+    CompletedIntegratorStep,
+    SetContinuousStates,
+    /// Continuous states and their derivatives.
+    ReadStates,
+    GetNominals,
+}
+
+impl Op {
+    /// Where the functions of the group may be called: the one table of allowed
+    /// phases, as the Reference FMUs' per-function state masks (FMI 2.0 section 3.2.3,
+    /// 4.2.4; FMI 3.0 section 2.3.4). Whether a variable may be set also depends on
+    /// its causality and variability: `Instance::check_settable`.
+    pub(crate) const fn phases(self) -> &'static [Phase] {
+        use Phase::*;
+        match self {
+            Op::SetupExperiment | Op::EnterInitialization => &[Instantiated],
+            Op::ExitInitialization => &[Initialization],
+            Op::Get | Op::Terminate => &[Initialization, Step, Event, ContinuousTime, Terminated],
+            Op::NoVariables => &[Instantiated, Initialization, Step, Terminated],
+            Op::State => &[
+                Instantiated,
+                Initialization,
+                Step,
+                Event,
+                ContinuousTime,
+                Terminated,
+            ],
+            Op::DoStep => &[Step],
+            Op::SetInputDerivatives => &[Instantiated, Initialization, Step],
+            Op::GetOutputDerivatives => &[Step, Terminated],
+            Op::SetTime | Op::EnterEventMode => &[Event, ContinuousTime],
+            Op::UpdateDiscreteStates | Op::EnterContinuousTimeMode => &[Event],
+            Op::CompletedIntegratorStep | Op::SetContinuousStates => &[ContinuousTime],
+            Op::ReadStates => &[Initialization, Event, ContinuousTime, Terminated],
+            Op::GetNominals => &[
+                Instantiated,
+                Initialization,
+                Event,
+                ContinuousTime,
+                Terminated,
+            ],
+        }
+    }
+}
+
 /// Failure of a call: the status to return and the reason to log.
 pub(crate) struct Refusal {
     pub status: Status,
@@ -231,7 +296,9 @@ impl<M: Model> Instance<M> {
         self.magic = 0;
     }
 
-    pub(crate) fn require(&self, func: &str, allowed: &[Phase]) -> CallResult {
+    /// Refuses a call outside the phases of its group (the table [`Op::phases`]).
+    pub(crate) fn require(&self, func: &str, op: Op) -> CallResult {
+        let allowed = op.phases();
         if allowed.contains(&self.phase) {
             Ok(())
         } else {
@@ -326,18 +393,8 @@ impl<M: Model> Instance<M> {
         ))
     }
 
-    /// From Initialization Mode on: where values can be read (and the instance
-    /// terminated, partial derivatives taken).
-    pub(crate) const GET_PHASES: &'static [Phase] = &[
-        Phase::Initialization,
-        Phase::Step,
-        Phase::Event,
-        Phase::ContinuousTime,
-        Phase::Terminated,
-    ];
-
     pub(crate) fn get_f64(&mut self, func: &str, vrs: &[u32], out: &mut [f64]) -> CallResult {
-        self.require(func, Self::GET_PHASES)?;
+        self.require(func, Op::Get)?;
         for vr in vrs {
             Self::variable(*vr, &[VarType::Float64], func)?;
         }
@@ -404,7 +461,7 @@ impl<M: Model> Instance<M> {
         vrs: &[u32],
         out: &mut [i64],
     ) -> CallResult {
-        self.require(func, Self::GET_PHASES)?;
+        self.require(func, Op::Get)?;
         for vr in vrs {
             Self::variable(*vr, types, func)?;
         }
@@ -444,7 +501,7 @@ impl<M: Model> Instance<M> {
     }
 
     pub(crate) fn get_bool(&mut self, func: &str, vrs: &[u32], out: &mut [bool]) -> CallResult {
-        self.require(func, Self::GET_PHASES)?;
+        self.require(func, Op::Get)?;
         for vr in vrs {
             Self::variable(*vr, &[VarType::Boolean], func)?;
         }
@@ -473,13 +530,8 @@ impl<M: Model> Instance<M> {
     }
 
     /// Get/set of a type the model has no variables of: only an empty list is legal.
-    pub(crate) fn no_variables_of_type(
-        &self,
-        func: &str,
-        vrs: &[u32],
-        allowed: &[Phase],
-    ) -> CallResult {
-        self.require(func, allowed)?;
+    pub(crate) fn no_variables_of_type(&self, func: &str, vrs: &[u32]) -> CallResult {
+        self.require(func, Op::NoVariables)?;
         match vrs.first() {
             None => Ok(()),
             Some(vr) => Err(Refusal::error(match M::info().variable(*vr) {
@@ -532,13 +584,13 @@ impl<M: Model> Instance<M> {
     }
 
     pub(crate) fn enter_initialization(&mut self, func: &str) -> CallResult {
-        self.require(func, &[Phase::Instantiated])?;
+        self.require(func, Op::EnterInitialization)?;
         self.phase = Phase::Initialization;
         Ok(())
     }
 
     pub(crate) fn exit_initialization(&mut self, func: &str) -> CallResult {
-        self.require(func, &[Phase::Initialization])?;
+        self.require(func, Op::ExitInitialization)?;
         // The model leaves itself unchanged on error, so the instance stays in
         // Initialization Mode and the master may correct its inputs.
         let mut trial = self.model.clone();
@@ -573,7 +625,7 @@ impl<M: Model> Instance<M> {
 
     pub(crate) fn do_step(&mut self, func: &str, t: f64, h: f64) -> CallResult {
         self.require_interface(func, Interface::CoSimulation)?;
-        self.require(func, &[Phase::Step])?;
+        self.require(func, Op::DoStep)?;
         if !t.is_finite() {
             return Err(Refusal::error(format!(
                 "{func}: currentCommunicationPoint = {t} is not finite"
@@ -612,7 +664,7 @@ impl<M: Model> Instance<M> {
     }
 
     pub(crate) fn terminate(&mut self, func: &str) -> CallResult {
-        self.require(func, Self::GET_PHASES)?;
+        self.require(func, Op::Terminate)?;
         self.phase = Phase::Terminated;
         Ok(())
     }
@@ -652,17 +704,8 @@ impl<M: Model> Instance<M> {
         Ok(())
     }
 
-    const STATE_PHASES: &'static [Phase] = &[
-        Phase::Instantiated,
-        Phase::Initialization,
-        Phase::Step,
-        Phase::Event,
-        Phase::ContinuousTime,
-        Phase::Terminated,
-    ];
-
     pub(crate) fn snapshot(&self, func: &str) -> CallResult<Snapshot<M>> {
-        self.require(func, Self::STATE_PHASES)?;
+        self.require(func, Op::State)?;
         Ok(Snapshot {
             magic: SNAPSHOT_MAGIC,
             phase: self.phase,
@@ -674,7 +717,7 @@ impl<M: Model> Instance<M> {
 
     /// Overwrites an existing snapshot in place (`fmi*GetFMUState` with a non-NULL state).
     pub(crate) fn snapshot_into(&self, func: &str, target: &mut Snapshot<M>) -> CallResult {
-        self.require(func, Self::STATE_PHASES)?;
+        self.require(func, Op::State)?;
         target.phase = self.phase;
         target.interface = self.interface;
         target.time = self.time;
@@ -683,7 +726,7 @@ impl<M: Model> Instance<M> {
     }
 
     pub(crate) fn restore(&mut self, func: &str, snap: &Snapshot<M>) -> CallResult {
-        self.require(func, Self::STATE_PHASES)?;
+        self.require(func, Op::State)?;
         if snap.interface != self.interface {
             return Err(Refusal::error(format!(
                 "{func}: the FMU state was taken from a {:?} instance, this instance is {:?}; instance unchanged",
@@ -764,10 +807,7 @@ impl<M: Model> Instance<M> {
         values: &[f64],
     ) -> CallResult {
         self.require_interface(func, Interface::CoSimulation)?;
-        self.require(
-            func,
-            &[Phase::Instantiated, Phase::Initialization, Phase::Step],
-        )?;
+        self.require(func, Op::SetInputDerivatives)?;
         self.log_call(func, || {
             format!("vr = {vrs:?}, order = {orders:?}, value = {values:?}")
         });
@@ -823,7 +863,7 @@ impl<M: Model> Instance<M> {
         out: &mut [f64],
     ) -> CallResult {
         self.require_interface(func, Interface::CoSimulation)?;
-        self.require(func, &[Phase::Step, Phase::Terminated])?;
+        self.require(func, Op::GetOutputDerivatives)?;
         self.fresh_outputs();
         for ((vr, order), o) in vrs.iter().zip(orders).zip(out.iter_mut()) {
             let var = Self::variable(*vr, &[VarType::Float64], func)?;

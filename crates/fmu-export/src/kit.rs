@@ -4,6 +4,7 @@
 //! value goes through (the same as a set call), and [`Direct`], a model driven
 //! through the export layer's checks without the C ABI (benchmarks, unit tests).
 
+pub use stiff_ode::Integration;
 use stiff_ode::{SolverState, Stats};
 
 use crate::instance::{FmiVersion, Instance};
@@ -113,33 +114,18 @@ impl StateReader<'_> {
     }
 }
 
-/// The integrator of a model that integrates inside `doStep`: its state and its
-/// work counters (of the last step and in total), saved as one piece.
-#[derive(Debug, Clone, Copy, Default, PartialEq)]
-pub struct Integration {
-    pub solver: SolverState,
-    pub last: Stats,
-    pub total: Stats,
-}
-
-impl Integration {
-    /// Records a completed step.
-    pub fn record(&mut self, solver: SolverState, stats: Stats) {
-        self.solver = solver;
-        self.last = stats;
-        self.total.add(&stats);
-    }
-
-    /// The `logSolver` line of a step, sent only when `category` is enabled.
-    pub fn log_step(&self, log: &Log, category: Category, t: f64, h: f64) {
-        if log.enabled(category) {
-            let s = self.last;
-            log.log(
+impl Log {
+    /// The `logSolver` line of a step of `integration`, sent only when `category` is
+    /// enabled.
+    pub fn log_step(&self, integration: &Integration, category: Category, t: f64, h: f64) {
+        if self.enabled(category) {
+            let s = integration.last;
+            self.log(
                 Status::Ok,
                 category,
                 &format!(
                     "t = {t}, h = {h}: {} steps, {} rejected, {} RHS, {} Jacobians, next h = {:.3e}",
-                    s.steps, s.rejected, s.rhs_evals, s.jac_evals, self.solver.h_next
+                    s.steps, s.rejected, s.rhs_evals, s.jac_evals, integration.solver.h_next
                 ),
             );
         }

@@ -19,6 +19,7 @@ pub mod repeated;
 pub mod state;
 mod state_abi;
 pub mod tolerance;
+mod typed;
 pub mod variables;
 
 pub use kit::{check_loaded_f64, check_loaded_int, range_problem, Direct, Integration, Persist};

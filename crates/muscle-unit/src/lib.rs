@@ -13,12 +13,12 @@
 // The generated binding names the unit's enumerations as `muscle_unit::...`.
 extern crate self as muscle_unit;
 
-use fmu_export::Integration;
 use hill_physics::{
     check_param, clutch_force_cubic, equilibrium_muscle_length, force_length, rigid_regions_at,
     rigid_state_at, tendon_force, tendon_length_at_force, tendon_stiffness, Kernel, MuscleState,
     ParamError, Params, Regions, LENGTH_LIMIT, PARAM_NAMES,
 };
+use stiff_ode::Integration;
 use stiff_ode::{integrate, Options, SolverError};
 
 mod activation;

@@ -284,6 +284,24 @@ impl SolverState {
     }
 }
 
+/// The integrator of a model that integrates inside a step: its state and its work
+/// counters (of the last step and in total), saved as one piece by the FMU layer.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Integration {
+    pub solver: SolverState,
+    pub last: Stats,
+    pub total: Stats,
+}
+
+impl Integration {
+    /// Records a completed step.
+    pub fn record(&mut self, solver: SolverState, stats: Stats) {
+        self.solver = solver;
+        self.last = stats;
+        self.total.add(&stats);
+    }
+}
+
 /// Integration failure. In every case `y` and the [`SolverState`] passed to
 /// [`integrate`] are left unchanged.
 #[derive(Debug, Clone, Copy, PartialEq)]

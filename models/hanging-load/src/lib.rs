@@ -129,7 +129,7 @@ impl Model for HangingLoad {
                 log.log(Status::Ok, category::LOG_EVENTS, "support contact changed");
             }
         }
-        self.integration.log_step(log, category::LOG_SOLVER, t, h);
+        log.log_step(&self.integration, category::LOG_SOLVER, t, h);
         self.ft += self.ft_dot * h;
         self.time = t + h;
         Ok(())

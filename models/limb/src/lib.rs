@@ -196,7 +196,7 @@ impl Model for Limb {
             self.theta = y[0];
             self.omega = y[1];
             self.integration.record(solver, stats);
-            self.integration.log_step(log, category::LOG_SOLVER, t, h);
+            log.log_step(&self.integration, category::LOG_SOLVER, t, h);
         }
         self.ft += self.ft_dot * h;
         self.time = t + h;

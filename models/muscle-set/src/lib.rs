@@ -219,7 +219,7 @@ impl Model for MuscleSet {
                 )),
             })?;
             if integrated {
-                u.integration.log_step(log, category::LOG_SOLVER, t, h);
+                log.log_step(&u.integration, category::LOG_SOLVER, t, h);
             }
         }
         self.report_regions(log, t + h);
