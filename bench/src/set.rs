@@ -204,17 +204,30 @@ enum Target {
     },
 }
 
+/// What a run instantiates: the FMU, the muscles and their drives, the activation
+/// input, the tolerance, whether the solver's work is counted.
+#[derive(Clone, Copy)]
+struct Setup<'a> {
+    fmu: &'a Fmu,
+    muscles: &'a MuscleSet,
+    drives: &'a [Drive],
+    act: Act,
+    rtol: f64,
+    count: bool,
+}
+
 impl Target {
     /// One set instance: the tolerance, the activation inputs and the lengths at t = 0,
     /// initialised.
-    fn set(
-        fmu: &Fmu,
-        muscles: &MuscleSet,
-        drives: &[Drive],
-        act: Act,
-        rtol: f64,
-        count: bool,
-    ) -> Self {
+    fn set(setup: &Setup) -> Self {
+        let Setup {
+            fmu,
+            muscles,
+            drives,
+            act,
+            rtol,
+            count,
+        } = *setup;
         let n = muscles.muscles.len();
         let mut s = instantiate(fmu, "set", count);
         let names: Vec<&str> = muscles.muscles.iter().map(|m| m.name.as_str()).collect();
@@ -254,14 +267,15 @@ impl Target {
 
     /// One HillMuscle instance per muscle, each given the muscle's parameters,
     /// initialised.
-    fn separate(
-        fmu: &Fmu,
-        muscles: &MuscleSet,
-        drives: &[Drive],
-        act: Act,
-        rtol: f64,
-        count: bool,
-    ) -> Self {
+    fn separate(setup: &Setup) -> Self {
+        let Setup {
+            fmu,
+            muscles,
+            drives,
+            act,
+            rtol,
+            count,
+        } = *setup;
         let mut v = Vec::with_capacity(muscles.muscles.len());
         for (m, d) in muscles.muscles.iter().zip(drives) {
             let mut s = instantiate(fmu, &m.name, count);
@@ -391,9 +405,17 @@ fn run(
         .enumerate()
         .map(|(i, m)| Drive::new(m, i))
         .collect();
+    let setup = Setup {
+        fmu,
+        muscles,
+        drives: &drives,
+        act,
+        rtol,
+        count,
+    };
     let mut target = match set {
-        Some(_) => Target::set(fmu, muscles, &drives, act, rtol, count),
-        None => Target::separate(fmu, muscles, &drives, act, rtol, count),
+        Some(_) => Target::set(&setup),
+        None => Target::separate(&setup),
     };
     let mut ft = vec![0.0; (steps + 1) * n];
     // outputs after initialisation

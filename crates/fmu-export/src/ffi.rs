@@ -4,7 +4,7 @@
 use std::ffi::{c_char, c_void, CStr};
 use std::panic::{catch_unwind, AssertUnwindSafe};
 
-use crate::instance::{CallResult, Instance, Phase, Refusal};
+use crate::instance::{CallResult, FmiVersion, Instance, Phase, Refusal};
 use crate::{Model, Status};
 
 /// Borrows `n` elements at `ptr`; NULL is accepted only for `n == 0`.
@@ -121,6 +121,51 @@ pub(crate) unsafe fn call<M: Model>(
 /// Runs a body that needs no instance (e.g. instantiate) inside `catch_unwind`.
 pub(crate) fn guard<T>(fallback: T, body: impl FnOnce() -> T) -> T {
     catch_unwind(AssertUnwindSafe(body)).unwrap_or(fallback)
+}
+
+/// `fmi*FreeInstance`: a live instance of `version` is invalidated and dropped;
+/// anything else (NULL, a freed or foreign pointer) is ignored.
+///
+/// # Safety
+/// `c` NULL or a pointer returned by this crate's instantiate function for `M`.
+pub(crate) unsafe fn free_instance<M: Model>(c: *mut c_void, version: FmiVersion) {
+    guard((), || {
+        if c.is_null() {
+            return;
+        }
+        // SAFETY: c came from instantiate (Box::into_raw); checked by magic before
+        // taking ownership back, so a double free of a still-mapped block is refused.
+        let inst = unsafe { &mut *(c as *mut Instance<M>) };
+        if !inst.is_valid() || inst.version != version {
+            return;
+        }
+        inst.invalidate();
+        // SAFETY: unique owner; the pointer is not used after this.
+        drop(unsafe { Box::from_raw(c as *mut Instance<M>) });
+    })
+}
+
+/// `fmi*SetDebugLogging` with `n` category names at `categories`.
+///
+/// # Safety
+/// As [`call`]; `categories` NULL or `n` NUL-terminated strings.
+pub(crate) unsafe fn set_debug_logging<M: Model>(
+    c: *mut c_void,
+    func: &'static str,
+    on: bool,
+    n: usize,
+    categories: *const *const c_char,
+) -> Status {
+    call::<M>(c, func, |inst| {
+        // SAFETY: importer passes n category strings.
+        let ptrs = unsafe { slice(categories, n, "categories") }?;
+        let mut names = Vec::with_capacity(n);
+        for p in ptrs {
+            // SAFETY: each entry is a NUL-terminated string.
+            names.push(unsafe { c_str(*p, "category") }?);
+        }
+        inst.set_debug_logging(func, on, &names)
+    })
 }
 
 /// A call that fills `n` values at `ptr` (continuous states, derivatives, nominals):

@@ -4,7 +4,7 @@
 
 use std::ffi::{c_char, c_int, c_uint, c_void, CString};
 
-use crate::ffi::{c_str, call, fill_f64, guard, slice, slice_mut};
+use crate::ffi::{self, c_str, call, fill_f64, guard, slice, slice_mut};
 use crate::instance::{FmiVersion, Instance, Op, Refusal};
 use crate::log::{Callback, Log};
 use crate::state_abi;
@@ -123,20 +123,7 @@ pub unsafe fn fmi2Instantiate<M: Model>(
 }
 
 pub unsafe fn fmi2FreeInstance<M: Model>(c: Fmi2Component) {
-    guard((), || {
-        if c.is_null() {
-            return;
-        }
-        // SAFETY: c came from fmi2Instantiate (Box::into_raw); checked by magic before
-        // taking ownership back, so a double free of a still-mapped block is refused.
-        let inst = unsafe { &mut *(c as *mut Instance<M>) };
-        if !inst.is_valid() || inst.version != FmiVersion::Fmi2 {
-            return;
-        }
-        inst.invalidate();
-        // SAFETY: unique owner; the pointer is not used after this.
-        drop(unsafe { Box::from_raw(c as *mut Instance<M>) });
-    })
+    ffi::free_instance::<M>(c, FmiVersion::Fmi2)
 }
 
 pub unsafe fn fmi2SetDebugLogging<M: Model>(
@@ -145,16 +132,13 @@ pub unsafe fn fmi2SetDebugLogging<M: Model>(
     n: usize,
     categories: *const Fmi2String,
 ) -> Fmi2Status {
-    st(call::<M>(c, "fmi2SetDebugLogging", |inst| {
-        // SAFETY: importer passes n category strings.
-        let ptrs = unsafe { slice(categories, n, "categories") }?;
-        let mut names = Vec::with_capacity(n);
-        for p in ptrs {
-            // SAFETY: each entry is a NUL-terminated string.
-            names.push(unsafe { c_str(*p, "category") }?);
-        }
-        inst.set_debug_logging("fmi2SetDebugLogging", logging_on != 0, &names)
-    }))
+    st(ffi::set_debug_logging::<M>(
+        c,
+        "fmi2SetDebugLogging",
+        logging_on != 0,
+        n,
+        categories,
+    ))
 }
 
 pub unsafe fn fmi2SetupExperiment<M: Model>(

@@ -4,7 +4,7 @@
 
 use std::ffi::{c_char, c_void, CString};
 
-use crate::ffi::{c_str, call, fill_f64, guard, slice, slice_mut};
+use crate::ffi::{self, c_str, call, fill_f64, guard, slice, slice_mut};
 use crate::instance::{FmiVersion, Instance, Op, Refusal};
 use crate::log::{Callback, Fmi3Logger, Log};
 use crate::state_abi;
@@ -186,20 +186,7 @@ pub unsafe fn refuse_interface<M: Model>(
 }
 
 pub unsafe fn fmi3FreeInstance<M: Model>(c: Fmi3Instance) {
-    guard((), || {
-        if c.is_null() {
-            return;
-        }
-        // SAFETY: c came from fmi3InstantiateCoSimulation (Box::into_raw); the magic
-        // check refuses pointers that are not live instances.
-        let inst = unsafe { &mut *(c as *mut Instance<M>) };
-        if !inst.is_valid() || inst.version != FmiVersion::Fmi3 {
-            return;
-        }
-        inst.invalidate();
-        // SAFETY: unique owner; not used after this.
-        drop(unsafe { Box::from_raw(c as *mut Instance<M>) });
-    })
+    ffi::free_instance::<M>(c, FmiVersion::Fmi3)
 }
 
 pub unsafe fn fmi3SetDebugLogging<M: Model>(
@@ -208,16 +195,13 @@ pub unsafe fn fmi3SetDebugLogging<M: Model>(
     n: usize,
     categories: *const Fmi3String,
 ) -> Fmi3Status {
-    st(call::<M>(c, "fmi3SetDebugLogging", |inst| {
-        // SAFETY: importer passes n category strings.
-        let ptrs = unsafe { slice(categories, n, "categories") }?;
-        let mut names = Vec::with_capacity(n);
-        for p in ptrs {
-            // SAFETY: each entry is a NUL-terminated string.
-            names.push(unsafe { c_str(*p, "category") }?);
-        }
-        inst.set_debug_logging("fmi3SetDebugLogging", on, &names)
-    }))
+    st(ffi::set_debug_logging::<M>(
+        c,
+        "fmi3SetDebugLogging",
+        on,
+        n,
+        categories,
+    ))
 }
 
 pub unsafe fn fmi3EnterInitializationMode<M: Model>(

@@ -115,6 +115,7 @@ impl Op {
     /// phases, as the Reference FMUs' per-function state masks (FMI 2.0 section 3.2.3,
     /// 4.2.4; FMI 3.0 section 2.3.4). Whether a variable may be set also depends on
     /// its causality and variability: `Instance::check_settable`.
+    #[rustfmt::skip] // a table: one row per line
     pub(crate) const fn phases(self) -> &'static [Phase] {
         use Phase::*;
         match self {
@@ -122,14 +123,7 @@ impl Op {
             Op::ExitInitialization => &[Initialization],
             Op::Get | Op::Terminate => &[Initialization, Step, Event, ContinuousTime, Terminated],
             Op::NoVariables => &[Instantiated, Initialization, Step, Terminated],
-            Op::State => &[
-                Instantiated,
-                Initialization,
-                Step,
-                Event,
-                ContinuousTime,
-                Terminated,
-            ],
+            Op::State => &[Instantiated, Initialization, Step, Event, ContinuousTime, Terminated],
             Op::DoStep => &[Step],
             Op::SetInputDerivatives => &[Instantiated, Initialization, Step],
             Op::GetOutputDerivatives => &[Step, Terminated],
@@ -137,13 +131,7 @@ impl Op {
             Op::UpdateDiscreteStates | Op::EnterContinuousTimeMode => &[Event],
             Op::CompletedIntegratorStep | Op::SetContinuousStates => &[ContinuousTime],
             Op::ReadStates => &[Initialization, Event, ContinuousTime, Terminated],
-            Op::GetNominals => &[
-                Instantiated,
-                Initialization,
-                Event,
-                ContinuousTime,
-                Terminated,
-            ],
+            Op::GetNominals => &[Instantiated, Initialization, Event, ContinuousTime, Terminated],
         }
     }
 }

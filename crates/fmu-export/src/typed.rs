@@ -188,6 +188,27 @@ pub(crate) fn check_counts(func: &str, nvr: usize, n_values: usize) -> CallResul
     }
 }
 
+/// Runs `body` on the instance with the `nvr` value references at `vr`, after the
+/// counts are checked.
+///
+/// # Safety
+/// `c` as for [`call`]; `vr` NULL or valid for `nvr` elements.
+unsafe fn access<M: Model>(
+    c: *mut c_void,
+    func: &'static str,
+    (vr, nvr): (*const u32, usize),
+    n: usize,
+    names: ArgNames,
+    body: impl FnOnce(&mut Instance<M>, &[u32]) -> CallResult,
+) -> Status {
+    call::<M>(c, func, |inst| {
+        check_counts(func, nvr, n)?;
+        // SAFETY: by the caller's contract vr holds nvr value references.
+        let vrs = unsafe { slice(vr, nvr, names.0)? };
+        body(inst, vrs)
+    })
+}
+
 /// A typed get: `nvr` value references at `vr`, room for `n` values at `values`.
 ///
 /// # Safety
@@ -195,14 +216,13 @@ pub(crate) fn check_counts(func: &str, nvr: usize, n_values: usize) -> CallResul
 pub(crate) unsafe fn get<M: Model, K: Kind>(
     c: *mut c_void,
     func: &'static str,
-    (vr, nvr): (*const u32, usize),
+    vrs: (*const u32, usize),
     (values, n): (*mut K::C, usize),
     names: ArgNames,
 ) -> Status {
-    call::<M>(c, func, |inst| {
-        check_counts(func, nvr, n)?;
-        // SAFETY: by the caller's contract the arrays hold the announced lengths.
-        let (vrs, out) = unsafe { (slice(vr, nvr, names.0)?, slice_mut(values, n, names.1)?) };
+    access::<M>(c, func, vrs, n, names, |inst, vrs| {
+        // SAFETY: by the caller's contract values has room for n values.
+        let out = unsafe { slice_mut(values, n, names.1)? };
         K::get(inst, func, vrs, out)
     })
 }
@@ -214,14 +234,13 @@ pub(crate) unsafe fn get<M: Model, K: Kind>(
 pub(crate) unsafe fn set<M: Model, K: Kind>(
     c: *mut c_void,
     func: &'static str,
-    (vr, nvr): (*const u32, usize),
+    vrs: (*const u32, usize),
     (values, n): (*const K::C, usize),
     names: ArgNames,
 ) -> Status {
-    call::<M>(c, func, |inst| {
-        check_counts(func, nvr, n)?;
-        // SAFETY: by the caller's contract the arrays hold the announced lengths.
-        let (vrs, vals) = unsafe { (slice(vr, nvr, names.0)?, slice(values, n, names.1)?) };
+    access::<M>(c, func, vrs, n, names, |inst, vrs| {
+        // SAFETY: by the caller's contract values holds n values.
+        let vals = unsafe { slice(values, n, names.1)? };
         K::set(inst, func, vrs, vals)
     })
 }

@@ -1,6 +1,7 @@
 //! The closed loop: activation -> muscle -> dynamic forearm against gravity -> L, dL/dt ->
 //! muscle.
 
+use super::isotonic::{coupling, time_panel};
 use super::{argmax, at, col, figure, over_time, panel, parameter, run_system, Context};
 use harness::Result;
 
@@ -23,18 +24,8 @@ pub fn run(cx: &mut Context) -> Result<()> {
                 "elbow angle [deg]",
                 vec![deg("limb.elbowAngle", "theta")?],
             ),
-            panel(
-                "tendon force",
-                "time [s]",
-                "FT [N]",
-                vec![over_time(&t, "muscle.tendonForce", "FT")?],
-            ),
-            panel(
-                "activation",
-                "time [s]",
-                "a [1]",
-                vec![over_time(&t, "muscle.activation", "a")?],
-            ),
+            time_panel(&t, "tendon force", "FT [N]", "muscle.tendonForce", "FT")?,
+            time_panel(&t, "activation", "a [1]", "muscle.activation", "a")?,
         ],
     );
     cx.save(&fig, "curl-dynamic.png")?;
@@ -52,18 +43,8 @@ pub fn run(cx: &mut Context) -> Result<()> {
         .find(|&i| (th[i] - th[n]).abs() > 1f64.to_radians())
         .map(|i| t.time[i])
         .unwrap_or(0.0);
-    cx.say(format!(
-        "coupling: {} h = {} ms (order {})",
-        system.file.scheme.as_deref().unwrap_or("jacobi"),
-        system.file.step * 1e3,
-        system
-            .file
-            .fmus
-            .iter()
-            .map(|f| f.name.as_str())
-            .collect::<Vec<_>>()
-            .join(" > ")
-    ));
+    let (scheme, h_ms, order) = coupling(&system);
+    cx.say(format!("coupling: {scheme} h = {h_ms} ms (order {order})"));
     cx.say(format!(
         "flexion starts at t = {:.3} s (theta > 1 deg); peak {:.1} deg at t = {:.3} s; \
          theta(1 s) = {:.1} deg; final theta({:.1} s) = {:.1} deg, within 1 deg of it after {settle:.2} s",

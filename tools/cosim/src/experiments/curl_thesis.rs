@@ -249,44 +249,29 @@ fn report(cx: &mut Context, name: &str, f_given: f64, runs: &[Run]) -> Result<()
     ));
     for r in runs {
         for (inst, label) in RIGID {
-            let m = measures(&r.table, inst)?;
-            let dw = 100.0 * (m.work_r - m.work_e) / m.work_e;
+            let Measures {
+                r2_lm,
+                r2_v,
+                r2_fm,
+                work_e,
+                work_r,
+                dfm_max,
+                dlm_mean,
+            } = measures(&r.table, inst)?;
+            let dw = 100.0 * (work_r - work_e) / work_e;
+            let (run, dlm_mm) = (r.label(), 1e3 * dlm_mean);
             md.push_str(&format!(
-                "| {} | {label} | {:.6} | {:.6} | {:.6} | {:.6} | {:.6} | {:+.3} | {:.3} | \
-                 {:+.4} |\n",
-                r.label(),
-                m.r2_lm,
-                m.r2_v,
-                m.r2_fm,
-                m.work_e,
-                m.work_r,
-                dw,
-                m.dfm_max,
-                1e3 * m.dlm_mean
+                "| {run} | {label} | {r2_lm:.6} | {r2_v:.6} | {r2_fm:.6} | {work_e:.6} | \
+                 {work_r:.6} | {dw:+.3} | {dfm_max:.3} | {dlm_mm:+.4} |\n"
             ));
+            let (hold, step_ms) = (if r.foh { "foh" } else { "zoh" }, r.step * 1e3);
             csv.push_str(&format!(
-                "{},{},{inst},{:.9},{:.9},{:.9},{:.9},{:.9},{:.6},{:.6},{:.6}\n",
-                if r.foh { "foh" } else { "zoh" },
-                r.step * 1e3,
-                m.r2_lm,
-                m.r2_v,
-                m.r2_fm,
-                m.work_e,
-                m.work_r,
-                dw,
-                m.dfm_max,
-                1e3 * m.dlm_mean
+                "{hold},{step_ms},{inst},{r2_lm:.9},{r2_v:.9},{r2_fm:.9},{work_e:.9},{work_r:.9},\
+                 {dw:.6},{dfm_max:.6},{dlm_mm:.6}\n"
             ));
             cx.say(format!(
-                "{:<14} {label:<26} {:>9.6} {:>9.6} {:>9.6} {:>9.5} {:>9.5} {:>+8.3} {:>8.3}",
-                r.label(),
-                m.r2_lm,
-                m.r2_v,
-                m.r2_fm,
-                m.work_e,
-                m.work_r,
-                dw,
-                m.dfm_max
+                "{run:<14} {label:<26} {r2_lm:>9.6} {r2_v:>9.6} {r2_fm:>9.6} {work_e:>9.5} \
+                 {work_r:>9.5} {dw:>+8.3} {dfm_max:>8.3}"
             ));
         }
     }

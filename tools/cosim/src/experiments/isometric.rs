@@ -1,5 +1,6 @@
 //! Isometric twitch (docs/model.md section 4, thesis section 4.3.1, Fig. 5.1 and 5.2).
 
+use super::isotonic::time_panel;
 use super::{argmax, argmin, at, col, figure, over_time, panel, run_system, Context};
 use harness::Result;
 
@@ -20,18 +21,14 @@ pub fn run(cx: &mut Context) -> Result<()> {
                     over_time(&t, "muscle.tendonLength", "LT")?,
                 ],
             ),
-            panel(
+            time_panel(
+                &t,
                 "tendon force (thesis Fig. 5.2)",
-                "time [s]",
                 "FT [N]",
-                vec![over_time(&t, "muscle.tendonForce", "FT")?],
-            ),
-            panel(
-                "activation",
-                "time [s]",
-                "a [1]",
-                vec![over_time(&t, "muscle.activation", "a")?],
-            ),
+                "muscle.tendonForce",
+                "FT",
+            )?,
+            time_panel(&t, "activation", "a [1]", "muscle.activation", "a")?,
         ],
     );
     cx.save(&fig, "isometric.png")?;

@@ -327,6 +327,33 @@ pub(super) fn force_panel(t: &Table) -> Result<Panel> {
 }
 
 /// The thesis' Fig. 5.3 panel: LM and the total length (column `l_col`) over time.
+/// A panel of one variable `name` over time, its curve labelled `label`.
+pub(super) fn time_panel(
+    t: &Table,
+    title: &str,
+    y_label: &str,
+    name: &str,
+    label: &str,
+) -> Result<Panel> {
+    Ok(panel(
+        title,
+        "time [s]",
+        y_label,
+        vec![over_time(t, name, label)?],
+    ))
+}
+
+/// The coupling of a system as the summaries state it: the scheme (default Jacobi),
+/// the step in ms and the FMU order ("muscle > load").
+pub(super) fn coupling(system: &System) -> (&str, f64, String) {
+    let order: Vec<&str> = system.file.fmus.iter().map(|f| f.name.as_str()).collect();
+    (
+        system.file.scheme.as_deref().unwrap_or("jacobi"),
+        system.file.step * 1e3,
+        order.join(" > "),
+    )
+}
+
 pub(super) fn length_panel(t: &Table, l_col: &str) -> Result<Panel> {
     Ok(panel(
         "muscle length and total length (thesis Fig. 5.3)",
@@ -404,17 +431,9 @@ fn support_summary(
     let lo = (0..t.time.len()).find(|&i| t.time[i] >= 1.0 && on[i] < 0.5);
     let (fm_qs_opt, v_qs_opt) = m.quasi_static_fm(w, m.lmopt);
     cx.say("support kept (isotonic-support.csv, the scenario as `cosim run` runs it):");
+    let (scheme, h_ms, order) = coupling(system);
     cx.say(format!(
-        "coupling: {} with h = {} ms (FMU order {}), rate connection {}",
-        system.file.scheme.as_deref().unwrap_or("jacobi"),
-        system.file.step * 1e3,
-        system
-            .file
-            .fmus
-            .iter()
-            .map(|f| f.name.as_str())
-            .collect::<Vec<_>>()
-            .join(" > "),
+        "coupling: {scheme} with h = {h_ms} ms (FMU order {order}), rate connection {}",
         if system
             .file
             .connections

@@ -1,5 +1,6 @@
 //! Sinusoidal stretch at activations 0, 0.5, 1: FT, LM and work loops (FT over L).
 
+use super::isotonic::time_panel;
 use super::{col, figure, over_time, panel, Context};
 use harness::plot::Series;
 use harness::Result;
@@ -56,12 +57,7 @@ pub fn run(cx: &mut Context) -> Result<()> {
                 "FT [N]",
                 loops,
             ),
-            panel(
-                "total length L (input)",
-                "time [s]",
-                "L [m]",
-                vec![over_time(&t, "a0.totalLength", "L")?],
-            ),
+            time_panel(&t, "total length L (input)", "L [m]", "a0.totalLength", "L")?,
         ],
     );
     cx.save(&fig, "sinusoid.png")?;
