@@ -75,9 +75,10 @@ impl Binding for MuscleSet {
 
     fn prepare(resources: Option<&Path>, token: &str) -> Result<(), String> {
         if let Some(l) = layout() {
-            // One table per loaded library (its variable table is process-wide).
+            // One table per loaded library (its variable table is process-wide); every
+            // instance's resources are still checked, so another set's table is refused.
             return if l.token == token {
-                Ok(())
+                crate::read_table(resources, token).map(|_| ())
             } else {
                 Err(format!(
                     "this loaded MuscleSet library already serves the set with token {}; \

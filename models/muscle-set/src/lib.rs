@@ -47,8 +47,12 @@ pub fn muscle_names() -> &'static [String] {
     layout().map_or(&[], |l| &l.names)
 }
 
-/// Reads, checks and lays out the muscle table of `resources` for `token`.
-fn load_layout(resources: Option<&Path>, given: &str) -> Result<Layout, String> {
+/// The muscle table of `resources` (its path and text), checked against the
+/// instantiation token `given`: its hash is the token.
+pub(crate) fn read_table(
+    resources: Option<&Path>,
+    given: &str,
+) -> Result<(std::path::PathBuf, String), String> {
     let dir = resources.ok_or(
         "no resource location given: a muscle set reads its muscles from resources/muscles.toml",
     )?;
@@ -64,6 +68,13 @@ fn load_layout(resources: Option<&Path>, given: &str) -> Result<Layout, String> 
             path.display()
         ));
     }
+    Ok((path, text))
+}
+
+/// Reads, checks and lays out the muscle table of `resources` for `token`.
+fn load_layout(resources: Option<&Path>, given: &str) -> Result<Layout, String> {
+    let (path, text) = read_table(resources, given)?;
+    let tok = given.to_string();
     let set = muscle_set::table::parse(&text, &path.display().to_string(), "MuscleSet")
         .map_err(|e| e.to_string())?;
     let names: Vec<String> = set.muscles.iter().map(|m| m.name.clone()).collect();

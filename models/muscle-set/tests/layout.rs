@@ -90,3 +90,83 @@ fn runtime_layout_equals_the_xml_table_and_bad_resources_are_refused() {
         assert!(info.is_state_derivative(*d) && !info.is_state_derivative(*s));
     }
 }
+
+/// Another set's files are refused: its muscle table under this set's token, and an
+/// FMU state sealed with its token (this set's own state is accepted).
+#[test]
+fn another_sets_table_or_state_is_refused() {
+    use fmu_export::fmi3 as f3;
+    use std::ffi::CString;
+    use std::ptr::{null, null_mut};
+    const OK: i32 = 0;
+    const ERROR: i32 = 3;
+    let (_, text) = small_set(3);
+    let (_, other) = small_set(2);
+    let (token, other_token) = (
+        muscle_set::fmu::token(&text),
+        muscle_set::fmu::token(&other),
+    );
+    assert_ne!(token, other_token);
+
+    let foreign_dir = tempfile::tempdir().unwrap();
+    std::fs::write(foreign_dir.path().join(muscle_set::fmu::TABLE_FILE), &other).unwrap();
+    let e = Set::prepare(Some(foreign_dir.path()), &token).unwrap_err();
+    assert!(e.contains("does not belong to this FMU"), "{e}");
+
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join(muscle_set::fmu::TABLE_FILE), &text).unwrap();
+    let (c_token, path) = (
+        CString::new(token.clone()).unwrap(),
+        CString::new(dir.path().display().to_string()).unwrap(),
+    );
+    // SAFETY: valid strings; no callbacks (NULL logger and intermediate update).
+    let c = unsafe {
+        f3::fmi3InstantiateCoSimulation::<Set>(
+            c"a".as_ptr(),
+            c_token.as_ptr(),
+            path.as_ptr(),
+            false,
+            false,
+            false,
+            false,
+            null(),
+            0,
+            null_mut(),
+            None,
+            null_mut(),
+        )
+    };
+    assert!(!c.is_null());
+    let mut s = null_mut();
+    let mut size = 0usize;
+    // SAFETY: a live instance; out-pointers to locals.
+    unsafe {
+        assert_eq!(f3::fmi3GetFMUState::<Set>(c, &mut s), OK);
+        assert_eq!(f3::fmi3SerializedFMUStateSize::<Set>(c, s, &mut size), OK);
+    }
+    let mut own = vec![0u8; size];
+    // SAFETY: room for `size` bytes.
+    let st = unsafe { f3::fmi3SerializeFMUState::<Set>(c, s, own.as_mut_ptr(), size) };
+    assert_eq!(st, OK);
+    // the same payload, sealed as the other set's library would seal it
+    let payload = fmu_export::state::open(&token, &own).unwrap();
+    let foreign = fmu_export::state::seal(&other_token, payload);
+    let deserialize = |bytes: &[u8]| {
+        let mut t = null_mut();
+        // SAFETY: bytes valid for their length; t a fresh slot.
+        let st =
+            unsafe { f3::fmi3DeserializeFMUState::<Set>(c, bytes.as_ptr(), bytes.len(), &mut t) };
+        (st, t)
+    };
+    let (st, t) = deserialize(&foreign);
+    assert_eq!(st, ERROR, "another set's state accepted");
+    assert!(t.is_null());
+    let (st, mut t) = deserialize(&own);
+    assert_eq!(st, OK, "own state refused");
+    // SAFETY: states of this instance; the instance freed last.
+    unsafe {
+        assert_eq!(f3::fmi3FreeFMUState::<Set>(c, &mut t), OK);
+        assert_eq!(f3::fmi3FreeFMUState::<Set>(c, &mut s), OK);
+        f3::fmi3FreeInstance::<Set>(c);
+    }
+}
