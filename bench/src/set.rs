@@ -181,6 +181,17 @@ fn set_by_name(s: &mut Fmi2Slave, fmu: &Fmu, name: &str, x: f64) {
         .unwrap_or_else(|e| panic!("{name}: {e}"));
 }
 
+/// The activation input of the muscle whose variables start with `prefix`, at t = 0:
+/// the excitation `u` through first-order dynamics, or a = 1.
+fn set_activation(s: &mut Fmi2Slave, fmu: &Fmu, prefix: &str, act: Act, u: f64) {
+    if act == Act::FirstOrder {
+        set_by_name(s, fmu, &format!("{prefix}activationDynamics"), 2.0);
+        set_by_name(s, fmu, &format!("{prefix}excitation"), u);
+    } else {
+        set_by_name(s, fmu, &format!("{prefix}activation"), 1.0);
+    }
+}
+
 fn vr(fmu: &Fmu, name: &str) -> u32 {
     fmu.model_description()
         .variable(name)
@@ -239,12 +250,7 @@ impl Target {
             l_vrs.push(vr(fmu, &format!("{name}.totalLength")));
             l_vrs.push(vr(fmu, &format!("{name}.totalLengthRate")));
             vals.extend([l, ld]);
-            if act == Act::FirstOrder {
-                set_by_name(&mut s, fmu, &format!("{name}.activationDynamics"), 2.0);
-                set_by_name(&mut s, fmu, &format!("{name}.excitation"), u);
-            } else {
-                set_by_name(&mut s, fmu, &format!("{name}.activation"), 1.0);
-            }
+            set_activation(&mut s, fmu, &format!("{name}."), act, u);
         }
         s.set_real(&l_vrs, &vals).expect("set");
         s.enter_initialization_mode(None, 0.0, None).expect("init");
@@ -268,20 +274,13 @@ impl Target {
     /// One HillMuscle instance per muscle, each given the muscle's parameters,
     /// initialised.
     fn separate(setup: &Setup) -> Self {
-        let Setup {
-            fmu,
-            muscles,
-            drives,
-            act,
-            rtol,
-            count,
-        } = *setup;
+        let (fmu, muscles, act) = (setup.fmu, setup.muscles, setup.act);
         let mut v = Vec::with_capacity(muscles.muscles.len());
-        for (m, d) in muscles.muscles.iter().zip(drives) {
-            let mut s = instantiate(fmu, &m.name, count);
+        for (m, d) in muscles.muscles.iter().zip(setup.drives) {
+            let mut s = instantiate(fmu, &m.name, setup.count);
             let p = &m.params;
             for (name, x) in [
-                ("relativeTolerance", rtol),
+                ("relativeTolerance", setup.rtol),
                 ("maxIsometricForce", p.f0),
                 ("optimalMuscleLength", p.lm_opt),
                 ("tendonSlackLength", p.lts),
@@ -299,12 +298,7 @@ impl Target {
                 set_by_name(&mut s, fmu, name, x);
             }
             let (l, ld, u) = d.at(0.0);
-            if act == Act::FirstOrder {
-                set_by_name(&mut s, fmu, "activationDynamics", 2.0);
-                set_by_name(&mut s, fmu, "excitation", u);
-            } else {
-                set_by_name(&mut s, fmu, "activation", 1.0);
-            }
+            set_activation(&mut s, fmu, "", act, u);
             set_by_name(&mut s, fmu, "totalLength", l);
             set_by_name(&mut s, fmu, "totalLengthRate", ld);
             s.enter_initialization_mode(None, 0.0, None).expect("init");

@@ -24,8 +24,13 @@ pub fn run(cx: &mut Context) -> Result<()> {
                 "elbow angle [deg]",
                 vec![deg("limb.elbowAngle", "theta")?],
             ),
-            time_panel(&t, "tendon force", "FT [N]", "muscle.tendonForce", "FT")?,
-            time_panel(&t, "activation", "a [1]", "muscle.activation", "a")?,
+            time_panel(
+                &t,
+                "tendon force",
+                "FT [N]",
+                &[("muscle.tendonForce", "FT")],
+            )?,
+            time_panel(&t, "activation", "a [1]", &[("muscle.activation", "a")])?,
         ],
     );
     cx.save(&fig, "curl-dynamic.png")?;

@@ -1,7 +1,7 @@
 //! Isometric twitch (docs/model.md section 4, thesis section 4.3.1, Fig. 5.1 and 5.2).
 
 use super::isotonic::time_panel;
-use super::{argmax, argmin, at, col, figure, over_time, panel, run_system, Context};
+use super::{argmax, argmin, at, col, figure, run_system, Context};
 use harness::Result;
 
 pub fn run(cx: &mut Context) -> Result<()> {
@@ -12,23 +12,19 @@ pub fn run(cx: &mut Context) -> Result<()> {
         "isometric twitch: L = LMopt + LTs = 0.1845 m, LTs = 0.5 LMopt, a = 1 in [0.1, 0.13) s",
         1,
         vec![
-            panel(
+            time_panel(
+                &t,
                 "muscle and tendon length (thesis Fig. 5.1)",
-                "time [s]",
                 "LM, LT [m]",
-                vec![
-                    over_time(&t, "muscle.muscleLength", "LM")?,
-                    over_time(&t, "muscle.tendonLength", "LT")?,
-                ],
-            ),
+                &[("muscle.muscleLength", "LM"), ("muscle.tendonLength", "LT")],
+            )?,
             time_panel(
                 &t,
                 "tendon force (thesis Fig. 5.2)",
                 "FT [N]",
-                "muscle.tendonForce",
-                "FT",
+                &[("muscle.tendonForce", "FT")],
             )?,
-            time_panel(&t, "activation", "a [1]", "muscle.activation", "a")?,
+            time_panel(&t, "activation", "a [1]", &[("muscle.activation", "a")])?,
         ],
     );
     cx.save(&fig, "isometric.png")?;

@@ -314,33 +314,30 @@ pub(super) fn activation_input(system: &System, experiment: &str) -> Result<(Tab
 
 /// The thesis' Fig. 5.4 panel: FM, FPE and FT over time (shared by the isotonic runs).
 pub(super) fn force_panel(t: &Table) -> Result<Panel> {
-    Ok(panel(
+    time_panel(
+        t,
         "muscle force and parallel element force (thesis Fig. 5.4), tendon force",
-        "time [s]",
         "FM, FPE, FT [N]",
-        vec![
-            over_time(t, "muscle.activeForce", "FM")?,
-            over_time(t, "muscle.passiveForce", "FPE")?,
-            over_time(t, "muscle.tendonForce", "FT")?,
+        &[
+            ("muscle.activeForce", "FM"),
+            ("muscle.passiveForce", "FPE"),
+            ("muscle.tendonForce", "FT"),
         ],
-    ))
+    )
 }
 
-/// The thesis' Fig. 5.3 panel: LM and the total length (column `l_col`) over time.
-/// A panel of one variable `name` over time, its curve labelled `label`.
+/// A panel of variables over time: (column, curve label) each.
 pub(super) fn time_panel(
     t: &Table,
     title: &str,
     y_label: &str,
-    name: &str,
-    label: &str,
+    curves: &[(&str, &str)],
 ) -> Result<Panel> {
-    Ok(panel(
-        title,
-        "time [s]",
-        y_label,
-        vec![over_time(t, name, label)?],
-    ))
+    let series = curves
+        .iter()
+        .map(|(name, label)| over_time(t, name, label))
+        .collect::<Result<Vec<_>>>()?;
+    Ok(panel(title, "time [s]", y_label, series))
 }
 
 /// The coupling of a system as the summaries state it: the scheme (default Jacobi),
@@ -354,16 +351,14 @@ pub(super) fn coupling(system: &System) -> (&str, f64, String) {
     )
 }
 
+/// The thesis' Fig. 5.3 panel: LM and the total length (column `l_col`) over time.
 pub(super) fn length_panel(t: &Table, l_col: &str) -> Result<Panel> {
-    Ok(panel(
+    time_panel(
+        t,
         "muscle length and total length (thesis Fig. 5.3)",
-        "time [s]",
         "LM, L [m]",
-        vec![
-            over_time(t, "muscle.muscleLength", "LM")?,
-            over_time(t, l_col, "L")?,
-        ],
-    ))
+        &[("muscle.muscleLength", "LM"), (l_col, "L")],
+    )
 }
 
 pub fn run(cx: &mut Context) -> Result<()> {
@@ -396,15 +391,12 @@ fn support_figure(cx: &mut Context, system: &System, w: f64, t: &Table) -> Resul
         vec![
             length_panel(t, "load.totalLength")?,
             force_panel(t)?,
-            panel(
+            time_panel(
+                t,
                 "activation, weight on the support",
-                "time [s]",
                 "a, onSupport [1]",
-                vec![
-                    over_time(t, "muscle.activation", "a")?,
-                    over_time(t, "load.onSupport", "onSupport")?,
-                ],
-            ),
+                &[("muscle.activation", "a"), ("load.onSupport", "onSupport")],
+            )?,
         ],
     );
     cx.save(&fig, "isotonic-support.png")

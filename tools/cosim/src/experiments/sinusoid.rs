@@ -57,7 +57,12 @@ pub fn run(cx: &mut Context) -> Result<()> {
                 "FT [N]",
                 loops,
             ),
-            time_panel(&t, "total length L (input)", "L [m]", "a0.totalLength", "L")?,
+            time_panel(
+                &t,
+                "total length L (input)",
+                "L [m]",
+                &[("a0.totalLength", "L")],
+            )?,
         ],
     );
     cx.save(&fig, "sinusoid.png")?;
