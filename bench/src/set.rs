@@ -181,6 +181,17 @@ fn set_by_name(s: &mut Fmi2Slave, fmu: &Fmu, name: &str, x: f64) {
         .unwrap_or_else(|e| panic!("{name}: {e}"));
 }
 
+/// The activation input of the muscle whose variables start with `prefix`, at t = 0:
+/// the excitation `u` through first-order dynamics, or a = 1.
+fn set_activation(s: &mut Fmi2Slave, fmu: &Fmu, prefix: &str, act: Act, u: f64) {
+    if act == Act::FirstOrder {
+        set_by_name(s, fmu, &format!("{prefix}activationDynamics"), 2.0);
+        set_by_name(s, fmu, &format!("{prefix}excitation"), u);
+    } else {
+        set_by_name(s, fmu, &format!("{prefix}activation"), 1.0);
+    }
+}
+
 fn vr(fmu: &Fmu, name: &str) -> u32 {
     fmu.model_description()
         .variable(name)
@@ -202,6 +213,167 @@ enum Target {
         u_vr: u32,
         ft_vr: u32,
     },
+}
+
+/// What a run instantiates: the FMU, the muscles and their drives, the activation
+/// input, the tolerance, whether the solver's work is counted.
+#[derive(Clone, Copy)]
+struct Setup<'a> {
+    fmu: &'a Fmu,
+    muscles: &'a MuscleSet,
+    drives: &'a [Drive],
+    act: Act,
+    rtol: f64,
+    count: bool,
+}
+
+impl Target {
+    /// One set instance: the tolerance, the activation inputs and the lengths at t = 0,
+    /// initialised.
+    fn set(setup: &Setup) -> Self {
+        let Setup {
+            fmu,
+            muscles,
+            drives,
+            act,
+            rtol,
+            count,
+        } = *setup;
+        let n = muscles.muscles.len();
+        let mut s = instantiate(fmu, "set", count);
+        let names: Vec<&str> = muscles.muscles.iter().map(|m| m.name.as_str()).collect();
+        set_by_name(&mut s, fmu, "relativeTolerance", rtol);
+        let mut l_vrs = Vec::with_capacity(2 * n);
+        let mut vals = Vec::with_capacity(2 * n);
+        for (name, d) in names.iter().zip(drives) {
+            let (l, ld, u) = d.at(0.0);
+            l_vrs.push(vr(fmu, &format!("{name}.totalLength")));
+            l_vrs.push(vr(fmu, &format!("{name}.totalLengthRate")));
+            vals.extend([l, ld]);
+            set_activation(&mut s, fmu, &format!("{name}."), act, u);
+        }
+        s.set_real(&l_vrs, &vals).expect("set");
+        s.enter_initialization_mode(None, 0.0, None).expect("init");
+        s.exit_initialization_mode().expect("exit init");
+        let u_vrs = names
+            .iter()
+            .map(|m| vr(fmu, &format!("{m}.excitation")))
+            .collect();
+        let ft_vrs = names
+            .iter()
+            .map(|m| vr(fmu, &format!("{m}.tendonForce")))
+            .collect();
+        Target::Set {
+            s,
+            l_vrs,
+            u_vrs,
+            ft_vrs,
+        }
+    }
+
+    /// One HillMuscle instance per muscle, each given the muscle's parameters,
+    /// initialised.
+    fn separate(setup: &Setup) -> Self {
+        let (fmu, muscles, act) = (setup.fmu, setup.muscles, setup.act);
+        let mut v = Vec::with_capacity(muscles.muscles.len());
+        for (m, d) in muscles.muscles.iter().zip(setup.drives) {
+            let mut s = instantiate(fmu, &m.name, setup.count);
+            let p = &m.params;
+            for (name, x) in [
+                ("relativeTolerance", setup.rtol),
+                ("maxIsometricForce", p.f0),
+                ("optimalMuscleLength", p.lm_opt),
+                ("tendonSlackLength", p.lts),
+                ("tendonStrainAtMaxForce", p.eps0),
+                ("tendonShapeFactor", p.jt),
+                ("maxContractionVelocity", p.vmax),
+                ("hillCurvature", p.k),
+                ("forceLengthCenter", p.mu),
+                ("forceLengthWidth", p.sigma),
+                ("passiveC1", p.c1),
+                ("passiveC2", p.c2),
+                ("activationTimeConstant", m.activation_time_constant),
+                ("deactivationTimeConstant", m.deactivation_time_constant),
+            ] {
+                set_by_name(&mut s, fmu, name, x);
+            }
+            let (l, ld, u) = d.at(0.0);
+            set_activation(&mut s, fmu, "", act, u);
+            set_by_name(&mut s, fmu, "totalLength", l);
+            set_by_name(&mut s, fmu, "totalLengthRate", ld);
+            s.enter_initialization_mode(None, 0.0, None).expect("init");
+            s.exit_initialization_mode().expect("exit init");
+            v.push(s);
+        }
+        Target::Separate {
+            s: v,
+            l_vrs: [vr(fmu, "totalLength"), vr(fmu, "totalLengthRate")],
+            u_vr: vr(fmu, "excitation"),
+            ft_vr: vr(fmu, "tendonForce"),
+        }
+    }
+
+    /// The tendon forces of all muscles into `out`.
+    fn tendon_forces(&mut self, out: &mut [f64]) {
+        match self {
+            Target::Set { s, ft_vrs, .. } => s.get_real(ft_vrs, out).expect("get"),
+            Target::Separate { s, ft_vr, .. } => {
+                for (i, s) in s.iter_mut().enumerate() {
+                    s.get_real(&[*ft_vr], &mut out[i..i + 1]).expect("get");
+                }
+            }
+        }
+    }
+
+    /// Sets the inputs at `t`, steps by H and reads the tendon forces into `out`
+    /// (`lvals`, `uvals`: the set's input buffers, allocated once).
+    fn step(
+        &mut self,
+        drives: &[Drive],
+        t: f64,
+        first_order: bool,
+        lvals: &mut [f64],
+        uvals: &mut [f64],
+        out: &mut [f64],
+    ) {
+        match self {
+            Target::Set {
+                s,
+                l_vrs,
+                u_vrs,
+                ft_vrs,
+            } => {
+                for (i, d) in drives.iter().enumerate() {
+                    let (l, ld, u) = d.at(t);
+                    lvals[2 * i] = l;
+                    lvals[2 * i + 1] = ld;
+                    uvals[i] = u;
+                }
+                s.set_real(l_vrs, lvals).expect("set");
+                if first_order {
+                    s.set_real(u_vrs, uvals).expect("set");
+                }
+                s.do_step(t, H, true).expect("doStep");
+                s.get_real(ft_vrs, out).expect("get");
+            }
+            Target::Separate {
+                s,
+                l_vrs,
+                u_vr,
+                ft_vr,
+            } => {
+                for (i, (s, d)) in s.iter_mut().zip(drives).enumerate() {
+                    let (l, ld, u) = d.at(t);
+                    s.set_real(l_vrs, &[l, ld]).expect("set");
+                    if first_order {
+                        s.set_real(&[*u_vr], &[u]).expect("set");
+                    }
+                    s.do_step(t, H, true).expect("doStep");
+                    s.get_real(&[*ft_vr], &mut out[i..i + 1]).expect("get");
+                }
+            }
+        }
+    }
 }
 
 struct Run {
@@ -227,97 +399,21 @@ fn run(
         .enumerate()
         .map(|(i, m)| Drive::new(m, i))
         .collect();
+    let setup = Setup {
+        fmu,
+        muscles,
+        drives: &drives,
+        act,
+        rtol,
+        count,
+    };
     let mut target = match set {
-        Some(_) => {
-            let mut s = instantiate(fmu, "set", count);
-            let names: Vec<&str> = muscles.muscles.iter().map(|m| m.name.as_str()).collect();
-            set_by_name(&mut s, fmu, "relativeTolerance", rtol);
-            let mut l_vrs = Vec::with_capacity(2 * n);
-            let mut vals = Vec::with_capacity(2 * n);
-            for (name, d) in names.iter().zip(&drives) {
-                let (l, ld, u) = d.at(0.0);
-                l_vrs.push(vr(fmu, &format!("{name}.totalLength")));
-                l_vrs.push(vr(fmu, &format!("{name}.totalLengthRate")));
-                vals.extend([l, ld]);
-                if act == Act::FirstOrder {
-                    set_by_name(&mut s, fmu, &format!("{name}.activationDynamics"), 2.0);
-                    set_by_name(&mut s, fmu, &format!("{name}.excitation"), u);
-                } else {
-                    set_by_name(&mut s, fmu, &format!("{name}.activation"), 1.0);
-                }
-            }
-            s.set_real(&l_vrs, &vals).expect("set");
-            s.enter_initialization_mode(None, 0.0, None).expect("init");
-            s.exit_initialization_mode().expect("exit init");
-            let u_vrs = names
-                .iter()
-                .map(|m| vr(fmu, &format!("{m}.excitation")))
-                .collect();
-            let ft_vrs = names
-                .iter()
-                .map(|m| vr(fmu, &format!("{m}.tendonForce")))
-                .collect();
-            Target::Set {
-                s,
-                l_vrs,
-                u_vrs,
-                ft_vrs,
-            }
-        }
-        None => {
-            let mut v = Vec::with_capacity(n);
-            for (m, d) in muscles.muscles.iter().zip(&drives) {
-                let mut s = instantiate(fmu, &m.name, count);
-                let p = &m.params;
-                for (name, x) in [
-                    ("relativeTolerance", rtol),
-                    ("maxIsometricForce", p.f0),
-                    ("optimalMuscleLength", p.lm_opt),
-                    ("tendonSlackLength", p.lts),
-                    ("tendonStrainAtMaxForce", p.eps0),
-                    ("tendonShapeFactor", p.jt),
-                    ("maxContractionVelocity", p.vmax),
-                    ("hillCurvature", p.k),
-                    ("forceLengthCenter", p.mu),
-                    ("forceLengthWidth", p.sigma),
-                    ("passiveC1", p.c1),
-                    ("passiveC2", p.c2),
-                    ("activationTimeConstant", m.activation_time_constant),
-                    ("deactivationTimeConstant", m.deactivation_time_constant),
-                ] {
-                    set_by_name(&mut s, fmu, name, x);
-                }
-                let (l, ld, u) = d.at(0.0);
-                if act == Act::FirstOrder {
-                    set_by_name(&mut s, fmu, "activationDynamics", 2.0);
-                    set_by_name(&mut s, fmu, "excitation", u);
-                } else {
-                    set_by_name(&mut s, fmu, "activation", 1.0);
-                }
-                set_by_name(&mut s, fmu, "totalLength", l);
-                set_by_name(&mut s, fmu, "totalLengthRate", ld);
-                s.enter_initialization_mode(None, 0.0, None).expect("init");
-                s.exit_initialization_mode().expect("exit init");
-                v.push(s);
-            }
-            Target::Separate {
-                s: v,
-                l_vrs: [vr(fmu, "totalLength"), vr(fmu, "totalLengthRate")],
-                u_vr: vr(fmu, "excitation"),
-                ft_vr: vr(fmu, "tendonForce"),
-            }
-        }
+        Some(_) => Target::set(&setup),
+        None => Target::separate(&setup),
     };
     let mut ft = vec![0.0; (steps + 1) * n];
     // outputs after initialisation
-    match &mut target {
-        Target::Set { s, ft_vrs, .. } => s.get_real(ft_vrs, &mut ft[..n]).expect("get"),
-        Target::Separate { s, ft_vr, .. } => {
-            for (i, s) in s.iter_mut().enumerate() {
-                s.get_real(&[*ft_vr], &mut ft[i..i + 1]).expect("get");
-            }
-        }
-    }
+    target.tendon_forces(&mut ft[..n]);
     let first_order = act == Act::FirstOrder;
     let mut lvals = vec![0.0; 2 * n];
     let mut uvals = vec![0.0; n];
@@ -325,43 +421,7 @@ fn run(
     for k in 0..steps {
         let t = k as f64 * H;
         let out = &mut ft[(k + 1) * n..(k + 2) * n];
-        match &mut target {
-            Target::Set {
-                s,
-                l_vrs,
-                u_vrs,
-                ft_vrs,
-            } => {
-                for (i, d) in drives.iter().enumerate() {
-                    let (l, ld, u) = d.at(t);
-                    lvals[2 * i] = l;
-                    lvals[2 * i + 1] = ld;
-                    uvals[i] = u;
-                }
-                s.set_real(l_vrs, &lvals).expect("set");
-                if first_order {
-                    s.set_real(u_vrs, &uvals).expect("set");
-                }
-                s.do_step(t, H, true).expect("doStep");
-                s.get_real(ft_vrs, out).expect("get");
-            }
-            Target::Separate {
-                s,
-                l_vrs,
-                u_vr,
-                ft_vr,
-            } => {
-                for (i, (s, d)) in s.iter_mut().zip(&drives).enumerate() {
-                    let (l, ld, u) = d.at(t);
-                    s.set_real(l_vrs, &[l, ld]).expect("set");
-                    if first_order {
-                        s.set_real(&[*u_vr], &[u]).expect("set");
-                    }
-                    s.do_step(t, H, true).expect("doStep");
-                    s.get_real(&[*ft_vr], &mut out[i..i + 1]).expect("get");
-                }
-            }
-        }
+        target.step(&drives, t, first_order, &mut lvals, &mut uvals, out);
     }
     let cpu = cpu_time() - c0;
     Run { cpu, ft }

@@ -168,9 +168,22 @@ pub fn run(cx: &mut Context) -> Result<()> {
     }
     cx.write_csv(&runs[0].table, &format!("{name}.csv"))?;
     cx.write_csv(&runs[1].table, &format!("{name}-foh.csv"))?;
+    start_summary(cx, &name, &system, &lengths, f_given, &runs[0].table)?;
+    report(cx, &name, f_given, &runs)?;
+    curl_figure(cx, &name, f_given, h, &runs)
+}
 
-    // Start: the given force.
-    let t0 = &runs[0].table;
+/// The input, and the start (the given force) of the elastic and both rigid muscles
+/// in the ZOH run `t0`.
+fn start_summary(
+    cx: &mut Context,
+    name: &str,
+    system: &System,
+    lengths: &Table,
+    f_given: f64,
+    t0: &Table,
+) -> Result<()> {
+    let h = system.file.step;
     let first = |i: &str, v: &str| -> Result<f64> { Ok(col(t0, &format!("{i}.{v}"))?[0]) };
     let lm = col(t0, "elastic.muscleLength")?;
     cx.say(format!(
@@ -202,8 +215,12 @@ pub fn run(cx: &mut Context) -> Result<()> {
         first(ELASTIC, "tendonForce")?,
         col(t0, "elastic.tendonForce")?[lm.len() - 1]
     ));
+    Ok(())
+}
 
-    // The report: every run, both conventions.
+/// The report (`report.md`, `report.csv`, the summary's table): every run, both
+/// rigid conventions.
+fn report(cx: &mut Context, name: &str, f_given: f64, runs: &[Run]) -> Result<()> {
     let mut md = format!(
         "# {name}: elastic vs rigid tendon, zero- and first-order hold, both rigid \
          conventions\n\n`cosim experiment {name}` (FMI {}.0). Modified R^2 (thesis \
@@ -230,53 +247,40 @@ pub fn run(cx: &mut Context) -> Result<()> {
         "dW [%]",
         "dFM [N]"
     ));
-    for r in &runs {
+    for r in runs {
         for (inst, label) in RIGID {
-            let m = measures(&r.table, inst)?;
-            let dw = 100.0 * (m.work_r - m.work_e) / m.work_e;
+            let Measures {
+                r2_lm,
+                r2_v,
+                r2_fm,
+                work_e,
+                work_r,
+                dfm_max,
+                dlm_mean,
+            } = measures(&r.table, inst)?;
+            let dw = 100.0 * (work_r - work_e) / work_e;
+            let (run, dlm_mm) = (r.label(), 1e3 * dlm_mean);
             md.push_str(&format!(
-                "| {} | {label} | {:.6} | {:.6} | {:.6} | {:.6} | {:.6} | {:+.3} | {:.3} | \
-                 {:+.4} |\n",
-                r.label(),
-                m.r2_lm,
-                m.r2_v,
-                m.r2_fm,
-                m.work_e,
-                m.work_r,
-                dw,
-                m.dfm_max,
-                1e3 * m.dlm_mean
+                "| {run} | {label} | {r2_lm:.6} | {r2_v:.6} | {r2_fm:.6} | {work_e:.6} | \
+                 {work_r:.6} | {dw:+.3} | {dfm_max:.3} | {dlm_mm:+.4} |\n"
             ));
+            let (hold, step_ms) = (if r.foh { "foh" } else { "zoh" }, r.step * 1e3);
             csv.push_str(&format!(
-                "{},{},{inst},{:.9},{:.9},{:.9},{:.9},{:.9},{:.6},{:.6},{:.6}\n",
-                if r.foh { "foh" } else { "zoh" },
-                r.step * 1e3,
-                m.r2_lm,
-                m.r2_v,
-                m.r2_fm,
-                m.work_e,
-                m.work_r,
-                dw,
-                m.dfm_max,
-                1e3 * m.dlm_mean
+                "{hold},{step_ms},{inst},{r2_lm:.9},{r2_v:.9},{r2_fm:.9},{work_e:.9},{work_r:.9},\
+                 {dw:.6},{dfm_max:.6},{dlm_mm:.6}\n"
             ));
             cx.say(format!(
-                "{:<14} {label:<26} {:>9.6} {:>9.6} {:>9.6} {:>9.5} {:>9.5} {:>+8.3} {:>8.3}",
-                r.label(),
-                m.r2_lm,
-                m.r2_v,
-                m.r2_fm,
-                m.work_e,
-                m.work_r,
-                dw,
-                m.dfm_max
+                "{run:<14} {label:<26} {r2_lm:>9.6} {r2_v:>9.6} {r2_fm:>9.6} {work_e:>9.5} \
+                 {work_r:>9.5} {dw:>+8.3} {dfm_max:>8.3}"
             ));
         }
     }
     cx.write_text("report.md", &md)?;
-    cx.write_text("report.csv", &csv)?;
+    cx.write_text("report.csv", &csv)
+}
 
-    // The figure: the sample-step runs, ZOH and FOH.
+/// The figure of the sample-step runs, ZOH and FOH.
+fn curl_figure(cx: &mut Context, name: &str, f_given: f64, h: f64, runs: &[Run]) -> Result<()> {
     let (z, f) = (&runs[0].table, &runs[1].table);
     let five = |v: &str| -> Result<Vec<Series>> {
         Ok(vec![
@@ -334,6 +338,5 @@ pub fn run(cx: &mut Context) -> Result<()> {
             ),
         ],
     );
-    cx.save(&fig, &format!("{name}.png"))?;
-    Ok(())
+    cx.save(&fig, &format!("{name}.png"))
 }
