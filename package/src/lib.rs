@@ -99,19 +99,23 @@ pub struct SetFmu {
     pub muscles_toml: String,
     /// The muscles, in the FMU's order.
     pub muscles: Vec<String>,
-    /// The mapping report (Markdown), headed by the set's name, file and muscle count.
+    /// The ForceSet elements of an OpenSim model that are not in the set.
+    pub skipped: Vec<muscle_set::Skipped>,
+    /// The ForceSet elements left out ([`skipped_report`]), then the mapping report
+    /// (Markdown) headed by the set's name, file and muscle count.
     pub report: String,
 }
 
 /// Reads `file` with `opts` as the set `id` and maps it to a TOML muscle table, which
 /// must read back as the same set: the text that goes into the FMU's resources. Returns
-/// the set and the text.
+/// the set, the text and the ForceSet elements left out.
 pub fn map_set(
     file: &Path,
     id: &str,
     opts: &muscle_set::Options,
-) -> Result<(muscle_set::MuscleSet, String)> {
-    let mut set = muscle_set::read_file_with(file, opts).map_err(|e| e.to_string())?;
+) -> Result<(muscle_set::MuscleSet, String, Vec<muscle_set::Skipped>)> {
+    let (mut set, skipped) =
+        muscle_set::read_file_listing(file, opts).map_err(|e| e.to_string())?;
     // The table's name is the FMU's model identifier (the set library reports it).
     set.name = id.to_string();
     let text = muscle_set::table::to_string(&set);
@@ -124,6 +128,7 @@ pub fn map_set(
                 && a.params == b.params
                 && a.activation_time_constant == b.activation_time_constant
                 && a.deactivation_time_constant == b.deactivation_time_constant
+                && a.starts == b.starts
         });
     if !same {
         return Err(format!(
@@ -131,7 +136,39 @@ pub fn map_set(
             file.display()
         ));
     }
-    Ok((set, text))
+    Ok((set, text, skipped))
+}
+
+/// The ForceSet elements of `file` that are not in the set (never dropped silently), one
+/// list each for unsupported muscles (left out with `--skip-unsupported`) and for forces
+/// that are no muscle; empty when there are none.
+pub fn skipped_report(file: &Path, skipped: &[muscle_set::Skipped]) -> String {
+    let mut out = String::new();
+    for (muscle, what) in [
+        (
+            true,
+            "muscles of unsupported classes, left out (--skip-unsupported)",
+        ),
+        (
+            false,
+            "forces that are no muscle (actuators, limit and contact forces), not in the set",
+        ),
+    ] {
+        let list: Vec<String> = skipped
+            .iter()
+            .filter(|s| s.muscle == muscle)
+            .map(|s| format!("  {} ({}, line {})", s.name, s.class, s.line))
+            .collect();
+        if !list.is_empty() {
+            out.push_str(&format!(
+                "{}: {} {what}:\n{}\n",
+                file.display(),
+                list.len(),
+                list.join("\n")
+            ));
+        }
+    }
+    out
 }
 
 /// The set FMU of `file` as model `id`: the set's variable table (`tables.base` plus
@@ -144,7 +181,7 @@ pub fn set_fmu(
     id: &str,
     opts: &muscle_set::Options,
 ) -> Result<SetFmu> {
-    let (set, text) = map_set(file, id, opts)?;
+    let (set, text, skipped) = map_set(file, id, opts)?;
     let names: Vec<String> = set.muscles.iter().map(|m| m.name.clone()).collect();
     let start = |i: usize, v: &str| muscle_set::fmu::start_value(&set.muscles[i], v);
     let mut table = fmu_build::repeat(&tables.base, &tables.unit, &names, &start);
@@ -161,7 +198,8 @@ pub fn set_fmu(
         return Err(format!("muscle set {id}: {}", problems.join("; ")));
     }
     let report = format!(
-        "muscle set {id} from {} ({} muscles):\n\n{}",
+        "{}muscle set {id} from {} ({} muscles):\n\n{}",
+        skipped_report(file, &skipped),
         file.display(),
         set.muscles.len(),
         muscle_set::mapping::markdown_report(&set)
@@ -175,6 +213,7 @@ pub fn set_fmu(
         )],
         muscles_toml: text,
         muscles: names,
+        skipped,
         report,
     })
 }

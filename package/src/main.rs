@@ -94,6 +94,10 @@ struct Args {
         default_value = "eccentric-saturating"
     )]
     force_velocity: ForceVelocity,
+    /// Leave the muscles of unsupported OpenSim classes out of the `--muscles` set (they
+    /// are listed) instead of refusing the model.
+    #[arg(long, requires = "muscles")]
+    skip_unsupported: bool,
     /// Also cross-build the Windows x86-64 DLLs (x86_64-pc-windows-gnu, in
     /// target/windows) and add them to every FMU (binaries/win64, binaries/x86_64-windows).
     /// Needs the Debian packages rustc-web, cargo-web, rust-web-src, gcc-mingw-w64-x86-64.
@@ -143,6 +147,7 @@ impl ForceVelocity {
                     muscle_set::ForceVelocityLaw::EccentricSaturating
                 }
             },
+            ..Default::default()
         }
     }
 }
@@ -154,7 +159,8 @@ const DEFAULT_SET: (&str, &str) = (
 );
 
 /// The set FMU of `file` as model `id` ([`package::set_fmu`]); prints the mapping report
-/// and writes the muscle table to `target/muscle-sets/<id>/<id>.muscles.toml`.
+/// (after the ForceSet elements left out, [`package::skipped_report`]) and writes the
+/// muscle table to `target/muscle-sets/<id>/<id>.muscles.toml`.
 fn set_fmu(root: &Path, file: &Path, id: &str, opts: &muscle_set::Options) -> Result<SetFmu> {
     let tables = SetTables::load(root)?;
     let set = package::set_fmu(&tables, file, id, opts)?;
@@ -232,7 +238,10 @@ fn run(args: Args) -> Result<()> {
     let meta = metadata()?;
     let root = &meta.workspace_root;
     let t = package::timestamp(Some(root));
-    let opts = args.force_velocity.options();
+    let opts = muscle_set::Options {
+        skip_unsupported: args.skip_unsupported,
+        ..args.force_velocity.options()
+    };
     // `--muscles`: that set only, its file and name checked before anything is built.
     let user_set = match &args.muscles {
         Some(file) => {

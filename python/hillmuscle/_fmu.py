@@ -3,6 +3,7 @@
 import hashlib
 import os
 import tempfile
+import warnings
 from pathlib import Path
 
 from ._native_loader import native
@@ -73,7 +74,7 @@ def single_fmu(fmi_version=2):
 
 def package_set(
     model, name=None, out_dir=".", fmi_version=2, force_velocity="eccentric-saturating",
-    verbose=False,
+    skip_unsupported=False, verbose=False,
 ):
     """Packages a muscle-set FMU: every muscle of an OpenSim model (.osim) or a TOML
     muscle table as one HillMuscle unit, all in one FMU.
@@ -100,6 +101,10 @@ def package_set(
         ``"eccentric-saturating"`` (law 2, with the OpenSim model's eccentric plateau,
         curvature and damping; the default) or ``"thesis"`` (law 1); the package tool's
         ``--force-velocity``. A TOML table carries its own law.
+    skip_unsupported : bool
+        Leave the muscles of unsupported OpenSim classes out of the set (a warning lists
+        them) instead of refusing the model (the package tool's ``--skip-unsupported``).
+        Forces that are no muscles are never in a set; a warning lists them too.
     verbose : bool
         Print the mapping report (how each OpenSim parameter was mapped).
 
@@ -124,9 +129,11 @@ def package_set(
         raise ValueError(f"package_set: name={name!r} is not a string")
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
-    path, _muscles, report = native().package_set(
-        str(model), name, str(out), v, str(force_velocity)
+    path, _muscles, report, skipped = native().package_set(
+        str(model), name, str(out), v, str(force_velocity), bool(skip_unsupported)
     )
+    if skipped:
+        warnings.warn(f"package_set: {skipped.rstrip()}", UserWarning, stacklevel=2)
     if verbose:
         print(report)
     return Path(path)

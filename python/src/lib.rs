@@ -43,10 +43,11 @@ fn single_fmu_bytes(py: Python<'_>, fmi_version: u32) -> PyResult<Bound<'_, PyBy
 }
 
 /// Writes the set FMU of `model` (an .osim or TOML muscle file) as `out_dir/<id>.fmu`, FMI
-/// `fmi_version`; `force_velocity`: "eccentric-saturating" or "thesis" (OpenSim models).
-/// Returns (path, muscle names, mapping report).
+/// `fmi_version`; `force_velocity`: "eccentric-saturating" or "thesis" (OpenSim models);
+/// `skip_unsupported`: leave muscles of unsupported classes out instead of refusing.
+/// Returns (path, muscle names, mapping report, the ForceSet elements left out).
 #[pyfunction]
-#[pyo3(signature = (model, name, out_dir, fmi_version, force_velocity))]
+#[pyo3(signature = (model, name, out_dir, fmi_version, force_velocity, skip_unsupported))]
 fn package_set(
     py: Python<'_>,
     model: PathBuf,
@@ -54,7 +55,8 @@ fn package_set(
     out_dir: PathBuf,
     fmi_version: u32,
     force_velocity: &str,
-) -> PyResult<(PathBuf, Vec<String>, String)> {
+    skip_unsupported: bool,
+) -> PyResult<(PathBuf, Vec<String>, String, String)> {
     let law = match force_velocity {
         "eccentric-saturating" => muscle_set::ForceVelocityLaw::EccentricSaturating,
         "thesis" => muscle_set::ForceVelocityLaw::Thesis,
@@ -66,6 +68,7 @@ fn package_set(
     };
     let opts = muscle_set::Options {
         force_velocity: law,
+        skip_unsupported,
     };
     py.detach(|| write_set(&model, name.as_deref(), &out_dir, fmi_version, &opts))
         .map_err(PyValueError::new_err)
@@ -78,12 +81,13 @@ fn write_set(
     out_dir: &Path,
     fmi_version: u32,
     opts: &muscle_set::Options,
-) -> package::Result<(PathBuf, Vec<String>, String)> {
+) -> package::Result<(PathBuf, Vec<String>, String, String)> {
     package::check_platform()?;
     let fmi = package::fmi(fmi_version)?;
     let id = package::set_id(model, name)?;
     let tables = package::SetTables::from_text(SET_TABLE, UNIT_TABLE)?;
     let set = package::set_fmu(&tables, model, &id, opts)?;
+    let skipped = package::skipped_report(model, &set.skipped);
     let bin = package::Binaries {
         lib: SET_LIBRARY,
         lib_path: Path::new("libMuscleSet.so (embedded in hillmuscle._native)"),
@@ -92,7 +96,7 @@ fn write_set(
     let entries = package::fmu_entries(&set.table, &set.fragment, &bin, &set.resources, fmi)?;
     let path = out_dir.join(format!("{id}.fmu"));
     package::write_fmu(&path, &entries, package::zip_time(epoch()))?;
-    Ok((path, set.muscles, set.report))
+    Ok((path, set.muscles, set.report, skipped))
 }
 
 /// `SOURCE_DATE_EPOCH` at run time, else the build's timestamp.

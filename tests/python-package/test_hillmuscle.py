@@ -244,6 +244,37 @@ def test_fmu_errors_carry_the_fmu_log():
         hillmuscle.simulate(fmu, isometric(0.01), activation=1)
 
 
+TINY = """<?xml version="1.0" encoding="UTF-8" ?>
+<OpenSimDocument Version="40000">
+<Model name="tiny">
+<ForceSet name="forceset">
+<objects>
+<Thelen2003Muscle name="ok">
+  <max_isometric_force>100</max_isometric_force>
+  <optimal_fiber_length>0.1</optimal_fiber_length>
+  <tendon_slack_length>0.2</tendon_slack_length>
+</Thelen2003Muscle>
+<Schutte1993Muscle_Deprecated name="ecrl"><max_isometric_force>1</max_isometric_force></Schutte1993Muscle_Deprecated>
+<McKibbenActuator name="pneu"><thread_stiffness>1</thread_stiffness></McKibbenActuator>
+</objects>
+</ForceSet>
+</Model>
+</OpenSimDocument>
+"""
+
+
+def test_package_set_unsupported_muscles(tmp_path):
+    """An unsupported muscle class is a ValueError naming it (file and line); with
+    skip_unsupported=True it is left out and listed in a warning, as is the actuator."""
+    osim = tmp_path / "tiny.osim"
+    osim.write_text(TINY)
+    with pytest.raises(ValueError, match='tiny.osim:11: Schutte1993Muscle_Deprecated "ecrl"'):
+        hillmuscle.package_set(osim, out_dir=tmp_path)
+    with pytest.warns(UserWarning, match=r"(?s)ecrl \(Schutte1993Muscle_Deprecated, line 11\).*pneu \(McKibbenActuator"):
+        path = hillmuscle.package_set(osim, out_dir=tmp_path, skip_unsupported=True)
+    assert list(hillmuscle.muscle_parameters(path).index) == ["ok"]
+
+
 def test_lengths_missing_a_muscle(subject01_sets):
     fmu = subject01_sets[3]
     p = start_values(fmu)
