@@ -129,9 +129,14 @@ def package_set(
         raise ValueError(f"package_set: name={name!r} is not a string")
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
-    path, _muscles, report, skipped = native().package_set(
-        str(model), name, str(out), v, str(force_velocity), bool(skip_unsupported)
-    )
+    try:
+        path, _muscles, report, skipped = native().package_set(
+            str(model), name, str(out), v, str(force_velocity), bool(skip_unsupported)
+        )
+    except ValueError as e:
+        if "--skip-unsupported" not in str(e):
+            raise
+        raise ValueError(f"{e} (here: package_set(..., skip_unsupported=True))") from None
     if skipped:
         warnings.warn(f"package_set: {skipped.rstrip()}", UserWarning, stacklevel=2)
     if verbose:

@@ -270,6 +270,11 @@ def test_package_set_unsupported_muscles(tmp_path):
     osim.write_text(TINY)
     with pytest.raises(ValueError, match='tiny.osim:11: Schutte1993Muscle_Deprecated "ecrl"'):
         hillmuscle.package_set(osim, out_dir=tmp_path)
+    two = tmp_path / "two.osim"
+    two.write_text(TINY.replace('<McKibbenActuator', '<RigidTendonMuscle name="rt"><max_isometric_force>1'
+                                '</max_isometric_force></RigidTendonMuscle>\n<McKibbenActuator'))
+    with pytest.raises(ValueError, match=r"ecrl .*rt .*skip_unsupported=True"):
+        hillmuscle.package_set(two, out_dir=tmp_path)
     with pytest.warns(UserWarning, match=r"(?s)ecrl \(Schutte1993Muscle_Deprecated, line 11\).*pneu \(McKibbenActuator"):
         path = hillmuscle.package_set(osim, out_dir=tmp_path, skip_unsupported=True)
     assert list(hillmuscle.muscle_parameters(path).index) == ["ok"]
