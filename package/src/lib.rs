@@ -99,16 +99,16 @@ pub struct SetFmu {
     pub muscles_toml: String,
     /// The muscles, in the FMU's order.
     pub muscles: Vec<String>,
-    /// The ForceSet elements of an OpenSim model that are not in the set.
-    pub skipped: Vec<muscle_set::Skipped>,
-    /// The ForceSet elements left out ([`skipped_report`]), then the mapping report
-    /// (Markdown) headed by the set's name, file and muscle count.
+    /// The mapping report (Markdown), headed by the elements left out (listed, see
+    /// [`skipped_report`]) and the set's name, file and muscle count.
     pub report: String,
+    /// The model's ForceSet elements the set does not carry.
+    pub skipped: Vec<muscle_set::Skipped>,
 }
 
 /// Reads `file` with `opts` as the set `id` and maps it to a TOML muscle table, which
 /// must read back as the same set: the text that goes into the FMU's resources. Returns
-/// the set, the text and the ForceSet elements left out.
+/// the set and the text.
 pub fn map_set(
     file: &Path,
     id: &str,
@@ -139,9 +139,8 @@ pub fn map_set(
     Ok((set, text, skipped))
 }
 
-/// The ForceSet elements of `file` that are not in the set (never dropped silently), one
-/// list each for unsupported muscles (left out with `--skip-unsupported`) and for forces
-/// that are no muscle; empty when there are none.
+/// The ForceSet elements of `file` that are not in the set, one line each (empty when
+/// none): never dropped silently.
 pub fn skipped_report(file: &Path, skipped: &[muscle_set::Skipped]) -> String {
     let mut out = String::new();
     for (muscle, what) in [
@@ -157,14 +156,14 @@ pub fn skipped_report(file: &Path, skipped: &[muscle_set::Skipped]) -> String {
         let list: Vec<String> = skipped
             .iter()
             .filter(|s| s.muscle == muscle)
-            .map(|s| format!("  {} ({}, line {})", s.name, s.class, s.line))
+            .map(|s| format!("  {} ({}, line {})\n", s.name, s.class, s.line))
             .collect();
         if !list.is_empty() {
             out.push_str(&format!(
-                "{}: {} {what}:\n{}\n",
+                "{}: {} {what}:\n{}",
                 file.display(),
                 list.len(),
-                list.join("\n")
+                list.concat()
             ));
         }
     }
@@ -213,8 +212,8 @@ pub fn set_fmu(
         )],
         muscles_toml: text,
         muscles: names,
-        skipped,
         report,
+        skipped,
     })
 }
 

@@ -159,8 +159,7 @@ const DEFAULT_SET: (&str, &str) = (
 );
 
 /// The set FMU of `file` as model `id` ([`package::set_fmu`]); prints the mapping report
-/// (after the ForceSet elements left out, [`package::skipped_report`]) and writes the
-/// muscle table to `target/muscle-sets/<id>/<id>.muscles.toml`.
+/// and writes the muscle table to `target/muscle-sets/<id>/<id>.muscles.toml`.
 fn set_fmu(root: &Path, file: &Path, id: &str, opts: &muscle_set::Options) -> Result<SetFmu> {
     let tables = SetTables::load(root)?;
     let set = package::set_fmu(&tables, file, id, opts)?;
