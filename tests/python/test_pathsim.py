@@ -213,23 +213,27 @@ SET_MUSCLES = ("soleus_r", "vasti_l", "tib_ant_r")
 @pytest.mark.parametrize("block", ["CS", "ME"])
 def test_set_blocks_run_out_of_the_box(block, figures):
     """The Gait10dof18musc set FMU in pathsim's plain blocks (FMI 2): every muscle's
-    totalLength from a Constant at its start value, three muscles activated (a = 1, 0.5,
-    0.2); their tendon forces at the end agree with fmpy's CS run of the same FMU."""
+    totalLength from a Constant at its start value, three muscles activated by a step at
+    0.0505 s (between grid points, so every master samples the same value) to a = 1, 0.5,
+    0.2; their tendon forces rise from the passive start and agree with fmpy's CS run of
+    the same FMU with the same step (CS: the same inputs at the same points, to rounding;
+    ME: pathsim's integrator sees the step at 0.0505 s instead of 0.051 s)."""
     import fmpy
 
     path = _require(FMU_DIR / "fmi2" / "Gait10dof18musc.fmu")
     md = fmpy.read_model_description(path)
-    lengths = {v.name: float(v.start) for v in md.modelVariables
-               if v.name.endswith(".totalLength")}
+    start = {v.name: float(v.start) for v in md.modelVariables if v.start is not None
+             and v.type == "Real"}
+    lengths = {n: v for n, v in start.items() if n.endswith(".totalLength")}
     acts = dict(zip(SET_MUSCLES, (1.0, 0.5, 0.2)))
-    starts = {f"{m}.activation": a for m, a in acts.items()}
+    t_on = 0.0505
     hillme.live_fmi2_logger()
     if block == "CS":
-        blk = CoSimulationFMU(path, instance_name="set_cs", start_values=dict(starts), dt=H)
+        blk = CoSimulationFMU(path, instance_name="set_cs", dt=H)
     else:
-        blk = ModelExchangeFMU(path, instance_name="set_me", start_values=dict(starts))
+        blk = ModelExchangeFMU(path, instance_name="set_me")
     srcs = {n: Constant(v) for n, v in lengths.items()}
-    srcs.update({f"{m}.activation": Constant(a) for m, a in acts.items()})
+    srcs.update({f"{m}.activation": StepSource(amplitude=a, tau=t_on) for m, a in acts.items()})
     outs = [f"{m}.tendonForce" for m in SET_MUSCLES]
     scope = Scope(labels=outs)
     conns = [Connection(c, blk[n]) for n, c in srcs.items()]
@@ -243,13 +247,19 @@ def test_set_blocks_run_out_of_the_box(block, figures):
     finally:
         _dispose(blk)
     _, data = scope.read()
+    names = [f"{m}.activation" for m in SET_MUSCLES]
+    sig = np.array([(0.0, 0.0, 0.0, 0.0), (t_on - 1e-9, 0.0, 0.0, 0.0),
+                    (t_on, *acts.values()), (1.0, *acts.values())],
+                   dtype=[("time", float)] + [(n, float) for n in names])
     ref = fmpy.simulate_fmu(path, fmi_type="CoSimulation", stop_time=0.2, step_size=H,
-                            output_interval=H, start_values=dict(starts, relativeTolerance=1e-10),
-                            output=outs)
+                            output_interval=H, input=sig, output=outs)
+    # CS: the Scope's sample at t_k is the FMU's output at t_k+1 (module docstring), so
+    # the sample before the last pairs with fmpy's last
+    limit, k = (1e-9, -2) if block == "CS" else (1e-3, -1)
     for i, o in enumerate(outs):
-        got, want = float(np.asarray(data[i])[-1]), float(ref[o][-1])
-        f0 = float(next(v.start for v in md.modelVariables
-                        if v.name == o.replace("tendonForce", "maxIsometricForce")))
-        figures[f"fmi2/pathsim-{block}/set/{o}"] = dict(pathsim_N=got, fmpy_N=want)
-        assert want > 0.1 * f0, (o, want)
-        assert abs(got - want) <= 1e-4 * f0, (o, got, want)
+        got, want = float(np.asarray(data[i])[k]), float(ref[o][-1])
+        f0 = start[o.replace("tendonForce", "maxIsometricForce")]
+        figures[f"fmi2/pathsim-{block}/set/{o}"] = dict(pathsim_N=got, fmpy_N=want,
+                                                        start_N=float(ref[o][0]))
+        assert want > 0.1 * f0 and want > 5 * float(ref[o][0]), (o, want, ref[o][0])
+        assert abs(got - want) <= limit * f0, (o, got, want)
