@@ -88,7 +88,8 @@ impl fmt::Display for ErrorKind {
             ErrorKind::UnsupportedClass(c) => write!(
                 f,
                 "unsupported muscle class <{c}> (supported: Thelen2003Muscle, \
-                 Millard2012EquilibriumMuscle, DeGrooteFregly2016Muscle)"
+                 Millard2012EquilibriumMuscle, DeGrooteFregly2016Muscle; leave it out of the \
+                 set with the package tool's --skip-unsupported)"
             ),
             ErrorKind::UnsupportedClasses(list) => write!(
                 f,
