@@ -27,7 +27,7 @@ use std::sync::atomic::{AtomicU64, Ordering};
 
 use fmi_import::fmi2::{Fmi2Slave, Instantiate};
 use fmi_import::logger::{LogContext, LogMessage};
-use fmi_import::{Fmu, Slave};
+use fmi_import::{Causality, Fmu, Slave};
 use muscle_set::{MuscleSet, MuscleSpec};
 
 use crate::{cpu_time, median};
@@ -134,7 +134,7 @@ fn count_solver(m: &LogMessage) {
     if m.category != "logSolver" {
         return;
     }
-    // "t = .., h = ..: S steps, R rejected, X RHS, J Jacobians, next h = .."
+    // "t = .., h = ..: S steps, R rejected, X RHS, J Jacobians, next h = .." (HillMuscle)
     if let Some(x) = m
         .message
         .split(", ")
@@ -142,7 +142,15 @@ fn count_solver(m: &LogMessage) {
         .and_then(|x| x.trim().parse::<u64>().ok())
     {
         RHS.fetch_add(x, Ordering::Relaxed);
-        SOLVER_STEPS.fetch_add(1, Ordering::Relaxed);
+        // a set logs one line per step: "..: K of N muscles integrated: .."
+        let integrated = m
+            .message
+            .split_once(" of ")
+            .and_then(|(a, _)| a.rsplit(' ').next())
+            .and_then(|k| k.parse::<u64>().ok())
+            .filter(|_| m.message.contains(" muscles integrated"))
+            .unwrap_or(1);
+        SOLVER_STEPS.fetch_add(integrated, Ordering::Relaxed);
     }
 }
 
@@ -278,24 +286,16 @@ impl Target {
         let mut v = Vec::with_capacity(muscles.muscles.len());
         for (m, d) in muscles.muscles.iter().zip(setup.drives) {
             let mut s = instantiate(fmu, &m.name, setup.count);
-            let p = &m.params;
-            for (name, x) in [
-                ("relativeTolerance", setup.rtol),
-                ("maxIsometricForce", p.f0),
-                ("optimalMuscleLength", p.lm_opt),
-                ("tendonSlackLength", p.lts),
-                ("tendonStrainAtMaxForce", p.eps0),
-                ("tendonShapeFactor", p.jt),
-                ("maxContractionVelocity", p.vmax),
-                ("hillCurvature", p.k),
-                ("forceLengthCenter", p.mu),
-                ("forceLengthWidth", p.sigma),
-                ("passiveC1", p.c1),
-                ("passiveC2", p.c2),
-                ("activationTimeConstant", m.activation_time_constant),
-                ("deactivationTimeConstant", m.deactivation_time_constant),
-            ] {
-                set_by_name(&mut s, fmu, name, x);
+            set_by_name(&mut s, fmu, "relativeTolerance", setup.rtol);
+            // every parameter the set gives its unit (law, pennation, damping included),
+            // from the same source as the set's XML and resources
+            for v in &fmu.model_description().variables {
+                if v.causality != Causality::Parameter {
+                    continue;
+                }
+                if let Some(x) = muscle_set::fmu::start_value(m, &v.name) {
+                    set_by_name(&mut s, fmu, &v.name, x);
+                }
             }
             let (l, ld, u) = d.at(0.0);
             set_activation(&mut s, fmu, "", act, u);
