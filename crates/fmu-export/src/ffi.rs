@@ -118,6 +118,18 @@ pub(crate) unsafe fn call<M: Model>(
     }
 }
 
+/// The calls that only run the instance method of their phase change, named after
+/// the function: `fmi2Terminate: terminate` is `fmi2Terminate::<M>(c)` running
+/// `inst.terminate("fmi2Terminate")` through [`call`].
+macro_rules! mode_calls {
+    ($c:ty => $status:ty; $($name:ident: $method:ident;)*) => {$(
+        pub unsafe fn $name<M: Model>(c: $c) -> $status {
+            st(call::<M>(c, stringify!($name), |inst| inst.$method(stringify!($name))))
+        }
+    )*};
+}
+pub(crate) use mode_calls;
+
 /// Runs a body that needs no instance (e.g. instantiate) inside `catch_unwind`.
 pub(crate) fn guard<T>(fallback: T, body: impl FnOnce() -> T) -> T {
     catch_unwind(AssertUnwindSafe(body)).unwrap_or(fallback)

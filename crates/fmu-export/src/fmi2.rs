@@ -4,7 +4,7 @@
 
 use std::ffi::{c_char, c_int, c_uint, c_void, CString};
 
-use crate::ffi::{self, c_str, call, fill_f64, guard, slice, slice_mut};
+use crate::ffi::{self, c_str, call, fill_f64, guard, mode_calls, slice, slice_mut};
 use crate::instance::{FmiVersion, Instance, Op, Refusal};
 use crate::log::{Callback, Log};
 use crate::state_abi;
@@ -160,22 +160,13 @@ pub unsafe fn fmi2SetupExperiment<M: Model>(
     }))
 }
 
-pub unsafe fn fmi2EnterInitializationMode<M: Model>(c: Fmi2Component) -> Fmi2Status {
-    st(call::<M>(c, "fmi2EnterInitializationMode", |inst| {
-        inst.enter_initialization("fmi2EnterInitializationMode")
-    }))
-}
-
-pub unsafe fn fmi2ExitInitializationMode<M: Model>(c: Fmi2Component) -> Fmi2Status {
-    st(call::<M>(c, "fmi2ExitInitializationMode", |inst| {
-        inst.exit_initialization("fmi2ExitInitializationMode")
-    }))
-}
-
-pub unsafe fn fmi2Terminate<M: Model>(c: Fmi2Component) -> Fmi2Status {
-    st(call::<M>(c, "fmi2Terminate", |inst| {
-        inst.terminate("fmi2Terminate")
-    }))
+mode_calls! {
+    Fmi2Component => Fmi2Status;
+    fmi2EnterInitializationMode: enter_initialization;
+    fmi2ExitInitializationMode: exit_initialization;
+    fmi2Terminate: terminate;
+    fmi2EnterEventMode: enter_event_mode;
+    fmi2EnterContinuousTimeMode: enter_continuous_time_mode;
 }
 
 pub unsafe fn fmi2Reset<M: Model>(c: Fmi2Component) -> Fmi2Status {
@@ -458,12 +449,6 @@ pub unsafe fn fmi2SetTime<M: Model>(c: Fmi2Component, t: f64) -> Fmi2Status {
     }))
 }
 
-pub unsafe fn fmi2EnterEventMode<M: Model>(c: Fmi2Component) -> Fmi2Status {
-    st(call::<M>(c, "fmi2EnterEventMode", |inst| {
-        inst.enter_event_mode("fmi2EnterEventMode")
-    }))
-}
-
 pub unsafe fn fmi2NewDiscreteStates<M: Model>(
     c: Fmi2Component,
     info: *mut Fmi2EventInfo,
@@ -483,12 +468,6 @@ pub unsafe fn fmi2NewDiscreteStates<M: Model>(
         e.next_event_time_defined = r.next_event_time.is_some().into();
         e.next_event_time = r.next_event_time.unwrap_or(0.0);
         Ok(())
-    }))
-}
-
-pub unsafe fn fmi2EnterContinuousTimeMode<M: Model>(c: Fmi2Component) -> Fmi2Status {
-    st(call::<M>(c, "fmi2EnterContinuousTimeMode", |inst| {
-        inst.enter_continuous_time_mode("fmi2EnterContinuousTimeMode")
     }))
 }
 

@@ -4,7 +4,7 @@
 
 use std::ffi::{c_char, c_void, CString};
 
-use crate::ffi::{self, c_str, call, fill_f64, guard, slice, slice_mut};
+use crate::ffi::{self, c_str, call, fill_f64, guard, mode_calls, slice, slice_mut};
 use crate::instance::{FmiVersion, Instance, Op, Refusal};
 use crate::log::{Callback, Fmi3Logger, Log};
 use crate::state_abi;
@@ -225,16 +225,12 @@ pub unsafe fn fmi3EnterInitializationMode<M: Model>(
     }))
 }
 
-pub unsafe fn fmi3ExitInitializationMode<M: Model>(c: Fmi3Instance) -> Fmi3Status {
-    st(call::<M>(c, "fmi3ExitInitializationMode", |inst| {
-        inst.exit_initialization("fmi3ExitInitializationMode")
-    }))
-}
-
-pub unsafe fn fmi3Terminate<M: Model>(c: Fmi3Instance) -> Fmi3Status {
-    st(call::<M>(c, "fmi3Terminate", |inst| {
-        inst.terminate("fmi3Terminate")
-    }))
+mode_calls! {
+    Fmi3Instance => Fmi3Status;
+    fmi3ExitInitializationMode: exit_initialization;
+    fmi3Terminate: terminate;
+    fmi3EnterEventMode: enter_event_mode;
+    fmi3EnterContinuousTimeMode: enter_continuous_time_mode;
 }
 
 pub unsafe fn fmi3Reset<M: Model>(c: Fmi3Instance) -> Fmi3Status {
@@ -415,12 +411,6 @@ unsafe fn put<T>(p: *mut T, value: T) {
     }
 }
 
-pub unsafe fn fmi3EnterEventMode<M: Model>(c: Fmi3Instance) -> Fmi3Status {
-    st(call::<M>(c, "fmi3EnterEventMode", |inst| {
-        inst.enter_event_mode("fmi3EnterEventMode")
-    }))
-}
-
 #[allow(clippy::too_many_arguments)]
 pub unsafe fn fmi3UpdateDiscreteStates<M: Model>(
     c: Fmi3Instance,
@@ -443,12 +433,6 @@ pub unsafe fn fmi3UpdateDiscreteStates<M: Model>(
             put(next_time, r.next_event_time.unwrap_or(0.0));
         }
         Ok(())
-    }))
-}
-
-pub unsafe fn fmi3EnterContinuousTimeMode<M: Model>(c: Fmi3Instance) -> Fmi3Status {
-    st(call::<M>(c, "fmi3EnterContinuousTimeMode", |inst| {
-        inst.enter_continuous_time_mode("fmi3EnterContinuousTimeMode")
     }))
 }
 

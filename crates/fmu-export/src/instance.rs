@@ -730,6 +730,15 @@ impl<M: Model> Instance<M> {
     }
 
     pub(crate) fn serialize(snap: &Snapshot<M>) -> Vec<u8> {
+        state::seal(M::info().instantiation_token, &Self::payload(snap))
+    }
+
+    /// The length of [`Self::serialize`]'s bytes, without sealing them.
+    pub(crate) fn serialized_len(snap: &Snapshot<M>) -> usize {
+        state::sealed_len(Self::payload(snap).len())
+    }
+
+    fn payload(snap: &Snapshot<M>) -> Vec<u8> {
         let mut w = StateWriter::new();
         // The interface rides in the phase byte's high bit (states written before Model
         // Exchange existed are Co-Simulation states with that bit clear).
@@ -739,7 +748,7 @@ impl<M: Model> Instance<M> {
         w.u32(M::STATE_VERSION);
         snap.model.save_bound(&mut w);
         snap.model.save_fields(&mut w);
-        state::seal(M::info().instantiation_token, &w.into_payload())
+        w.into_payload()
     }
 
     pub(crate) fn deserialize(bytes: &[u8]) -> CallResult<Snapshot<M>> {

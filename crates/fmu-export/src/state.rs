@@ -53,16 +53,31 @@ impl fmt::Display for StateError {
     }
 }
 
-/// CRC-32 (IEEE 802.3, reflected, poly 0xEDB88320), bitwise: states are small and
-/// serialised rarely, so a table buys nothing.
+/// The CRC-32 of every byte value, built at compile time: a set's state is large (tens
+/// of bytes per muscle) and the fuzzer seals one per call, so the bitwise loop (8 steps a
+/// byte) was most of a serialisation.
+const CRC_TABLE: [u32; 256] = {
+    let mut table = [0u32; 256];
+    let mut i = 0;
+    while i < 256 {
+        let mut crc = i as u32;
+        let mut k = 0;
+        while k < 8 {
+            let mask = (crc & 1).wrapping_neg();
+            crc = (crc >> 1) ^ (0xEDB8_8320 & mask);
+            k += 1;
+        }
+        table[i] = crc;
+        i += 1;
+    }
+    table
+};
+
+/// CRC-32 (IEEE 802.3, reflected, poly 0xEDB88320), a table lookup per byte.
 pub fn crc32(data: &[u8]) -> u32 {
     let mut crc = 0xFFFF_FFFFu32;
     for &b in data {
-        crc ^= u32::from(b);
-        for _ in 0..8 {
-            let mask = (crc & 1).wrapping_neg();
-            crc = (crc >> 1) ^ (0xEDB8_8320 & mask);
-        }
+        crc = (crc >> 8) ^ CRC_TABLE[((crc ^ u32::from(b)) & 0xFF) as usize];
     }
     !crc
 }
@@ -179,9 +194,14 @@ impl<'a> StateReader<'a> {
     }
 }
 
+/// The length of a sealed payload of `payload_len` bytes.
+pub fn sealed_len(payload_len: usize) -> usize {
+    HEADER_LEN + payload_len + TRAILER_LEN
+}
+
 /// Wraps a payload in the envelope.
 pub fn seal(token: &str, payload: &[u8]) -> Vec<u8> {
-    let mut out = Vec::with_capacity(HEADER_LEN + payload.len() + TRAILER_LEN);
+    let mut out = Vec::with_capacity(sealed_len(payload.len()));
     out.extend_from_slice(MAGIC);
     out.extend_from_slice(&ENVELOPE_VERSION.to_le_bytes());
     out.extend_from_slice(&token_hash(token).to_le_bytes());

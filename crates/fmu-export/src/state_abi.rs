@@ -120,7 +120,7 @@ pub(crate) unsafe fn serialized_size<M: Model>(
             return Err(Refusal::error(format!("{func}: size is NULL")));
         }
         // SAFETY: size points to a size_t of the importer.
-        unsafe { *size = Instance::<M>::serialize(snap).len() };
+        unsafe { *size = Instance::<M>::serialized_len(snap) };
         Ok(())
     })
 }
