@@ -96,8 +96,13 @@ fn check_log() {
         if trace() {
             eprintln!("  log [{status} {cat}] {msg}");
         }
+        // case-insensitive, without a lowercase copy of every message
+        let panic = msg
+            .as_bytes()
+            .windows(5)
+            .any(|w| w.eq_ignore_ascii_case(b"panic"));
         assert!(
-            !msg.to_ascii_lowercase().contains("panic"),
+            !panic,
             "FINDING: panic reported through the logger: [{status} {cat}] {msg}"
         );
     }
@@ -593,12 +598,18 @@ impl<M: Model> Driver<M> {
             .iter()
             .map(|v| (st, if st == OK { v.to_bits() } else { 0 }))
             .collect();
-        let mut enums = Vec::new();
-        for vr in &self.enum_vrs {
-            let mut v = [0i64];
-            let st = self.get_enums(std::slice::from_ref(vr), &mut v);
-            enums.push((st, if st == OK { v[0] } else { 0 }));
-        }
+        // one multi-value get: if OK, every single get would be OK with the same value
+        let mut all = vec![0i64; self.enum_vrs.len()];
+        let enums: Vec<(i32, i64)> = if self.get_enums(&self.enum_vrs, &mut all) == OK {
+            all.iter().map(|v| (OK, *v)).collect()
+        } else {
+            let one = |vr: &u32| {
+                let mut v = [0i64];
+                let st = self.get_enums(std::slice::from_ref(vr), &mut v);
+                (st, if st == OK { v[0] } else { 0 })
+            };
+            self.enum_vrs.iter().map(one).collect()
+        };
         let mut states = Vec::new();
         if self.me {
             for deriv in [false, true] {
@@ -880,6 +891,16 @@ impl<M: Model> Driver<M> {
     }
 
     fn check_all_finite(&self, after: &str) {
+        // One multi-value get (all or nothing, and an OK one is finite) says it for
+        // every variable at once; only a refusal is narrowed down to the variable.
+        let mut all = vec![0.0; self.real_vrs.len()];
+        if self.get_reals(&self.real_vrs, &mut all) == OK {
+            check_log();
+            if let Some((vr, v)) = self.real_vrs.iter().zip(&all).find(|(_, v)| !v.is_finite()) {
+                panic!("FINDING: vr {vr} = {v} after an OK {after}");
+            }
+            return;
+        }
         for vr in &self.real_vrs {
             let mut v = [0.0];
             let st = self.get_reals(std::slice::from_ref(vr), &mut v);
