@@ -43,6 +43,19 @@ pub enum Status {
     Fatal = 4,
 }
 
+/// The exported C functions that forward their arguments unchanged to the function of
+/// the same name in `fmi2`/`fmi3` (for `M`): one line each in [`export_fmu!`].
+#[doc(hidden)]
+#[macro_export]
+macro_rules! __forward {
+    ($m:ident; $($name:ident($($arg:ident: $ty:ty),*) $(-> $ret:ty)?;)*) => {$(
+        #[no_mangle]
+        pub unsafe extern "C" fn $name($($arg: $ty),*) $(-> $ret)? {
+            unsafe { $m::$name::<M>($($arg),*) }
+        }
+    )*};
+}
+
 /// Exports the complete FMI 2.0 and FMI 3.0 C APIs for a [`Model`] type. Invoke once
 /// in the model's cdylib crate: `fmu_export::export_fmu!(MyModel);`
 #[macro_export]
@@ -71,272 +84,50 @@ macro_rules! export_fmu {
             pub extern "C" fn fmi2GetVersion() -> *const c_char {
                 f2::fmi2GetVersion()
             }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi2SetDebugLogging(
-                c: C2,
-                on: c_int,
-                n: usize,
-                cat: *const S2,
-            ) -> c_int {
-                unsafe { f2::fmi2SetDebugLogging::<M>(c, on, n, cat) }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi2Instantiate(
-                name: S2,
-                ty: c_int,
-                guid: S2,
-                res: S2,
-                f: *const f2::Fmi2CallbackFunctions,
-                vis: c_int,
-                log: c_int,
-            ) -> C2 {
-                unsafe { f2::fmi2Instantiate::<M>(name, ty, guid, res, f, vis, log) }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi2FreeInstance(c: C2) {
-                unsafe { f2::fmi2FreeInstance::<M>(c) }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi2SetupExperiment(
-                c: C2,
-                td: c_int,
-                tol: f64,
-                t0: f64,
-                sd: c_int,
-                t1: f64,
-            ) -> c_int {
-                unsafe { f2::fmi2SetupExperiment::<M>(c, td, tol, t0, sd, t1) }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi2EnterInitializationMode(c: C2) -> c_int {
-                unsafe { f2::fmi2EnterInitializationMode::<M>(c) }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi2ExitInitializationMode(c: C2) -> c_int {
-                unsafe { f2::fmi2ExitInitializationMode::<M>(c) }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi2Terminate(c: C2) -> c_int {
-                unsafe { f2::fmi2Terminate::<M>(c) }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi2Reset(c: C2) -> c_int {
-                unsafe { f2::fmi2Reset::<M>(c) }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi2GetReal(c: C2, vr: Vr2, n: usize, v: *mut f64) -> c_int {
-                unsafe { f2::fmi2GetReal::<M>(c, vr, n, v) }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi2GetInteger(
-                c: C2,
-                vr: Vr2,
-                n: usize,
-                v: *mut c_int,
-            ) -> c_int {
-                unsafe { f2::fmi2GetInteger::<M>(c, vr, n, v) }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi2GetBoolean(
-                c: C2,
-                vr: Vr2,
-                n: usize,
-                v: *mut c_int,
-            ) -> c_int {
-                unsafe { f2::fmi2GetBoolean::<M>(c, vr, n, v) }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi2GetString(c: C2, vr: Vr2, n: usize, v: *mut S2) -> c_int {
-                unsafe { f2::fmi2GetString::<M>(c, vr, n, v) }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi2SetReal(c: C2, vr: Vr2, n: usize, v: *const f64) -> c_int {
-                unsafe { f2::fmi2SetReal::<M>(c, vr, n, v) }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi2SetInteger(
-                c: C2,
-                vr: Vr2,
-                n: usize,
-                v: *const c_int,
-            ) -> c_int {
-                unsafe { f2::fmi2SetInteger::<M>(c, vr, n, v) }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi2SetBoolean(
-                c: C2,
-                vr: Vr2,
-                n: usize,
-                v: *const c_int,
-            ) -> c_int {
-                unsafe { f2::fmi2SetBoolean::<M>(c, vr, n, v) }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi2SetString(
-                c: C2,
-                vr: Vr2,
-                n: usize,
-                v: *const S2,
-            ) -> c_int {
-                unsafe { f2::fmi2SetString::<M>(c, vr, n, v) }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi2GetFMUstate(c: C2, s: *mut *mut c_void) -> c_int {
-                unsafe { f2::fmi2GetFMUstate::<M>(c, s) }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi2SetFMUstate(c: C2, s: *mut c_void) -> c_int {
-                unsafe { f2::fmi2SetFMUstate::<M>(c, s) }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi2FreeFMUstate(c: C2, s: *mut *mut c_void) -> c_int {
-                unsafe { f2::fmi2FreeFMUstate::<M>(c, s) }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi2SerializedFMUstateSize(
-                c: C2,
-                s: *mut c_void,
-                size: *mut usize,
-            ) -> c_int {
-                unsafe { f2::fmi2SerializedFMUstateSize::<M>(c, s, size) }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi2SerializeFMUstate(
-                c: C2,
-                s: *mut c_void,
-                b: *mut c_char,
-                size: usize,
-            ) -> c_int {
-                unsafe { f2::fmi2SerializeFMUstate::<M>(c, s, b, size) }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
-                c: C2,
-                b: *const c_char,
-                size: usize,
-                s: *mut *mut c_void,
-            ) -> c_int {
-                unsafe { f2::fmi2DeSerializeFMUstate::<M>(c, b, size, s) }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi2GetDirectionalDerivative(
-                c: C2,
-                u: Vr2,
-                nu: usize,
-                k: Vr2,
-                nk: usize,
-                dk: *const f64,
-                du: *mut f64,
-            ) -> c_int {
-                unsafe { f2::fmi2GetDirectionalDerivative::<M>(c, u, nu, k, nk, dk, du) }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi2EnterEventMode(c: C2) -> c_int {
-                unsafe { f2::fmi2EnterEventMode::<M>(c) }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi2NewDiscreteStates(
-                c: C2,
-                e: *mut f2::Fmi2EventInfo,
-            ) -> c_int {
-                unsafe { f2::fmi2NewDiscreteStates::<M>(c, e) }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi2EnterContinuousTimeMode(c: C2) -> c_int {
-                unsafe { f2::fmi2EnterContinuousTimeMode::<M>(c) }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi2CompletedIntegratorStep(
-                c: C2,
-                n: c_int,
-                e: *mut c_int,
-                t: *mut c_int,
-            ) -> c_int {
-                unsafe { f2::fmi2CompletedIntegratorStep::<M>(c, n, e, t) }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi2SetTime(c: C2, t: f64) -> c_int {
-                unsafe { f2::fmi2SetTime::<M>(c, t) }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi2SetContinuousStates(
-                c: C2,
-                x: *const f64,
-                n: usize,
-            ) -> c_int {
-                unsafe { f2::fmi2SetContinuousStates::<M>(c, x, n) }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi2GetDerivatives(c: C2, x: *mut f64, n: usize) -> c_int {
-                unsafe { f2::fmi2GetDerivatives::<M>(c, x, n) }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi2GetEventIndicators(c: C2, z: *mut f64, n: usize) -> c_int {
-                unsafe { f2::fmi2GetEventIndicators::<M>(c, z, n) }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi2GetContinuousStates(
-                c: C2,
-                x: *mut f64,
-                n: usize,
-            ) -> c_int {
-                unsafe { f2::fmi2GetContinuousStates::<M>(c, x, n) }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi2GetNominalsOfContinuousStates(
-                c: C2,
-                x: *mut f64,
-                n: usize,
-            ) -> c_int {
-                unsafe { f2::fmi2GetNominalsOfContinuousStates::<M>(c, x, n) }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi2SetRealInputDerivatives(
-                c: C2,
-                vr: Vr2,
-                n: usize,
-                o: *const c_int,
-                v: *const f64,
-            ) -> c_int {
-                unsafe { f2::fmi2SetRealInputDerivatives::<M>(c, vr, n, o, v) }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi2GetRealOutputDerivatives(
-                c: C2,
-                vr: Vr2,
-                n: usize,
-                o: *const c_int,
-                v: *mut f64,
-            ) -> c_int {
-                unsafe { f2::fmi2GetRealOutputDerivatives::<M>(c, vr, n, o, v) }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi2DoStep(c: C2, t: f64, h: f64, np: c_int) -> c_int {
-                unsafe { f2::fmi2DoStep::<M>(c, t, h, np) }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi2CancelStep(c: C2) -> c_int {
-                unsafe { f2::fmi2CancelStep::<M>(c) }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi2GetStatus(c: C2, k: c_int, v: *mut c_int) -> c_int {
-                unsafe { f2::fmi2GetStatus::<M>(c, k, v) }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi2GetRealStatus(c: C2, k: c_int, v: *mut f64) -> c_int {
-                unsafe { f2::fmi2GetRealStatus::<M>(c, k, v) }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi2GetIntegerStatus(c: C2, k: c_int, v: *mut c_int) -> c_int {
-                unsafe { f2::fmi2GetIntegerStatus::<M>(c, k, v) }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi2GetBooleanStatus(c: C2, k: c_int, v: *mut c_int) -> c_int {
-                unsafe { f2::fmi2GetBooleanStatus::<M>(c, k, v) }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi2GetStringStatus(c: C2, k: c_int, v: *mut S2) -> c_int {
-                unsafe { f2::fmi2GetStringStatus::<M>(c, k, v) }
+            $crate::__forward! {
+                f2;
+                fmi2SetDebugLogging(c: C2, on: c_int, n: usize, cat: *const S2) -> c_int;
+                fmi2Instantiate(name: S2, ty: c_int, guid: S2, res: S2, f: *const f2::Fmi2CallbackFunctions, vis: c_int, log: c_int) -> C2;
+                fmi2FreeInstance(c: C2);
+                fmi2SetupExperiment(c: C2, td: c_int, tol: f64, t0: f64, sd: c_int, t1: f64) -> c_int;
+                fmi2EnterInitializationMode(c: C2) -> c_int;
+                fmi2ExitInitializationMode(c: C2) -> c_int;
+                fmi2Terminate(c: C2) -> c_int;
+                fmi2Reset(c: C2) -> c_int;
+                fmi2GetReal(c: C2, vr: Vr2, n: usize, v: *mut f64) -> c_int;
+                fmi2GetInteger(c: C2, vr: Vr2, n: usize, v: *mut c_int) -> c_int;
+                fmi2GetBoolean(c: C2, vr: Vr2, n: usize, v: *mut c_int) -> c_int;
+                fmi2GetString(c: C2, vr: Vr2, n: usize, v: *mut S2) -> c_int;
+                fmi2SetReal(c: C2, vr: Vr2, n: usize, v: *const f64) -> c_int;
+                fmi2SetInteger(c: C2, vr: Vr2, n: usize, v: *const c_int) -> c_int;
+                fmi2SetBoolean(c: C2, vr: Vr2, n: usize, v: *const c_int) -> c_int;
+                fmi2SetString(c: C2, vr: Vr2, n: usize, v: *const S2) -> c_int;
+                fmi2GetFMUstate(c: C2, s: *mut *mut c_void) -> c_int;
+                fmi2SetFMUstate(c: C2, s: *mut c_void) -> c_int;
+                fmi2FreeFMUstate(c: C2, s: *mut *mut c_void) -> c_int;
+                fmi2SerializedFMUstateSize(c: C2, s: *mut c_void, size: *mut usize) -> c_int;
+                fmi2SerializeFMUstate(c: C2, s: *mut c_void, b: *mut c_char, size: usize) -> c_int;
+                fmi2DeSerializeFMUstate(c: C2, b: *const c_char, size: usize, s: *mut *mut c_void) -> c_int;
+                fmi2GetDirectionalDerivative(c: C2, u: Vr2, nu: usize, k: Vr2, nk: usize, dk: *const f64, du: *mut f64) -> c_int;
+                fmi2EnterEventMode(c: C2) -> c_int;
+                fmi2NewDiscreteStates(c: C2, e: *mut f2::Fmi2EventInfo) -> c_int;
+                fmi2EnterContinuousTimeMode(c: C2) -> c_int;
+                fmi2CompletedIntegratorStep(c: C2, n: c_int, e: *mut c_int, t: *mut c_int) -> c_int;
+                fmi2SetTime(c: C2, t: f64) -> c_int;
+                fmi2SetContinuousStates(c: C2, x: *const f64, n: usize) -> c_int;
+                fmi2GetDerivatives(c: C2, x: *mut f64, n: usize) -> c_int;
+                fmi2GetEventIndicators(c: C2, z: *mut f64, n: usize) -> c_int;
+                fmi2GetContinuousStates(c: C2, x: *mut f64, n: usize) -> c_int;
+                fmi2GetNominalsOfContinuousStates(c: C2, x: *mut f64, n: usize) -> c_int;
+                fmi2SetRealInputDerivatives(c: C2, vr: Vr2, n: usize, o: *const c_int, v: *const f64) -> c_int;
+                fmi2GetRealOutputDerivatives(c: C2, vr: Vr2, n: usize, o: *const c_int, v: *mut f64) -> c_int;
+                fmi2DoStep(c: C2, t: f64, h: f64, np: c_int) -> c_int;
+                fmi2CancelStep(c: C2) -> c_int;
+                fmi2GetStatus(c: C2, k: c_int, v: *mut c_int) -> c_int;
+                fmi2GetRealStatus(c: C2, k: c_int, v: *mut f64) -> c_int;
+                fmi2GetIntegerStatus(c: C2, k: c_int, v: *mut c_int) -> c_int;
+                fmi2GetBooleanStatus(c: C2, k: c_int, v: *mut c_int) -> c_int;
+                fmi2GetStringStatus(c: C2, k: c_int, v: *mut S2) -> c_int;
             }
 
             // ---------------- FMI 3.0 ----------------
@@ -348,14 +139,9 @@ macro_rules! export_fmu {
             pub extern "C" fn fmi3GetVersion() -> *const c_char {
                 f3::fmi3GetVersion()
             }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3SetDebugLogging(
-                c: I3,
-                on: bool,
-                n: usize,
-                cat: *const S2,
-            ) -> i32 {
-                unsafe { f3::fmi3SetDebugLogging::<M>(c, on, n, cat) }
+            $crate::__forward! {
+                f3;
+                fmi3SetDebugLogging(c: I3, on: bool, n: usize, cat: *const S2) -> i32;
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi3InstantiateModelExchange(
@@ -414,116 +200,22 @@ macro_rules! export_fmu {
                     )
                 }
             }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3FreeInstance(c: I3) {
-                unsafe { f3::fmi3FreeInstance::<M>(c) }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3EnterInitializationMode(
-                c: I3,
-                td: bool,
-                tol: f64,
-                t0: f64,
-                sd: bool,
-                t1: f64,
-            ) -> i32 {
-                unsafe { f3::fmi3EnterInitializationMode::<M>(c, td, tol, t0, sd, t1) }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3ExitInitializationMode(c: I3) -> i32 {
-                unsafe { f3::fmi3ExitInitializationMode::<M>(c) }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3EnterEventMode(c: I3) -> i32 {
-                unsafe { f3::fmi3EnterEventMode::<M>(c) }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3Terminate(c: I3) -> i32 {
-                unsafe { f3::fmi3Terminate::<M>(c) }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3Reset(c: I3) -> i32 {
-                unsafe { f3::fmi3Reset::<M>(c) }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3GetFloat64(
-                c: I3,
-                vr: Vr3,
-                nvr: usize,
-                v: *mut f64,
-                n: usize,
-            ) -> i32 {
-                unsafe { f3::fmi3GetFloat64::<M>(c, vr, nvr, v, n) }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3SetFloat64(
-                c: I3,
-                vr: Vr3,
-                nvr: usize,
-                v: *const f64,
-                n: usize,
-            ) -> i32 {
-                unsafe { f3::fmi3SetFloat64::<M>(c, vr, nvr, v, n) }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3GetInt64(
-                c: I3,
-                vr: Vr3,
-                nvr: usize,
-                v: *mut i64,
-                n: usize,
-            ) -> i32 {
-                unsafe { f3::fmi3GetInt64::<M>(c, vr, nvr, v, n) }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3SetInt64(
-                c: I3,
-                vr: Vr3,
-                nvr: usize,
-                v: *const i64,
-                n: usize,
-            ) -> i32 {
-                unsafe { f3::fmi3SetInt64::<M>(c, vr, nvr, v, n) }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3GetInt32(
-                c: I3,
-                vr: Vr3,
-                nvr: usize,
-                v: *mut i32,
-                n: usize,
-            ) -> i32 {
-                unsafe { f3::fmi3GetInt32::<M>(c, vr, nvr, v, n) }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3SetInt32(
-                c: I3,
-                vr: Vr3,
-                nvr: usize,
-                v: *const i32,
-                n: usize,
-            ) -> i32 {
-                unsafe { f3::fmi3SetInt32::<M>(c, vr, nvr, v, n) }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3GetBoolean(
-                c: I3,
-                vr: Vr3,
-                nvr: usize,
-                v: *mut bool,
-                n: usize,
-            ) -> i32 {
-                unsafe { f3::fmi3GetBoolean::<M>(c, vr, nvr, v, n) }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3SetBoolean(
-                c: I3,
-                vr: Vr3,
-                nvr: usize,
-                v: *const bool,
-                n: usize,
-            ) -> i32 {
-                unsafe { f3::fmi3SetBoolean::<M>(c, vr, nvr, v, n) }
+            $crate::__forward! {
+                f3;
+                fmi3FreeInstance(c: I3);
+                fmi3EnterInitializationMode(c: I3, td: bool, tol: f64, t0: f64, sd: bool, t1: f64) -> i32;
+                fmi3ExitInitializationMode(c: I3) -> i32;
+                fmi3EnterEventMode(c: I3) -> i32;
+                fmi3Terminate(c: I3) -> i32;
+                fmi3Reset(c: I3) -> i32;
+                fmi3GetFloat64(c: I3, vr: Vr3, nvr: usize, v: *mut f64, n: usize) -> i32;
+                fmi3SetFloat64(c: I3, vr: Vr3, nvr: usize, v: *const f64, n: usize) -> i32;
+                fmi3GetInt64(c: I3, vr: Vr3, nvr: usize, v: *mut i64, n: usize) -> i32;
+                fmi3SetInt64(c: I3, vr: Vr3, nvr: usize, v: *const i64, n: usize) -> i32;
+                fmi3GetInt32(c: I3, vr: Vr3, nvr: usize, v: *mut i32, n: usize) -> i32;
+                fmi3SetInt32(c: I3, vr: Vr3, nvr: usize, v: *const i32, n: usize) -> i32;
+                fmi3GetBoolean(c: I3, vr: Vr3, nvr: usize, v: *mut bool, n: usize) -> i32;
+                fmi3SetBoolean(c: I3, vr: Vr3, nvr: usize, v: *const bool, n: usize) -> i32;
             }
             $crate::__fmi3_no_variables!(
                 fmi3GetFloat32,
@@ -615,43 +307,14 @@ macro_rules! export_fmu {
                     )
                 }
             }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3GetFMUState(c: I3, s: *mut *mut c_void) -> i32 {
-                unsafe { f3::fmi3GetFMUState::<M>(c, s) }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3SetFMUState(c: I3, s: *mut c_void) -> i32 {
-                unsafe { f3::fmi3SetFMUState::<M>(c, s) }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3FreeFMUState(c: I3, s: *mut *mut c_void) -> i32 {
-                unsafe { f3::fmi3FreeFMUState::<M>(c, s) }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3SerializedFMUStateSize(
-                c: I3,
-                s: *mut c_void,
-                size: *mut usize,
-            ) -> i32 {
-                unsafe { f3::fmi3SerializedFMUStateSize::<M>(c, s, size) }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3SerializeFMUState(
-                c: I3,
-                s: *mut c_void,
-                b: *mut u8,
-                size: usize,
-            ) -> i32 {
-                unsafe { f3::fmi3SerializeFMUState::<M>(c, s, b, size) }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3DeserializeFMUState(
-                c: I3,
-                b: *const u8,
-                size: usize,
-                s: *mut *mut c_void,
-            ) -> i32 {
-                unsafe { f3::fmi3DeserializeFMUState::<M>(c, b, size, s) }
+            $crate::__forward! {
+                f3;
+                fmi3GetFMUState(c: I3, s: *mut *mut c_void) -> i32;
+                fmi3SetFMUState(c: I3, s: *mut c_void) -> i32;
+                fmi3FreeFMUState(c: I3, s: *mut *mut c_void) -> i32;
+                fmi3SerializedFMUStateSize(c: I3, s: *mut c_void, size: *mut usize) -> i32;
+                fmi3SerializeFMUState(c: I3, s: *mut c_void, b: *mut u8, size: usize) -> i32;
+                fmi3DeserializeFMUState(c: I3, b: *const u8, size: usize, s: *mut *mut c_void) -> i32;
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi3GetDirectionalDerivative(
@@ -799,102 +462,28 @@ macro_rules! export_fmu {
             pub unsafe extern "C" fn fmi3EvaluateDiscreteStates(c: I3) -> i32 {
                 unsafe { f3::unsupported::<M>(c, "fmi3EvaluateDiscreteStates", NO_EV) }
             }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3UpdateDiscreteStates(
-                c: I3,
-                a: *mut bool,
-                b: *mut bool,
-                d: *mut bool,
-                e: *mut bool,
-                f: *mut bool,
-                g: *mut f64,
-            ) -> i32 {
-                unsafe { f3::fmi3UpdateDiscreteStates::<M>(c, a, b, d, e, f, g) }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3EnterContinuousTimeMode(c: I3) -> i32 {
-                unsafe { f3::fmi3EnterContinuousTimeMode::<M>(c) }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3CompletedIntegratorStep(
-                c: I3,
-                n: bool,
-                e: *mut bool,
-                t: *mut bool,
-            ) -> i32 {
-                unsafe { f3::fmi3CompletedIntegratorStep::<M>(c, n, e, t) }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3SetTime(c: I3, t: f64) -> i32 {
-                unsafe { f3::fmi3SetTime::<M>(c, t) }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3SetContinuousStates(
-                c: I3,
-                x: *const f64,
-                n: usize,
-            ) -> i32 {
-                unsafe { f3::fmi3SetContinuousStates::<M>(c, x, n) }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3GetContinuousStateDerivatives(
-                c: I3,
-                x: *mut f64,
-                n: usize,
-            ) -> i32 {
-                unsafe { f3::fmi3GetContinuousStateDerivatives::<M>(c, x, n) }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3GetEventIndicators(c: I3, x: *mut f64, n: usize) -> i32 {
-                unsafe { f3::fmi3GetEventIndicators::<M>(c, x, n) }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3GetContinuousStates(c: I3, x: *mut f64, n: usize) -> i32 {
-                unsafe { f3::fmi3GetContinuousStates::<M>(c, x, n) }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3GetNominalsOfContinuousStates(
-                c: I3,
-                x: *mut f64,
-                n: usize,
-            ) -> i32 {
-                unsafe { f3::fmi3GetNominalsOfContinuousStates::<M>(c, x, n) }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3GetNumberOfEventIndicators(c: I3, n: *mut usize) -> i32 {
-                unsafe { f3::fmi3GetNumberOfEventIndicators::<M>(c, n) }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3GetNumberOfContinuousStates(c: I3, n: *mut usize) -> i32 {
-                unsafe { f3::fmi3GetNumberOfContinuousStates::<M>(c, n) }
+            $crate::__forward! {
+                f3;
+                fmi3UpdateDiscreteStates(c: I3, a: *mut bool, b: *mut bool, d: *mut bool, e: *mut bool, f: *mut bool, g: *mut f64) -> i32;
+                fmi3EnterContinuousTimeMode(c: I3) -> i32;
+                fmi3CompletedIntegratorStep(c: I3, n: bool, e: *mut bool, t: *mut bool) -> i32;
+                fmi3SetTime(c: I3, t: f64) -> i32;
+                fmi3SetContinuousStates(c: I3, x: *const f64, n: usize) -> i32;
+                fmi3GetContinuousStateDerivatives(c: I3, x: *mut f64, n: usize) -> i32;
+                fmi3GetEventIndicators(c: I3, x: *mut f64, n: usize) -> i32;
+                fmi3GetContinuousStates(c: I3, x: *mut f64, n: usize) -> i32;
+                fmi3GetNominalsOfContinuousStates(c: I3, x: *mut f64, n: usize) -> i32;
+                fmi3GetNumberOfEventIndicators(c: I3, n: *mut usize) -> i32;
+                fmi3GetNumberOfContinuousStates(c: I3, n: *mut usize) -> i32;
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi3EnterStepMode(c: I3) -> i32 {
                 unsafe { f3::unsupported::<M>(c, "fmi3EnterStepMode", NO_EV) }
             }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3GetOutputDerivatives(
-                c: I3,
-                vr: Vr3,
-                nvr: usize,
-                o: *const i32,
-                v: *mut f64,
-                n: usize,
-            ) -> i32 {
-                unsafe { f3::fmi3GetOutputDerivatives::<M>(c, vr, nvr, o, v, n) }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3DoStep(
-                c: I3,
-                t: f64,
-                h: f64,
-                np: bool,
-                ev: *mut bool,
-                term: *mut bool,
-                early: *mut bool,
-                last: *mut f64,
-            ) -> i32 {
-                unsafe { f3::fmi3DoStep::<M>(c, t, h, np, ev, term, early, last) }
+            $crate::__forward! {
+                f3;
+                fmi3GetOutputDerivatives(c: I3, vr: Vr3, nvr: usize, o: *const i32, v: *mut f64, n: usize) -> i32;
+                fmi3DoStep(c: I3, t: f64, h: f64, np: bool, ev: *mut bool, term: *mut bool, early: *mut bool, last: *mut f64) -> i32;
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi3ActivateModelPartition(c: I3, _clk: u32, _t: f64) -> i32 {
