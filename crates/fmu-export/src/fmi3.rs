@@ -590,6 +590,44 @@ unsafe fn put_count<M: Model>(
     }))
 }
 
+/// The two partial-derivative functions of FMI 3: (seed, sensitivity) arrays with
+/// their lengths, through [`partial_derivatives`].
+macro_rules! partials {
+    ($($name:ident: $adjoint:expr;)*) => {$(
+        #[allow(clippy::too_many_arguments)]
+        pub unsafe fn $name<M: Model>(
+            c: Fmi3Instance,
+            unknowns: *const Fmi3Vr,
+            n_unknowns: usize,
+            knowns: *const Fmi3Vr,
+            n_knowns: usize,
+            seed: *const f64,
+            n_seed: usize,
+            sensitivity: *mut f64,
+            n_sensitivity: usize,
+        ) -> Fmi3Status {
+            partial_derivatives::<M>(
+                c,
+                stringify!($name),
+                unknowns,
+                n_unknowns,
+                knowns,
+                n_knowns,
+                seed,
+                n_seed,
+                sensitivity,
+                n_sensitivity,
+                $adjoint,
+            )
+        }
+    )*};
+}
+
+partials! {
+    fmi3GetDirectionalDerivative: false;
+    fmi3GetAdjointDerivative: true;
+}
+
 /// fmi3GetDirectionalDerivative (`adjoint = false`) and fmi3GetAdjointDerivative.
 #[allow(clippy::too_many_arguments)]
 pub unsafe fn partial_derivatives<M: Model>(

@@ -315,62 +315,8 @@ macro_rules! export_fmu {
                 fmi3SerializedFMUStateSize(c: I3, s: *mut c_void, size: *mut usize) -> i32;
                 fmi3SerializeFMUState(c: I3, s: *mut c_void, b: *mut u8, size: usize) -> i32;
                 fmi3DeserializeFMUState(c: I3, b: *const u8, size: usize, s: *mut *mut c_void) -> i32;
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3GetDirectionalDerivative(
-                c: I3,
-                u: Vr3,
-                nu: usize,
-                k: Vr3,
-                nk: usize,
-                s: *const f64,
-                ns: usize,
-                r: *mut f64,
-                nr: usize,
-            ) -> i32 {
-                unsafe {
-                    f3::partial_derivatives::<M>(
-                        c,
-                        "fmi3GetDirectionalDerivative",
-                        u,
-                        nu,
-                        k,
-                        nk,
-                        s,
-                        ns,
-                        r,
-                        nr,
-                        false,
-                    )
-                }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3GetAdjointDerivative(
-                c: I3,
-                u: Vr3,
-                nu: usize,
-                k: Vr3,
-                nk: usize,
-                s: *const f64,
-                ns: usize,
-                r: *mut f64,
-                nr: usize,
-            ) -> i32 {
-                unsafe {
-                    f3::partial_derivatives::<M>(
-                        c,
-                        "fmi3GetAdjointDerivative",
-                        u,
-                        nu,
-                        k,
-                        nk,
-                        s,
-                        ns,
-                        r,
-                        nr,
-                        true,
-                    )
-                }
+                fmi3GetDirectionalDerivative(c: I3, u: Vr3, nu: usize, k: Vr3, nk: usize, s: *const f64, ns: usize, r: *mut f64, nr: usize) -> i32;
+                fmi3GetAdjointDerivative(c: I3, u: Vr3, nu: usize, k: Vr3, nk: usize, s: *const f64, ns: usize, r: *mut f64, nr: usize) -> i32;
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi3EnterConfigurationMode(c: I3) -> i32 {
