@@ -829,12 +829,12 @@ impl<M: Model> Driver<M> {
                     } else {
                         "fmi3GetDirectionalDerivative"
                     };
-                    (
-                        name,
-                        f3::partial_derivatives::<M>(
-                            c, name, pu, nu, pk, nk, ps, ns, po, nr, adjoint,
-                        ),
-                    )
+                    let f = if adjoint {
+                        f3::fmi3GetAdjointDerivative::<M>
+                    } else {
+                        f3::fmi3GetDirectionalDerivative::<M>
+                    };
+                    (name, f(c, pu, nu, pk, nk, ps, ns, po, nr))
                 }
             }
         };

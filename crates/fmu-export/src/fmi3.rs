@@ -590,8 +590,8 @@ unsafe fn put_count<M: Model>(
     }))
 }
 
-/// The two partial-derivative functions of FMI 3: (seed, sensitivity) arrays with
-/// their lengths, through [`partial_derivatives`].
+/// The two partial-derivative functions of FMI 3 (`adjoint`: fmi3GetAdjointDerivative),
+/// each array with its length.
 macro_rules! partials {
     ($($name:ident: $adjoint:expr;)*) => {$(
         #[allow(clippy::too_many_arguments)]
@@ -606,19 +606,19 @@ macro_rules! partials {
             sensitivity: *mut f64,
             n_sensitivity: usize,
         ) -> Fmi3Status {
-            partial_derivatives::<M>(
-                c,
-                stringify!($name),
-                unknowns,
-                n_unknowns,
-                knowns,
-                n_knowns,
-                seed,
-                n_seed,
-                sensitivity,
-                n_sensitivity,
-                $adjoint,
-            )
+            const F: &str = stringify!($name);
+            st(call::<M>(c, F, |inst| {
+                // SAFETY: importer passes the announced number of entries in each array.
+                let (u, k, s, out) = unsafe {
+                    (
+                        slice(unknowns, n_unknowns, "unknowns")?,
+                        slice(knowns, n_knowns, "knowns")?,
+                        slice(seed, n_seed, "seed")?,
+                        slice_mut(sensitivity, n_sensitivity, "sensitivity")?,
+                    )
+                };
+                inst.directional_derivative(F, u, k, s, out, $adjoint)
+            }))
         }
     )*};
 }
@@ -626,33 +626,4 @@ macro_rules! partials {
 partials! {
     fmi3GetDirectionalDerivative: false;
     fmi3GetAdjointDerivative: true;
-}
-
-/// fmi3GetDirectionalDerivative (`adjoint = false`) and fmi3GetAdjointDerivative.
-#[allow(clippy::too_many_arguments)]
-pub unsafe fn partial_derivatives<M: Model>(
-    c: Fmi3Instance,
-    func: &'static str,
-    unknowns: *const Fmi3Vr,
-    n_unknowns: usize,
-    knowns: *const Fmi3Vr,
-    n_knowns: usize,
-    seed: *const f64,
-    n_seed: usize,
-    sensitivity: *mut f64,
-    n_sensitivity: usize,
-    adjoint: bool,
-) -> Fmi3Status {
-    st(call::<M>(c, func, |inst| {
-        // SAFETY: importer passes the announced number of entries in each array.
-        let (u, k, s, out) = unsafe {
-            (
-                slice(unknowns, n_unknowns, "unknowns")?,
-                slice(knowns, n_knowns, "knowns")?,
-                slice(seed, n_seed, "seed")?,
-                slice_mut(sensitivity, n_sensitivity, "sensitivity")?,
-            )
-        };
-        inst.directional_derivative(func, u, k, s, out, adjoint)
-    }))
 }
