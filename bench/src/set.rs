@@ -274,13 +274,13 @@ impl Target {
     /// One HillMuscle instance per muscle, each given the muscle's parameters,
     /// initialised.
     fn separate(setup: &Setup) -> Self {
-        let (fmu, muscles, act) = (setup.fmu, setup.muscles, setup.act);
+        let (fmu, muscles, act, rtol) = (setup.fmu, setup.muscles, setup.act, setup.rtol);
         let mut v = Vec::with_capacity(muscles.muscles.len());
         for (m, d) in muscles.muscles.iter().zip(setup.drives) {
             let mut s = instantiate(fmu, &m.name, setup.count);
             let p = &m.params;
             for (name, x) in [
-                ("relativeTolerance", setup.rtol),
+                ("relativeTolerance", rtol),
                 ("maxIsometricForce", p.f0),
                 ("optimalMuscleLength", p.lm_opt),
                 ("tendonSlackLength", p.lts),

@@ -1,7 +1,7 @@
 //! The closed loop: activation -> muscle -> dynamic forearm against gravity -> L, dL/dt ->
 //! muscle.
 
-use super::isotonic::{coupling, time_panel};
+use super::isotonic::{activation_panel, coupling, tendon_force_panel};
 use super::{argmax, at, col, figure, over_time, panel, parameter, run_system, Context};
 use harness::Result;
 
@@ -24,13 +24,8 @@ pub fn run(cx: &mut Context) -> Result<()> {
                 "elbow angle [deg]",
                 vec![deg("limb.elbowAngle", "theta")?],
             ),
-            time_panel(
-                &t,
-                "tendon force",
-                "FT [N]",
-                &[("muscle.tendonForce", "FT")],
-            )?,
-            time_panel(&t, "activation", "a [1]", &[("muscle.activation", "a")])?,
+            tendon_force_panel(&t, "tendon force")?,
+            activation_panel(&t)?,
         ],
     );
     cx.save(&fig, "curl-dynamic.png")?;

@@ -7,6 +7,7 @@
 //! the sample step and at a ten times smaller one. The measures are biceps-curl's.
 
 use super::biceps_curl::{modified_r2, work};
+use super::isotonic::first_input;
 use super::{col, figure, instance, over_time, panel, parameter, Context};
 use harness::plot::Series;
 use harness::system::System;
@@ -150,12 +151,7 @@ pub fn run(cx: &mut Context) -> Result<()> {
         .unwrap_or("curl")
         .to_string();
     let system = cx.system()?;
-    let input = system
-        .file
-        .inputs
-        .first()
-        .ok_or_else(|| Error::Config(format!("{name}: no length input")))?;
-    let lengths = Table::read_csv(system.resolve(&input.file))?;
+    let lengths = first_input(&system, &name, "length")?;
     let h = system.file.step;
     let f_given = parameter(&system, ELASTIC, "initialTendonForce")?;
 

@@ -1,7 +1,7 @@
 //! Isometric twitch (docs/model.md section 4, thesis section 4.3.1, Fig. 5.1 and 5.2).
 
-use super::isotonic::time_panel;
-use super::{argmax, argmin, at, col, figure, run_system, Context};
+use super::isotonic::{activation_panel, cols, tendon_force_panel, time_panel};
+use super::{argmax, argmin, at, figure, run_system, Context};
 use harness::Result;
 
 pub fn run(cx: &mut Context) -> Result<()> {
@@ -18,23 +18,21 @@ pub fn run(cx: &mut Context) -> Result<()> {
                 "LM, LT [m]",
                 &[("muscle.muscleLength", "LM"), ("muscle.tendonLength", "LT")],
             )?,
-            time_panel(
-                &t,
-                "tendon force (thesis Fig. 5.2)",
-                "FT [N]",
-                &[("muscle.tendonForce", "FT")],
-            )?,
-            time_panel(&t, "activation", "a [1]", &[("muscle.activation", "a")])?,
+            tendon_force_panel(&t, "tendon force (thesis Fig. 5.2)")?,
+            activation_panel(&t)?,
         ],
     );
     cx.save(&fig, "isometric.png")?;
 
-    let (l, lm, lt, ft) = (
-        col(&t, "muscle.totalLength")?,
-        col(&t, "muscle.muscleLength")?,
-        col(&t, "muscle.tendonLength")?,
-        col(&t, "muscle.tendonForce")?,
-    );
+    let [l, lm, lt, ft] = cols(
+        &t,
+        [
+            "muscle.totalLength",
+            "muscle.muscleLength",
+            "muscle.tendonLength",
+            "muscle.tendonForce",
+        ],
+    )?;
     let closure = (0..t.time.len())
         .map(|i| (l[i] - lm[i] - lt[i]).abs())
         .fold(0.0, f64::max);

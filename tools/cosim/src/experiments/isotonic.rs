@@ -154,11 +154,14 @@ struct Metrics {
 }
 
 fn metrics(t: &Table, w: f64, l0: f64, reference: Option<&Table>) -> Result<Metrics> {
-    let (l, ft, fm) = (
-        col(t, "load.totalLength")?,
-        col(t, "muscle.tendonForce")?,
-        col(t, "muscle.activeForce")?,
-    );
+    let [l, ft, fm] = cols(
+        t,
+        [
+            "load.totalLength",
+            "muscle.tendonForce",
+            "muscle.activeForce",
+        ],
+    )?;
     let finite = t.columns.iter().all(|c| c.iter().all(|v| v.is_finite()));
     let hold: Vec<usize> = (0..t.time.len())
         .filter(|&i| t.time[i] >= 1.6 && t.time[i] < 2.2)
@@ -298,12 +301,7 @@ fn release_run(system: &System) -> Result<(Table, Option<f64>)> {
 
 /// The scenario's activation input table and its `muscle.activation` column.
 pub(super) fn activation_input(system: &System, experiment: &str) -> Result<(Table, usize)> {
-    let input = system
-        .file
-        .inputs
-        .first()
-        .ok_or_else(|| Error::Config(format!("{experiment}: no activation input")))?;
-    let act = Table::read_csv(system.resolve(&input.file))?;
+    let act = first_input(system, experiment, "activation")?;
     let ac = act
         .names
         .iter()
@@ -324,6 +322,35 @@ pub(super) fn force_panel(t: &Table) -> Result<Panel> {
             ("muscle.tendonForce", "FT"),
         ],
     )
+}
+
+/// The system's first input CSV (`what` it holds, for the error).
+pub(super) fn first_input(system: &System, experiment: &str, what: &str) -> Result<Table> {
+    let input = system
+        .file
+        .inputs
+        .first()
+        .ok_or_else(|| Error::Config(format!("{experiment}: no {what} input")))?;
+    Table::read_csv(system.resolve(&input.file))
+}
+
+/// The columns `names` of `t`, in order.
+pub(super) fn cols<'t, const N: usize>(t: &'t Table, names: [&str; N]) -> Result<[&'t [f64]; N]> {
+    let mut out: [&[f64]; N] = [&[]; N];
+    for (o, name) in out.iter_mut().zip(names) {
+        *o = col(t, name)?;
+    }
+    Ok(out)
+}
+
+/// The activation over time.
+pub(super) fn activation_panel(t: &Table) -> Result<Panel> {
+    time_panel(t, "activation", "a [1]", &[("muscle.activation", "a")])
+}
+
+/// The tendon force over time.
+pub(super) fn tendon_force_panel(t: &Table, title: &str) -> Result<Panel> {
+    time_panel(t, title, "FT [N]", &[("muscle.tendonForce", "FT")])
 }
 
 /// A panel of variables over time: (column, curve label) each.
@@ -412,13 +439,16 @@ fn support_summary(
     l0: f64,
     t: &Table,
 ) -> Result<()> {
-    let (lm, fm, fpe, ft, on) = (
-        col(t, "muscle.muscleLength")?,
-        col(t, "muscle.activeForce")?,
-        col(t, "muscle.passiveForce")?,
-        col(t, "muscle.tendonForce")?,
-        col(t, "load.onSupport")?,
-    );
+    let [lm, fm, fpe, ft, on] = cols(
+        t,
+        [
+            "muscle.muscleLength",
+            "muscle.activeForce",
+            "muscle.passiveForce",
+            "muscle.tendonForce",
+            "load.onSupport",
+        ],
+    )?;
     let (ipk, fm_peak) = argmax(fm);
     let lo = (0..t.time.len()).find(|&i| t.time[i] >= 1.0 && on[i] < 0.5);
     let (fm_qs_opt, v_qs_opt) = m.quasi_static_fm(w, m.lmopt);
@@ -627,13 +657,16 @@ fn release_summary(
 ) -> Result<()> {
     let (t, rel) = release_run(system)?;
     cx.write_csv(&t, "isotonic.csv")?;
-    let (lm, ft, fm, fpe, l) = (
-        col(&t, "muscle.muscleLength")?,
-        col(&t, "muscle.tendonForce")?,
-        col(&t, "muscle.activeForce")?,
-        col(&t, "muscle.passiveForce")?,
-        col(&t, "load.totalLength")?,
-    );
+    let [lm, ft, fm, fpe, l] = cols(
+        &t,
+        [
+            "muscle.muscleLength",
+            "muscle.tendonForce",
+            "muscle.activeForce",
+            "muscle.passiveForce",
+            "load.totalLength",
+        ],
+    )?;
     let fig = figure(
         &format!(
             "isotonic: W = {w} N (m = {:.2} kg), support released at lift-off, a = 1 in \

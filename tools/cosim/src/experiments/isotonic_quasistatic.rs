@@ -9,7 +9,7 @@
 //! restoring the state before every retry. So L is continuous and piecewise linear, and
 //! FT = W at every communication point to the solver's tolerance.
 
-use super::isotonic::{activation_input, force_panel, length_panel, Muscle};
+use super::isotonic::{activation_input, cols, force_panel, length_panel, Muscle};
 use super::{argmax, argmin, at, col, figure, instance, over_time, panel, parameter, Context};
 use harness::import::Instance;
 use harness::plot::Series;
@@ -263,12 +263,15 @@ fn quasistatic_summary(
     table: &Table,
 ) -> Result<()> {
     let (w, t_on, h) = (s.w, s.t_on, s.h);
-    let (lm, ft, fm, ll) = (
-        col(table, "muscle.muscleLength")?,
-        col(table, "muscle.tendonForce")?,
-        col(table, "muscle.activeForce")?,
-        col(table, "muscle.totalLength")?,
-    );
+    let [lm, ft, fm, ll] = cols(
+        table,
+        [
+            "muscle.muscleLength",
+            "muscle.tendonForce",
+            "muscle.activeForce",
+            "muscle.totalLength",
+        ],
+    )?;
     let i_on = at(table, t_on);
     let steps = table.time.len() - i_on - 1;
     let dev = ft.iter().map(|f| (f - w).abs()).fold(0.0, f64::max);
@@ -317,13 +320,16 @@ fn end_state_summary(
     i_off: usize,
     table: &Table,
 ) -> Result<()> {
-    let (lm, ft, fm, fpe, ll) = (
-        col(table, "muscle.muscleLength")?,
-        col(table, "muscle.tendonForce")?,
-        col(table, "muscle.activeForce")?,
-        col(table, "muscle.passiveForce")?,
-        col(table, "muscle.totalLength")?,
-    );
+    let [lm, ft, fm, fpe, ll] = cols(
+        table,
+        [
+            "muscle.muscleLength",
+            "muscle.tendonForce",
+            "muscle.activeForce",
+            "muscle.passiveForce",
+            "muscle.totalLength",
+        ],
+    )?;
     let n = lm.len() - 1;
     let lm_eq = m.fpe_inverse(w);
     let settle = (i_off..=n)
