@@ -34,12 +34,33 @@ pub fn work(x: &[f64], y: &[f64]) -> f64 {
         .abs()
 }
 
+/// How a rigid-tendon muscle agrees with the elastic one: modified R^2 of LM, dLM/dt
+/// and FM, and the muscle work of each.
+pub(super) struct Agreement {
+    pub r2_lm: f64,
+    pub r2_v: f64,
+    pub r2_fm: f64,
+    pub work_e: f64,
+    pub work_r: f64,
+}
+
+/// The [`Agreement`] of instance `rigid` with instance `elastic` in `t`.
+pub(super) fn agreement(t: &Table, elastic: &str, rigid: &str) -> Result<Agreement> {
+    let c = |i: &str, v: &str| col(t, &format!("{i}.{v}"));
+    let (lm_e, lm_r) = (c(elastic, "muscleLength")?, c(rigid, "muscleLength")?);
+    let (v_e, v_r) = (c(elastic, "muscleVelocity")?, c(rigid, "muscleVelocity")?);
+    let (fm_e, fm_r) = (c(elastic, "activeForce")?, c(rigid, "activeForce")?);
+    Ok(Agreement {
+        r2_lm: modified_r2(lm_e, lm_r),
+        r2_v: modified_r2(v_e, v_r),
+        r2_fm: modified_r2(fm_e, fm_r),
+        work_e: work(lm_e, fm_e),
+        work_r: work(lm_r, fm_r),
+    })
+}
+
 struct Measures {
-    r2_lm: f64,
-    r2_v: f64,
-    r2_fm: f64,
-    work_e: f64,
-    work_r: f64,
+    agree: Agreement,
     share_max: f64,
     share_mean: f64,
     share_n: usize,
@@ -57,7 +78,7 @@ fn range(y: &[f64]) -> f64 {
     hi - lo
 }
 
-fn max_diff(a: &[f64], b: &[f64]) -> f64 {
+pub(super) fn max_diff(a: &[f64], b: &[f64]) -> f64 {
     a.iter()
         .zip(b)
         .map(|(x, y)| (x - y).abs())
@@ -67,7 +88,6 @@ fn max_diff(a: &[f64], b: &[f64]) -> f64 {
 fn measures(t: &Table) -> Result<Measures> {
     let c = |n: &str| col(t, n);
     let (lm_e, lm_r) = (c("elastic.muscleLength")?, c("rigid.muscleLength")?);
-    let (v_e, v_r) = (c("elastic.muscleVelocity")?, c("rigid.muscleVelocity")?);
     let (fm_e, fm_r) = (c("elastic.activeForce")?, c("rigid.activeForce")?);
     let vl = c("limb.totalLengthRate")?;
     let vt = c("elastic.tendonVelocity")?;
@@ -79,11 +99,7 @@ fn measures(t: &Table) -> Result<Measures> {
         .map(|(l, t)| t / l)
         .collect();
     Ok(Measures {
-        r2_lm: modified_r2(lm_e, lm_r),
-        r2_v: modified_r2(v_e, v_r),
-        r2_fm: modified_r2(fm_e, fm_r),
-        work_e: work(lm_e, fm_e),
-        work_r: work(lm_r, fm_r),
+        agree: agreement(t, "elastic", "rigid")?,
         share_max: shares.iter().copied().fold(f64::NEG_INFINITY, f64::max),
         share_mean: shares.iter().sum::<f64>() / shares.len() as f64,
         share_n: shares.len(),
@@ -169,28 +185,38 @@ fn report_rows(m: &Measures, fine: &Measures) -> Vec<(&'static str, String, f64,
         (
             "modified R^2, LM (elastic vs rigid)",
             "1".into(),
-            m.r2_lm,
-            fine.r2_lm,
+            m.agree.r2_lm,
+            fine.agree.r2_lm,
         ),
-        ("modified R^2, dLM/dt", "1".into(), m.r2_v, fine.r2_v),
-        ("modified R^2, FM", "1".into(), m.r2_fm, fine.r2_fm),
+        (
+            "modified R^2, dLM/dt",
+            "1".into(),
+            m.agree.r2_v,
+            fine.agree.r2_v,
+        ),
+        (
+            "modified R^2, FM",
+            "1".into(),
+            m.agree.r2_fm,
+            fine.agree.r2_fm,
+        ),
         (
             "muscle work abs(trapz(LM, FM)), elastic",
             "J".into(),
-            m.work_e,
-            fine.work_e,
+            m.agree.work_e,
+            fine.agree.work_e,
         ),
         (
             "muscle work abs(trapz(LM, FM)), rigid",
             "J".into(),
-            m.work_r,
-            fine.work_r,
+            m.agree.work_r,
+            fine.agree.work_r,
         ),
         (
             "work difference (rigid - elastic) / elastic",
             "%".into(),
-            100.0 * (m.work_r - m.work_e) / m.work_e,
-            100.0 * (fine.work_r - fine.work_e) / fine.work_e,
+            100.0 * (m.agree.work_r - m.agree.work_e) / m.agree.work_e,
+            100.0 * (fine.agree.work_r - fine.agree.work_e) / fine.agree.work_e,
         ),
         (
             "tendon-speed share dLT/dt / dL/dt, elastic, max",

@@ -6,7 +6,7 @@
 //! linearly (first-order hold: `totalLengthRate` = the slope to the next sample), both at
 //! the sample step and at a ten times smaller one. The measures are biceps-curl's.
 
-use super::biceps_curl::{modified_r2, work};
+use super::biceps_curl::{agreement, max_diff, Agreement};
 use super::isotonic::first_input;
 use super::{col, figure, instance, over_time, panel, parameter, Context};
 use harness::plot::Series;
@@ -114,11 +114,7 @@ fn simulate(system: &System, lengths: &Table, foh: bool, step: f64) -> Result<Ta
 
 /// The measures of one rigid convention against the elastic muscle in one run.
 struct Measures {
-    r2_lm: f64,
-    r2_v: f64,
-    r2_fm: f64,
-    work_e: f64,
-    work_r: f64,
+    agree: Agreement,
     dfm_max: f64,
     dlm_mean: f64,
 }
@@ -129,16 +125,8 @@ fn measures(t: &Table, rigid: &str) -> Result<Measures> {
     let (fm_e, fm_r) = (c(ELASTIC, "activeForce")?, c(rigid, "activeForce")?);
     let n = lm_e.len() as f64;
     Ok(Measures {
-        r2_lm: modified_r2(lm_e, lm_r),
-        r2_v: modified_r2(c(ELASTIC, "muscleVelocity")?, c(rigid, "muscleVelocity")?),
-        r2_fm: modified_r2(fm_e, fm_r),
-        work_e: work(lm_e, fm_e),
-        work_r: work(lm_r, fm_r),
-        dfm_max: fm_e
-            .iter()
-            .zip(fm_r)
-            .map(|(a, b)| (a - b).abs())
-            .fold(0.0, f64::max),
+        agree: agreement(t, ELASTIC, rigid)?,
+        dfm_max: max_diff(fm_e, fm_r),
         dlm_mean: lm_r.iter().zip(lm_e).map(|(r, e)| r - e).sum::<f64>() / n,
     })
 }
@@ -246,11 +234,14 @@ fn report(cx: &mut Context, name: &str, f_given: f64, runs: &[Run]) -> Result<()
     for r in runs {
         for (inst, label) in RIGID {
             let Measures {
-                r2_lm,
-                r2_v,
-                r2_fm,
-                work_e,
-                work_r,
+                agree:
+                    Agreement {
+                        r2_lm,
+                        r2_v,
+                        r2_fm,
+                        work_e,
+                        work_r,
+                    },
                 dfm_max,
                 dlm_mean,
             } = measures(&r.table, inst)?;
