@@ -180,6 +180,17 @@ pub(crate) unsafe fn set_debug_logging<M: Model>(
     })
 }
 
+/// The calls that fill `n` values (continuous states, derivatives, nominals) through
+/// [`fill_f64`]: `name: "what" => method;`, `what` naming the array in errors.
+macro_rules! fill_calls {
+    ($c:ty => $status:ty; $($name:ident: $what:literal => $method:ident;)*) => {$(
+        pub unsafe fn $name<M: Model>(c: $c, x: *mut f64, n: usize) -> $status {
+            st(fill_f64::<M>(c, stringify!($name), $what, x, n, Instance::$method))
+        }
+    )*};
+}
+pub(crate) use fill_calls;
+
 /// A call that fills `n` values at `ptr` (continuous states, derivatives, nominals):
 /// the slice checked, then `body` on the instance.
 ///

@@ -4,7 +4,7 @@
 
 use std::ffi::{c_char, c_int, c_uint, c_void, CString};
 
-use crate::ffi::{self, c_str, call, fill_f64, guard, mode_calls, slice, slice_mut};
+use crate::ffi::{self, c_str, call, fill_calls, fill_f64, guard, mode_calls, slice, slice_mut};
 use crate::instance::{FmiVersion, Instance, Op, Refusal};
 use crate::log::{Callback, Log};
 use crate::state_abi;
@@ -504,54 +504,11 @@ pub unsafe fn fmi2SetContinuousStates<M: Model>(
     }))
 }
 
-pub unsafe fn fmi2GetContinuousStates<M: Model>(
-    c: Fmi2Component,
-    x: *mut f64,
-    nx: usize,
-) -> Fmi2Status {
-    // SAFETY: forwarded from the importer.
-    st(unsafe {
-        fill_f64::<M>(
-            c,
-            "fmi2GetContinuousStates",
-            "x",
-            x,
-            nx,
-            Instance::get_continuous_states,
-        )
-    })
-}
-
-pub unsafe fn fmi2GetDerivatives<M: Model>(c: Fmi2Component, x: *mut f64, nx: usize) -> Fmi2Status {
-    // SAFETY: forwarded from the importer.
-    st(unsafe {
-        fill_f64::<M>(
-            c,
-            "fmi2GetDerivatives",
-            "derivatives",
-            x,
-            nx,
-            Instance::get_derivatives,
-        )
-    })
-}
-
-pub unsafe fn fmi2GetNominalsOfContinuousStates<M: Model>(
-    c: Fmi2Component,
-    x: *mut f64,
-    nx: usize,
-) -> Fmi2Status {
-    // SAFETY: forwarded from the importer.
-    st(unsafe {
-        fill_f64::<M>(
-            c,
-            "fmi2GetNominalsOfContinuousStates",
-            "x_nominal",
-            x,
-            nx,
-            Instance::get_nominals,
-        )
-    })
+fill_calls! {
+    Fmi2Component => Fmi2Status;
+    fmi2GetContinuousStates: "x" => get_continuous_states;
+    fmi2GetDerivatives: "derivatives" => get_derivatives;
+    fmi2GetNominalsOfContinuousStates: "x_nominal" => get_nominals;
 }
 
 pub unsafe fn fmi2GetEventIndicators<M: Model>(

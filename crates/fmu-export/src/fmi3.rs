@@ -4,7 +4,7 @@
 
 use std::ffi::{c_char, c_void, CString};
 
-use crate::ffi::{self, c_str, call, fill_f64, guard, mode_calls, slice, slice_mut};
+use crate::ffi::{self, c_str, call, fill_calls, fill_f64, guard, mode_calls, slice, slice_mut};
 use crate::instance::{FmiVersion, Instance, Op, Refusal};
 use crate::log::{Callback, Fmi3Logger, Log};
 use crate::state_abi;
@@ -471,58 +471,11 @@ pub unsafe fn fmi3SetContinuousStates<M: Model>(
     }))
 }
 
-pub unsafe fn fmi3GetContinuousStates<M: Model>(
-    c: Fmi3Instance,
-    x: *mut f64,
-    n: usize,
-) -> Fmi3Status {
-    // SAFETY: forwarded from the importer.
-    st(unsafe {
-        fill_f64::<M>(
-            c,
-            "fmi3GetContinuousStates",
-            "continuousStates",
-            x,
-            n,
-            Instance::get_continuous_states,
-        )
-    })
-}
-
-pub unsafe fn fmi3GetContinuousStateDerivatives<M: Model>(
-    c: Fmi3Instance,
-    x: *mut f64,
-    n: usize,
-) -> Fmi3Status {
-    // SAFETY: forwarded from the importer.
-    st(unsafe {
-        fill_f64::<M>(
-            c,
-            "fmi3GetContinuousStateDerivatives",
-            "derivatives",
-            x,
-            n,
-            Instance::get_derivatives,
-        )
-    })
-}
-
-pub unsafe fn fmi3GetNominalsOfContinuousStates<M: Model>(
-    c: Fmi3Instance,
-    x: *mut f64,
-    n: usize,
-) -> Fmi3Status {
-    // SAFETY: forwarded from the importer.
-    st(unsafe {
-        fill_f64::<M>(
-            c,
-            "fmi3GetNominalsOfContinuousStates",
-            "nominals",
-            x,
-            n,
-            Instance::get_nominals,
-        )
-    })
+fill_calls! {
+    Fmi3Instance => Fmi3Status;
+    fmi3GetContinuousStates: "continuousStates" => get_continuous_states;
+    fmi3GetContinuousStateDerivatives: "derivatives" => get_derivatives;
+    fmi3GetNominalsOfContinuousStates: "nominals" => get_nominals;
 }
 
 pub unsafe fn fmi3GetEventIndicators<M: Model>(

@@ -688,16 +688,16 @@ fn release_summary(
                 ],
             ),
             force_panel(&t)?,
-            panel(
+            time_panel(
+                &t,
                 "activation, weight on the support, support released",
-                "time [s]",
                 "a, onSupport, released [1]",
-                vec![
-                    over_time(&t, "muscle.activation", "a")?,
-                    over_time(&t, "load.onSupport", "onSupport")?,
-                    over_time(&t, "load.released", "released")?,
+                &[
+                    ("muscle.activation", "a"),
+                    ("load.onSupport", "onSupport"),
+                    ("load.released", "released"),
                 ],
-            ),
+            )?,
         ],
     );
     cx.save(&fig, "isotonic.png")?;
