@@ -266,12 +266,8 @@ fn contenders(root: &Path, out: &Path, quick: bool) {
                     med,
                     med / (T_END / H) * 1e6
                 );
-                if !first {
-                    json.push_str(",\n");
-                }
-                first = false;
                 let _ = write!(
-                    json,
+                    json_entry(&mut json, &mut first),
                     "  {{\"fmi\": {fmi}, \"scenario\": \"{}\", \"rtol\": {rtol:e}, \"cpu_per_sim_s\": {med:e}, \"reps\": {reps}}}",
                     sc.name()
                 );
@@ -371,12 +367,8 @@ fn work(out: &Path, quick: bool) {
                     err,
                     cpu
                 );
-                if !first {
-                    json.push_str(",\n");
-                }
-                first = false;
                 let _ = write!(
-                    json,
+                    json_entry(&mut json, &mut first),
                     "  {{\"scenario\": \"{}\", \"h\": {h:e}, \"rtol\": {rtol:e}, \"rhs_per_step\": {:e}, \"jac_per_step\": {:e}, \"rejected_per_step\": {:e}, \"steps_per_step\": {:e}, \"max_dft_over_f0_vs_rtol1e-12\": {err:e}, \"cpu_per_sim_s\": {cpu:e}}}",
                     sc.name(),
                     per(w[0]),
@@ -533,6 +525,15 @@ fn member_length(m: &Member, t: f64) -> (f64, f64) {
         m.l0 + m.amp * (w * t + m.phase).sin(),
         m.amp * w * (w * t + m.phase).cos(),
     )
+}
+
+/// `json` ready for its next list entry: a separator before all but the first.
+pub(crate) fn json_entry<'j>(json: &'j mut String, first: &mut bool) -> &'j mut String {
+    if !*first {
+        json.push_str(",\n");
+    }
+    *first = false;
+    json
 }
 
 fn main() {

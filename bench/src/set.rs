@@ -520,12 +520,8 @@ pub fn bench(root: &Path, tables: &Path, out: &Path, quick: bool) {
                     act.name(),
                     1.0 / cpu
                 );
-                if !first {
-                    json.push_str(",\n");
-                }
-                first = false;
                 let _ = write!(
-                    json,
+                    crate::json_entry(&mut json, &mut first),
                     "    {{\"n\": {n}, \"activation\": \"{}\", \"fmu\": \"{label}\", \"sim_s\": {t_end}, \"reps\": {reps}, \"cpu_per_sim_s\": {cpu:e}, \"realtime_factor\": {:e}, \"us_per_muscle_step\": {us:e}, \"rhs_per_muscle_step\": {rhs_per:e}, \"state_bytes_per_muscle\": {state:e}, \"max_dft_over_f0_vs_rtol1e-10\": {err:e}}}",
                     act.name(),
                     1.0 / cpu
