@@ -173,6 +173,20 @@ impl ModelTable {
         }
     }
 
+    /// The attributes every variable element starts with, in the schema's order (FMI 2
+    /// ScalarVariable and FMI 3 typed elements alike).
+    fn variable_attrs(v: &Variable) -> Vec<(&'static str, String)> {
+        let mut a = vec![
+            ("name", v.name.clone()),
+            ("valueReference", v.vr.to_string()),
+        ];
+        opt(&mut a, "description", v.description.clone());
+        a.push(("causality", v.causality.as_str().into()));
+        a.push(("variability", v.variability.as_str().into()));
+        opt(&mut a, "initial", v.initial().map(|i| i.as_str()));
+        a
+    }
+
     /// Value attributes (declaredType, min, max, start) in the schema's order for
     /// FMI 2 type elements; FMI 3 accepts any order. A Float64 variable's unit and
     /// nominal are on its declared type ([`Variable::float_type_name`]).
@@ -296,14 +310,7 @@ impl ModelTable {
         x.start("ModelVariables", &[]);
         for (i, v) in self.variables.iter().enumerate() {
             x.comment(&format!("index {}", i + 1));
-            let mut a = vec![
-                ("name", v.name.clone()),
-                ("valueReference", v.vr.to_string()),
-            ];
-            opt(&mut a, "description", v.description.clone());
-            a.push(("causality", v.causality.as_str().into()));
-            a.push(("variability", v.variability.as_str().into()));
-            opt(&mut a, "initial", v.initial().map(|i| i.as_str()));
+            let a = Self::variable_attrs(v);
             x.start("ScalarVariable", &a);
             let mut ta = Vec::new();
             Self::value_attrs(v, &mut ta);
@@ -478,14 +485,7 @@ impl ModelTable {
 
         x.start("ModelVariables", &[]);
         for v in &self.variables {
-            let mut a = vec![
-                ("name", v.name.clone()),
-                ("valueReference", v.vr.to_string()),
-            ];
-            opt(&mut a, "description", v.description.clone());
-            a.push(("causality", v.causality.as_str().into()));
-            a.push(("variability", v.variability.as_str().into()));
-            opt(&mut a, "initial", v.initial().map(|i| i.as_str()));
+            let mut a = Self::variable_attrs(v);
             Self::value_attrs(v, &mut a);
             if let Some(s) = self.state_of_derivative(v) {
                 a.push(("derivative", s.vr.to_string()));
