@@ -34,7 +34,7 @@ mod ode;
 pub use activation::{activation_rate, activation_rate_du, ActivationParams};
 pub use exchange::{Known, Unknown};
 pub use hill_physics::ForceVelocityLaw;
-use ode::{ActivationOde, ElasticActivationOde, ElasticOde};
+use ode::{ActivationOde, ElasticActivationOde, ElasticOde, LengthRamp};
 
 /// Which tendon law is in force (`tendonModel`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -489,9 +489,11 @@ impl Unit {
                 let opts = Options::new(0.0, self.lm_tolerance(rtol));
                 let mut sys = ElasticOde {
                     k: self.kernel,
-                    t0: t,
-                    l0: l_start,
-                    l_dot,
+                    l: LengthRamp {
+                        t0: t,
+                        l0: l_start,
+                        l_dot,
+                    },
                     a: self.a_input,
                 };
                 let mut y = [self.lm];
@@ -508,9 +510,11 @@ impl Unit {
                 let mut sys = ElasticActivationOde {
                     k: self.kernel,
                     act: self.activation,
-                    t0: t,
-                    l0: l_start,
-                    l_dot,
+                    l: LengthRamp {
+                        t0: t,
+                        l0: l_start,
+                        l_dot,
+                    },
                     u: self.u,
                     scale,
                 };

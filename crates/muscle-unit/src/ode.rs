@@ -8,19 +8,25 @@ use stiff_ode::OdeSystem;
 
 use crate::activation::{activation_rate, ActivationParams};
 
-/// dLM/dt = f(t, LM) by (3.38), the activation held.
-pub(crate) struct ElasticOde {
-    pub k: Kernel,
+/// The musculotendon length within a step: L(t) = L0 + dL/dt (t - t0).
+#[derive(Clone, Copy)]
+pub(crate) struct LengthRamp {
     pub t0: f64,
     pub l0: f64,
     pub l_dot: f64,
-    pub a: f64,
 }
 
-impl ElasticOde {
-    fn l(&self, t: f64) -> f64 {
+impl LengthRamp {
+    fn at(&self, t: f64) -> f64 {
         self.l0 + self.l_dot * (t - self.t0)
     }
+}
+
+/// dLM/dt = f(t, LM) by (3.38), the activation held.
+pub(crate) struct ElasticOde {
+    pub k: Kernel,
+    pub l: LengthRamp,
+    pub a: f64,
 }
 
 impl OdeSystem<1> for ElasticOde {
@@ -28,17 +34,17 @@ impl OdeSystem<1> for ElasticOde {
     const JACOBIAN_RHS_EVALS: u64 = 0;
 
     fn rhs(&mut self, t: f64, y: &[f64; 1]) -> [f64; 1] {
-        [self.k.velocity(y[0], self.l(t), self.a)]
+        [self.k.velocity(y[0], self.l.at(t), self.a)]
     }
 
     fn jacobian(&mut self, t: f64, y: &[f64; 1]) -> ([[f64; 1]; 1], [f64; 1]) {
-        let (_, d_lm, d_l) = self.k.velocity_and_partials(y[0], self.l(t), self.a);
-        ([[d_lm]], [d_l * self.l_dot])
+        let (_, d_lm, d_l) = self.k.velocity_and_partials(y[0], self.l.at(t), self.a);
+        ([[d_lm]], [d_l * self.l.l_dot])
     }
 
     fn rhs_and_jacobian(&mut self, t: f64, y: &[f64; 1]) -> ([f64; 1], [[f64; 1]; 1], [f64; 1]) {
-        let (v, d_lm, d_l) = self.k.velocity_and_partials(y[0], self.l(t), self.a);
-        ([v], [[d_lm]], [d_l * self.l_dot])
+        let (v, d_lm, d_l) = self.k.velocity_and_partials(y[0], self.l.at(t), self.a);
+        ([v], [[d_lm]], [d_l * self.l.l_dot])
     }
 }
 
@@ -67,17 +73,9 @@ impl OdeSystem<1> for ActivationOde {
 pub(crate) struct ElasticActivationOde {
     pub k: Kernel,
     pub act: ActivationParams,
-    pub t0: f64,
-    pub l0: f64,
-    pub l_dot: f64,
+    pub l: LengthRamp,
     pub u: f64,
     pub scale: f64,
-}
-
-impl ElasticActivationOde {
-    fn l(&self, t: f64) -> f64 {
-        self.l0 + self.l_dot * (t - self.t0)
-    }
 }
 
 impl OdeSystem<2> for ElasticActivationOde {
@@ -86,7 +84,7 @@ impl OdeSystem<2> for ElasticActivationOde {
     fn rhs(&mut self, t: f64, y: &[f64; 2]) -> [f64; 2] {
         let lm = y[0] * self.scale;
         [
-            self.k.velocity(lm, self.l(t), y[1]) / self.scale,
+            self.k.velocity(lm, self.l.at(t), y[1]) / self.scale,
             activation_rate(&self.act, y[1], self.u).0,
         ]
     }
@@ -98,7 +96,7 @@ impl OdeSystem<2> for ElasticActivationOde {
 
     fn rhs_and_jacobian(&mut self, t: f64, y: &[f64; 2]) -> ([f64; 2], [[f64; 2]; 2], [f64; 2]) {
         let lm = y[0] * self.scale;
-        let l = self.l(t);
+        let l = self.l.at(t);
         let a = y[1];
         let (v, d_lm, d_l) = self.k.velocity_and_partials(lm, l, a);
         // the activation column by a forward difference inside [0, 1]
@@ -108,7 +106,7 @@ impl OdeSystem<2> for ElasticActivationOde {
         (
             [v / self.scale, fa],
             [[d_lm, d_a / self.scale], [0.0, dfa]],
-            [d_l * self.l_dot / self.scale, 0.0],
+            [d_l * self.l.l_dot / self.scale, 0.0],
         )
     }
 }
