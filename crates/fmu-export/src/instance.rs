@@ -381,26 +381,42 @@ impl<M: Model> Instance<M> {
         ))
     }
 
-    pub(crate) fn get_f64(&mut self, func: &str, vrs: &[u32], out: &mut [f64]) -> CallResult {
+    /// A typed get: in a phase that reads, every reference a variable of `types`, the
+    /// outputs fresh, then `value` of each reference into `out`, logged.
+    fn get_values<T: std::fmt::Debug>(
+        &mut self,
+        func: &str,
+        types: &[VarType],
+        vrs: &[u32],
+        out: &mut [T],
+        value: impl Fn(&Self, u32) -> T,
+    ) -> CallResult {
         self.require(func, Op::Get)?;
         for vr in vrs {
-            Self::variable(*vr, &[VarType::Float64], func)?;
+            Self::variable(*vr, types, func)?;
         }
         self.fresh_outputs();
         for (vr, o) in vrs.iter().zip(out.iter_mut()) {
-            *o = if M::info()
-                .variable(*vr)
-                .is_some_and(|v| v.causality == Causality::Independent)
-            {
-                self.time
-            } else {
-                match self.model.bound_get_f64(*vr) {
-                    Some(x) => x,
-                    None => self.model.get_f64(*vr),
-                }
-            };
+            *o = value(self, *vr);
         }
         self.log_call(func, || format!("vr = {vrs:?} -> {out:?}"));
+        Ok(())
+    }
+
+    pub(crate) fn get_f64(&mut self, func: &str, vrs: &[u32], out: &mut [f64]) -> CallResult {
+        self.get_values(func, &[VarType::Float64], vrs, out, |s, vr| {
+            if M::info()
+                .variable(vr)
+                .is_some_and(|v| v.causality == Causality::Independent)
+            {
+                s.time
+            } else {
+                match s.model.bound_get_f64(vr) {
+                    Some(x) => x,
+                    None => s.model.get_f64(vr),
+                }
+            }
+        })?;
         // An OK status never carries a non-finite value (possible only with parameters
         // that ExitInitializationMode would refuse, read in Initialization Mode).
         Self::check_finite(func, vrs, out)
@@ -449,16 +465,9 @@ impl<M: Model> Instance<M> {
         vrs: &[u32],
         out: &mut [i64],
     ) -> CallResult {
-        self.require(func, Op::Get)?;
-        for vr in vrs {
-            Self::variable(*vr, types, func)?;
-        }
-        self.fresh_outputs();
-        for (vr, o) in vrs.iter().zip(out.iter_mut()) {
-            *o = self.model.bound_get_int(*vr).unwrap_or(0);
-        }
-        self.log_call(func, || format!("vr = {vrs:?} -> {out:?}"));
-        Ok(())
+        self.get_values(func, types, vrs, out, |s, vr| {
+            s.model.bound_get_int(vr).unwrap_or(0)
+        })
     }
 
     pub(crate) fn set_int(&mut self, func: &str, vrs: &[u32], values: &[i64]) -> CallResult {
@@ -489,16 +498,9 @@ impl<M: Model> Instance<M> {
     }
 
     pub(crate) fn get_bool(&mut self, func: &str, vrs: &[u32], out: &mut [bool]) -> CallResult {
-        self.require(func, Op::Get)?;
-        for vr in vrs {
-            Self::variable(*vr, &[VarType::Boolean], func)?;
-        }
-        self.fresh_outputs();
-        for (vr, o) in vrs.iter().zip(out.iter_mut()) {
-            *o = self.model.bound_get_bool(*vr).unwrap_or(false);
-        }
-        self.log_call(func, || format!("vr = {vrs:?} -> {out:?}"));
-        Ok(())
+        self.get_values(func, &[VarType::Boolean], vrs, out, |s, vr| {
+            s.model.bound_get_bool(vr).unwrap_or(false)
+        })
     }
 
     pub(crate) fn set_bool(&mut self, func: &str, vrs: &[u32], values: &[bool]) -> CallResult {
