@@ -282,11 +282,11 @@ impl Target {
     /// One HillMuscle instance per muscle, each given the muscle's parameters,
     /// initialised.
     fn separate(setup: &Setup) -> Self {
-        let (fmu, muscles, act) = (setup.fmu, setup.muscles, setup.act);
+        let (fmu, muscles, act, rtol) = (setup.fmu, setup.muscles, setup.act, setup.rtol);
         let mut v = Vec::with_capacity(muscles.muscles.len());
         for (m, d) in muscles.muscles.iter().zip(setup.drives) {
             let mut s = instantiate(fmu, &m.name, setup.count);
-            set_by_name(&mut s, fmu, "relativeTolerance", setup.rtol);
+            set_by_name(&mut s, fmu, "relativeTolerance", rtol);
             // every parameter the set gives its unit (law, pennation, damping included),
             // from the same source as the set's XML and resources
             for v in &fmu.model_description().variables {
@@ -520,12 +520,8 @@ pub fn bench(root: &Path, tables: &Path, out: &Path, quick: bool) {
                     act.name(),
                     1.0 / cpu
                 );
-                if !first {
-                    json.push_str(",\n");
-                }
-                first = false;
                 let _ = write!(
-                    json,
+                    crate::json_entry(&mut json, &mut first),
                     "    {{\"n\": {n}, \"activation\": \"{}\", \"fmu\": \"{label}\", \"sim_s\": {t_end}, \"reps\": {reps}, \"cpu_per_sim_s\": {cpu:e}, \"realtime_factor\": {:e}, \"us_per_muscle_step\": {us:e}, \"rhs_per_muscle_step\": {rhs_per:e}, \"state_bytes_per_muscle\": {state:e}, \"max_dft_over_f0_vs_rtol1e-10\": {err:e}}}",
                     act.name(),
                     1.0 / cpu

@@ -4,7 +4,7 @@
 
 use std::ffi::{c_char, c_void, CString};
 
-use crate::ffi::{self, c_str, call, fill_f64, guard, slice, slice_mut};
+use crate::ffi::{self, c_str, call, fill_calls, fill_f64, guard, mode_calls, slice, slice_mut};
 use crate::instance::{FmiVersion, Instance, Op, Refusal};
 use crate::log::{Callback, Fmi3Logger, Log};
 use crate::state_abi;
@@ -225,16 +225,12 @@ pub unsafe fn fmi3EnterInitializationMode<M: Model>(
     }))
 }
 
-pub unsafe fn fmi3ExitInitializationMode<M: Model>(c: Fmi3Instance) -> Fmi3Status {
-    st(call::<M>(c, "fmi3ExitInitializationMode", |inst| {
-        inst.exit_initialization("fmi3ExitInitializationMode")
-    }))
-}
-
-pub unsafe fn fmi3Terminate<M: Model>(c: Fmi3Instance) -> Fmi3Status {
-    st(call::<M>(c, "fmi3Terminate", |inst| {
-        inst.terminate("fmi3Terminate")
-    }))
+mode_calls! {
+    Fmi3Instance => Fmi3Status;
+    fmi3ExitInitializationMode: exit_initialization;
+    fmi3Terminate: terminate;
+    fmi3EnterEventMode: enter_event_mode;
+    fmi3EnterContinuousTimeMode: enter_continuous_time_mode;
 }
 
 pub unsafe fn fmi3Reset<M: Model>(c: Fmi3Instance) -> Fmi3Status {
@@ -415,12 +411,6 @@ unsafe fn put<T>(p: *mut T, value: T) {
     }
 }
 
-pub unsafe fn fmi3EnterEventMode<M: Model>(c: Fmi3Instance) -> Fmi3Status {
-    st(call::<M>(c, "fmi3EnterEventMode", |inst| {
-        inst.enter_event_mode("fmi3EnterEventMode")
-    }))
-}
-
 #[allow(clippy::too_many_arguments)]
 pub unsafe fn fmi3UpdateDiscreteStates<M: Model>(
     c: Fmi3Instance,
@@ -443,12 +433,6 @@ pub unsafe fn fmi3UpdateDiscreteStates<M: Model>(
             put(next_time, r.next_event_time.unwrap_or(0.0));
         }
         Ok(())
-    }))
-}
-
-pub unsafe fn fmi3EnterContinuousTimeMode<M: Model>(c: Fmi3Instance) -> Fmi3Status {
-    st(call::<M>(c, "fmi3EnterContinuousTimeMode", |inst| {
-        inst.enter_continuous_time_mode("fmi3EnterContinuousTimeMode")
     }))
 }
 
@@ -487,58 +471,11 @@ pub unsafe fn fmi3SetContinuousStates<M: Model>(
     }))
 }
 
-pub unsafe fn fmi3GetContinuousStates<M: Model>(
-    c: Fmi3Instance,
-    x: *mut f64,
-    n: usize,
-) -> Fmi3Status {
-    // SAFETY: forwarded from the importer.
-    st(unsafe {
-        fill_f64::<M>(
-            c,
-            "fmi3GetContinuousStates",
-            "continuousStates",
-            x,
-            n,
-            Instance::get_continuous_states,
-        )
-    })
-}
-
-pub unsafe fn fmi3GetContinuousStateDerivatives<M: Model>(
-    c: Fmi3Instance,
-    x: *mut f64,
-    n: usize,
-) -> Fmi3Status {
-    // SAFETY: forwarded from the importer.
-    st(unsafe {
-        fill_f64::<M>(
-            c,
-            "fmi3GetContinuousStateDerivatives",
-            "derivatives",
-            x,
-            n,
-            Instance::get_derivatives,
-        )
-    })
-}
-
-pub unsafe fn fmi3GetNominalsOfContinuousStates<M: Model>(
-    c: Fmi3Instance,
-    x: *mut f64,
-    n: usize,
-) -> Fmi3Status {
-    // SAFETY: forwarded from the importer.
-    st(unsafe {
-        fill_f64::<M>(
-            c,
-            "fmi3GetNominalsOfContinuousStates",
-            "nominals",
-            x,
-            n,
-            Instance::get_nominals,
-        )
-    })
+fill_calls! {
+    Fmi3Instance => Fmi3Status;
+    fmi3GetContinuousStates: "continuousStates" => get_continuous_states;
+    fmi3GetContinuousStateDerivatives: "derivatives" => get_derivatives;
+    fmi3GetNominalsOfContinuousStates: "nominals" => get_nominals;
 }
 
 pub unsafe fn fmi3GetEventIndicators<M: Model>(
@@ -606,31 +543,40 @@ unsafe fn put_count<M: Model>(
     }))
 }
 
-/// fmi3GetDirectionalDerivative (`adjoint = false`) and fmi3GetAdjointDerivative.
-#[allow(clippy::too_many_arguments)]
-pub unsafe fn partial_derivatives<M: Model>(
-    c: Fmi3Instance,
-    func: &'static str,
-    unknowns: *const Fmi3Vr,
-    n_unknowns: usize,
-    knowns: *const Fmi3Vr,
-    n_knowns: usize,
-    seed: *const f64,
-    n_seed: usize,
-    sensitivity: *mut f64,
-    n_sensitivity: usize,
-    adjoint: bool,
-) -> Fmi3Status {
-    st(call::<M>(c, func, |inst| {
-        // SAFETY: importer passes the announced number of entries in each array.
-        let (u, k, s, out) = unsafe {
-            (
-                slice(unknowns, n_unknowns, "unknowns")?,
-                slice(knowns, n_knowns, "knowns")?,
-                slice(seed, n_seed, "seed")?,
-                slice_mut(sensitivity, n_sensitivity, "sensitivity")?,
-            )
-        };
-        inst.directional_derivative(func, u, k, s, out, adjoint)
-    }))
+/// The two partial-derivative functions of FMI 3 (`adjoint`: fmi3GetAdjointDerivative),
+/// each array with its length.
+macro_rules! partials {
+    ($($name:ident: $adjoint:expr;)*) => {$(
+        #[allow(clippy::too_many_arguments)]
+        pub unsafe fn $name<M: Model>(
+            c: Fmi3Instance,
+            unknowns: *const Fmi3Vr,
+            n_unknowns: usize,
+            knowns: *const Fmi3Vr,
+            n_knowns: usize,
+            seed: *const f64,
+            n_seed: usize,
+            sensitivity: *mut f64,
+            n_sensitivity: usize,
+        ) -> Fmi3Status {
+            const F: &str = stringify!($name);
+            st(call::<M>(c, F, |inst| {
+                // SAFETY: importer passes the announced number of entries in each array.
+                let (u, k, s, out) = unsafe {
+                    (
+                        slice(unknowns, n_unknowns, "unknowns")?,
+                        slice(knowns, n_knowns, "knowns")?,
+                        slice(seed, n_seed, "seed")?,
+                        slice_mut(sensitivity, n_sensitivity, "sensitivity")?,
+                    )
+                };
+                inst.directional_derivative(F, u, k, s, out, $adjoint)
+            }))
+        }
+    )*};
+}
+
+partials! {
+    fmi3GetDirectionalDerivative: false;
+    fmi3GetAdjointDerivative: true;
 }
