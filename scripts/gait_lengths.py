@@ -158,7 +158,7 @@ def write_model_data(args):
     print(f"lengths.csv: {len(time)} frames {time[0]:g} .. {time[-1]:g} s, {len(muscles)} muscles")
     if lt.held:
         print(f"coordinates without a motion column, held at their defaults: {lt.held}")
-    others = [(n, c) for n, c, is_muscle in opensim_data.forces_of(args.model) if n not in muscles]
+    others = [(n, c) for n, c, _ in lt.forces() if n not in muscles]
     if others:
         print(f"{len(others)} force(s) of the model not in the set: "
               + ", ".join(f"{n} ({c})" for n, c in others))

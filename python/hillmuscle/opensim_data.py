@@ -167,6 +167,10 @@ class Lengths:
             [m.getLengtheningSpeed(self.state) for m in self.muscles],
         )
 
+    def forces(self):
+        """`forces_of` of the loaded model (no second load)."""
+        return _forces(self.opensim, self.model)
+
     def frames(self):
         """(time, L [frames x muscles], dL/dt [frames x muscles]) at the motion's frames."""
         ls, vs = zip(*(self.at(t) for t in self.time))
@@ -179,7 +183,10 @@ def forces_of(model_path):
 
     opensim.Logger.removeFileSink()
     opensim.Logger.setLevelString("error")
-    model = opensim.Model(str(model_path))
+    return _forces(opensim, opensim.Model(str(model_path)))
+
+
+def _forces(opensim, model):
     fs = model.getForceSet()
     out = []
     for i in range(fs.getSize()):

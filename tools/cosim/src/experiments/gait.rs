@@ -54,14 +54,20 @@ fn start_value(fmu: &Fmu, name: &str) -> Result<f64> {
     super::start_value(fmu, name, name)
 }
 
-/// The muscles of the set FMU: every input `<muscle>.totalLength`, in FMU order.
-fn muscles(system: &System) -> Result<Vec<Muscle>> {
-    muscles_of(&system.resolve(&system.file.fmus[0].path))
+/// The muscles of the scenario's one FMU, the muscle set.
+fn muscles(scenario: &Path, system: &System) -> Result<Vec<Muscle>> {
+    if system.file.fmus.len() != 1 {
+        return Err(Error::Config(format!(
+            "{}: the gait scenario has one FMU (the muscle set), found {}",
+            scenario.display(),
+            system.file.fmus.len()
+        )));
+    }
+    muscles_of(&Fmu::load(system.resolve(&system.file.fmus[0].path))?)
 }
 
-/// The muscles of the set FMU at `path`.
-fn muscles_of(path: &Path) -> Result<Vec<Muscle>> {
-    let fmu = Fmu::load(path)?;
+/// The muscles of a set FMU: every input `<muscle>.totalLength`, in FMU order.
+fn muscles_of(fmu: &Fmu) -> Result<Vec<Muscle>> {
     let names: Vec<String> = fmu
         .model_description()
         .variables
@@ -78,11 +84,11 @@ fn muscles_of(path: &Path) -> Result<Vec<Muscle>> {
         .into_iter()
         .map(|n| {
             Ok(Muscle {
-                f0: start_value(&fmu, &format!("{n}.maxIsometricForce"))?,
-                lmopt: start_value(&fmu, &format!("{n}.optimalMuscleLength"))?,
-                lts: start_value(&fmu, &format!("{n}.tendonSlackLength"))?,
-                beta: start_value(&fmu, &format!("{n}.hillCurvature"))?
-                    * start_value(&fmu, &format!("{n}.maxContractionVelocity"))?,
+                f0: start_value(fmu, &format!("{n}.maxIsometricForce"))?,
+                lmopt: start_value(fmu, &format!("{n}.optimalMuscleLength"))?,
+                lts: start_value(fmu, &format!("{n}.tendonSlackLength"))?,
+                beta: start_value(fmu, &format!("{n}.hillCurvature"))?
+                    * start_value(fmu, &format!("{n}.maxContractionVelocity"))?,
                 name: n,
             })
         })
@@ -412,6 +418,8 @@ fn run_mode(
 /// What a gait run compares: the lengths and excitations it is driven by, the reference
 /// forces (CMC's, or the user's `--forces`), the motion for the gait events, the words.
 pub struct Case {
+    /// The set FMU's muscles.
+    muscles: Vec<Muscle>,
     lengths: Data,
     excitations: Data,
     forces: Option<Data>,
@@ -437,6 +445,7 @@ pub fn run(cx: &mut Context) -> Result<()> {
         .unwrap_or(Path::new("."))
         .to_path_buf();
     let case = Case {
+        muscles: muscles(&cx.scenario, &system)?,
         lengths,
         excitations,
         forces: Some(Data::read(dir.join("walk_cmc_forces.csv"))?),
@@ -503,17 +512,10 @@ fn reference_on(ms: &[Muscle], forces: Option<&Data>, time: &[f64]) -> Result<Ta
 /// Runs a gait case on the system's (one) set FMU: elastic and rigid, law 2 and law 1;
 /// writes the runs, report.md/.csv and the figures.
 pub fn run_case(cx: &mut Context, system: &System, case: &Case) -> Result<()> {
-    if system.file.fmus.len() != 1 {
-        return Err(Error::Config(format!(
-            "{}: the gait scenario has one FMU (the muscle set), found {}",
-            cx.scenario.display(),
-            system.file.fmus.len()
-        )));
-    }
-    let ms = muscles(system)?;
+    let ms = &case.muscles;
     let (lengths, excitations) = (&case.lengths, &case.excitations);
-    lengths.only(&ms, &["totalLength", "totalLengthRate"])?;
-    excitations.only(&ms, &["excitation"])?;
+    lengths.only(ms, &["totalLength", "totalLengthRate"])?;
+    excitations.only(ms, &["excitation"])?;
     let (t0, t1) = (system.file.start_time, system.file.stop_time);
     for d in [Some(lengths), Some(excitations), case.forces.as_ref()]
         .into_iter()
@@ -521,16 +523,16 @@ pub fn run_case(cx: &mut Context, system: &System, case: &Case) -> Result<()> {
     {
         d.covers(t0, t1)?;
     }
-    let inputs = inputs_for(system, &ms, lengths, excitations)?;
-    let el = run_mode(system, &ms, &inputs, (1, None), "elastic")?;
-    let ri = run_mode(system, &ms, &inputs, (2, None), "rigid")?;
-    let el1 = run_mode(system, &ms, &inputs, (1, Some(1)), "elastic law-1")?;
-    let ri1 = run_mode(system, &ms, &inputs, (2, Some(1)), "rigid law-1")?;
+    let inputs = inputs_for(system, ms, lengths, excitations)?;
+    let el = run_mode(system, ms, &inputs, (1, None), "elastic")?;
+    let ri = run_mode(system, ms, &inputs, (2, None), "rigid")?;
+    let el1 = run_mode(system, ms, &inputs, (1, Some(1)), "elastic law-1")?;
+    let ri1 = run_mode(system, ms, &inputs, (2, Some(1)), "rigid law-1")?;
     cx.write_csv(&el, "gait-elastic.csv")?;
     cx.write_csv(&ri, "gait-rigid.csv")?;
     cx.write_csv(&el1, "gait-elastic-law1.csv")?;
     cx.write_csv(&ri1, "gait-rigid-law1.csv")?;
-    let cmc_t = reference_on(&ms, case.forces.as_ref(), &el.time)?;
+    let cmc_t = reference_on(ms, case.forces.as_ref(), &el.time)?;
     if case.forces.is_some() {
         cx.write_csv(&cmc_t, "gait-cmc.csv")?;
     }
@@ -549,7 +551,7 @@ pub fn run_case(cx: &mut Context, system: &System, case: &Case) -> Result<()> {
         .iter()
         .map(|m| row(m, &runs, w0, case.motion.as_ref(), (t0 + settle, t1)))
         .collect::<Result<Vec<_>>>()?;
-    plots(cx, case, &ms, &rows, [&el, &ri, &cmc_t])?;
+    plots(cx, case, ms, &rows, [&el, &ri, &cmc_t])?;
     report(cx, system, case, settle, &rows)
 }
 
@@ -1016,7 +1018,8 @@ pub fn run_user(a: GaitArgs) -> Result<()> {
     std::fs::create_dir_all(&a.out).map_err(|e| Error::io(&a.out, e))?;
     let abs = |p: &Path| std::fs::canonicalize(p).map_err(|e| Error::io(p, e));
     let fmu = abs(&a.fmu)?;
-    let ms = muscles_of(&fmu)?;
+    let set = Fmu::load(&fmu)?;
+    let ms = muscles_of(&set)?;
     let lengths = Data::read(abs(&a.lengths)?)?;
     let forces = a
         .forces
@@ -1033,7 +1036,7 @@ pub fn run_user(a: GaitArgs) -> Result<()> {
     let text = scenario_text(&fmu, &ms, (t0, t1, a.step), [&lengths, &excitations]);
     std::fs::write(&scenario, text).map_err(|e| Error::io(&scenario, e))?;
     let system = System::read(&scenario)?;
-    let fmi = match Fmu::load(&fmu)?.model_description().fmi_version {
+    let fmi = match set.model_description().fmi_version {
         harness::import::FmiVersion::Fmi2 => 2,
         harness::import::FmiVersion::Fmi3 => 3,
     };
@@ -1053,6 +1056,7 @@ pub fn run_user(a: GaitArgs) -> Result<()> {
         .map(|f| f.file())
         .unwrap_or_else(|| "none".into());
     let case = Case {
+        muscles: ms,
         lengths,
         excitations,
         forces,
@@ -1069,7 +1073,7 @@ pub fn run_user(a: GaitArgs) -> Result<()> {
         scenario,
         out: a.out.clone(),
         fmi,
-        summary: vec![format!("cosim gait (FMI {fmi}.0): {} muscles", ms.len())],
+        summary: vec![format!("cosim gait (FMI {fmi}.0): {} muscles", case.muscles.len())],
     };
     run_case(&mut cx, &system, &case)?;
     let mut text = cx.summary.join("\n");
