@@ -1073,7 +1073,10 @@ pub fn run_user(a: GaitArgs) -> Result<()> {
         scenario,
         out: a.out.clone(),
         fmi,
-        summary: vec![format!("cosim gait (FMI {fmi}.0): {} muscles", case.muscles.len())],
+        summary: vec![format!(
+            "cosim gait (FMI {fmi}.0): {} muscles",
+            case.muscles.len()
+        )],
     };
     run_case(&mut cx, &system, &case)?;
     let mut text = cx.summary.join("\n");
