@@ -28,6 +28,8 @@
 //!
 //! Activation is clamped to [0, 1] and lengths to |x| <= [`crate::LENGTH_LIMIT`].
 
+use lanes::{pick, Real};
+
 use crate::{
     clamp_act, clamp_len,
     force_length::force_length_and_slope,
@@ -109,29 +111,32 @@ pub fn regularised_denominator(p: &Params, d: f64) -> (f64, f64) {
 }
 
 /// D(d) and dD/dd for the threshold `dc` (see module docs).
-#[inline]
-fn denominator_at(dc: f64, d: f64) -> (f64, f64) {
-    if d >= dc {
-        (d, 1.0)
-    } else {
-        let q = 2.0 * dc - d;
-        let r = dc / q;
-        (dc * r, r * r)
-    }
+#[inline(always)]
+fn denominator_at<R: Real>(dc: R, d: R) -> (R, R) {
+    pick(
+        d.ge(dc),
+        || (d, R::splat(1.0)),
+        || {
+            let q = R::splat(2.0) * dc - d;
+            let r = dc / q;
+            (dc * r, r * r)
+        },
+    )
 }
 
 /// Parameter-only constants of the evolution law's assembly: the force–velocity law
 /// in force (thesis (3.38) or law 2, docs/force-velocity.md) and the geometry.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct LawConsts {
+pub struct LawConsts<R = f64> {
+    /// one law for all lanes of a chunk
     pub law: ForceVelocityLaw,
-    pub f0: f64,
-    pub alpha: f64,
-    pub beta: f64,
+    pub f0: R,
+    pub alpha: R,
+    pub beta: R,
     /// d_c of the regularised denominator (thesis law)
-    pub dc: f64,
-    pub law2: Law2,
-    pub geo: Geometry,
+    pub dc: R,
+    pub law2: Law2<R>,
+    pub geo: Geometry<R>,
 }
 
 impl LawConsts {
@@ -146,21 +151,24 @@ impl LawConsts {
             geo: Geometry::new(p),
         }
     }
+}
 
+impl<R: Real> LawConsts<R> {
     /// Assembles the evolution law at the clamped (lm, lt, a) from the element laws'
     /// values (tendon, passive, force–length), `g` the geometry at lm.
     #[allow(clippy::too_many_arguments)]
-    #[inline]
+    #[inline(always)]
     pub(crate) fn assemble(
         &self,
-        lm: f64,
-        lt: f64,
-        a: f64,
-        (ft, kt): (f64, f64),
-        (fpe, kpe): (f64, f64),
-        (fl, fl_slope): (f64, f64),
-        g: &Pennate,
-    ) -> Evolution {
+        lm: R,
+        lt: R,
+        a: R,
+        (ft, kt): (R, R),
+        (fpe, kpe): (R, R),
+        (fl, fl_slope): (R, R),
+        g: &Pennate<R>,
+    ) -> Evolution<R> {
+        let (one, zero) = (R::splat(1.0), R::splat(0.0));
         // tau = FT / cos(alpha) - FPE (3.34) along the fibre (inv_cos = 1 exactly
         // without pennation)
         let tau = ft * g.inv_cos - fpe;
@@ -177,15 +185,11 @@ impl LawConsts {
             ForceVelocityLaw::EccentricSaturating => {
                 let (v, dv_dtau, dv_dtau0) = self.law2.velocity(tau, tau0);
                 let d = tau + self.law2.k * tau0;
-                (d, d, 1.0, v, dv_dtau, dv_dtau0)
+                (d, d, one, v, dv_dtau, dv_dtau0)
             }
         };
-        let floor = if v < 0.0 {
-            self.geo.floor(lm)
-        } else {
-            (1.0, 0.0)
-        };
-        let lm_dot = if floor.0 == 1.0 { v } else { v * floor.0 };
+        let floor = pick(v.lt(zero), || self.geo.floor(lm), || (one, zero));
+        let lm_dot = pick(floor.0.eq(one), || v, || v * floor.0);
         Evolution {
             lm,
             lt,
@@ -211,84 +215,84 @@ impl LawConsts {
     }
 
     /// (d lm_dot/d LM, d lm_dot/d L) of an assembled [`Evolution`].
-    #[inline]
-    pub(crate) fn partials(&self, e: &Evolution) -> (f64, f64) {
+    #[inline(always)]
+    pub(crate) fn partials(&self, e: &Evolution<R>) -> (R, R) {
         let dtau0_dlm = self.f0 * e.a * e.fl_slope;
-        let (d_lm, d_l) = if self.geo.h == 0.0 {
-            let dtau_dlm = -e.kt - e.kpe;
-            (
-                e.dv_dtau * dtau_dlm + e.dv_dtau0 * dtau0_dlm,
-                e.dv_dtau * e.kt,
-            )
-        } else {
-            let g = &e.pen;
-            let dtau_dlm = -e.kt * g.dproj * g.inv_cos + e.ft * g.dinv_cos - e.kpe;
-            (
-                e.dv_dtau * dtau_dlm + e.dv_dtau0 * dtau0_dlm,
-                e.dv_dtau * e.kt * g.inv_cos,
-            )
-        };
+        let (d_lm, d_l) = pick(
+            self.geo.h.eq(R::splat(0.0)),
+            || {
+                let dtau_dlm = -e.kt - e.kpe;
+                (
+                    e.dv_dtau * dtau_dlm + e.dv_dtau0 * dtau0_dlm,
+                    e.dv_dtau * e.kt,
+                )
+            },
+            || {
+                let g = &e.pen;
+                let dtau_dlm = -e.kt * g.dproj * g.inv_cos + e.ft * g.dinv_cos - e.kpe;
+                (
+                    e.dv_dtau * dtau_dlm + e.dv_dtau0 * dtau0_dlm,
+                    e.dv_dtau * e.kt * g.inv_cos,
+                )
+            },
+        );
         let (w, dw) = e.floor;
-        if w == 1.0 {
-            (d_lm, d_l)
-        } else {
-            (w * d_lm + dw * e.v_law, w * d_l)
-        }
+        pick(
+            w.eq(R::splat(1.0)),
+            || (d_lm, d_l),
+            || (w * d_lm + dw * e.v_law, w * d_l),
+        )
     }
 
     /// d lm_dot / d a at an assembled point (a inside [0, 1]): tau0 = F0 fL a enters
     /// through the force–velocity law only.
-    #[inline]
-    pub(crate) fn partial_activation(&self, e: &Evolution) -> f64 {
+    #[inline(always)]
+    pub(crate) fn partial_activation(&self, e: &Evolution<R>) -> R {
         let d = match self.law {
             ForceVelocityLaw::Thesis => -self.beta * self.f0 * e.fl / e.denom_reg,
             ForceVelocityLaw::EccentricSaturating => e.dv_dtau0 * self.f0 * e.fl,
         };
-        if e.floor.0 == 1.0 {
-            d
-        } else {
-            d * e.floor.0
-        }
+        pick(e.floor.0.eq(R::splat(1.0)), || d, || d * e.floor.0)
     }
 }
 
 /// Intermediate quantities of the evolution law at (lm, l, a).
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Evolution {
-    pub lm: f64,
-    pub lt: f64,
-    pub a: f64,
-    pub ft: f64,
+pub struct Evolution<R = f64> {
+    pub lm: R,
+    pub lt: R,
+    pub a: R,
+    pub ft: R,
     /// dFT/dLT
-    pub kt: f64,
-    pub fpe: f64,
+    pub kt: R,
+    pub fpe: R,
     /// dFPE/dLM
-    pub kpe: f64,
-    pub fl: f64,
+    pub kpe: R,
+    pub fl: R,
     /// dfL/dLM
-    pub fl_slope: f64,
+    pub fl_slope: R,
     /// tau = FT/cos(alpha) - FPE (3.34)
-    pub tau: f64,
+    pub tau: R,
     /// tau0 = F0 fL a (3.35)
-    pub tau0: f64,
+    pub tau0: R,
     /// tau + alpha (thesis; law 2: tau + k tau0)
-    pub denom: f64,
+    pub denom: R,
     /// regularised denominator D(tau + alpha) (thesis law)
-    pub denom_reg: f64,
+    pub denom_reg: R,
     /// dD/dd
-    pub denom_reg_slope: f64,
+    pub denom_reg_slope: R,
     /// dLM/dt, regularised, with the fibre's floor at `minimumFiberLength`
-    pub lm_dot: f64,
+    pub lm_dot: R,
     /// dLM/dt of the force–velocity law before the floor
-    pub v_law: f64,
+    pub v_law: R,
     /// d v_law / d tau
-    pub dv_dtau: f64,
+    pub dv_dtau: R,
     /// d v_law / d tau0
-    pub dv_dtau0: f64,
+    pub dv_dtau0: R,
     /// the floor factor w(LM) and dw/dLM (1, 0 away from `minimumFiberLength`)
-    pub floor: (f64, f64),
+    pub floor: (R, R),
     /// the geometry at LM
-    pub pen: Pennate,
+    pub pen: Pennate<R>,
 }
 
 impl Evolution {

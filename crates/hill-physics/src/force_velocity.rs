@@ -20,6 +20,8 @@
 //! for `v >= -vmax` (0 below), and slipping at `FM = tau0` in lengthening; the damper
 //! `FD = tau - FM`. Then `FM (v + vmax) >= 0` and `FD v >= 0` for every v (tested on a grid).
 
+use lanes::{pick, Real};
+
 use crate::Params;
 
 /// The parallel damper's floor \[F0/vmax\]: with `fiberDamping` = 0 and a = 0 the fibre
@@ -33,26 +35,31 @@ pub fn fv_shape(p: &Params, v: f64) -> (f64, f64) {
 }
 
 /// [`fv_shape`] with the constants at hand (k, beta, beta_e, Fecc).
-#[inline]
-pub fn fv_shape_k(k: f64, b: f64, be: f64, fecc: f64, v: f64) -> (f64, f64) {
-    if v <= 0.0 {
-        let q = b - v;
-        ((b + k * v) / q, b * (1.0 + k) / (q * q))
-    } else {
-        let q = be + v;
-        ((be + fecc * v) / q, be * (fecc - 1.0) / (q * q))
-    }
+#[inline(always)]
+pub fn fv_shape_k<R: Real>(k: R, b: R, be: R, fecc: R, v: R) -> (R, R) {
+    let one = R::splat(1.0);
+    pick(
+        v.le(R::splat(0.0)),
+        || {
+            let q = b - v;
+            ((b + k * v) / q, b * (one + k) / (q * q))
+        },
+        || {
+            let q = be + v;
+            ((be + fecc * v) / q, be * (fecc - one) / (q * q))
+        },
+    )
 }
 
 /// The law-2 constants of one parameter set (see module docs).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct Law2 {
-    pub k: f64,
-    pub beta: f64,
-    pub beta_e: f64,
-    pub fecc: f64,
+pub struct Law2<R = f64> {
+    pub k: R,
+    pub beta: R,
+    pub beta_e: R,
+    pub fecc: R,
     /// c = max(d, DAMPING_FLOOR) F0/vmax \[N s/m\]
-    pub c: f64,
+    pub c: R,
 }
 
 impl Law2 {
@@ -65,11 +72,13 @@ impl Law2 {
             c: p.damper(),
         }
     }
+}
 
+impl<R: Real> Law2<R> {
     /// Rigid mode: the fibre force net of FPE at speed v, `tau = tau0 g(v) + c v` (FV-3),
     /// with `(tau, d tau/dv, d tau/d tau0)`.
     #[inline]
-    pub fn tau(&self, tau0: f64, v: f64) -> (f64, f64, f64) {
+    pub fn tau(&self, tau0: R, v: R) -> (R, R, R) {
         let (g, dg) = fv_shape_k(self.k, self.beta, self.beta_e, self.fecc, v);
         (tau0 * g + self.c * v, tau0 * dg + self.c, g)
     }
@@ -77,32 +86,37 @@ impl Law2 {
     /// Elastic mode: the root v of (FV-3) for the net fibre force `tau`, with
     /// `(v, dv/d tau, dv/d tau0)` (implicit function theorem: dv/dtau = 1/(tau0 g' + c),
     /// dv/dtau0 = -g / (tau0 g' + c)).
-    #[inline]
-    pub fn velocity(&self, tau: f64, tau0: f64) -> (f64, f64, f64) {
+    #[inline(always)]
+    pub fn velocity(&self, tau: R, tau0: R) -> (R, R, R) {
         let (k, b, be, c) = (self.k, self.beta, self.beta_e, self.c);
-        let tau0 = tau0.max(0.0);
-        let v = if tau <= tau0 {
-            // c v^2 - B v - beta (tau0 - tau) = 0, the root <= 0
-            let bb = k * tau0 + c * b + tau;
-            let disc = (bb * bb + 4.0 * c * b * (tau0 - tau)).sqrt();
-            if bb > 0.0 {
-                -2.0 * b * (tau0 - tau) / (bb + disc)
-            } else {
-                (bb - disc) / (2.0 * c)
-            }
-        } else {
-            // c v^2 + B v - beta_e (tau - tau0) = 0, the root > 0
-            let bb = self.fecc * tau0 + c * be - tau;
-            let disc = (bb * bb + 4.0 * c * be * (tau - tau0)).sqrt();
-            if bb > 0.0 {
-                2.0 * be * (tau - tau0) / (bb + disc)
-            } else {
-                (disc - bb) / (2.0 * c)
-            }
-        };
+        let (zero, two, four) = (R::splat(0.0), R::splat(2.0), R::splat(4.0));
+        let tau0 = pick(tau0.lt(zero), || zero, || tau0);
+        let v = pick(
+            tau.le(tau0),
+            || {
+                // c v^2 - B v - beta (tau0 - tau) = 0, the root <= 0
+                let bb = k * tau0 + c * b + tau;
+                let disc = (bb * bb + four * c * b * (tau0 - tau)).sqrt();
+                pick(
+                    bb.gt(zero),
+                    || R::splat(-2.0) * b * (tau0 - tau) / (bb + disc),
+                    || (bb - disc) / (two * c),
+                )
+            },
+            || {
+                // c v^2 + B v - beta_e (tau - tau0) = 0, the root > 0
+                let bb = self.fecc * tau0 + c * be - tau;
+                let disc = (bb * bb + four * c * be * (tau - tau0)).sqrt();
+                pick(
+                    bb.gt(zero),
+                    || two * be * (tau - tau0) / (bb + disc),
+                    || (disc - bb) / (two * c),
+                )
+            },
+        );
         let (g, dg) = fv_shape_k(k, b, be, self.fecc, v);
         let slope = tau0 * dg + c;
-        (v, 1.0 / slope, -g / slope)
+        (v, R::splat(1.0) / slope, -g / slope)
     }
 }
 

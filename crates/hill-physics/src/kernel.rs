@@ -6,7 +6,8 @@
 //! `expm1`. In the RODAS4 loop that is 7 evaluations per internal step, so the constants
 //! and the transcendental calls dominate the cost of a communication step
 //! (docs/performance.md, profile). [`Kernel`] computes the constants once per parameter
-//! set and evaluates the same laws with one `exp` for the tendon,
+//! set and evaluates the same laws with one `exp` for the tendon (the project's own
+//! [`lanes::exp`], the same code for one muscle and for a chunk's lanes, docs/batched.md),
 //!
 //! ```text
 //! g(x) = (exp(JT (x - 1)) - exp(-JT)) / (1 - exp(-JT))      (= (4.6)/F0, 0 <= x <= x_c)
@@ -17,37 +18,39 @@
 //! and one for the force-length curve. Same clamps, caps, continuations and
 //! regularisation as [`Evolution::new`]; results agree to rounding (tested).
 
+use lanes::{clamp, exp, pick, Lanes, Real, LANES};
+
 use crate::{
-    clamp_act, clamp_len,
     evolution::{regions_of, state_of, LawConsts},
     passive::passive_cap_stretch,
     tendon::tendon_cap_strain,
-    Evolution, MuscleState, Params, Regions,
+    Evolution, ForceVelocityLaw, Geometry, Law2, MuscleState, Params, Regions, LENGTH_LIMIT,
 };
 
-/// Parameter-only constants of the evolution law.
+/// Parameter-only constants of the evolution law: of one muscle (`R = f64`), or of a
+/// chunk of muscles in structure-of-arrays form (`R = Lanes`, [`Kernel::gather`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Kernel {
-    f0: f64,
-    lts: f64,
-    inv_dlt: f64,
-    jt: f64,
-    exp_mjt: f64,
-    inv_den: f64,
-    xc: f64,
-    gc: f64,
-    dgc: f64,
-    lm_opt: f64,
-    inv_lm_opt: f64,
-    c2: f64,
-    scale: f64,
-    lc: f64,
-    fpe_c: f64,
-    dfpe_c: f64,
-    mu: f64,
-    inv_sigma: f64,
+pub struct Kernel<R = f64> {
+    f0: R,
+    lts: R,
+    inv_dlt: R,
+    jt: R,
+    exp_mjt: R,
+    inv_den: R,
+    xc: R,
+    gc: R,
+    dgc: R,
+    lm_opt: R,
+    inv_lm_opt: R,
+    c2: R,
+    scale: R,
+    lc: R,
+    fpe_c: R,
+    dfpe_c: R,
+    mu: R,
+    inv_sigma: R,
     /// the force–velocity law and the geometry (shared with [`Evolution::new`])
-    law: LawConsts,
+    law: LawConsts<R>,
 }
 
 impl Default for Kernel {
@@ -60,10 +63,10 @@ impl Default for Kernel {
 impl Kernel {
     /// Precomputes the constants of `p` (valid parameters).
     pub fn new(p: &Params) -> Self {
-        let exp_mjt = (-p.jt).exp();
+        let exp_mjt = exp(-p.jt);
         let inv_den = 1.0 / (1.0 - exp_mjt);
         let xc = tendon_cap_strain(p);
-        let ec = (p.jt * (xc - 1.0)).exp();
+        let ec = exp(p.jt * (xc - 1.0));
         let scale = 2.0 * p.c1 / p.lm_opt;
         let lc = passive_cap_stretch(p);
         let (fpe_c, dfpe_c) = passive_exact(scale, p.c2, lc);
@@ -90,86 +93,58 @@ impl Kernel {
         }
     }
 
-    /// (FT, dFT/dLT).
-    #[inline]
-    fn tendon(&self, lt: f64) -> (f64, f64) {
-        let x = (lt - self.lts) * self.inv_dlt;
-        let (g, dg) = if x < 0.0 {
-            (0.0, 0.0)
-        } else if x <= self.xc {
-            let e = (self.jt * (x - 1.0)).exp();
-            (
-                (e - self.exp_mjt) * self.inv_den,
-                self.jt * e * self.inv_den,
-            )
-        } else {
-            (self.gc + self.dgc * (x - self.xc), self.dgc)
-        };
-        (self.f0 * g, self.f0 * dg * self.inv_dlt)
+    /// The force–velocity law in force.
+    pub fn law(&self) -> ForceVelocityLaw {
+        self.law.law
     }
 
-    /// (FPE, dFPE/dLM).
-    #[inline]
-    fn passive(&self, lm: f64) -> (f64, f64) {
-        // divided, not multiplied by the inverse: the kink at lambda = 1 sits exactly
-        // where crate::passive puts it
-        let l = lm / self.lm_opt;
-        if l < 1.0 {
-            return (0.0, 0.0);
+    /// The constants of [`LANES`] muscles as one chunk, lane i from `ks[i]` (all of one
+    /// force–velocity law: the caller groups them).
+    pub fn gather(ks: &[&Kernel; LANES]) -> Kernel<Lanes> {
+        macro_rules! lanes_of {
+            ($($f:ident).+) => {
+                Lanes::from_fn(|i| ks[i].$($f).+)
+            };
         }
-        let (f, dfl) = if l <= self.lc {
-            passive_exact(self.scale, self.c2, l)
-        } else {
-            (self.fpe_c + self.dfpe_c * (l - self.lc), self.dfpe_c)
-        };
-        (f, dfl * self.inv_lm_opt)
-    }
-
-    /// (fL, dfL/dLM).
-    #[inline]
-    fn force_length(&self, lm: f64) -> (f64, f64) {
-        let d = (lm - self.mu) * self.inv_sigma;
-        let f = (-0.5 * d * d).exp();
-        if f == 0.0 {
-            (0.0, 0.0)
-        } else {
-            (f, -d * self.inv_sigma * f)
+        Kernel {
+            f0: lanes_of!(f0),
+            lts: lanes_of!(lts),
+            inv_dlt: lanes_of!(inv_dlt),
+            jt: lanes_of!(jt),
+            exp_mjt: lanes_of!(exp_mjt),
+            inv_den: lanes_of!(inv_den),
+            xc: lanes_of!(xc),
+            gc: lanes_of!(gc),
+            dgc: lanes_of!(dgc),
+            lm_opt: lanes_of!(lm_opt),
+            inv_lm_opt: lanes_of!(inv_lm_opt),
+            c2: lanes_of!(c2),
+            scale: lanes_of!(scale),
+            lc: lanes_of!(lc),
+            fpe_c: lanes_of!(fpe_c),
+            dfpe_c: lanes_of!(dfpe_c),
+            mu: lanes_of!(mu),
+            inv_sigma: lanes_of!(inv_sigma),
+            law: LawConsts {
+                law: ks[0].law.law,
+                f0: lanes_of!(law.f0),
+                alpha: lanes_of!(law.alpha),
+                beta: lanes_of!(law.beta),
+                dc: lanes_of!(law.dc),
+                law2: Law2 {
+                    k: lanes_of!(law.law2.k),
+                    beta: lanes_of!(law.law2.beta),
+                    beta_e: lanes_of!(law.law2.beta_e),
+                    fecc: lanes_of!(law.law2.fecc),
+                    c: lanes_of!(law.law2.c),
+                },
+                geo: Geometry {
+                    h: lanes_of!(law.geo.h),
+                    lm_min: lanes_of!(law.geo.lm_min),
+                    band: lanes_of!(law.geo.band),
+                },
+            },
         }
-    }
-
-    /// The evolution law at (lm, l, a): the same quantities as [`Evolution::new`].
-    #[inline]
-    pub fn evolution(&self, lm: f64, l: f64, a: f64) -> Evolution {
-        let lm = clamp_len(lm);
-        let l = clamp_len(l);
-        let a = clamp_act(a);
-        let g = self.law.geo.at(lm);
-        // proj = lm exactly without pennation
-        let lt = l - g.proj;
-        self.law.assemble(
-            lm,
-            lt,
-            a,
-            self.tendon(clamp_len(lt)),
-            self.passive(lm),
-            self.force_length(lm),
-            &g,
-        )
-    }
-
-    /// dLM/dt, as [`crate::muscle_velocity`].
-    #[inline]
-    pub fn velocity(&self, lm: f64, l: f64, a: f64) -> f64 {
-        self.evolution(lm, l, a).lm_dot
-    }
-
-    /// (dLM/dt, d(dLM/dt)/dLM, d(dLM/dt)/dL) from one evaluation, as
-    /// [`crate::muscle_velocity`] and [`crate::muscle_velocity_partials`].
-    #[inline]
-    pub fn velocity_and_partials(&self, lm: f64, l: f64, a: f64) -> (f64, f64, f64) {
-        let e = self.evolution(lm, l, a);
-        let (d_lm, d_l) = self.law.partials(&e);
-        (e.lm_dot, d_lm, d_l)
     }
 
     /// d(dLM/dt)/da at (lm, l, a): tau0 = F0 fL a (3.35) enters through the
@@ -199,13 +174,106 @@ impl Kernel {
     }
 }
 
+impl<R: Real> Kernel<R> {
+    /// (FT, dFT/dLT).
+    #[inline(always)]
+    fn tendon(&self, lt: R) -> (R, R) {
+        let zero = R::splat(0.0);
+        let x = (lt - self.lts) * self.inv_dlt;
+        let (g, dg) = pick(
+            x.lt(zero),
+            || (zero, zero),
+            || {
+                pick(
+                    x.le(self.xc),
+                    || {
+                        let e = exp(self.jt * (x - R::splat(1.0)));
+                        (
+                            (e - self.exp_mjt) * self.inv_den,
+                            self.jt * e * self.inv_den,
+                        )
+                    },
+                    || (self.gc + self.dgc * (x - self.xc), self.dgc),
+                )
+            },
+        );
+        (self.f0 * g, self.f0 * dg * self.inv_dlt)
+    }
+
+    /// (FPE, dFPE/dLM).
+    #[inline(always)]
+    fn passive(&self, lm: R) -> (R, R) {
+        // divided, not multiplied by the inverse: the kink at lambda = 1 sits exactly
+        // where crate::passive puts it
+        let zero = R::splat(0.0);
+        let l = lm / self.lm_opt;
+        let (f, dfl) = pick(
+            l.lt(R::splat(1.0)),
+            || (zero, zero),
+            || {
+                pick(
+                    l.le(self.lc),
+                    || passive_exact(self.scale, self.c2, l),
+                    || (self.fpe_c + self.dfpe_c * (l - self.lc), self.dfpe_c),
+                )
+            },
+        );
+        (f, dfl * self.inv_lm_opt)
+    }
+
+    /// (fL, dfL/dLM).
+    #[inline(always)]
+    fn force_length(&self, lm: R) -> (R, R) {
+        let zero = R::splat(0.0);
+        let d = (lm - self.mu) * self.inv_sigma;
+        let f = exp(R::splat(-0.5) * d * d);
+        pick(f.eq(zero), || (zero, zero), || (f, -d * self.inv_sigma * f))
+    }
+
+    /// The evolution law at (lm, l, a): the same quantities as [`Evolution::new`].
+    #[inline(always)]
+    pub fn evolution(&self, lm: R, l: R, a: R) -> Evolution<R> {
+        let lm = clamp(lm, -LENGTH_LIMIT, LENGTH_LIMIT);
+        let l = clamp(l, -LENGTH_LIMIT, LENGTH_LIMIT);
+        let a = clamp(a, 0.0, 1.0);
+        let g = self.law.geo.at(lm);
+        // proj = lm exactly without pennation
+        let lt = l - g.proj;
+        self.law.assemble(
+            lm,
+            lt,
+            a,
+            self.tendon(clamp(lt, -LENGTH_LIMIT, LENGTH_LIMIT)),
+            self.passive(lm),
+            self.force_length(lm),
+            &g,
+        )
+    }
+
+    /// dLM/dt, as [`crate::muscle_velocity`].
+    #[inline(always)]
+    pub fn velocity(&self, lm: R, l: R, a: R) -> R {
+        self.evolution(lm, l, a).lm_dot
+    }
+
+    /// (dLM/dt, d(dLM/dt)/dLM, d(dLM/dt)/dL) from one evaluation, as
+    /// [`crate::muscle_velocity`] and [`crate::muscle_velocity_partials`].
+    #[inline(always)]
+    pub fn velocity_and_partials(&self, lm: R, l: R, a: R) -> (R, R, R) {
+        let e = self.evolution(lm, l, a);
+        let (d_lm, d_l) = self.law.partials(&e);
+        (e.lm_dot, d_lm, d_l)
+    }
+}
+
 /// (FPE, dFPE/dlambda) of the exact Holzapfel law, as in [`crate::passive`].
-#[inline]
-fn passive_exact(scale: f64, c2: f64, l: f64) -> (f64, f64) {
-    let s = l * l - 1.0;
-    let e = (c2 * s * s).exp();
+#[inline(always)]
+fn passive_exact<R: Real>(scale: R, c2: R, l: R) -> (R, R) {
+    let (one, three, four) = (R::splat(1.0), R::splat(3.0), R::splat(4.0));
+    let s = l * l - one;
+    let e = exp(c2 * s * s);
     let f = scale * l * s * e;
-    let df = scale * (3.0 * l * l - 1.0 + 4.0 * c2 * l * l * s * s) * e;
+    let df = scale * (three * l * l - one + four * c2 * l * l * s * s) * e;
     (f, df)
 }
 

@@ -9,6 +9,8 @@
 //! stays finite for any LM. With alpha0 = 0 every factor is exactly 1 and the thesis'
 //! laws are unchanged bit for bit.
 
+use lanes::{pick, Real, Select};
+
 use crate::Params;
 
 /// sin(acos(0.1)): the pennation angle never exceeds acos(0.1) = 84.26 deg (OpenSim's
@@ -19,30 +21,43 @@ pub const SIN_ALPHA_MAX: f64 = 0.994_987_437_106_62; // sqrt(0.99)
 /// is brought to 0 (C0 ramp), as a fraction of LMopt.
 pub const FLOOR_BAND: f64 = 0.01;
 
-/// The geometry at one fibre length.
+/// The geometry at one fibre length (`R`: one muscle, or a chunk's lanes).
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Pennate {
+pub struct Pennate<R = f64> {
     /// cos(alpha)
-    pub cos: f64,
+    pub cos: R,
     /// LM cos(alpha): the fibre's projection \[m\]
-    pub proj: f64,
+    pub proj: R,
     /// d proj / d LM
-    pub dproj: f64,
+    pub dproj: R,
     /// 1 / cos(alpha)
-    pub inv_cos: f64,
+    pub inv_cos: R,
     /// d (1/cos(alpha)) / d LM \[1/m\]
-    pub dinv_cos: f64,
+    pub dinv_cos: R,
+}
+
+impl<R: Real> Select<R> for Pennate<R> {
+    #[inline(always)]
+    fn select(m: R::Mask, a: Self, b: Self) -> Self {
+        Pennate {
+            cos: R::select(m, a.cos, b.cos),
+            proj: R::select(m, a.proj, b.proj),
+            dproj: R::select(m, a.dproj, b.dproj),
+            inv_cos: R::select(m, a.inv_cos, b.inv_cos),
+            dinv_cos: R::select(m, a.dinv_cos, b.dinv_cos),
+        }
+    }
 }
 
 /// Parameter-only constants of the geometry.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct Geometry {
+pub struct Geometry<R = f64> {
     /// h = LMopt sin(alpha0) \[m\]
-    pub h: f64,
+    pub h: R,
     /// `minimumFiberLength` \[m\]
-    pub lm_min: f64,
+    pub lm_min: R,
     /// FLOOR_BAND LMopt \[m\]
-    pub band: f64,
+    pub band: R,
 }
 
 impl Geometry {
@@ -52,42 +67,6 @@ impl Geometry {
             lm_min: p.min_fiber_length(),
             band: FLOOR_BAND * p.lm_opt,
         }
-    }
-
-    /// The geometry at fibre length `lm` (alpha frozen below `lm_min`).
-    #[inline]
-    pub fn at(&self, lm: f64) -> Pennate {
-        if self.h == 0.0 {
-            return Pennate {
-                cos: 1.0,
-                proj: lm,
-                dproj: 1.0,
-                inv_cos: 1.0,
-                dinv_cos: 0.0,
-            };
-        }
-        if lm < self.lm_min {
-            let c = self.cos_at(self.lm_min);
-            return Pennate {
-                cos: c,
-                proj: lm * c,
-                dproj: c,
-                inv_cos: 1.0 / c,
-                dinv_cos: 0.0,
-            };
-        }
-        let w = ((lm - self.h) * (lm + self.h)).sqrt();
-        Pennate {
-            cos: w / lm,
-            proj: w,
-            dproj: lm / w,
-            inv_cos: lm / w,
-            dinv_cos: -self.h * self.h / (w * w * w),
-        }
-    }
-
-    fn cos_at(&self, lm: f64) -> f64 {
-        ((lm - self.h) * (lm + self.h)).sqrt() / lm
     }
 
     /// The pennation angle at `lm` \[rad\] (0 without pennation).
@@ -120,18 +99,71 @@ impl Geometry {
     pub fn min_projection(&self) -> f64 {
         self.at(self.lm_min).proj
     }
+}
+
+impl<R: Real> Geometry<R> {
+    /// The geometry at fibre length `lm` (alpha frozen below `lm_min`).
+    #[inline(always)]
+    pub fn at(&self, lm: R) -> Pennate<R> {
+        let (one, zero) = (R::splat(1.0), R::splat(0.0));
+        pick(
+            self.h.eq(zero),
+            || Pennate {
+                cos: one,
+                proj: lm,
+                dproj: one,
+                inv_cos: one,
+                dinv_cos: zero,
+            },
+            || {
+                pick(
+                    lm.lt(self.lm_min),
+                    || {
+                        let c = self.cos_at_r(self.lm_min);
+                        Pennate {
+                            cos: c,
+                            proj: lm * c,
+                            dproj: c,
+                            inv_cos: one / c,
+                            dinv_cos: zero,
+                        }
+                    },
+                    || {
+                        let w = ((lm - self.h) * (lm + self.h)).sqrt();
+                        Pennate {
+                            cos: w / lm,
+                            proj: w,
+                            dproj: lm / w,
+                            inv_cos: lm / w,
+                            dinv_cos: -self.h * self.h / (w * w * w),
+                        }
+                    },
+                )
+            },
+        )
+    }
+
+    #[inline(always)]
+    fn cos_at_r(&self, lm: R) -> R {
+        ((lm - self.h) * (lm + self.h)).sqrt() / lm
+    }
 
     /// The factor w(LM) and dw/dLM that brings a shortening fibre to rest at `lm_min`:
     /// 1 above `lm_min + band`, 0 at and below `lm_min`, linear between.
-    #[inline]
-    pub fn floor(&self, lm: f64) -> (f64, f64) {
+    #[inline(always)]
+    pub fn floor(&self, lm: R) -> (R, R) {
+        let (one, zero) = (R::splat(1.0), R::splat(0.0));
         let x = lm - self.lm_min;
-        if x >= self.band {
-            (1.0, 0.0)
-        } else if x <= 0.0 {
-            (0.0, 0.0)
-        } else {
-            (x / self.band, 1.0 / self.band)
-        }
+        pick(
+            x.ge(self.band),
+            || (one, zero),
+            || {
+                pick(
+                    x.le(zero),
+                    || (zero, zero),
+                    || (x / self.band, one / self.band),
+                )
+            },
+        )
     }
 }

@@ -22,6 +22,7 @@ use stiff_ode::Integration;
 use stiff_ode::{integrate, Options, SolverError};
 
 mod activation;
+pub mod batch;
 mod exchange;
 /// The unit's variable table (crates/muscle-unit/unit.toml), generated: local value
 /// references (`table::vr`), the rows (`table::VARIABLES`) and `UnitBinding for Unit`.
@@ -120,6 +121,14 @@ pub enum StepError {
     /// The path became shorter than the fibre's projection (the tendon would have a
     /// negative length): docs/force-velocity.md, "Geometry".
     Geometry(String),
+}
+
+/// The inputs' hold over one step: L(t) = l_start + l_dot (t - t0), ending at l_end.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct StepPlan {
+    pub l_start: f64,
+    pub l_dot: f64,
+    pub l_end: f64,
 }
 
 /// One musculotendon unit: plain data, so `Clone` is a snapshot.
@@ -471,25 +480,8 @@ impl Unit {
     /// there is a state (elastic tendon, or activation dynamics). On `Err` the unit
     /// may be partly updated: the caller restores its snapshot (the FMU layer does).
     pub fn step(&mut self, t: f64, h: f64, rtol: f64) -> Result<bool, StepError> {
-        // Without a rate and without a new totalLength since the last step (h_last < 0),
-        // L is held at the last value set (the start of the last step), not at its
-        // extrapolation: a jump in L is then taken once, not carried on.
-        let l_start = if !self.rate_given && self.h_last < 0.0 {
-            self.l_step_start
-        } else {
-            self.l
-        };
-        // the given rate, or the estimate from a new totalLength (h_last > 0); no new
-        // value since the last step (h_last < 0) or none before (0): L held
-        let l_dot = if self.rate_given || self.h_last > 0.0 {
-            self.input_rate()
-        } else {
-            0.0
-        };
-        let l_end = l_start + l_dot * h;
-        if !l_end.is_finite() || l_end.abs() > LENGTH_LIMIT {
-            return Err(StepError::Length { l_end });
-        }
+        let plan = self.plan(h)?;
+        let (l_start, l_dot) = (plan.l_start, plan.l_dot);
         let mut solver = self.integration.solver;
         let stats = match (self.tendon, self.activation.mode) {
             (Tendon::Elastic, ActivationDynamics::None) => {
@@ -549,15 +541,50 @@ impl Unit {
         if let Some(s) = stats {
             self.integration.record(solver, s);
         }
-        if let Some(why) = self.path_problem(l_end) {
+        self.finish(plan, h)?;
+        Ok(stats.is_some())
+    }
+
+    /// The inputs' hold over a step of length `h` (docs/model.md §3), or why L would
+    /// leave its range.
+    pub(crate) fn plan(&self, h: f64) -> Result<StepPlan, StepError> {
+        // Without a rate and without a new totalLength since the last step (h_last < 0),
+        // L is held at the last value set (the start of the last step), not at its
+        // extrapolation: a jump in L is then taken once, not carried on.
+        let l_start = if !self.rate_given && self.h_last < 0.0 {
+            self.l_step_start
+        } else {
+            self.l
+        };
+        // the given rate, or the estimate from a new totalLength (h_last > 0); no new
+        // value since the last step (h_last < 0) or none before (0): L held
+        let l_dot = if self.rate_given || self.h_last > 0.0 {
+            self.input_rate()
+        } else {
+            0.0
+        };
+        let l_end = l_start + l_dot * h;
+        if !l_end.is_finite() || l_end.abs() > LENGTH_LIMIT {
+            return Err(StepError::Length { l_end });
+        }
+        Ok(StepPlan {
+            l_start,
+            l_dot,
+            l_end,
+        })
+    }
+
+    /// The end of a step whose states are integrated: L moves on to its end value.
+    pub(crate) fn finish(&mut self, plan: StepPlan, h: f64) -> Result<(), StepError> {
+        if let Some(why) = self.path_problem(plan.l_end) {
             return Err(StepError::Geometry(why));
         }
-        self.l_step_start = l_start;
+        self.l_step_start = plan.l_start;
         // no new totalLength yet (length_set makes it positive again)
         self.h_last = -h;
-        self.l = l_end;
+        self.l = plan.l_end;
         self.carry_fiber();
-        Ok(stats.is_some())
+        Ok(())
     }
 
     /// da/dt now: the activation dynamics with the excitation held, 0 when the

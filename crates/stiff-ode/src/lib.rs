@@ -46,6 +46,7 @@
 
 use core::fmt;
 
+pub mod lanes;
 mod lu;
 mod tableau;
 
@@ -554,19 +555,8 @@ pub fn integrate<const N: usize, S: OdeSystem<N>>(
     } else {
         f64::INFINITY
     };
-    let fac_lo = 1.0 / opts.fac_max; // bounds of h_old / h_new
-    let fac_hi = 1.0 / opts.fac_min;
-    let safe = opts.safety;
-    let expo = 1.0 / tab.err_order;
-    // x^(1/q); for RODAS4 (q = 4) by two square roots, cheaper than powf
-    let quartic = tab.err_order == 4.0;
-    let root = |x: f64| {
-        if quartic {
-            x.sqrt().sqrt()
-        } else {
-            x.powf(expo)
-        }
-    };
+    let ctl = Controller::new(opts, &tab, h_max);
+    let root = |x: f64| ctl.root(x);
 
     let mut st = *state;
     let mut t = t0;
@@ -637,32 +627,16 @@ pub fn integrate<const N: usize, S: OdeSystem<N>>(
             continue;
         };
         let ep = root(err);
-        let mut fac = (ep / safe).clamp(fac_lo, fac_hi);
+        let fac = ctl.fac(ep);
         if err <= 1.0 {
             // accepted
             stats.steps += 1;
-            let mut fac_raw = ep / safe;
-            if st.h_acc > 0.0 && st.err_acc > 0.0 {
-                let gus = (st.h_acc / h_used) * root(err * err / st.err_acc) / safe;
-                fac_raw = fac_raw.max(gus);
-                fac = fac.max(gus.clamp(fac_lo, fac_hi));
-            }
-            st.h_acc = h_used;
-            st.err_acc = err.max(1e-2);
-            let mut h_new = (h_used / fac).min(h_max);
-            if reject {
-                h_new = h_new.min(h_used);
-            }
+            let (h_new, h_opt) = ctl.accepted(&mut st, err, ep, fac, h_used, reject);
             reject = false;
             t = t_next;
             yc = y_new;
             if last {
-                // The last step was clamped: do not let its (possibly tiny)
-                // size throttle the next call if its error allows more.
-                let h_opt = h_used / fac_raw; // +inf if err == 0
-
-                // Finite even when 6 h overflowed: the state is serialised as-is.
-                st.h_next = h_new.max(h_wanted.min(h_opt)).min(h_max).min(f64::MAX);
+                st.h_next = ctl.next_after_last(h_new, h_wanted, h_opt);
                 break;
             }
             habs = h_new;
@@ -684,6 +658,83 @@ pub fn integrate<const N: usize, S: OdeSystem<N>>(
     *y = yc;
     *state = st;
     Ok(stats)
+}
+
+/// The step-size controller of `rodas.f` (safety factor, bounded ratio, Gustafsson
+/// predictive control), shared by [`integrate`] and the lane attempt ([`lanes`]).
+#[derive(Clone, Copy)]
+pub(crate) struct Controller {
+    fac_lo: f64,
+    fac_hi: f64,
+    safe: f64,
+    expo: f64,
+    quartic: bool,
+    h_max: f64,
+}
+
+impl Controller {
+    pub(crate) fn new<const N: usize>(opts: &Options<N>, tab: &Tableau, h_max: f64) -> Self {
+        Controller {
+            fac_lo: 1.0 / opts.fac_max, // bounds of h_old / h_new
+            fac_hi: 1.0 / opts.fac_min,
+            safe: opts.safety,
+            expo: 1.0 / tab.err_order,
+            // x^(1/q); for RODAS4 (q = 4) by two square roots, cheaper than powf
+            quartic: tab.err_order == 4.0,
+            h_max,
+        }
+    }
+
+    #[inline]
+    pub(crate) fn root(&self, x: f64) -> f64 {
+        if self.quartic {
+            x.sqrt().sqrt()
+        } else {
+            x.powf(self.expo)
+        }
+    }
+
+    /// Records an accepted step of size `h_used` with error norm `err` (`ep` its root,
+    /// `fac` the clamped ratio) in `st`; returns the next step size and the optimal one
+    /// (`h_used / fac_raw`, +inf if err == 0).
+    #[inline]
+    pub(crate) fn accepted(
+        &self,
+        st: &mut SolverState,
+        err: f64,
+        ep: f64,
+        mut fac: f64,
+        h_used: f64,
+        reject: bool,
+    ) -> (f64, f64) {
+        let mut fac_raw = ep / self.safe;
+        if st.h_acc > 0.0 && st.err_acc > 0.0 {
+            let gus = (st.h_acc / h_used) * self.root(err * err / st.err_acc) / self.safe;
+            fac_raw = fac_raw.max(gus);
+            fac = fac.max(gus.clamp(self.fac_lo, self.fac_hi));
+        }
+        st.h_acc = h_used;
+        st.err_acc = err.max(1e-2);
+        let mut h_new = (h_used / fac).min(self.h_max);
+        if reject {
+            h_new = h_new.min(h_used);
+        }
+        (h_new, h_used / fac_raw)
+    }
+
+    /// The step size carried to the next call after the last (clamped) step: its
+    /// (possibly tiny) size does not throttle the next call if its error allows more;
+    /// finite even when 6 h overflowed (the state is serialised as-is).
+    #[inline]
+    pub(crate) fn next_after_last(&self, h_new: f64, h_wanted: f64, h_opt: f64) -> f64 {
+        h_new.max(h_wanted.min(h_opt)).min(self.h_max).min(f64::MAX)
+    }
+
+    /// The clamped ratio of an error norm's root.
+    #[inline]
+    pub(crate) fn fac(&self, ep: f64) -> f64 {
+        (ep / self.safe).clamp(self.fac_lo, self.fac_hi)
+    }
 }
 
 /// A rejected attempt's next step size, `h_used * factor`, or `fail` below `h_min`.

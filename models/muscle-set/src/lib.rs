@@ -20,6 +20,7 @@ use fmu_export::{
     Status, Tolerance, UnitBinding, VariableInfo,
 };
 use muscle_set::fmu::{start_value, token, TABLE_FILE};
+use muscle_unit::batch::Batch;
 use muscle_unit::table::{vr as unit_vr, CONTINUOUS_STATES, VARIABLES};
 use muscle_unit::{Known, StepError, Unit, Unknown};
 
@@ -141,6 +142,8 @@ impl StepSummary {
 pub struct MuscleSet {
     units: Vec<Unit>,
     tolerance: Tolerance,
+    /// the lane attempts' buffers (scratch, not part of the state)
+    batch: Batch,
 }
 
 impl Clone for MuscleSet {
@@ -148,6 +151,7 @@ impl Clone for MuscleSet {
         Self {
             units: self.units.clone(),
             tolerance: self.tolerance,
+            batch: Batch::default(),
         }
     }
     /// Reuses the units' buffer: the export layer's rollback copy allocates nothing.
@@ -255,8 +259,12 @@ impl Model for MuscleSet {
         }
         let rtol = self.tolerance.value();
         let mut summary = StepSummary::default();
-        for (u, name) in self.units.iter_mut().zip(muscle_names()) {
-            let integrated = u.step(t, h, rtol).map_err(|e| match e {
+        // the elastic muscles LANES at a time, then each muscle in order with its result
+        // (docs/batched.md)
+        self.batch.attempt(&self.units, t, h, rtol);
+        for (i, (u, name)) in self.units.iter_mut().zip(muscle_names()).enumerate() {
+            let pre = self.batch.prestep(i);
+            let integrated = u.step_with(pre, t, h, rtol).map_err(|e| match e {
                 StepError::Length { .. } => ModelError::discard(format!(
                     "fmiDoStep: {name}: {e} at t = {}; instance unchanged, retry with a smaller step",
                     t + h

@@ -1,0 +1,323 @@
+//! One number type for a scalar and for [`LANES`] muscles at a time (docs/batched.md).
+//!
+//! The muscle laws are written once over [`Real`]; `f64` runs one muscle, [`Lanes`] a
+//! chunk of muscles in structure-of-arrays form. A branch of a law becomes a
+//! [`Real::select`] of both sides, which for `f64` is the branch itself, so a lane
+//! computes exactly the operations the scalar code computes and the results agree bit
+//! for bit. Three rules keep it so on every instruction set:
+//!
+//! - only IEEE-754 operations that are correctly rounded everywhere (`+ - * /`, `sqrt`,
+//!   comparisons); no libm call, whose results differ between platforms and between
+//!   its scalar and vector versions: [`exp`] is this crate's, the same code for both;
+//! - no fused multiply-add: Rust never contracts `a * b + c`, so enabling FMA for a
+//!   dispatch path changes no result (the AVX2 path is compiled with `fma` enabled
+//!   and still computes every product and sum rounded on its own);
+//! - [`Lanes`] is a plain array whose element-wise loops the compiler vectorises
+//!   inside a function compiled for the instruction set ([`Isa`]).
+
+use std::ops::{Add, Div, Mul, Neg, Sub};
+
+mod exp;
+mod isa;
+pub use exp::exp;
+pub use isa::{dispatch, Isa};
+
+/// Muscles per chunk: 8 f64 lanes (one AVX-512 register, two AVX2 registers).
+pub const LANES: usize = 8;
+
+/// A number type the laws are written over: `f64` or [`Lanes`].
+pub trait Real:
+    Copy
+    + Add<Output = Self>
+    + Sub<Output = Self>
+    + Mul<Output = Self>
+    + Div<Output = Self>
+    + Neg<Output = Self>
+    + std::fmt::Debug
+{
+    /// The comparison result: `bool` for `f64`, one per lane for [`Lanes`].
+    type Mask: Copy;
+    fn splat(x: f64) -> Self;
+    fn lt(self, o: Self) -> Self::Mask;
+    fn le(self, o: Self) -> Self::Mask;
+    fn eq(self, o: Self) -> Self::Mask;
+    /// `if m { a } else { b }`, lane by lane.
+    fn select(m: Self::Mask, a: Self, b: Self) -> Self;
+    fn all(m: Self::Mask) -> bool;
+    fn any(m: Self::Mask) -> bool;
+    fn and(a: Self::Mask, b: Self::Mask) -> Self::Mask;
+    fn not(m: Self::Mask) -> Self::Mask;
+    /// Correctly rounded square root.
+    fn sqrt(self) -> Self;
+    fn is_nan(self) -> Self::Mask;
+    fn is_finite(self) -> Self::Mask;
+    /// The IEEE bit patterns (for [`exp`]'s scaling by 2^k).
+    fn map_bits(self, f: impl Fn(u64) -> u64) -> Self;
+
+    #[inline(always)]
+    fn gt(self, o: Self) -> Self::Mask {
+        o.lt(self)
+    }
+    #[inline(always)]
+    fn ge(self, o: Self) -> Self::Mask {
+        o.le(self)
+    }
+    /// `if self < o { o } else { self }` (not NaN-aware: used where no NaN arrives).
+    #[inline(always)]
+    fn max_of(self, o: Self) -> Self {
+        Self::select(self.lt(o), o, self)
+    }
+    #[inline(always)]
+    fn min_of(self, o: Self) -> Self {
+        Self::select(o.lt(self), o, self)
+    }
+    #[inline(always)]
+    fn abs(self) -> Self {
+        Self::select(self.lt(Self::splat(0.0)), -self, self)
+    }
+}
+
+impl Real for f64 {
+    type Mask = bool;
+    #[inline(always)]
+    fn splat(x: f64) -> Self {
+        x
+    }
+    #[inline(always)]
+    fn lt(self, o: Self) -> bool {
+        self < o
+    }
+    #[inline(always)]
+    fn le(self, o: Self) -> bool {
+        self <= o
+    }
+    #[inline(always)]
+    fn eq(self, o: Self) -> bool {
+        self == o
+    }
+    #[inline(always)]
+    fn select(m: bool, a: Self, b: Self) -> Self {
+        if m {
+            a
+        } else {
+            b
+        }
+    }
+    #[inline(always)]
+    fn all(m: bool) -> bool {
+        m
+    }
+    #[inline(always)]
+    fn any(m: bool) -> bool {
+        m
+    }
+    #[inline(always)]
+    fn and(a: bool, b: bool) -> bool {
+        a && b
+    }
+    #[inline(always)]
+    fn not(m: bool) -> bool {
+        !m
+    }
+    #[inline(always)]
+    fn sqrt(self) -> Self {
+        f64::sqrt(self)
+    }
+    #[inline(always)]
+    fn is_nan(self) -> bool {
+        f64::is_nan(self)
+    }
+    #[inline(always)]
+    fn is_finite(self) -> bool {
+        f64::is_finite(self)
+    }
+    #[inline(always)]
+    fn map_bits(self, f: impl Fn(u64) -> u64) -> Self {
+        f64::from_bits(f(self.to_bits()))
+    }
+}
+
+/// Values that [`pick`] can choose between: a number, or a tuple or struct of them.
+pub trait Select<R: Real>: Sized {
+    fn select(m: R::Mask, a: Self, b: Self) -> Self;
+}
+
+impl<R: Real> Select<R> for R {
+    #[inline(always)]
+    fn select(m: R::Mask, a: Self, b: Self) -> Self {
+        R::select(m, a, b)
+    }
+}
+
+impl<R: Real> Select<R> for (R, R) {
+    #[inline(always)]
+    fn select(m: R::Mask, a: Self, b: Self) -> Self {
+        (R::select(m, a.0, b.0), R::select(m, a.1, b.1))
+    }
+}
+
+impl<R: Real> Select<R> for (R, R, R) {
+    #[inline(always)]
+    fn select(m: R::Mask, a: Self, b: Self) -> Self {
+        (
+            R::select(m, a.0, b.0),
+            R::select(m, a.1, b.1),
+            R::select(m, a.2, b.2),
+        )
+    }
+}
+
+/// A law's branch, `if m { a() } else { b() }` lane by lane: for `f64` exactly the
+/// branch; for [`Lanes`] only the side the lanes take when they agree, else both and a
+/// select (the side not taken may be anything, even NaN or inf: it is not used).
+#[inline(always)]
+pub fn pick<R: Real, T: Select<R>>(m: R::Mask, a: impl FnOnce() -> T, b: impl FnOnce() -> T) -> T {
+    if R::all(m) {
+        a()
+    } else if !R::any(m) {
+        b()
+    } else {
+        T::select(m, a(), b())
+    }
+}
+
+/// `x.clamp(lo, hi)` (NaN stays NaN).
+#[inline(always)]
+pub fn clamp<R: Real>(x: R, lo: f64, hi: f64) -> R {
+    let x = R::select(x.lt(R::splat(lo)), R::splat(lo), x);
+    R::select(x.gt(R::splat(hi)), R::splat(hi), x)
+}
+
+/// [`LANES`] values, one muscle each.
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[repr(C, align(64))]
+pub struct Lanes(pub [f64; LANES]);
+
+/// One comparison result per lane.
+pub type LaneMask = [bool; LANES];
+
+impl Lanes {
+    /// Lane `i`.
+    #[inline(always)]
+    pub fn lane(&self, i: usize) -> f64 {
+        self.0[i]
+    }
+    /// The lanes from a function of the lane index.
+    #[inline(always)]
+    pub fn from_fn(f: impl FnMut(usize) -> f64) -> Self {
+        Lanes(std::array::from_fn(f))
+    }
+    #[inline(always)]
+    fn zip(self, o: Self, f: impl Fn(f64, f64) -> f64) -> Self {
+        let mut r = self.0;
+        for (x, y) in r.iter_mut().zip(o.0) {
+            *x = f(*x, y);
+        }
+        Lanes(r)
+    }
+    #[inline(always)]
+    fn cmp(self, o: Self, f: impl Fn(f64, f64) -> bool) -> LaneMask {
+        std::array::from_fn(|i| f(self.0[i], o.0[i]))
+    }
+}
+
+macro_rules! lane_op {
+    ($tr:ident, $f:ident, $op:tt) => {
+        impl $tr for Lanes {
+            type Output = Lanes;
+            #[inline(always)]
+            fn $f(self, o: Lanes) -> Lanes {
+                self.zip(o, |a, b| a $op b)
+            }
+        }
+    };
+}
+lane_op!(Add, add, +);
+lane_op!(Sub, sub, -);
+lane_op!(Mul, mul, *);
+lane_op!(Div, div, /);
+
+impl Neg for Lanes {
+    type Output = Lanes;
+    #[inline(always)]
+    fn neg(self) -> Lanes {
+        Lanes(self.0.map(|x| -x))
+    }
+}
+
+impl Real for Lanes {
+    type Mask = LaneMask;
+    #[inline(always)]
+    fn splat(x: f64) -> Self {
+        Lanes([x; LANES])
+    }
+    #[inline(always)]
+    fn lt(self, o: Self) -> LaneMask {
+        self.cmp(o, |a, b| a < b)
+    }
+    #[inline(always)]
+    fn le(self, o: Self) -> LaneMask {
+        self.cmp(o, |a, b| a <= b)
+    }
+    #[inline(always)]
+    fn eq(self, o: Self) -> LaneMask {
+        self.cmp(o, |a, b| a == b)
+    }
+    #[inline(always)]
+    fn select(m: LaneMask, a: Self, b: Self) -> Self {
+        Lanes(std::array::from_fn(|i| if m[i] { a.0[i] } else { b.0[i] }))
+    }
+    #[inline(always)]
+    fn all(m: LaneMask) -> bool {
+        m.iter().all(|&x| x)
+    }
+    #[inline(always)]
+    fn any(m: LaneMask) -> bool {
+        m.iter().any(|&x| x)
+    }
+    #[inline(always)]
+    fn and(a: LaneMask, b: LaneMask) -> LaneMask {
+        std::array::from_fn(|i| a[i] & b[i])
+    }
+    #[inline(always)]
+    fn not(m: LaneMask) -> LaneMask {
+        m.map(|x| !x)
+    }
+    #[inline(always)]
+    fn sqrt(self) -> Self {
+        Lanes(self.0.map(f64::sqrt))
+    }
+    #[inline(always)]
+    fn is_nan(self) -> LaneMask {
+        self.0.map(f64::is_nan)
+    }
+    #[inline(always)]
+    fn is_finite(self) -> LaneMask {
+        self.0.map(f64::is_finite)
+    }
+    #[inline(always)]
+    fn map_bits(self, f: impl Fn(u64) -> u64) -> Self {
+        Lanes(self.0.map(|x| f64::from_bits(f(x.to_bits()))))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn lanes_compute_what_the_scalar_computes() {
+        let a = Lanes::from_fn(|i| i as f64 - 3.5);
+        let b = Lanes::from_fn(|i| 0.25 * i as f64 + 0.1);
+        let r = <Lanes as Real>::select(a.lt(b), (a * b + a) / b, (a - b).sqrt());
+        for i in 0..LANES {
+            let (x, y) = (a.lane(i), b.lane(i));
+            let s = <f64 as Real>::select(x.lt(y), (x * y + x) / y, (x - y).sqrt());
+            assert_eq!(r.lane(i).to_bits(), s.to_bits(), "lane {i}");
+        }
+        assert!(Lanes::any(a.lt(b)) && !Lanes::all(a.lt(b)));
+        assert_eq!(a.abs().lane(0), 3.5);
+        assert_eq!(a.max_of(b).lane(7), 3.5);
+        assert_eq!(a.min_of(b).lane(0), -3.5);
+    }
+}

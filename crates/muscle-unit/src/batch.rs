@@ -1,0 +1,166 @@
+//! Many units' elastic steps together (docs/batched.md): the units with the elastic
+//! tendon and the activation input whose solver would try the whole communication step
+//! at once are taken [`LANES`] at a time through one RODAS4 attempt
+//! ([`stiff_ode::lanes::attempt`]) on the laws written over lanes
+//! ([`hill_physics::Kernel::gather`]), on the instruction set [`lanes::dispatch`] picks.
+//! A lane's attempt is the scalar one bit for bit; a lane whose attempt fails, and every
+//! other unit, takes [`Unit::step`]. Nothing is allocated per step once the buffers
+//! have grown to the number of units.
+
+use hill_physics::{ForceVelocityLaw, Kernel};
+use lanes::{dispatch, Lanes, Real, LANES};
+use stiff_ode::lanes::{accept, attempt, whole_step_first, LaneSystem};
+use stiff_ode::Options;
+
+use crate::{ActivationDynamics, StepError, StepPlan, Tendon, Unit};
+
+/// dLM/dt = f(t, LM) by (3.38) for a chunk (as `ode::ElasticOde` for one unit).
+struct ElasticLanes {
+    k: Kernel<Lanes>,
+    t0: f64,
+    l0: Lanes,
+    l_dot: Lanes,
+    a: Lanes,
+}
+
+impl ElasticLanes {
+    #[inline(always)]
+    fn l_at(&self, t: f64) -> Lanes {
+        self.l0 + self.l_dot * Lanes::splat(t - self.t0)
+    }
+}
+
+impl LaneSystem<Lanes> for ElasticLanes {
+    #[inline(always)]
+    fn rhs(&mut self, t: f64, y: Lanes) -> Lanes {
+        self.k.velocity(y, self.l_at(t), self.a)
+    }
+
+    #[inline(always)]
+    fn rhs_and_jacobian(&mut self, t: f64, y: Lanes) -> (Lanes, Lanes, Lanes) {
+        let (v, d_lm, d_l) = self.k.velocity_and_partials(y, self.l_at(t), self.a);
+        (v, d_lm, d_l * self.l_dot)
+    }
+}
+
+/// What the lane attempt left for one unit.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Prestep {
+    /// The attempt was made and accepted: `lm` and `err` are the step's.
+    pub done: bool,
+    pub lm: f64,
+    pub err: f64,
+}
+
+/// The buffers of [`Batch::attempt`], kept between steps.
+#[derive(Debug, Clone, Default)]
+pub struct Batch {
+    pre: Vec<Prestep>,
+    chunk: Vec<(usize, StepPlan)>,
+    /// units taken through lanes in the last step (for the bench and tests)
+    pub laned: usize,
+}
+
+impl Batch {
+    /// The lane attempts of every eligible unit of `units` over [t, t + h].
+    pub fn attempt(&mut self, units: &[Unit], t: f64, h: f64, rtol: f64) {
+        self.pre.clear();
+        self.pre.resize(units.len(), Prestep::default());
+        self.laned = 0;
+        for law in [
+            ForceVelocityLaw::Thesis,
+            ForceVelocityLaw::EccentricSaturating,
+        ] {
+            self.chunk.clear();
+            for (i, u) in units.iter().enumerate() {
+                if u.kernel.law() != law {
+                    continue;
+                }
+                if let Some(plan) = eligible(u, t, h, rtol) {
+                    self.chunk.push((i, plan));
+                    if self.chunk.len() == LANES {
+                        self.run_chunk(units, t, h, rtol);
+                        self.chunk.clear();
+                    }
+                }
+            }
+            if !self.chunk.is_empty() {
+                self.run_chunk(units, t, h, rtol);
+            }
+        }
+    }
+
+    /// The attempt of unit `i` (after [`Batch::attempt`]).
+    pub fn prestep(&self, i: usize) -> Prestep {
+        self.pre.get(i).copied().unwrap_or_default()
+    }
+
+    fn run_chunk(&mut self, units: &[Unit], t: f64, h: f64, rtol: f64) {
+        let n = self.chunk.len();
+        // a short chunk repeats its last unit in the spare lanes (results unused)
+        let (idx, plans): ([usize; LANES], [StepPlan; LANES]) = (
+            std::array::from_fn(|j| self.chunk[j.min(n - 1)].0),
+            std::array::from_fn(|j| self.chunk[j.min(n - 1)].1),
+        );
+        let us: [&Unit; LANES] = idx.map(|i| &units[i]);
+        let mut sys = ElasticLanes {
+            k: Kernel::gather(&us.map(|u| &u.kernel)),
+            t0: t,
+            l0: Lanes::from_fn(|j| plans[j].l_start),
+            l_dot: Lanes::from_fn(|j| plans[j].l_dot),
+            a: Lanes::from_fn(|j| us[j].a_input),
+        };
+        let atol = Lanes::from_fn(|j| us[j].lm_tolerance(rtol));
+        let y = Lanes::from_fn(|j| us[j].lm);
+        let opts = Options::new(0.0, 0.0);
+        let r = dispatch(|| attempt(&mut sys, &opts, atol, t, t + h, y));
+        for (j, &i) in idx.iter().enumerate().take(n) {
+            if r.ok[j] {
+                self.pre[i] = Prestep {
+                    done: true,
+                    lm: r.y_new.lane(j),
+                    err: r.err.lane(j),
+                };
+                self.laned += 1;
+            }
+        }
+    }
+}
+
+/// The step's plan if `u`'s step is one RODAS4 attempt over [t, t + h] that lanes can
+/// take.
+fn eligible(u: &Unit, t: f64, h: f64, rtol: f64) -> Option<StepPlan> {
+    let laned = u.tendon == Tendon::Elastic
+        && u.activation.mode == ActivationDynamics::None
+        && whole_step_first(
+            &u.integration.solver,
+            &Options::new(0.0, u.lm_tolerance(rtol)),
+            t,
+            t + h,
+        );
+    laned.then(|| u.plan(h).ok()).flatten()
+}
+
+impl Unit {
+    /// [`Unit::step`], taking the lane attempt `pre` when it was accepted: the same
+    /// result bit for bit (tested in crates/muscle-unit/tests/batch.rs).
+    pub fn step_with(
+        &mut self,
+        pre: Prestep,
+        t: f64,
+        h: f64,
+        rtol: f64,
+    ) -> Result<bool, StepError> {
+        if !pre.done {
+            return self.step(t, h, rtol);
+        }
+        let plan: StepPlan = self.plan(h)?;
+        let opts = Options::new(0.0, self.lm_tolerance(rtol));
+        // the elastic ODE's Jacobian is analytic: no extra RHS evaluations
+        let (solver, stats) = accept(&self.integration.solver, &opts, (t, t + h), pre.err, 0);
+        self.lm = pre.lm;
+        self.integration.record(solver, stats);
+        self.finish(plan, h)?;
+        Ok(true)
+    }
+}

@@ -1,0 +1,143 @@
+//! The lane path is the scalar path bit for bit (docs/batched.md): a set of units
+//! stepped through `Batch` (LANES at a time, on every instruction set this CPU runs)
+//! against the same units stepped one by one with `Unit::step`, over random parameters
+//! (both force–velocity laws, with and without pennation, soft and stiff tendons),
+//! activation jumps 0 <-> 1, moving lengths, 1 ms and 10 ms steps, and units the lanes
+//! do not take (rigid tendon, activation dynamics).
+
+use hill_physics::{ForceVelocityLaw, Params};
+use lanes::Isa;
+use muscle_unit::batch::Batch;
+use muscle_unit::{ActivationDynamics, ActivationParams, Tendon, Unit};
+
+/// A small deterministic generator (xorshift64*), values in [0, 1).
+struct Rng(u64);
+impl Rng {
+    fn next(&mut self) -> f64 {
+        self.0 ^= self.0 >> 12;
+        self.0 ^= self.0 << 25;
+        self.0 ^= self.0 >> 27;
+        (self.0.wrapping_mul(0x2545_f491_4f6c_dd1d) >> 11) as f64 / (1u64 << 53) as f64
+    }
+    fn range(&mut self, lo: f64, hi: f64) -> f64 {
+        lo + (hi - lo) * self.next()
+    }
+}
+
+fn random_unit(r: &mut Rng, i: usize) -> Unit {
+    let lm_opt = r.range(0.03, 0.2);
+    let params = Params {
+        f0: r.range(100.0, 4000.0),
+        lm_opt,
+        lts: r.range(0.1, 4.0) * lm_opt,
+        eps0: r.range(0.03, 0.08),
+        jt: r.range(1.0, 12.0),
+        vmax: r.range(5.0, 10.0) * lm_opt,
+        mu: lm_opt,
+        sigma: r.range(0.15, 0.3) * lm_opt,
+        c2: r.range(0.3, 3.0),
+        penn0: if i.is_multiple_of(3) { 0.0 } else { r.range(0.0, 0.4) },
+        law: if i.is_multiple_of(2) {
+            ForceVelocityLaw::Thesis
+        } else {
+            ForceVelocityLaw::EccentricSaturating
+        },
+        ..Params::default()
+    };
+    params.validate().unwrap();
+    let (tendon, mode) = match i % 11 {
+        5 => (Tendon::Rigid, ActivationDynamics::None),
+        7 => (Tendon::Elastic, ActivationDynamics::FirstOrder),
+        _ => (Tendon::Elastic, ActivationDynamics::None),
+    };
+    let mut u = Unit {
+        params,
+        tendon,
+        activation: ActivationParams {
+            mode,
+            ..Default::default()
+        },
+        l: lm_opt * params.penn0.cos() + 1.02 * params.lts,
+        a_input: 0.5,
+        u: 0.5,
+        rate_given: true,
+        ..Default::default()
+    };
+    u.refresh();
+    u.initialize().unwrap();
+    u
+}
+
+/// Path length and rate of unit i at time t: a slow stretch-shorten cycle.
+fn path(u0: &Unit, i: usize, t: f64) -> (f64, f64) {
+    let (amp, w) = (0.05 * u0.params.lm_opt, 2.0 + i as f64 % 5.0);
+    (u0.l + amp * (w * t).sin(), amp * w * (w * t).cos())
+}
+
+fn same(a: &Unit, b: &Unit) -> bool {
+    a.lm.to_bits() == b.lm.to_bits()
+        && a.act.to_bits() == b.act.to_bits()
+        && a.l.to_bits() == b.l.to_bits()
+        && a.integration == b.integration
+        && a.out.ft.to_bits() == b.out.ft.to_bits()
+        && a.out.lm_dot.to_bits() == b.out.lm_dot.to_bits()
+}
+
+#[test]
+fn lanes_step_the_units_bit_for_bit_as_the_scalar_path() {
+    let mut r = Rng(0x9e37_79b9_7f4a_7c15);
+    let start: Vec<Unit> = (0..53).map(|i| random_unit(&mut r, i)).collect();
+    let mut covered = Vec::new();
+    for isa in Isa::ALL.into_iter().filter(|i| i.available()) {
+        isa.force();
+        assert_eq!(Isa::current(), isa);
+        let (mut laned, mut fallback) = (0, 0);
+        let mut batched = start.clone();
+        let mut scalar = start.clone();
+        let mut batch = Batch::default();
+        let mut t = 0.0;
+        for k in 0..400 {
+            // 1 ms steps, then 10 ms steps; the activation jumps every 50 steps
+            let h = if k < 300 { 1e-3 } else { 1e-2 };
+            let a = if (k / 50usize).is_multiple_of(2) { 1.0 } else { 0.0 };
+            for set in [&mut batched, &mut scalar] {
+                for (i, u) in set.iter_mut().enumerate() {
+                    let (l, l_dot) = path(&start[i], i, t);
+                    u.l = l;
+                    u.l_dot = l_dot;
+                    u.length_set();
+                    u.a_input = a;
+                    u.u = a;
+                }
+            }
+            batch.attempt(&batched, t, h, 1e-6);
+            laned += batch.laned;
+            for (i, (b, s)) in batched.iter_mut().zip(scalar.iter_mut()).enumerate() {
+                let pre = batch.prestep(i);
+                fallback += usize::from(!pre.done && b.tendon == Tendon::Elastic);
+                let rb = b.step_with(pre, t, h, 1e-6);
+                let rs = s.step(t, h, 1e-6);
+                assert_eq!(rb, rs, "{isa:?} step {k} unit {i}");
+                b.update_outputs();
+                s.update_outputs();
+                assert!(same(b, s), "{isa:?} step {k} unit {i}: {b:?}\n{s:?}");
+            }
+            t += h;
+        }
+        // the lanes took most elastic steps with the activation input, and the scalar
+        // path the rest
+        let lane_kind = start
+            .iter()
+            .filter(|u| {
+                u.tendon == Tendon::Elastic && u.activation.mode == ActivationDynamics::None
+            })
+            .count();
+        assert!(
+            laned * 4 > lane_kind * 400 * 3,
+            "{isa:?}: {laned} lane steps"
+        );
+        assert!(fallback > 50, "{isa:?}: {fallback} fallbacks");
+        covered.push(isa);
+    }
+    assert!(covered.contains(&Isa::Scalar));
+}

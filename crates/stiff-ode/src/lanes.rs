@@ -1,0 +1,162 @@
+//! One RODAS step for [`LANES`](lanes::LANES) one-dimensional systems at once
+//! (docs/batched.md): the first attempt [`integrate`] makes when its carried step
+//! covers the whole interval, computed with the same operations in the same order for
+//! each lane, so a lane's result is bit for bit the scalar one. Where a lane's attempt
+//! fails (error test, singular or non-finite stage) or the scalar integrator would not
+//! try the whole interval at once, the caller integrates that lane with [`integrate`]
+//! from the unchanged start.
+
+use lanes::Real;
+
+use crate::{Controller, Options, SolverState, Stats};
+
+/// `y' = f(t, y)` for one scalar state per lane.
+pub trait LaneSystem<R: Real> {
+    /// As [`crate::OdeSystem::JACOBIAN_RHS_EVALS`].
+    const JACOBIAN_RHS_EVALS: u64 = 0;
+    fn rhs(&mut self, t: f64, y: R) -> R;
+    /// (f, df/dy, df/dt).
+    fn rhs_and_jacobian(&mut self, t: f64, y: R) -> (R, R, R);
+}
+
+/// Whether [`integrate`](crate::integrate) from `state` over `[t0, t_end]` (t_end > t0)
+/// starts with one attempt over the whole interval: a carried step that covers it.
+pub fn whole_step_first(state: &SolverState, opts: &Options<1>, t0: f64, t_end: f64) -> bool {
+    let h_max = if opts.h_max > 0.0 {
+        opts.h_max
+    } else {
+        f64::INFINITY
+    };
+    let habs = state.h_next.min(h_max);
+    state.h_next > 0.0
+        && state.h_next.is_finite()
+        && opts.max_steps > 0
+        && t0.is_finite()
+        && t_end > t0
+        && t_end.is_finite()
+        && habs * 1.0001 >= (t_end - t0).abs()
+}
+
+/// The attempt of every lane: the new state, the error norm, and whether the attempt
+/// was accepted (finite stages, non-singular matrix, error norm ≤ 1).
+pub struct Attempt<R: Real> {
+    pub y_new: R,
+    pub err: R,
+    pub ok: R::Mask,
+}
+
+/// One attempt from `t0` to `t_end` for all lanes (`atol` per lane, `opts.rtol`,
+/// `opts.method` shared), the same operations as [`integrate`](crate::integrate)'s
+/// first attempt for N = 1 (`ros_step`, `error_norm`). Allocates nothing.
+#[inline(always)]
+pub fn attempt<R: Real, S: LaneSystem<R>>(
+    sys: &mut S,
+    opts: &Options<1>,
+    atol: R,
+    t0: f64,
+    t_end: f64,
+    y: R,
+) -> Attempt<R> {
+    let tab = opts.method.tableau();
+    let zero = R::splat(0.0);
+    let finite = |x: R| x.is_finite();
+    let (f0, jac, dfdt) = sys.rhs_and_jacobian(t0, y);
+    let mut ok = R::and(R::and(finite(f0), finite(jac)), finite(dfdt));
+    let h = (t_end - t0).abs();
+    // W = I/(h gamma) - J, 1 x 1: its LU is the pivot and its inverse
+    let inv_hg = 1.0 / (h * tab.gamma);
+    let w = -jac + R::splat(inv_hg);
+    let best = w.abs();
+    ok = R::and(ok, R::and(R::not(best.eq(zero)), finite(best)));
+    let inv_diag = R::splat(1.0) / w;
+    let inv_h = 1.0 / h;
+    let mut u = [zero; crate::MAX_STAGES];
+    let mut fi = f0;
+    for i in 0..tab.stages {
+        if i > 0 && tab.new_f[i] {
+            let mut yi = y;
+            for (j, uj) in u.iter().enumerate().take(i) {
+                let a = tab.a[i][j];
+                if a != 0.0 {
+                    yi = yi + R::splat(a) * *uj;
+                }
+            }
+            let ti = if tab.alpha[i] == 1.0 {
+                t_end
+            } else {
+                t0 + tab.alpha[i] * h
+            };
+            fi = sys.rhs(ti, yi);
+            ok = R::and(ok, finite(fi));
+        }
+        let mut r = fi;
+        let hd = h * tab.d[i];
+        if hd != 0.0 {
+            r = r + R::splat(hd) * dfdt;
+        }
+        for (j, uj) in u.iter().enumerate().take(i) {
+            let c = tab.c[i][j] * inv_h;
+            if c != 0.0 {
+                r = r + R::splat(c) * *uj;
+            }
+        }
+        u[i] = r * inv_diag;
+        ok = R::and(ok, finite(u[i]));
+    }
+    let mut y_new = y;
+    let mut err = zero;
+    for (i, ui) in u.iter().enumerate().take(tab.stages) {
+        if tab.m[i] != 0.0 {
+            y_new = y_new + R::splat(tab.m[i]) * *ui;
+        }
+        if tab.e[i] != 0.0 {
+            err = err + R::splat(tab.e[i]) * *ui;
+        }
+    }
+    ok = R::and(ok, finite(y_new));
+    // Hairer's weighted RMS norm for N = 1
+    let sk = (atol + R::splat(opts.rtol) * y.abs().max_of(y_new.abs()))
+        .max_of(R::splat(f64::MIN_POSITIVE));
+    let q = err / sk;
+    let norm = ((zero + q * q) / R::splat(1.0)).sqrt();
+    ok = R::and(ok, R::and(finite(norm), norm.le(R::splat(1.0))));
+    Attempt {
+        y_new,
+        err: norm,
+        ok,
+    }
+}
+
+/// The solver state and work counters after an accepted whole-interval attempt with
+/// error norm `err` (what [`integrate`](crate::integrate) records for it), for a system
+/// whose Jacobian costs `jacobian_rhs_evals` RHS evaluations.
+pub fn accept(
+    state: &SolverState,
+    opts: &Options<1>,
+    (t0, t_end): (f64, f64),
+    err: f64,
+    jacobian_rhs_evals: u64,
+) -> (SolverState, Stats) {
+    let tab = opts.method.tableau();
+    let h_max = if opts.h_max > 0.0 {
+        opts.h_max
+    } else {
+        f64::INFINITY
+    };
+    let ctl = Controller::new(opts, &tab, h_max);
+    let h_used = (t_end - t0).abs();
+    let h_wanted = state.h_next.min(h_max);
+    let mut st = *state;
+    let ep = ctl.root(err);
+    let (h_new, h_opt) = ctl.accepted(&mut st, err, ep, ctl.fac(ep), h_used, false);
+    st.h_next = ctl.next_after_last(h_new, h_wanted, h_opt);
+    let new_f = tab.new_f[1..tab.stages].iter().filter(|&&n| n).count() as u64;
+    let stats = Stats {
+        steps: 1,
+        rejected: 0,
+        rhs_evals: 1 + jacobian_rhs_evals + new_f,
+        jac_evals: 1,
+        lu_decomps: 1,
+    };
+    (st, stats)
+}
