@@ -452,6 +452,22 @@ fn state_bytes(fmu: &Fmu) -> usize {
     s.serialize_state().expect("serialize").len()
 }
 
+/// The rows of one N: the set on each chunk path this CPU runs ("set off": every muscle
+/// on its own, the path before batching; docs/batched.md), then the separate instances.
+fn variants() -> Vec<(&'static str, Option<&'static str>)> {
+    let mut v = vec![("set off", Some("off"))];
+    for isa in lanes::Isa::ALL.into_iter().filter(|i| i.available()) {
+        let label = match isa {
+            lanes::Isa::Scalar => "set scalar",
+            lanes::Isa::Avx2 => "set avx2",
+            lanes::Isa::Avx512 => "set avx512",
+        };
+        v.push((label, Some(isa.name())));
+    }
+    v.push(("separate", None));
+    v
+}
+
 pub fn bench(root: &Path, tables: &Path, out: &Path, quick: bool) {
     let dir = fmu_dir(root).join("fmi2");
     let hill = Fmu::load(dir.join("HillMuscle.fmu")).expect("load HillMuscle.fmu");
@@ -486,7 +502,10 @@ pub fn bench(root: &Path, tables: &Path, out: &Path, quick: bool) {
         for act in [Act::None, Act::FirstOrder] {
             // reference: separate HillMuscle instances at relativeTolerance 1e-10
             let reference = run(&hill, None, &muscles, act, 1e-10, steps, false);
-            for (label, set) in [("set", Some(&muscles)), ("separate", None)] {
+            for (label, isa) in variants() {
+                // the set's chunk path is read at instantiation (lanes::Isa::from_env)
+                std::env::set_var("HILLMUSCLE_ISA", isa.unwrap_or("off"));
+                let set = isa.is_some().then_some(&muscles);
                 let fmu = if set.is_some() { &set_fmu } else { &hill };
                 let mut samples = Vec::with_capacity(reps);
                 let mut err = 0.0;
@@ -534,6 +553,7 @@ pub fn bench(root: &Path, tables: &Path, out: &Path, quick: bool) {
         "\n  ],\n  \"unit_bytes\": {unit},\n  \"hill_muscle_state_bytes\": {hill_state},\n  \"rtol\": {rtol:e}\n}}\n"
     );
     std::fs::write(out.join("sets.json"), json).expect("write sets.json");
+    std::env::remove_var("HILLMUSCLE_ISA");
 }
 
 /// `hillbench set-scale OUT`: for each N of HILLBENCH_SET_N (default 1000, 10000) the

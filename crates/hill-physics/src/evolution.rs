@@ -113,15 +113,11 @@ pub fn regularised_denominator(p: &Params, d: f64) -> (f64, f64) {
 /// D(d) and dD/dd for the threshold `dc` (see module docs).
 #[inline(always)]
 fn denominator_at<R: Real>(dc: R, d: R) -> (R, R) {
-    pick(
-        d.ge(dc),
-        || (d, R::splat(1.0)),
-        || {
-            let q = R::splat(2.0) * dc - d;
-            let r = dc / q;
-            (dc * r, r * r)
-        },
-    )
+    pick!(d.ge(dc), (d, R::splat(1.0)), {
+        let q = R::splat(2.0) * dc - d;
+        let r = dc / q;
+        (dc * r, r * r)
+    },)
 }
 
 /// Parameter-only constants of the evolution law's assembly: the force–velocity law
@@ -188,8 +184,8 @@ impl<R: Real> LawConsts<R> {
                 (d, d, one, v, dv_dtau, dv_dtau0)
             }
         };
-        let floor = pick(v.lt(zero), || self.geo.floor(lm), || (one, zero));
-        let lm_dot = pick(floor.0.eq(one), || v, || v * floor.0);
+        let floor = pick!(v.lt(zero), self.geo.floor(lm), (one, zero));
+        let lm_dot = pick!(floor.0.eq(one), v, v * floor.0);
         Evolution {
             lm,
             lt,
@@ -218,16 +214,16 @@ impl<R: Real> LawConsts<R> {
     #[inline(always)]
     pub(crate) fn partials(&self, e: &Evolution<R>) -> (R, R) {
         let dtau0_dlm = self.f0 * e.a * e.fl_slope;
-        let (d_lm, d_l) = pick(
+        let (d_lm, d_l) = pick!(
             self.geo.h.eq(R::splat(0.0)),
-            || {
+            {
                 let dtau_dlm = -e.kt - e.kpe;
                 (
                     e.dv_dtau * dtau_dlm + e.dv_dtau0 * dtau0_dlm,
                     e.dv_dtau * e.kt,
                 )
             },
-            || {
+            {
                 let g = &e.pen;
                 let dtau_dlm = -e.kt * g.dproj * g.inv_cos + e.ft * g.dinv_cos - e.kpe;
                 (
@@ -237,10 +233,10 @@ impl<R: Real> LawConsts<R> {
             },
         );
         let (w, dw) = e.floor;
-        pick(
+        pick!(
             w.eq(R::splat(1.0)),
-            || (d_lm, d_l),
-            || (w * d_lm + dw * e.v_law, w * d_l),
+            (d_lm, d_l),
+            (w * d_lm + dw * e.v_law, w * d_l),
         )
     }
 
@@ -252,7 +248,7 @@ impl<R: Real> LawConsts<R> {
             ForceVelocityLaw::Thesis => -self.beta * self.f0 * e.fl / e.denom_reg,
             ForceVelocityLaw::EccentricSaturating => e.dv_dtau0 * self.f0 * e.fl,
         };
-        pick(e.floor.0.eq(R::splat(1.0)), || d, || d * e.floor.0)
+        pick!(e.floor.0.eq(R::splat(1.0)), d, d * e.floor.0)
     }
 }
 

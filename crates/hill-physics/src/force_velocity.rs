@@ -38,13 +38,13 @@ pub fn fv_shape(p: &Params, v: f64) -> (f64, f64) {
 #[inline(always)]
 pub fn fv_shape_k<R: Real>(k: R, b: R, be: R, fecc: R, v: R) -> (R, R) {
     let one = R::splat(1.0);
-    pick(
+    pick!(
         v.le(R::splat(0.0)),
-        || {
+        {
             let q = b - v;
             ((b + k * v) / q, b * (one + k) / (q * q))
         },
-        || {
+        {
             let q = be + v;
             ((be + fecc * v) / q, be * (fecc - one) / (q * q))
         },
@@ -90,27 +90,27 @@ impl<R: Real> Law2<R> {
     pub fn velocity(&self, tau: R, tau0: R) -> (R, R, R) {
         let (k, b, be, c) = (self.k, self.beta, self.beta_e, self.c);
         let (zero, two, four) = (R::splat(0.0), R::splat(2.0), R::splat(4.0));
-        let tau0 = pick(tau0.lt(zero), || zero, || tau0);
-        let v = pick(
+        let tau0 = pick!(tau0.lt(zero), zero, tau0);
+        let v = pick!(
             tau.le(tau0),
-            || {
+            {
                 // c v^2 - B v - beta (tau0 - tau) = 0, the root <= 0
                 let bb = k * tau0 + c * b + tau;
                 let disc = (bb * bb + four * c * b * (tau0 - tau)).sqrt();
-                pick(
+                pick!(
                     bb.gt(zero),
-                    || R::splat(-2.0) * b * (tau0 - tau) / (bb + disc),
-                    || (bb - disc) / (two * c),
+                    R::splat(-2.0) * b * (tau0 - tau) / (bb + disc),
+                    (bb - disc) / (two * c),
                 )
             },
-            || {
+            {
                 // c v^2 + B v - beta_e (tau - tau0) = 0, the root > 0
                 let bb = self.fecc * tau0 + c * be - tau;
                 let disc = (bb * bb + four * c * be * (tau - tau0)).sqrt();
-                pick(
+                pick!(
                     bb.gt(zero),
-                    || two * be * (tau - tau0) / (bb + disc),
-                    || (disc - bb) / (two * c),
+                    two * be * (tau - tau0) / (bb + disc),
+                    (disc - bb) / (two * c),
                 )
             },
         );

@@ -180,23 +180,19 @@ impl<R: Real> Kernel<R> {
     fn tendon(&self, lt: R) -> (R, R) {
         let zero = R::splat(0.0);
         let x = (lt - self.lts) * self.inv_dlt;
-        let (g, dg) = pick(
-            x.lt(zero),
-            || (zero, zero),
-            || {
-                pick(
-                    x.le(self.xc),
-                    || {
-                        let e = exp(self.jt * (x - R::splat(1.0)));
-                        (
-                            (e - self.exp_mjt) * self.inv_den,
-                            self.jt * e * self.inv_den,
-                        )
-                    },
-                    || (self.gc + self.dgc * (x - self.xc), self.dgc),
-                )
-            },
-        );
+        let (g, dg) = pick!(x.lt(zero), (zero, zero), {
+            pick!(
+                x.le(self.xc),
+                {
+                    let e = exp(self.jt * (x - R::splat(1.0)));
+                    (
+                        (e - self.exp_mjt) * self.inv_den,
+                        self.jt * e * self.inv_den,
+                    )
+                },
+                (self.gc + self.dgc * (x - self.xc), self.dgc),
+            )
+        },);
         (self.f0 * g, self.f0 * dg * self.inv_dlt)
     }
 
@@ -207,17 +203,13 @@ impl<R: Real> Kernel<R> {
         // where crate::passive puts it
         let zero = R::splat(0.0);
         let l = lm / self.lm_opt;
-        let (f, dfl) = pick(
-            l.lt(R::splat(1.0)),
-            || (zero, zero),
-            || {
-                pick(
-                    l.le(self.lc),
-                    || passive_exact(self.scale, self.c2, l),
-                    || (self.fpe_c + self.dfpe_c * (l - self.lc), self.dfpe_c),
-                )
-            },
-        );
+        let (f, dfl) = pick!(l.lt(R::splat(1.0)), (zero, zero), {
+            pick!(
+                l.le(self.lc),
+                passive_exact(self.scale, self.c2, l),
+                (self.fpe_c + self.dfpe_c * (l - self.lc), self.dfpe_c),
+            )
+        },);
         (f, dfl * self.inv_lm_opt)
     }
 
@@ -227,7 +219,7 @@ impl<R: Real> Kernel<R> {
         let zero = R::splat(0.0);
         let d = (lm - self.mu) * self.inv_sigma;
         let f = exp(R::splat(-0.5) * d * d);
-        pick(f.eq(zero), || (zero, zero), || (f, -d * self.inv_sigma * f))
+        pick!(f.eq(zero), (zero, zero), (f, -d * self.inv_sigma * f))
     }
 
     /// The evolution law at (lm, l, a): the same quantities as [`Evolution::new`].

@@ -106,19 +106,19 @@ impl<R: Real> Geometry<R> {
     #[inline(always)]
     pub fn at(&self, lm: R) -> Pennate<R> {
         let (one, zero) = (R::splat(1.0), R::splat(0.0));
-        pick(
+        pick!(
             self.h.eq(zero),
-            || Pennate {
+            Pennate {
                 cos: one,
                 proj: lm,
                 dproj: one,
                 inv_cos: one,
                 dinv_cos: zero,
             },
-            || {
-                pick(
+            {
+                pick!(
                     lm.lt(self.lm_min),
-                    || {
+                    {
                         let c = self.cos_at_r(self.lm_min);
                         Pennate {
                             cos: c,
@@ -128,7 +128,7 @@ impl<R: Real> Geometry<R> {
                             dinv_cos: zero,
                         }
                     },
-                    || {
+                    {
                         let w = ((lm - self.h) * (lm + self.h)).sqrt();
                         Pennate {
                             cos: w / lm,
@@ -154,16 +154,8 @@ impl<R: Real> Geometry<R> {
     pub fn floor(&self, lm: R) -> (R, R) {
         let (one, zero) = (R::splat(1.0), R::splat(0.0));
         let x = lm - self.lm_min;
-        pick(
-            x.ge(self.band),
-            || (one, zero),
-            || {
-                pick(
-                    x.le(zero),
-                    || (zero, zero),
-                    || (x / self.band, one / self.band),
-                )
-            },
-        )
+        pick!(x.ge(self.band), (one, zero), {
+            pick!(x.le(zero), (zero, zero), (x / self.band, one / self.band),)
+        },)
     }
 }

@@ -1,6 +1,4 @@
-//! Runtime choice of the instruction set a chunk kernel runs on.
-
-use std::sync::atomic::{AtomicU8, Ordering};
+//! The instruction set a chunk kernel runs on, chosen at run time.
 
 /// The instruction sets a chunk kernel is compiled for.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -12,9 +10,6 @@ pub enum Isa {
     /// AVX-512F.
     Avx512,
 }
-
-const UNSET: u8 = 0;
-static CHOSEN: AtomicU8 = AtomicU8::new(UNSET);
 
 impl Isa {
     pub const ALL: [Isa; 3] = [Isa::Scalar, Isa::Avx2, Isa::Avx512];
@@ -40,25 +35,6 @@ impl Isa {
         }
     }
 
-    /// The best available, or the one named by `HILLMUSCLE_ISA` (scalar, avx2, avx512;
-    /// for benchmarks and tests), chosen once per process.
-    pub fn current() -> Isa {
-        match CHOSEN.load(Ordering::Relaxed) {
-            1 => Isa::Scalar,
-            2 => Isa::Avx2,
-            3 => Isa::Avx512,
-            _ => {
-                let isa = std::env::var("HILLMUSCLE_ISA")
-                    .ok()
-                    .and_then(|v| Isa::ALL.into_iter().find(|i| i.name() == v))
-                    .filter(|i| i.available())
-                    .unwrap_or_else(Isa::best);
-                isa.force();
-                isa
-            }
-        }
-    }
-
     /// The best this CPU runs.
     pub fn best() -> Isa {
         [Isa::Avx512, Isa::Avx2]
@@ -67,42 +43,55 @@ impl Isa {
             .unwrap_or(Isa::Scalar)
     }
 
-    /// Uses `self` from now on in this process (tests); an unavailable one is ignored.
-    pub fn force(self) {
-        if self.available() {
-            let v = match self {
-                Isa::Scalar => 1,
-                Isa::Avx2 => 2,
-                Isa::Avx512 => 3,
-            };
-            CHOSEN.store(v, Ordering::Relaxed);
+    /// The chunk path to use: `HILLMUSCLE_ISA` = `scalar`, `avx2`, `avx512` (if this CPU
+    /// runs it, else the best), `off` (no chunks: every muscle on its own, the path
+    /// before batching; `None`); unset: the best. Read when called (a set reads it when
+    /// instantiated), so benchmarks and tests compare the paths in one process.
+    pub fn from_env() -> Option<Isa> {
+        match std::env::var("HILLMUSCLE_ISA").ok().as_deref() {
+            Some("off") => None,
+            Some(v) => Some(
+                Isa::ALL
+                    .into_iter()
+                    .find(|i| i.name() == v && i.available())
+                    .unwrap_or_else(Isa::best),
+            ),
+            None => Some(Isa::best()),
+        }
+    }
+
+    /// Runs `task` compiled for `self` (the baseline if this CPU cannot run `self`).
+    #[inline]
+    pub fn run<T: LaneTask>(self, task: T) -> T::Output {
+        match self {
+            #[cfg(target_arch = "x86_64")]
+            // SAFETY: the CPU has AVX-512F (checked by `available`).
+            Isa::Avx512 if self.available() => unsafe { with_avx512(task) },
+            #[cfg(target_arch = "x86_64")]
+            // SAFETY: the CPU has AVX2 and FMA (checked by `available`).
+            Isa::Avx2 if self.available() => unsafe { with_avx2(task) },
+            _ => task.run(),
         }
     }
 }
 
-/// Runs `f` compiled for the current [`Isa`]: `f` must be `#[inline(always)]` code
-/// over [`crate::Lanes`], which each wrapper below then compiles for its features.
-#[inline]
-pub fn dispatch<T>(f: impl FnOnce() -> T) -> T {
-    match Isa::current() {
-        #[cfg(target_arch = "x86_64")]
-        // SAFETY: Isa::current returns Avx512 only when the CPU has AVX-512F.
-        Isa::Avx512 => unsafe { with_avx512(f) },
-        #[cfg(target_arch = "x86_64")]
-        // SAFETY: Isa::current returns Avx2 only when the CPU has AVX2 and FMA.
-        Isa::Avx2 => unsafe { with_avx2(f) },
-        _ => f(),
-    }
+/// Work over [`crate::Lanes`] that [`Isa::run`] compiles once per instruction set: its
+/// `run` must be `#[inline(always)]`, and so must everything it calls, so that each
+/// wrapper below compiles the whole of it for its features (a closure would be compiled
+/// once, for the baseline, and called from the wrapper).
+pub trait LaneTask {
+    type Output;
+    fn run(self) -> Self::Output;
 }
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f")]
-unsafe fn with_avx512<T>(f: impl FnOnce() -> T) -> T {
-    f()
+unsafe fn with_avx512<T: LaneTask>(task: T) -> T::Output {
+    task.run()
 }
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
-unsafe fn with_avx2<T>(f: impl FnOnce() -> T) -> T {
-    f()
+unsafe fn with_avx2<T: LaneTask>(task: T) -> T::Output {
+    task.run()
 }

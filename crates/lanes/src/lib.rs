@@ -20,7 +20,7 @@ use std::ops::{Add, Div, Mul, Neg, Sub};
 mod exp;
 mod isa;
 pub use exp::exp;
-pub use isa::{dispatch, Isa};
+pub use isa::{Isa, LaneTask};
 
 /// Muscles per chunk: 8 f64 lanes (one AVX-512 register, two AVX2 registers).
 pub const LANES: usize = 8;
@@ -36,7 +36,7 @@ pub trait Real:
     + std::fmt::Debug
 {
     /// The comparison result: `bool` for `f64`, one per lane for [`Lanes`].
-    type Mask: Copy;
+    type Mask: Mask;
     fn splat(x: f64) -> Self;
     fn lt(self, o: Self) -> Self::Mask;
     fn le(self, o: Self) -> Self::Mask;
@@ -167,18 +167,52 @@ impl<R: Real> Select<R> for (R, R, R) {
     }
 }
 
-/// A law's branch, `if m { a() } else { b() }` lane by lane: for `f64` exactly the
-/// branch; for [`Lanes`] only the side the lanes take when they agree, else both and a
-/// select (the side not taken may be anything, even NaN or inf: it is not used).
-#[inline(always)]
-pub fn pick<R: Real, T: Select<R>>(m: R::Mask, a: impl FnOnce() -> T, b: impl FnOnce() -> T) -> T {
-    if R::all(m) {
-        a()
-    } else if !R::any(m) {
-        b()
-    } else {
-        T::select(m, a(), b())
+/// A comparison result: `bool`, or one per lane.
+pub trait Mask: Copy {
+    fn all(self) -> bool;
+    fn any(self) -> bool;
+}
+
+impl Mask for bool {
+    #[inline(always)]
+    fn all(self) -> bool {
+        self
     }
+    #[inline(always)]
+    fn any(self) -> bool {
+        self
+    }
+}
+
+impl Mask for LaneMask {
+    #[inline(always)]
+    fn all(self) -> bool {
+        self.iter().fold(!0, |m, &x| m & x) != 0
+    }
+    #[inline(always)]
+    fn any(self) -> bool {
+        self.iter().fold(0, |m, &x| m | x) != 0
+    }
+}
+
+/// A law's branch, `pick!(m, a, b)` = `if m { a } else { b }` lane by lane: for `f64`
+/// exactly the branch; for [`Lanes`] only the side the lanes take when they agree, else
+/// both and a select (the side not taken may be anything, even NaN or inf: it is not
+/// used). A macro, not a function of two closures: the sides are then part of the
+/// function they are written in and compiled with it for its instruction set
+/// ([`Isa::run`]), where a closure would be compiled once for the baseline.
+#[macro_export]
+macro_rules! pick {
+    ($m:expr, $a:expr, $b:expr $(,)?) => {{
+        let m = $m;
+        if $crate::Mask::all(m) {
+            $a
+        } else if !$crate::Mask::any(m) {
+            $b
+        } else {
+            $crate::Select::select(m, $a, $b)
+        }
+    }};
 }
 
 /// `x.clamp(lo, hi)` (NaN stays NaN).
@@ -193,8 +227,9 @@ pub fn clamp<R: Real>(x: R, lo: f64, hi: f64) -> R {
 #[repr(C, align(64))]
 pub struct Lanes(pub [f64; LANES]);
 
-/// One comparison result per lane.
-pub type LaneMask = [bool; LANES];
+/// One comparison result per lane, all bits set for true (as the vector compare
+/// instructions give it, so that selects are bitwise blends).
+pub type LaneMask = [u64; LANES];
 
 impl Lanes {
     /// Lane `i`.
@@ -217,7 +252,7 @@ impl Lanes {
     }
     #[inline(always)]
     fn cmp(self, o: Self, f: impl Fn(f64, f64) -> bool) -> LaneMask {
-        std::array::from_fn(|i| f(self.0[i], o.0[i]))
+        std::array::from_fn(|i| if f(self.0[i], o.0[i]) { !0 } else { 0 })
     }
 }
 
@@ -265,15 +300,17 @@ impl Real for Lanes {
     }
     #[inline(always)]
     fn select(m: LaneMask, a: Self, b: Self) -> Self {
-        Lanes(std::array::from_fn(|i| if m[i] { a.0[i] } else { b.0[i] }))
+        Lanes(std::array::from_fn(|i| {
+            f64::from_bits((a.0[i].to_bits() & m[i]) | (b.0[i].to_bits() & !m[i]))
+        }))
     }
     #[inline(always)]
     fn all(m: LaneMask) -> bool {
-        m.iter().all(|&x| x)
+        Mask::all(m)
     }
     #[inline(always)]
     fn any(m: LaneMask) -> bool {
-        m.iter().any(|&x| x)
+        Mask::any(m)
     }
     #[inline(always)]
     fn and(a: LaneMask, b: LaneMask) -> LaneMask {
@@ -289,11 +326,13 @@ impl Real for Lanes {
     }
     #[inline(always)]
     fn is_nan(self) -> LaneMask {
-        self.0.map(f64::is_nan)
+        self.cmp(self, |a, b| a != b)
     }
     #[inline(always)]
     fn is_finite(self) -> LaneMask {
-        self.0.map(f64::is_finite)
+        // x - x is 0 for a finite x, NaN for inf and NaN
+        let d = self - self;
+        d.cmp(d, |a, b| a == b)
     }
     #[inline(always)]
     fn map_bits(self, f: impl Fn(u64) -> u64) -> Self {

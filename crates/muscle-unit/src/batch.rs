@@ -2,13 +2,13 @@
 //! tendon and the activation input whose solver would try the whole communication step
 //! at once are taken [`LANES`] at a time through one RODAS4 attempt
 //! ([`stiff_ode::lanes::attempt`]) on the laws written over lanes
-//! ([`hill_physics::Kernel::gather`]), on the instruction set [`lanes::dispatch`] picks.
+//! ([`hill_physics::Kernel::gather`]), on the instruction set [`Batch::isa`] names.
 //! A lane's attempt is the scalar one bit for bit; a lane whose attempt fails, and every
 //! other unit, takes [`Unit::step`]. Nothing is allocated per step once the buffers
 //! have grown to the number of units.
 
 use hill_physics::{ForceVelocityLaw, Kernel};
-use lanes::{dispatch, Lanes, Real, LANES};
+use lanes::{Isa, LaneTask, Lanes, Real, LANES};
 use stiff_ode::lanes::{accept, attempt, whole_step_first, LaneSystem};
 use stiff_ode::Options;
 
@@ -43,6 +43,24 @@ impl LaneSystem<Lanes> for ElasticLanes {
     }
 }
 
+/// One chunk's attempt, compiled per instruction set ([`Isa::run`]).
+struct Chunk<'a> {
+    sys: &'a mut ElasticLanes,
+    atol: Lanes,
+    t: f64,
+    h: f64,
+    y: Lanes,
+}
+
+impl LaneTask for Chunk<'_> {
+    type Output = stiff_ode::lanes::Attempt<Lanes>;
+    #[inline(always)]
+    fn run(self) -> Self::Output {
+        let opts = Options::new(0.0, 0.0);
+        attempt(self.sys, &opts, self.atol, self.t, self.t + self.h, self.y)
+    }
+}
+
 /// What the lane attempt left for one unit.
 #[derive(Debug, Clone, Copy, Default)]
 pub struct Prestep {
@@ -52,21 +70,43 @@ pub struct Prestep {
     pub err: f64,
 }
 
-/// The buffers of [`Batch::attempt`], kept between steps.
-#[derive(Debug, Clone, Default)]
+/// The chunk path and the buffers of [`Batch::attempt`], kept between steps.
+#[derive(Debug, Clone)]
 pub struct Batch {
+    /// the instruction set of the chunks; None: every unit on its own ([`Unit::step`])
+    pub isa: Option<Isa>,
     pre: Vec<Prestep>,
     chunk: Vec<(usize, StepPlan)>,
     /// units taken through lanes in the last step (for the bench and tests)
     pub laned: usize,
 }
 
+impl Default for Batch {
+    /// The path `HILLMUSCLE_ISA` names, by default the best this CPU runs
+    /// ([`Isa::from_env`]).
+    fn default() -> Self {
+        Batch::new(Isa::from_env())
+    }
+}
+
 impl Batch {
+    pub fn new(isa: Option<Isa>) -> Self {
+        Batch {
+            isa,
+            pre: Vec::new(),
+            chunk: Vec::new(),
+            laned: 0,
+        }
+    }
+
     /// The lane attempts of every eligible unit of `units` over [t, t + h].
     pub fn attempt(&mut self, units: &[Unit], t: f64, h: f64, rtol: f64) {
         self.pre.clear();
         self.pre.resize(units.len(), Prestep::default());
         self.laned = 0;
+        let Some(isa) = self.isa else {
+            return;
+        };
         for law in [
             ForceVelocityLaw::Thesis,
             ForceVelocityLaw::EccentricSaturating,
@@ -79,13 +119,13 @@ impl Batch {
                 if let Some(plan) = eligible(u, t, h, rtol) {
                     self.chunk.push((i, plan));
                     if self.chunk.len() == LANES {
-                        self.run_chunk(units, t, h, rtol);
+                        self.run_chunk(isa, units, t, h, rtol);
                         self.chunk.clear();
                     }
                 }
             }
             if !self.chunk.is_empty() {
-                self.run_chunk(units, t, h, rtol);
+                self.run_chunk(isa, units, t, h, rtol);
             }
         }
     }
@@ -95,7 +135,7 @@ impl Batch {
         self.pre.get(i).copied().unwrap_or_default()
     }
 
-    fn run_chunk(&mut self, units: &[Unit], t: f64, h: f64, rtol: f64) {
+    fn run_chunk(&mut self, isa: Isa, units: &[Unit], t: f64, h: f64, rtol: f64) {
         let n = self.chunk.len();
         // a short chunk repeats its last unit in the spare lanes (results unused)
         let (idx, plans): ([usize; LANES], [StepPlan; LANES]) = (
@@ -112,10 +152,15 @@ impl Batch {
         };
         let atol = Lanes::from_fn(|j| us[j].lm_tolerance(rtol));
         let y = Lanes::from_fn(|j| us[j].lm);
-        let opts = Options::new(0.0, 0.0);
-        let r = dispatch(|| attempt(&mut sys, &opts, atol, t, t + h, y));
+        let r = isa.run(Chunk {
+            sys: &mut sys,
+            atol,
+            t,
+            h,
+            y,
+        });
         for (j, &i) in idx.iter().enumerate().take(n) {
-            if r.ok[j] {
+            if r.ok[j] != 0 {
                 self.pre[i] = Prestep {
                     done: true,
                     lm: r.y_new.lane(j),

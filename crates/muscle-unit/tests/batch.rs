@@ -36,7 +36,11 @@ fn random_unit(r: &mut Rng, i: usize) -> Unit {
         mu: lm_opt,
         sigma: r.range(0.15, 0.3) * lm_opt,
         c2: r.range(0.3, 3.0),
-        penn0: if i.is_multiple_of(3) { 0.0 } else { r.range(0.0, 0.4) },
+        penn0: if i.is_multiple_of(3) {
+            0.0
+        } else {
+            r.range(0.0, 0.4)
+        },
         law: if i.is_multiple_of(2) {
             ForceVelocityLaw::Thesis
         } else {
@@ -89,17 +93,19 @@ fn lanes_step_the_units_bit_for_bit_as_the_scalar_path() {
     let start: Vec<Unit> = (0..53).map(|i| random_unit(&mut r, i)).collect();
     let mut covered = Vec::new();
     for isa in Isa::ALL.into_iter().filter(|i| i.available()) {
-        isa.force();
-        assert_eq!(Isa::current(), isa);
         let (mut laned, mut fallback) = (0, 0);
         let mut batched = start.clone();
         let mut scalar = start.clone();
-        let mut batch = Batch::default();
+        let mut batch = Batch::new(Some(isa));
         let mut t = 0.0;
         for k in 0..400 {
             // 1 ms steps, then 10 ms steps; the activation jumps every 50 steps
             let h = if k < 300 { 1e-3 } else { 1e-2 };
-            let a = if (k / 50usize).is_multiple_of(2) { 1.0 } else { 0.0 };
+            let a = if (k / 50usize).is_multiple_of(2) {
+                1.0
+            } else {
+                0.0
+            };
             for set in [&mut batched, &mut scalar] {
                 for (i, u) in set.iter_mut().enumerate() {
                     let (l, l_dot) = path(&start[i], i, t);
@@ -140,4 +146,9 @@ fn lanes_step_the_units_bit_for_bit_as_the_scalar_path() {
         covered.push(isa);
     }
     assert!(covered.contains(&Isa::Scalar));
+    eprintln!("instruction sets compared with the scalar path: {covered:?}");
+    // and without chunks every unit takes its own step
+    let mut off = Batch::new(None);
+    off.attempt(&start, 0.0, 1e-3, 1e-6);
+    assert!((0..start.len()).all(|i| !off.prestep(i).done) && off.laned == 0);
 }

@@ -151,7 +151,7 @@ impl Clone for MuscleSet {
         Self {
             units: self.units.clone(),
             tolerance: self.tolerance,
-            batch: Batch::default(),
+            batch: Batch::new(self.batch.isa),
         }
     }
     /// Reuses the units' buffer: the export layer's rollback copy allocates nothing.
