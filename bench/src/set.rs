@@ -499,7 +499,12 @@ pub fn bench(root: &Path, tables: &Path, out: &Path, quick: bool) {
         };
         let steps = (t_end / H).round() as usize;
         let reps = if quick { 1 } else { 3 };
+        // HILLBENCH_SET_ACTIVATION = none or firstOrder: that row set alone
+        let only = std::env::var("HILLBENCH_SET_ACTIVATION").ok();
         for act in [Act::None, Act::FirstOrder] {
+            if only.as_deref().is_some_and(|o| o != act.name()) {
+                continue;
+            }
             // reference: separate HillMuscle instances at relativeTolerance 1e-10
             let reference = run(&hill, None, &muscles, act, 1e-10, steps, false);
             for (label, isa) in variants() {

@@ -695,6 +695,7 @@ impl<M: Model> Instance<M> {
             std::mem::swap(&mut self.model, &mut self.spare);
             return Err(Refusal::from(e));
         }
+        self.stale = !self.model.step_updates_outputs();
         self.time = t + h;
         Ok(())
     }

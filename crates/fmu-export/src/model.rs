@@ -224,6 +224,12 @@ pub trait Model: Binding + Default + Clone + Send + 'static {
     /// layer restores the instance as it was before the call.
     fn do_step(&mut self, t: f64, h: f64, log: &Log) -> Result<(), ModelError>;
 
+    /// Whether a successful [`Model::do_step`] leaves the outputs computed (as
+    /// [`Model::update_outputs`] would), so the next get does not recompute them.
+    fn step_updates_outputs(&self) -> bool {
+        false
+    }
+
     /// A serialised state of an older layout `version` (< the table's state_version):
     /// `Some(result)` if the model migrates it (reads it, the values it lacks at their
     /// starts), `None` to refuse it with a version error.

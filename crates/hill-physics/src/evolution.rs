@@ -291,6 +291,41 @@ pub struct Evolution<R = f64> {
     pub pen: Pennate<R>,
 }
 
+impl Evolution<lanes::Lanes> {
+    /// The evolution of lane `j`.
+    pub fn lane(&self, j: usize) -> Evolution {
+        let p = &self.pen;
+        Evolution {
+            lm: self.lm.lane(j),
+            lt: self.lt.lane(j),
+            a: self.a.lane(j),
+            ft: self.ft.lane(j),
+            kt: self.kt.lane(j),
+            fpe: self.fpe.lane(j),
+            kpe: self.kpe.lane(j),
+            fl: self.fl.lane(j),
+            fl_slope: self.fl_slope.lane(j),
+            tau: self.tau.lane(j),
+            tau0: self.tau0.lane(j),
+            denom: self.denom.lane(j),
+            denom_reg: self.denom_reg.lane(j),
+            denom_reg_slope: self.denom_reg_slope.lane(j),
+            lm_dot: self.lm_dot.lane(j),
+            v_law: self.v_law.lane(j),
+            dv_dtau: self.dv_dtau.lane(j),
+            dv_dtau0: self.dv_dtau0.lane(j),
+            floor: (self.floor.0.lane(j), self.floor.1.lane(j)),
+            pen: Pennate {
+                cos: p.cos.lane(j),
+                proj: p.proj.lane(j),
+                dproj: p.dproj.lane(j),
+                inv_cos: p.inv_cos.lane(j),
+                dinv_cos: p.dinv_cos.lane(j),
+            },
+        }
+    }
+}
+
 impl Evolution {
     /// Evaluate the evolution law.
     pub fn new(p: &Params, lm: f64, l: f64, a: f64) -> Self {

@@ -49,6 +49,8 @@ pub struct Kernel<R = f64> {
     dfpe_c: R,
     mu: R,
     inv_sigma: R,
+    /// the projection of the shortest fibre ([`Geometry::min_projection`])
+    min_proj: R,
     /// the force–velocity law and the geometry (shared with [`Evolution::new`])
     law: LawConsts<R>,
 }
@@ -89,6 +91,7 @@ impl Kernel {
             dfpe_c,
             mu: p.mu,
             inv_sigma: 1.0 / p.sigma,
+            min_proj: Geometry::new(p).min_projection(),
             law: LawConsts::new(p),
         }
     }
@@ -125,6 +128,7 @@ impl Kernel {
             dfpe_c: lanes_of!(dfpe_c),
             mu: lanes_of!(mu),
             inv_sigma: lanes_of!(inv_sigma),
+            min_proj: lanes_of!(min_proj),
             law: LawConsts {
                 law: ks[0].law.law,
                 f0: lanes_of!(law.f0),
@@ -158,6 +162,11 @@ impl Kernel {
         self.law.partial_activation(&self.evolution(lm, l, a))
     }
 
+    /// The projection of the shortest fibre, `Geometry::min_projection` (precomputed).
+    pub fn min_projection(&self) -> f64 {
+        self.min_proj
+    }
+
     /// The geometry constants (pennation, `minimumFiberLength`).
     pub fn geometry(&self) -> &crate::pennation::Geometry {
         &self.law.geo
@@ -165,7 +174,13 @@ impl Kernel {
 
     /// All outputs, as [`crate::elastic_state`] (`p`: the parameters of [`Kernel::new`]).
     pub fn elastic_state(&self, p: &Params, lm: f64, l: f64, l_dot: f64, a: f64) -> MuscleState {
-        state_of(p, &self.law.geo, &self.evolution(lm, l, a), l_dot)
+        self.state_from(p, &self.evolution(lm, l, a), l_dot)
+    }
+
+    /// All outputs from an evaluation `e` of [`Kernel::evolution`] (one done for a
+    /// chunk's lanes: [`Evolution::lane`]).
+    pub fn state_from(&self, p: &Params, e: &Evolution, l_dot: f64) -> MuscleState {
+        state_of(p, &self.law.geo, e, l_dot)
     }
 
     /// Regions, as [`crate::elastic_regions`] (`p`: the parameters of [`Kernel::new`]).

@@ -330,9 +330,7 @@ impl Real for Lanes {
     }
     #[inline(always)]
     fn is_finite(self) -> LaneMask {
-        // x - x is 0 for a finite x, NaN for inf and NaN
-        let d = self - self;
-        d.cmp(d, |a, b| a == b)
+        self.cmp(Lanes::splat(f64::INFINITY), |a, inf| a.abs() < inf)
     }
     #[inline(always)]
     fn map_bits(self, f: impl Fn(u64) -> u64) -> Self {

@@ -7,7 +7,7 @@
 //! other unit, takes [`Unit::step`]. Nothing is allocated per step once the buffers
 //! have grown to the number of units.
 
-use hill_physics::{ForceVelocityLaw, Kernel};
+use hill_physics::{Evolution, ForceVelocityLaw, Kernel};
 use lanes::{Isa, LaneTask, Lanes, Real, LANES};
 use stiff_ode::lanes::{accept, attempt, whole_step_first, LaneSystem};
 use stiff_ode::Options;
@@ -43,32 +43,45 @@ impl LaneSystem<Lanes> for ElasticLanes {
     }
 }
 
-/// One chunk's attempt, compiled per instruction set ([`Isa::run`]).
+/// One chunk's attempt and the evolution law at its end (for the outputs), compiled
+/// per instruction set ([`Isa::run`]).
 struct Chunk<'a> {
     sys: &'a mut ElasticLanes,
     atol: Lanes,
     t: f64,
     h: f64,
     y: Lanes,
+    l_end: Lanes,
 }
 
 impl LaneTask for Chunk<'_> {
-    type Output = stiff_ode::lanes::Attempt<Lanes>;
+    type Output = (stiff_ode::lanes::Attempt<Lanes>, Evolution<Lanes>);
     #[inline(always)]
     fn run(self) -> Self::Output {
         let opts = Options::new(0.0, 0.0);
-        attempt(self.sys, &opts, self.atol, self.t, self.t + self.h, self.y)
+        let r = attempt(self.sys, &opts, self.atol, self.t, self.t + self.h, self.y);
+        let e = self.sys.k.evolution(r.y_new, self.l_end, self.sys.a);
+        (r, e)
     }
 }
 
 /// What the lane attempt left for one unit.
 #[derive(Debug, Clone, Copy, Default)]
 pub struct Prestep {
-    /// The attempt was made and accepted: `lm` and `err` are the step's.
+    /// The attempt was made and accepted: `lm` and `err` are the step's, `end` the
+    /// evolution law at the step's end (LM = lm, L at its end value).
     pub done: bool,
     pub lm: f64,
     pub err: f64,
+    pub end: Option<Evolution>,
 }
+
+const NOT_DONE: Prestep = Prestep {
+    done: false,
+    lm: 0.0,
+    err: 0.0,
+    end: None,
+};
 
 /// The chunk path and the buffers of [`Batch::attempt`], kept between steps.
 #[derive(Debug, Clone)]
@@ -131,8 +144,8 @@ impl Batch {
     }
 
     /// The attempt of unit `i` (after [`Batch::attempt`]).
-    pub fn prestep(&self, i: usize) -> Prestep {
-        self.pre.get(i).copied().unwrap_or_default()
+    pub fn prestep(&self, i: usize) -> &Prestep {
+        self.pre.get(i).unwrap_or(&NOT_DONE)
     }
 
     fn run_chunk(&mut self, isa: Isa, units: &[Unit], t: f64, h: f64, rtol: f64) {
@@ -152,12 +165,14 @@ impl Batch {
         };
         let atol = Lanes::from_fn(|j| us[j].lm_tolerance(rtol));
         let y = Lanes::from_fn(|j| us[j].lm);
-        let r = isa.run(Chunk {
+        let l_end = Lanes::from_fn(|j| plans[j].l_end);
+        let (r, e) = isa.run(Chunk {
             sys: &mut sys,
             atol,
             t,
             h,
             y,
+            l_end,
         });
         for (j, &i) in idx.iter().enumerate().take(n) {
             if r.ok[j] != 0 {
@@ -165,6 +180,7 @@ impl Batch {
                     done: true,
                     lm: r.y_new.lane(j),
                     err: r.err.lane(j),
+                    end: Some(e.lane(j)),
                 };
                 self.laned += 1;
             }
@@ -191,7 +207,7 @@ impl Unit {
     /// result bit for bit (tested in crates/muscle-unit/tests/batch.rs).
     pub fn step_with(
         &mut self,
-        pre: Prestep,
+        pre: &Prestep,
         t: f64,
         h: f64,
         rtol: f64,
@@ -207,5 +223,16 @@ impl Unit {
         self.integration.record(solver, stats);
         self.finish(plan, h)?;
         Ok(true)
+    }
+
+    /// [`Unit::update_outputs`] after [`Unit::step_with`]: from the lanes' evaluation at
+    /// the step's end when it is the one the unit would make (the fibre was not carried
+    /// along since), else computed here.
+    pub fn update_outputs_after(&mut self, pre: &Prestep) {
+        let e = pre
+            .end
+            .as_ref()
+            .filter(|_| pre.done && self.lm.to_bits() == pre.lm.to_bits());
+        self.update_outputs_from(e);
     }
 }

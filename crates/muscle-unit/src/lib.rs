@@ -15,8 +15,8 @@ extern crate self as muscle_unit;
 
 use hill_physics::{
     check_param, clutch_force_cubic, equilibrium_muscle_length, force_length, rigid_regions_at,
-    rigid_state_at, tendon_force, tendon_length_at_force, tendon_stiffness, Kernel, MuscleState,
-    ParamError, Params, Regions, LENGTH_LIMIT, PARAM_NAMES,
+    rigid_state_at, tendon_force, tendon_length_at_force, tendon_stiffness, Evolution, Kernel,
+    MuscleState, ParamError, Params, Regions, LENGTH_LIMIT, PARAM_NAMES,
 };
 use stiff_ode::Integration;
 use stiff_ode::{integrate, Options, SolverError};
@@ -222,7 +222,7 @@ impl Unit {
         if self.me {
             geo.at(self.lm).proj
         } else {
-            geo.min_projection()
+            self.kernel.min_projection()
         }
     }
 
@@ -376,15 +376,28 @@ impl Unit {
     }
 
     pub fn update_outputs(&mut self) {
+        self.update_outputs_from(None);
+    }
+
+    /// [`Unit::update_outputs`], with the elastic tendon from `e` if given: the
+    /// evolution law evaluated at (the current LM, L, activation), e.g. by a chunk's
+    /// lanes at the end of a step (the same values bit for bit).
+    pub(crate) fn update_outputs_from(&mut self, e: Option<&Evolution>) {
         self.lm_min = self.kernel.geometry().lm_min;
         let a = self.current_activation();
         self.out_activation = a;
         self.out_activation_rate = self.activation_rate_now();
         self.out = match self.tendon {
-            Tendon::Elastic => {
-                self.kernel
-                    .elastic_state(&self.params, self.current_lm(), self.l, self.l_dot, a)
-            }
+            Tendon::Elastic => match e {
+                Some(e) => self.kernel.state_from(&self.params, e, self.l_dot),
+                None => self.kernel.elastic_state(
+                    &self.params,
+                    self.current_lm(),
+                    self.l,
+                    self.l_dot,
+                    a,
+                ),
+            },
             // Model Exchange: LM is the state, LT = L - LM, the fibre moves at dL/dt.
             Tendon::Rigid if self.me => rigid_state_at(
                 &self.params,

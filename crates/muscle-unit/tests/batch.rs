@@ -78,13 +78,14 @@ fn path(u0: &Unit, i: usize, t: f64) -> (f64, f64) {
     (u0.l + amp * (w * t).sin(), amp * w * (w * t).cos())
 }
 
+/// The same state and outputs to the bit (Debug prints each f64 exactly, -0 included).
 fn same(a: &Unit, b: &Unit) -> bool {
     a.lm.to_bits() == b.lm.to_bits()
         && a.act.to_bits() == b.act.to_bits()
         && a.l.to_bits() == b.l.to_bits()
         && a.integration == b.integration
-        && a.out.ft.to_bits() == b.out.ft.to_bits()
-        && a.out.lm_dot.to_bits() == b.out.lm_dot.to_bits()
+        && format!("{:?}", a.out) == format!("{:?}", b.out)
+        && a.out_activation.to_bits() == b.out_activation.to_bits()
 }
 
 #[test]
@@ -93,7 +94,7 @@ fn lanes_step_the_units_bit_for_bit_as_the_scalar_path() {
     let start: Vec<Unit> = (0..53).map(|i| random_unit(&mut r, i)).collect();
     let mut covered = Vec::new();
     for isa in Isa::ALL.into_iter().filter(|i| i.available()) {
-        let (mut laned, mut fallback) = (0, 0);
+        let (mut laned, mut fallback, mut outputs_from_lanes) = (0, 0, 0);
         let mut batched = start.clone();
         let mut scalar = start.clone();
         let mut batch = Batch::new(Some(isa));
@@ -124,8 +125,10 @@ fn lanes_step_the_units_bit_for_bit_as_the_scalar_path() {
                 let rb = b.step_with(pre, t, h, 1e-6);
                 let rs = s.step(t, h, 1e-6);
                 assert_eq!(rb, rs, "{isa:?} step {k} unit {i}");
-                b.update_outputs();
+                // the batched unit's outputs from the lanes' evaluation at the step's end
+                b.update_outputs_after(pre);
                 s.update_outputs();
+                outputs_from_lanes += usize::from(pre.end.is_some());
                 assert!(same(b, s), "{isa:?} step {k} unit {i}: {b:?}\n{s:?}");
             }
             t += h;
@@ -143,6 +146,7 @@ fn lanes_step_the_units_bit_for_bit_as_the_scalar_path() {
             "{isa:?}: {laned} lane steps"
         );
         assert!(fallback > 50, "{isa:?}: {fallback} fallbacks");
+        assert_eq!(outputs_from_lanes, laned);
         covered.push(isa);
     }
     assert!(covered.contains(&Isa::Scalar));

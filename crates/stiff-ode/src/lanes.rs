@@ -57,7 +57,7 @@ pub fn attempt<R: Real, S: LaneSystem<R>>(
     t_end: f64,
     y: R,
 ) -> Attempt<R> {
-    let tab = opts.method.tableau();
+    let tab = opts.method.coefficients();
     let zero = R::splat(0.0);
     let finite = |x: R| x.is_finite();
     let (f0, jac, dfdt) = sys.rhs_and_jacobian(t0, y);
@@ -137,13 +137,13 @@ pub fn accept(
     err: f64,
     jacobian_rhs_evals: u64,
 ) -> (SolverState, Stats) {
-    let tab = opts.method.tableau();
+    let tab = opts.method.coefficients();
     let h_max = if opts.h_max > 0.0 {
         opts.h_max
     } else {
         f64::INFINITY
     };
-    let ctl = Controller::new(opts, &tab, h_max);
+    let ctl = Controller::new(opts, tab, h_max);
     let h_used = (t_end - t0).abs();
     let h_wanted = state.h_next.min(h_max);
     let mut st = *state;

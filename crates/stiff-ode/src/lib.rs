@@ -548,14 +548,14 @@ pub fn integrate<const N: usize, S: OdeSystem<N>>(
     if t_end == t0 {
         return Ok(stats);
     }
-    let tab = opts.method.tableau();
+    let tab = opts.method.coefficients();
     let dir = if t_end > t0 { 1.0 } else { -1.0 };
     let h_max = if opts.h_max > 0.0 {
         opts.h_max
     } else {
         f64::INFINITY
     };
-    let ctl = Controller::new(opts, &tab, h_max);
+    let ctl = Controller::new(opts, tab, h_max);
     let root = |x: f64| ctl.root(x);
 
     let mut st = *state;
@@ -601,7 +601,7 @@ pub fn integrate<const N: usize, S: OdeSystem<N>>(
         let t_next = if last { t_end } else { t + h };
 
         attempts += 1;
-        let outcome = ros_step(sys, &tab, t, t_next, h, &yc, &f0, &jac, &dfdt, &mut stats);
+        let outcome = ros_step(sys, tab, t, t_next, h, &yc, &f0, &jac, &dfdt, &mut stats);
         // (y_new, its error norm) of a step with a finite outcome and error, else None
         let done = match outcome {
             StepOutcome::Done { y_new, err } => {

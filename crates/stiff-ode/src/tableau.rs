@@ -56,6 +56,14 @@ pub struct Tableau {
 
 impl Method {
     /// The coefficients of this method.
+    /// The coefficients of this method, by reference (no copy per call).
+    pub fn coefficients(self) -> &'static Tableau {
+        match self {
+            Method::Rodas4 => &RODAS4,
+            Method::Rodas3 => &RODAS3,
+        }
+    }
+
     pub const fn tableau(self) -> Tableau {
         match self {
             Method::Rodas4 => RODAS4,

@@ -280,10 +280,16 @@ impl Model for MuscleSet {
             if integrated {
                 summary.add(&u.integration.last, name.as_str());
             }
+            // the outputs now, from the lanes' evaluation where there is one
+            u.update_outputs_after(pre);
         }
         summary.log(log, t, h, self.units.len());
         self.report_regions(log, t + h);
         Ok(())
+    }
+
+    fn step_updates_outputs(&self) -> bool {
+        true
     }
 
     fn validate_loaded(&mut self) -> Result<(), StateError> {
