@@ -46,21 +46,46 @@ def inputs(t, lm_opt, lts, k):
     return l, ldot, u
 
 
+def _cpu_flags():
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("flags"):
+                return set(line.split(":", 1)[1].split())
+    except OSError:
+        pass
+    return set()
+
+
+# the set's chunk paths (HILLMUSCLE_ISA, read at instantiation; docs/batched.md) and the
+# CPU flags each needs
+ISAS = {"off": set(), "scalar": set(), "avx2": {"avx2", "fma"}, "avx512": {"avx512f"}}
+
+
 @pytest.mark.parametrize("tendon", [1, 2])
 @pytest.mark.parametrize("dynamics", [1, 2])
-def test_each_muscle_equals_a_single_hill_muscle(versions, tendon, dynamics):
+@pytest.mark.parametrize("law", [1, 2])
+@pytest.mark.parametrize("isa", list(ISAS))
+def test_each_muscle_equals_a_single_hill_muscle(versions, tendon, dynamics, law, isa,
+                                                 monkeypatch):
+    if not ISAS[isa] <= _cpu_flags():
+        pytest.skip(f"this CPU has no {isa}")
+    monkeypatch.setenv("HILLMUSCLE_ISA", isa)
     set_path, single_path = versions
-    s = hillfmu.Instance(set_path)
     singles = {m: hillfmu.Instance(single_path) for m in MUSCLES}
+    # the set last: fmpy's FMI 2 logger proxy calls the logger registered last
+    s = hillfmu.Instance(set_path, logging_on=True)
     s.enter_init(tolerance=None)
     p = {m: s.get(*[f"{m}.{n}" for n in PARAMS]) for m in MUSCLES}
+    for m in MUSCLES:
+        p[m][f"{m}.forceVelocityLaw"] = law
     s.set(relativeTolerance=1e-8)
     for k, m in enumerate(MUSCLES):
         one = singles[m]
         one.enter_init(tolerance=None)
         one.set(relativeTolerance=1e-8, tendonModel=tendon, activationDynamics=dynamics,
                 **{n: p[m][f"{m}.{n}"] for n in PARAMS})
-        s.set(**{f"{m}.tendonModel": tendon, f"{m}.activationDynamics": dynamics})
+        s.set(**{f"{m}.tendonModel": tendon, f"{m}.activationDynamics": dynamics,
+                 f"{m}.forceVelocityLaw": law})
         lm_opt, lts = p[m][f"{m}.optimalMuscleLength"], p[m][f"{m}.tendonSlackLength"]
         l, ldot, u = inputs(0.0, lm_opt, lts, k)
         one.set(totalLength=l, totalLengthRate=ldot, activation=u, excitation=u)
@@ -68,6 +93,7 @@ def test_each_muscle_equals_a_single_hill_muscle(versions, tendon, dynamics):
                  f"{m}.excitation": u})
         one.exit_init()
     s.exit_init()
+    s.fmu.setDebugLogging(True, ["logSolver"])
     h, n = 1e-3, 300
     worst = 0.0
     for j in range(n):
@@ -89,6 +115,22 @@ def test_each_muscle_equals_a_single_hill_muscle(versions, tendon, dynamics):
                 if o == "tendonForce":
                     worst = max(worst, abs(x))
     assert worst > 10.0, "the muscles produced force"
+    # the path under test took the steps: the set's logSolver lines say how many muscles
+    # went through chunks (elastic tendon, activation input) and on which path
+    lines = [m for (_st, c, m) in s.messages if c == "logSolver"]
+    assert len(lines) == n
+    laned = sum(int(m.split("; ")[1].split(" in chunks")[0]) for m in lines)
+    if isa == "off":
+        assert all(m.endswith("(chunks off)") for m in lines)
+    else:
+        assert all(m.endswith(f"({isa})") for m in lines)
+    # the set's other muscles keep their default modes (elastic, activation input)
+    n_set = sum(1 for v in s.vr if v.endswith(".tendonModel"))
+    eligible = n_set - len(MUSCLES) + (len(MUSCLES) if (tendon, dynamics) == (1, 1) else 0)
+    if isa == "off":
+        assert laned == 0, laned
+    else:
+        assert 0.9 * n * eligible < laned <= n * eligible, (laned, eligible)
     for i in [s, *singles.values()]:
         i.free()
 

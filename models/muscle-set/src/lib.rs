@@ -19,6 +19,7 @@ use fmu_export::{
     ModelError, ModelExchange, ModelInfo, OutputDerivatives, StateError, StateReader, StateWriter,
     Status, Tolerance, UnitBinding, VariableInfo,
 };
+use lanes::LANES;
 use muscle_set::fmu::{start_value, token, TABLE_FILE};
 use muscle_unit::batch::Batch;
 use muscle_unit::table::{vr as unit_vr, CONTINUOUS_STATES, VARIABLES};
@@ -116,7 +117,7 @@ impl StepSummary {
         }
     }
 
-    fn log(&self, log: &Log, t: f64, h: f64, n: usize) {
+    fn log(&self, log: &Log, (t, h): (f64, f64), n: usize, batch: &Batch) {
         let (Some((most, name)), true) = (self.most, log.enabled(category::LOG_SOLVER)) else {
             return;
         };
@@ -130,8 +131,14 @@ impl StepSummary {
             category::LOG_SOLVER,
             &format!(
                 "t = {t}, h = {h}: {} of {n} muscles integrated: {} steps{most}, {} rejected, \
-                 {} RHS, {} Jacobians",
-                self.integrated, s.steps, s.rejected, s.rhs_evals, s.jac_evals
+                 {} RHS, {} Jacobians; {} in chunks of {LANES} ({})",
+                self.integrated,
+                s.steps,
+                s.rejected,
+                s.rhs_evals,
+                s.jac_evals,
+                batch.laned,
+                batch.isa.map_or("chunks off", |i| i.name()),
             ),
         );
     }
@@ -283,7 +290,7 @@ impl Model for MuscleSet {
             // the outputs now, from the lanes' evaluation where there is one
             u.update_outputs_after(pre);
         }
-        summary.log(log, t, h, self.units.len());
+        summary.log(log, (t, h), self.units.len(), &self.batch);
         self.report_regions(log, t + h);
         Ok(())
     }
