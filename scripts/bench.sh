@@ -6,12 +6,14 @@
 #                                    target/bench/venv; results in results/bench/)
 #   bash scripts/bench.sh --quick    smoke run: few repetitions, no OpenSim, N <= 100
 #   bash scripts/bench.sh --sets [--quick]
-#                                    muscle-set FMUs only (docs/performance.md, "Many
-#                                    muscles in one FMU"): TOML tables of N = 1, 10, 100,
-#                                    1000 muscles (--quick: 1, 10) in target/bench/sets,
-#                                    SetN.fmu built for N <= BENCH_SETS_MAX_N (default
-#                                    100; build times logged), then hillbench sets;
-#                                    results in $BENCH_OUT/sets.{json,md}
+#                                    muscle-set FMUs only (docs/batched.md): TOML tables
+#                                    of N = 1, 10, 100, 1000, 10,000 muscles (--quick: 1,
+#                                    10) in target/bench/sets, Gait10dof18musc repeated
+#                                    (SetN) and random parameters (HardN), packaged for
+#                                    N <= BENCH_SETS_MAX_N (default 10000; times logged),
+#                                    then hillbench sets: every chunk path (off, scalar,
+#                                    avx2, avx512) and separate instances; results in
+#                                    $BENCH_OUT/sets.{json,md}
 #   bash scripts/bench.sh --set-scale
 #                                    packaging and running big sets (issue 17): N = 1000
 #                                    and 10,000 (BENCH_SCALE_N) packaged with the prebuilt
@@ -70,18 +72,21 @@ if [ "$sets" = 1 ]; then
   bin=$(cargo metadata --format-version 1 --no-deps | python3 -c 'import json,sys; print(json.load(sys.stdin)["target_directory"])')/release/hillbench
   "$bin" set-tables "$tables" "${quick[@]}"
   : >"$out/sets_build.txt"
-  # One SetN.fmu per table around the prebuilt set library (no compiler per set);
-  # BENCH_SETS_MAX_N (default 1000) limits N.
-  max_n=${BENCH_SETS_MAX_N:-1000}
+  # One SetN.fmu and HardN.fmu per N around the prebuilt set library (no compiler per
+  # set); BENCH_SETS_MAX_N (default 10000) limits N.
+  max_n=${BENCH_SETS_MAX_N:-10000}
   [ "${#quick[@]}" -gt 0 ] && max_n=10
   ns=()
-  for n in 1 10 100 1000; do
-    t=$tables/set$n.toml
-    if [ "$n" -gt "$max_n" ] || [ ! -f "$t" ]; then continue; fi
+  for n in 1 10 100 1000 10000; do
+    if [ "$n" -gt "$max_n" ] || [ ! -f "$tables/set$n.toml" ]; then continue; fi
     ns+=("$n")
-    t0=$(date +%s.%N)
-    cargo run --release -q -p package -- --muscles "$t" --name "Set$n" >/dev/null
-    echo "package Set$n.fmu: $(python3 -c "import sys; print(f'{float(sys.argv[2]) - float(sys.argv[1]):.1f}')" "$t0" "$(date +%s.%N)") s wall" | tee -a "$out/sets_build.txt"
+    # the Gait10dof18musc repetition (Set) and the random-parameter table (Hard)
+    for kind in set:Set hard:Hard; do
+      t=$tables/${kind%%:*}$n.toml name=${kind##*:}$n
+      t0=$(date +%s.%N)
+      cargo run --release -q -p package -- --muscles "$t" --name "$name" >/dev/null
+      echo "package $name.fmu: $(python3 -c "import sys; print(f'{float(sys.argv[2]) - float(sys.argv[1]):.1f}')" "$t0" "$(date +%s.%N)") s wall" | tee -a "$out/sets_build.txt"
+    done
   done
   echo "==> machine"
   { lscpu | head -20; echo; uname -srm; rustc --version; } >"$out/sets_machine.txt"

@@ -35,10 +35,14 @@ use crate::{cpu_time, median};
 const H: f64 = 1e-3;
 const BASE: &str = "data/opensim/Gait10dof18musc/subject01.osim";
 
-/// N of the sets: HILLBENCH_SET_N (a comma list, e.g. `1,10,100`), else 1, 10, 100, 1000
-/// (--quick: 1, 10).
+/// N of the sets: HILLBENCH_SET_N (a comma list, e.g. `1,10,100`), else 1, 10, 100, 1000,
+/// 10,000 (--quick: 1, 10).
 fn sizes(quick: bool) -> Vec<usize> {
-    sizes_or(if quick { &[1, 10] } else { &[1, 10, 100, 1000] })
+    sizes_or(if quick {
+        &[1, 10]
+    } else {
+        &[1, 10, 100, 1000, 10_000]
+    })
 }
 
 /// HILLBENCH_SET_N (a comma list), else `default`.
@@ -73,20 +77,99 @@ pub fn make_set(base: &MuscleSet, n: usize) -> MuscleSet {
     }
 }
 
+/// The second committed model whose muscles span the hard table's parameter ranges.
+const SECOND: &str = "data/opensim/Gait2354/subject01_simbody_adjusted.osim";
+
 pub fn tables(root: &Path, dir: &Path, quick: bool) {
     let base = muscle_set::read_file(root.join(BASE)).unwrap_or_else(|e| panic!("{e}"));
+    let mut pool = base.muscles.clone();
+    pool.extend(
+        muscle_set::read_file(root.join(SECOND))
+            .unwrap_or_else(|e| panic!("{e}"))
+            .muscles,
+    );
     std::fs::create_dir_all(dir).expect("create DIR");
     for n in sizes(quick) {
-        let path = dir.join(format!("set{n}.toml"));
-        muscle_set::table::write_file(&make_set(&base, n), &path).expect("write table");
-        println!("{}", path.display());
+        for (name, set) in [("set", make_set(&base, n)), ("hard", hard_set(&pool, n))] {
+            let path = dir.join(format!("{name}{n}.toml"));
+            muscle_set::table::write_file(&set, &path).expect("write table");
+            println!("{}", path.display());
+        }
+    }
+}
+
+/// A small deterministic generator (xorshift64*), values in [0, 1).
+struct Rng(u64);
+
+impl Rng {
+    fn next(&mut self) -> f64 {
+        self.0 ^= self.0 >> 12;
+        self.0 ^= self.0 << 25;
+        self.0 ^= self.0 >> 27;
+        (self.0.wrapping_mul(0x2545_f491_4f6c_dd1d) >> 11) as f64 / (1u64 << 53) as f64
+    }
+    fn pick<'a, T>(&mut self, v: &'a [T]) -> &'a T {
+        &v[((self.next() * v.len() as f64) as usize).min(v.len() - 1)]
+    }
+}
+
+/// The hard table: N muscles whose parameters are drawn independently, each from a
+/// random muscle of the committed models (the lengths from one, the shape ratios, strain,
+/// stiffness, speed, pennation and damping from others), both force–velocity laws; a
+/// draw the physics refuses is drawn again.
+pub fn hard_set(pool: &[MuscleSpec], n: usize) -> MuscleSet {
+    let mut r = Rng(0x9e37_79b9_7f4a_7c15 ^ n as u64);
+    let muscles = (0..n)
+        .map(|i| loop {
+            let b = r.pick(pool).clone();
+            let mut p = b.params;
+            let lm = p.lm_opt;
+            let other = |r: &mut Rng| r.pick(pool).params;
+            p.lts = other(&mut r).lts / other(&mut r).lm_opt * lm;
+            let q = other(&mut r);
+            (p.eps0, p.jt) = (q.eps0, q.jt);
+            p.vmax = {
+                let q = other(&mut r);
+                q.vmax / q.lm_opt
+            } * lm;
+            let q = other(&mut r);
+            (p.mu, p.sigma) = (q.mu / q.lm_opt * lm, q.sigma / q.lm_opt * lm);
+            let q = other(&mut r);
+            p.c1 = q.c1 / (q.f0 * q.lm_opt) * p.f0 * lm;
+            p.c2 = q.c2;
+            p.penn0 = other(&mut r).penn0;
+            let q = other(&mut r);
+            (p.fecc, p.se, p.damping, p.k) = (q.fecc, q.se, q.damping, q.k);
+            p.law = if r.next() < 0.5 {
+                muscle_unit::ForceVelocityLaw::Thesis
+            } else {
+                muscle_unit::ForceVelocityLaw::EccentricSaturating
+            };
+            if p.validate().is_ok() {
+                break MuscleSpec {
+                    name: format!("{}_h{i}", b.name),
+                    params: p,
+                    ..b
+                };
+            }
+        })
+        .collect();
+    MuscleSet {
+        name: format!("Hard{n}"),
+        muscles,
     }
 }
 
 #[derive(Clone, Copy, PartialEq)]
 enum Act {
+    /// activation input 1
     None,
+    /// first-order activation dynamics, a smooth excitation
     FirstOrder,
+    /// activation input jumping 0 <-> 1 every 50 ms (the hard scenario)
+    Jumps,
+    /// first-order activation dynamics, the excitation jumping 0 <-> 1 every 50 ms
+    ExcitationJumps,
 }
 
 impl Act {
@@ -94,9 +177,60 @@ impl Act {
         match self {
             Act::None => "none",
             Act::FirstOrder => "firstOrder",
+            Act::Jumps => "jumps",
+            Act::ExcitationJumps => "excitationJumps",
+        }
+    }
+    fn dynamics(self) -> bool {
+        matches!(self, Act::FirstOrder | Act::ExcitationJumps)
+    }
+    /// The variable set every step, if any.
+    fn stepped(self) -> Option<&'static str> {
+        match self {
+            Act::None => None,
+            Act::Jumps => Some("activation"),
+            Act::FirstOrder | Act::ExcitationJumps => Some("excitation"),
         }
     }
 }
+
+/// A row set of the benchmark: the table (`set`: Gait10dof18musc repeated, `hard`:
+/// random parameters over the committed models' ranges), the activation input and the
+/// communication step.
+#[derive(Clone, Copy)]
+struct Scenario {
+    table: &'static str,
+    act: Act,
+    h: f64,
+}
+
+const SCENARIOS: [Scenario; 5] = [
+    Scenario {
+        table: "set",
+        act: Act::None,
+        h: 1e-3,
+    },
+    Scenario {
+        table: "set",
+        act: Act::FirstOrder,
+        h: 1e-3,
+    },
+    Scenario {
+        table: "hard",
+        act: Act::Jumps,
+        h: 1e-3,
+    },
+    Scenario {
+        table: "hard",
+        act: Act::Jumps,
+        h: 1e-2,
+    },
+    Scenario {
+        table: "hard",
+        act: Act::ExcitationJumps,
+        h: 1e-3,
+    },
+];
 
 /// The prescribed inputs of one muscle.
 #[derive(Clone, Copy)]
@@ -114,15 +248,24 @@ impl Drive {
             phase: 2.0 * PI * (0.618034 * i as f64).fract(),
         }
     }
-    /// (L, dL/dt, excitation) at t.
-    fn at(&self, t: f64) -> (f64, f64, f64) {
+    /// (L, dL/dt, the activation or excitation input) at t.
+    fn at(&self, t: f64, act: Act) -> (f64, f64, f64) {
         let w = 2.0 * PI;
         let x = w * t + self.phase;
-        (
-            self.l0 + self.amp * x.sin(),
-            self.amp * w * x.cos(),
-            0.5 + 0.4 * (2.0 * w * t + self.phase).sin(),
-        )
+        let u = match act {
+            Act::None => 1.0,
+            Act::FirstOrder => 0.5 + 0.4 * (2.0 * w * t + self.phase).sin(),
+            // 0 <-> 1 every 50 ms, the muscles' jumps spread over the period
+            Act::Jumps | Act::ExcitationJumps => {
+                let k = (t / 0.05 + self.phase / (2.0 * PI)).floor() as i64;
+                if k % 2 == 0 {
+                    1.0
+                } else {
+                    0.0
+                }
+            }
+        };
+        (self.l0 + self.amp * x.sin(), self.amp * w * x.cos(), u)
     }
 }
 
@@ -190,13 +333,13 @@ fn set_by_name(s: &mut Fmi2Slave, fmu: &Fmu, name: &str, x: f64) {
 }
 
 /// The activation input of the muscle whose variables start with `prefix`, at t = 0:
-/// the excitation `u` through first-order dynamics, or a = 1.
+/// the excitation `u` through first-order dynamics, or the activation `u`.
 fn set_activation(s: &mut Fmi2Slave, fmu: &Fmu, prefix: &str, act: Act, u: f64) {
-    if act == Act::FirstOrder {
+    if act.dynamics() {
         set_by_name(s, fmu, &format!("{prefix}activationDynamics"), 2.0);
         set_by_name(s, fmu, &format!("{prefix}excitation"), u);
     } else {
-        set_by_name(s, fmu, &format!("{prefix}activation"), 1.0);
+        set_by_name(s, fmu, &format!("{prefix}activation"), u);
     }
 }
 
@@ -254,7 +397,7 @@ impl Target {
         let mut l_vrs = Vec::with_capacity(2 * n);
         let mut vals = Vec::with_capacity(2 * n);
         for (name, d) in names.iter().zip(drives) {
-            let (l, ld, u) = d.at(0.0);
+            let (l, ld, u) = d.at(0.0, act);
             l_vrs.push(vr(fmu, &format!("{name}.totalLength")));
             l_vrs.push(vr(fmu, &format!("{name}.totalLengthRate")));
             vals.extend([l, ld]);
@@ -263,9 +406,10 @@ impl Target {
         s.set_real(&l_vrs, &vals).expect("set");
         s.enter_initialization_mode(None, 0.0, None).expect("init");
         s.exit_initialization_mode().expect("exit init");
+        let stepped = act.stepped().unwrap_or("excitation");
         let u_vrs = names
             .iter()
-            .map(|m| vr(fmu, &format!("{m}.excitation")))
+            .map(|m| vr(fmu, &format!("{m}.{stepped}")))
             .collect();
         let ft_vrs = names
             .iter()
@@ -297,7 +441,7 @@ impl Target {
                     set_by_name(&mut s, fmu, &v.name, x);
                 }
             }
-            let (l, ld, u) = d.at(0.0);
+            let (l, ld, u) = d.at(0.0, act);
             set_activation(&mut s, fmu, "", act, u);
             set_by_name(&mut s, fmu, "totalLength", l);
             set_by_name(&mut s, fmu, "totalLengthRate", ld);
@@ -308,7 +452,7 @@ impl Target {
         Target::Separate {
             s: v,
             l_vrs: [vr(fmu, "totalLength"), vr(fmu, "totalLengthRate")],
-            u_vr: vr(fmu, "excitation"),
+            u_vr: vr(fmu, act.stepped().unwrap_or("excitation")),
             ft_vr: vr(fmu, "tendonForce"),
         }
     }
@@ -325,17 +469,19 @@ impl Target {
         }
     }
 
-    /// Sets the inputs at `t`, steps by H and reads the tendon forces into `out`
+    /// Sets the inputs at `t`, steps by `h` and reads the tendon forces into `out`
     /// (`lvals`, `uvals`: the set's input buffers, allocated once).
+    #[allow(clippy::too_many_arguments)]
     fn step(
         &mut self,
         drives: &[Drive],
-        t: f64,
-        first_order: bool,
+        (t, h): (f64, f64),
+        act: Act,
         lvals: &mut [f64],
         uvals: &mut [f64],
         out: &mut [f64],
     ) {
+        let stepped = act.stepped().is_some();
         match self {
             Target::Set {
                 s,
@@ -344,16 +490,16 @@ impl Target {
                 ft_vrs,
             } => {
                 for (i, d) in drives.iter().enumerate() {
-                    let (l, ld, u) = d.at(t);
+                    let (l, ld, u) = d.at(t, act);
                     lvals[2 * i] = l;
                     lvals[2 * i + 1] = ld;
                     uvals[i] = u;
                 }
                 s.set_real(l_vrs, lvals).expect("set");
-                if first_order {
+                if stepped {
                     s.set_real(u_vrs, uvals).expect("set");
                 }
-                s.do_step(t, H, true).expect("doStep");
+                s.do_step(t, h, true).expect("doStep");
                 s.get_real(ft_vrs, out).expect("get");
             }
             Target::Separate {
@@ -363,12 +509,12 @@ impl Target {
                 ft_vr,
             } => {
                 for (i, (s, d)) in s.iter_mut().zip(drives).enumerate() {
-                    let (l, ld, u) = d.at(t);
+                    let (l, ld, u) = d.at(t, act);
                     s.set_real(l_vrs, &[l, ld]).expect("set");
-                    if first_order {
+                    if stepped {
                         s.set_real(&[*u_vr], &[u]).expect("set");
                     }
-                    s.do_step(t, H, true).expect("doStep");
+                    s.do_step(t, h, true).expect("doStep");
                     s.get_real(&[*ft_vr], &mut out[i..i + 1]).expect("get");
                 }
             }
@@ -383,11 +529,12 @@ struct Run {
 }
 
 /// Instantiates and initialises (untimed), then steps `steps` times (timed).
+#[allow(clippy::too_many_arguments)]
 fn run(
     fmu: &Fmu,
     set: Option<&MuscleSet>,
     muscles: &MuscleSet,
-    act: Act,
+    (act, h): (Act, f64),
     rtol: f64,
     steps: usize,
     count: bool,
@@ -414,14 +561,13 @@ fn run(
     let mut ft = vec![0.0; (steps + 1) * n];
     // outputs after initialisation
     target.tendon_forces(&mut ft[..n]);
-    let first_order = act == Act::FirstOrder;
     let mut lvals = vec![0.0; 2 * n];
     let mut uvals = vec![0.0; n];
     let c0 = cpu_time();
     for k in 0..steps {
-        let t = k as f64 * H;
+        let t = k as f64 * h;
         let out = &mut ft[(k + 1) * n..(k + 2) * n];
-        target.step(&drives, t, first_order, &mut lvals, &mut uvals, out);
+        target.step(&drives, (t, h), act, &mut lvals, &mut uvals, out);
     }
     let cpu = cpu_time() - c0;
     Run { cpu, ft }
@@ -468,6 +614,92 @@ fn variants() -> Vec<(&'static str, Option<&'static str>)> {
     v
 }
 
+/// What every row of one (N, scenario) needs.
+struct Rows<'a> {
+    hill: &'a Fmu,
+    set_fmu: &'a Fmu,
+    muscles: &'a MuscleSet,
+    sc: Scenario,
+    t_end: f64,
+    reps: usize,
+    set_state: usize,
+    hill_state: usize,
+}
+
+impl Rows<'_> {
+    /// The rows of every chunk path and the separate instances, against separate
+    /// HillMuscle instances at relativeTolerance 1e-10.
+    fn run_all(&self, rtol: f64, json: &mut String, first: &mut bool) {
+        let (n, sc) = (self.muscles.muscles.len(), self.sc);
+        let steps = (self.t_end / sc.h).round() as usize;
+        let drive = (sc.act, sc.h);
+        let reference = run(self.hill, None, self.muscles, drive, 1e-10, steps, false);
+        for (label, isa) in variants() {
+            // the set's chunk path is read at instantiation (lanes::Isa::from_env)
+            std::env::set_var("HILLMUSCLE_ISA", isa.unwrap_or("off"));
+            let set = isa.is_some().then_some(self.muscles);
+            let fmu = if set.is_some() {
+                self.set_fmu
+            } else {
+                self.hill
+            };
+            let mut samples = Vec::with_capacity(self.reps);
+            let mut err = 0.0;
+            for _ in 0..self.reps {
+                let r = run(fmu, set, self.muscles, drive, rtol, steps, false);
+                err = max_err(&r.ft, &reference.ft, self.muscles);
+                samples.push(r.cpu / self.t_end);
+            }
+            let cpu = median(&mut samples);
+            RHS.store(0, Ordering::Relaxed);
+            SOLVER_STEPS.store(0, Ordering::Relaxed);
+            let counted = run(fmu, set, self.muscles, drive, rtol, steps, true);
+            let rhs = RHS.load(Ordering::Relaxed) as f64;
+            let integrated = SOLVER_STEPS.load(Ordering::Relaxed) as f64;
+            // rigid muscles with the activation input integrate nothing
+            assert!(
+                integrated <= (n * steps) as f64,
+                "at most one logSolver count per muscle-step"
+            );
+            // logging must not change the result
+            assert_eq!(max_err(&counted.ft, &reference.ft, self.muscles), err);
+            let rhs_per = rhs / (n * steps) as f64;
+            let us = cpu / (n as f64 / sc.h) * 1e6;
+            let state = if set.is_some() {
+                self.set_state as f64 / n as f64
+            } else {
+                self.hill_state as f64
+            };
+            let (table, act, h_ms) = (sc.table, sc.act.name(), sc.h * 1e3);
+            println!(
+                "| {n} | {table} | {act} | {h_ms} | {label} | {cpu:.3e} | {:.0} | {us:.3} | {rhs_per:.2} | {state:.0} | {err:.2e} |",
+                1.0 / cpu
+            );
+            let _ = write!(
+                crate::json_entry(json, first),
+                "    {{\"n\": {n}, \"table\": \"{table}\", \"activation\": \"{act}\", \"h\": {}, \"fmu\": \"{label}\", \"sim_s\": {}, \"reps\": {}, \"cpu_per_sim_s\": {cpu:e}, \"realtime_factor\": {:e}, \"us_per_muscle_step\": {us:e}, \"rhs_per_muscle_step\": {rhs_per:e}, \"state_bytes_per_muscle\": {state:e}, \"max_dft_over_f0_vs_rtol1e-10\": {err:e}}}",
+                sc.h,
+                self.t_end,
+                self.reps,
+                1.0 / cpu
+            );
+        }
+    }
+}
+
+/// The simulated time of one run of N muscles.
+fn sim_time(n: usize, quick: bool) -> f64 {
+    if quick {
+        0.1
+    } else if n >= 10_000 {
+        0.05
+    } else if n >= 1000 {
+        0.2
+    } else {
+        2.0
+    }
+}
+
 pub fn bench(root: &Path, tables: &Path, out: &Path, quick: bool) {
     let dir = fmu_dir(root).join("fmi2");
     let hill = Fmu::load(dir.join("HillMuscle.fmu")).expect("load HillMuscle.fmu");
@@ -480,77 +712,37 @@ pub fn bench(root: &Path, tables: &Path, out: &Path, quick: bool) {
     let mut json = String::from("{\n  \"runs\": [\n");
     let mut first = true;
     println!(
-        "| N | activation | FMU | CPU s / sim s | x real time | us / muscle-step | RHS / muscle-step | state B / muscle | max dFT/F0 vs HillMuscle 1e-10 |"
+        "| N | table | activation | h [ms] | FMU | CPU s / sim s | x real time | us / muscle-step | RHS / muscle-step | state B / muscle | max dFT/F0 vs HillMuscle 1e-10 |"
     );
-    println!("|---|---|---|---|---|---|---|---|---|");
+    println!("|---|---|---|---|---|---|---|---|---|---|---|");
+    // HILLBENCH_SET_ACTIVATION = none, firstOrder, jumps or excitationJumps: those rows
+    // alone; HILLBENCH_SET_TABLE = set or hard: that table alone
+    let only_act = std::env::var("HILLBENCH_SET_ACTIVATION").ok();
+    let only_table = std::env::var("HILLBENCH_SET_TABLE").ok();
     for n in sizes(quick) {
-        let path = tables.join(format!("set{n}.toml"));
-        let muscles = muscle_set::read_file(&path).unwrap_or_else(|e| panic!("{e}"));
-        assert_eq!(muscles.muscles.len(), n);
-        let set_fmu = Fmu::load(dir.join(format!("Set{n}.fmu")))
-            .unwrap_or_else(|e| panic!("Set{n}.fmu: {e} (build it: docs/performance.md)"));
-        let set_state = state_bytes(&set_fmu);
-        let t_end = if quick {
-            0.1
-        } else if n >= 1000 {
-            0.2
-        } else {
-            2.0
-        };
-        let steps = (t_end / H).round() as usize;
-        let reps = if quick { 1 } else { 3 };
-        // HILLBENCH_SET_ACTIVATION = none or firstOrder: that row set alone
-        let only = std::env::var("HILLBENCH_SET_ACTIVATION").ok();
-        for act in [Act::None, Act::FirstOrder] {
-            if only.as_deref().is_some_and(|o| o != act.name()) {
+        for sc in SCENARIOS {
+            if only_act.as_deref().is_some_and(|o| o != sc.act.name())
+                || only_table.as_deref().is_some_and(|o| o != sc.table)
+            {
                 continue;
             }
-            // reference: separate HillMuscle instances at relativeTolerance 1e-10
-            let reference = run(&hill, None, &muscles, act, 1e-10, steps, false);
-            for (label, isa) in variants() {
-                // the set's chunk path is read at instantiation (lanes::Isa::from_env)
-                std::env::set_var("HILLMUSCLE_ISA", isa.unwrap_or("off"));
-                let set = isa.is_some().then_some(&muscles);
-                let fmu = if set.is_some() { &set_fmu } else { &hill };
-                let mut samples = Vec::with_capacity(reps);
-                let mut err = 0.0;
-                for _ in 0..reps {
-                    let r = run(fmu, set, &muscles, act, rtol, steps, false);
-                    err = max_err(&r.ft, &reference.ft, &muscles);
-                    samples.push(r.cpu / t_end);
-                }
-                let cpu = median(&mut samples);
-                RHS.store(0, Ordering::Relaxed);
-                SOLVER_STEPS.store(0, Ordering::Relaxed);
-                let counted = run(fmu, set, &muscles, act, rtol, steps, true);
-                let rhs = RHS.load(Ordering::Relaxed) as f64;
-                let integrated = SOLVER_STEPS.load(Ordering::Relaxed) as f64;
-                assert_eq!(
-                    integrated,
-                    (n * steps) as f64,
-                    "one logSolver message per muscle-step"
-                );
-                // logging must not change the result
-                assert_eq!(max_err(&counted.ft, &reference.ft, &muscles), err);
-                let rhs_per = rhs / (n * steps) as f64;
-                let us = cpu / (n as f64 / H) * 1e6;
-                let state = if set.is_some() {
-                    set_state as f64 / n as f64
-                } else {
-                    hill_state as f64
-                };
-                println!(
-                    "| {n} | {} | {label} | {cpu:.3e} | {:.0} | {us:.2} | {rhs_per:.2} | {state:.0} | {err:.2e} |",
-                    act.name(),
-                    1.0 / cpu
-                );
-                let _ = write!(
-                    crate::json_entry(&mut json, &mut first),
-                    "    {{\"n\": {n}, \"activation\": \"{}\", \"fmu\": \"{label}\", \"sim_s\": {t_end}, \"reps\": {reps}, \"cpu_per_sim_s\": {cpu:e}, \"realtime_factor\": {:e}, \"us_per_muscle_step\": {us:e}, \"rhs_per_muscle_step\": {rhs_per:e}, \"state_bytes_per_muscle\": {state:e}, \"max_dft_over_f0_vs_rtol1e-10\": {err:e}}}",
-                    act.name(),
-                    1.0 / cpu
-                );
-            }
+            let path = tables.join(format!("{}{n}.toml", sc.table));
+            let muscles = muscle_set::read_file(&path).unwrap_or_else(|e| panic!("{e}"));
+            assert_eq!(muscles.muscles.len(), n);
+            let name = fmu_name(sc.table, n);
+            let set_fmu = Fmu::load(dir.join(format!("{name}.fmu")))
+                .unwrap_or_else(|e| panic!("{name}.fmu: {e} (build it: docs/performance.md)"));
+            let rows = Rows {
+                hill: &hill,
+                set_fmu: &set_fmu,
+                muscles: &muscles,
+                sc,
+                t_end: sim_time(n, quick),
+                reps: if quick || n >= 10_000 { 1 } else { 3 },
+                set_state: state_bytes(&set_fmu),
+                hill_state,
+            };
+            rows.run_all(rtol, &mut json, &mut first);
         }
     }
     let _ = write!(
@@ -559,6 +751,14 @@ pub fn bench(root: &Path, tables: &Path, out: &Path, quick: bool) {
     );
     std::fs::write(out.join("sets.json"), json).expect("write sets.json");
     std::env::remove_var("HILLMUSCLE_ISA");
+}
+
+/// The FMU of a bench table: `Set{n}` (table `set`), `Hard{n}` (table `hard`).
+pub fn fmu_name(table: &str, n: usize) -> String {
+    match table {
+        "hard" => format!("Hard{n}"),
+        _ => format!("Set{n}"),
+    }
 }
 
 /// `hillbench set-scale OUT`: for each N of HILLBENCH_SET_N (default 1000, 10000) the
@@ -589,14 +789,22 @@ pub fn scale(root: &Path, tables: &Path, out: &Path) {
         let fmu = Fmu::load(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
         let load = w0.elapsed().as_secs_f64();
         let w1 = std::time::Instant::now();
-        let r = run(&fmu, Some(&muscles), &muscles, Act::None, 1e-6, 0, false);
+        let r = run(
+            &fmu,
+            Some(&muscles),
+            &muscles,
+            (Act::None, H),
+            1e-6,
+            0,
+            false,
+        );
         let init = w1.elapsed().as_secs_f64() - r.cpu;
         let steps = 1000;
         let r = run(
             &fmu,
             Some(&muscles),
             &muscles,
-            Act::None,
+            (Act::None, H),
             1e-6,
             steps,
             false,

@@ -30,5 +30,5 @@ BENCH_OUT=$sets_out timeout 600 bash scripts/bench.sh --sets --quick >"$sets_out
   exit 1
 }
 [ -s "$sets_out/sets.json" ] || { echo "bench smoke: $sets_out/sets.json missing" >&2; tail -40 "$sets_out.log"; exit 1; }
-grep '^| 10 | none' "$sets_out/sets.md"
+grep '^| 10 | hard | jumps | 1 | set ' "$sets_out/sets.md"
 echo "bench smoke: muscle sets ok ($sets_out/sets.md)"
