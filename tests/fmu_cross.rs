@@ -17,12 +17,7 @@ fn fmi2_and_fmi3_are_bit_identical() {
         Case::Twitch,
         Case::sine(0.005, 2.0, 1.0),
         Case::sine(0.006, 1.0, 0.3),
-        Case::Sine {
-            amp: 0.004,
-            freq: 2.0,
-            act: 1.0,
-            rigid: true,
-        },
+        Case::rigid_sine(0.004, 2.0, 1.0),
     ] {
         let r2 = case.run::<Slave2>(f2, "fmi2", TWITCH_STEPS);
         let r3 = case.run::<Slave3>(f3, "fmi3", TWITCH_STEPS);

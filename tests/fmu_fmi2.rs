@@ -109,52 +109,19 @@ fn model_description_value_references() {
     }
 }
 
-#[test]
-fn lifecycle_isometric_twitch() {
-    let Some(fmu) = fmu() else { return };
-    scenarios::lifecycle::<Slave2>(fmu);
-}
-
-#[test]
-fn wrong_state_calls_are_illegal_call_sequences() {
-    let Some(fmu) = fmu() else { return };
-    scenarios::wrong_state::<Slave2>(fmu);
-}
-
-#[test]
-fn refused_values_leave_the_instance_unchanged() {
-    let Some(fmu) = fmu() else { return };
-    scenarios::refused_values::<Slave2>(fmu);
-}
-
-#[test]
-fn refused_do_step_arguments() {
-    let Some(fmu) = fmu() else { return };
-    scenarios::refused_steps::<Slave2>(fmu);
-}
-
-#[test]
-fn fmu_state_get_set_serialize() {
-    let Some(fmu) = fmu() else { return };
-    scenarios::fmu_state::<Slave2>(fmu);
-}
-
-#[test]
-fn interleaved_instances_are_independent() {
-    let Some(fmu) = fmu() else { return };
-    scenarios::interleaved::<Slave2>(fmu);
-}
-
-#[test]
-fn eight_threads_equal_sequential() {
-    let Some(fmu) = fmu() else { return };
-    scenarios::threads::<Slave2>(fmu);
-}
-
-#[test]
-fn rigid_tendon_mode() {
-    let Some(fmu) = fmu() else { return };
-    scenarios::rigid::<Slave2>(fmu);
+scenarios::scenario_tests! {
+    Slave2;
+    lifecycle_isometric_twitch => lifecycle;
+    wrong_state_calls_are_illegal_call_sequences => wrong_state;
+    refused_values_leave_the_instance_unchanged => refused_values;
+    refused_do_step_arguments => refused_steps;
+    fmu_state_get_set_serialize => fmu_state;
+    interleaved_instances_are_independent => interleaved;
+    eight_threads_equal_sequential => threads;
+    rigid_tendon_mode => rigid;
+    tolerance_selection => tolerance_selection;
+    input_semantics => input_semantics;
+    fmu_state_restores_the_mode => fmu_state_restores_the_mode;
 }
 
 #[test]
@@ -313,30 +280,5 @@ fn log_solver_category() {
     assert_eq!(s.set_debug_logging(true, &["logSolver"]), OK);
     let st = s.set_debug_logging(true, &["noSuchCategory"]);
     expect_error(&s, st, &["noSuchCategory"], "unknown log category");
-    Case::Twitch.init(&mut s, None);
-    Case::Twitch.step(&mut s, 0);
-    let logs = s.logs();
-    assert!(
-        logs.iter()
-            .any(|m| m.category == "logSolver" && m.message.contains("RHS")),
-        "no logSolver message: {logs:?}"
-    );
-}
-
-#[test]
-fn tolerance_selection() {
-    let Some(fmu) = fmu() else { return };
-    scenarios::tolerance_selection::<Slave2>(fmu);
-}
-
-#[test]
-fn input_semantics() {
-    let Some(fmu) = fmu() else { return };
-    scenarios::input_semantics::<Slave2>(fmu);
-}
-
-#[test]
-fn fmu_state_restores_the_mode() {
-    let Some(fmu) = fmu() else { return };
-    scenarios::fmu_state_restores_the_mode::<Slave2>(fmu);
+    scenarios::log_solver_message(&mut s);
 }

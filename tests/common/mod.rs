@@ -247,6 +247,62 @@ pub trait Slave: Sized {
     }
 }
 
+/// The [`Slave`] calls that are the same in both versions' wrappers (the two function
+/// tables name these functions alike; `self.c` is the instance).
+macro_rules! same_calls {
+    () => {
+        fn fmu(&self) -> &'static Fmu {
+            self.fmu
+        }
+        fn terminate(&mut self) -> i32 {
+            // SAFETY: live instance.
+            unsafe { (self.api().terminate)(self.c) }
+        }
+        fn reset(&mut self) -> i32 {
+            // SAFETY: live instance.
+            unsafe { (self.api().reset.expect("reset"))(self.c) }
+        }
+        fn get_state(&mut self, state: &mut StatePtr) -> i32 {
+            // SAFETY: state is a valid slot.
+            unsafe { (self.api().get_fmu_state.expect("get_fmu_state"))(self.c, state) }
+        }
+        fn set_state(&mut self, state: StatePtr) -> i32 {
+            // SAFETY: state from this FMU.
+            unsafe { (self.api().set_fmu_state.expect("set_fmu_state"))(self.c, state) }
+        }
+        fn free_state(&mut self, state: &mut StatePtr) -> i32 {
+            // SAFETY: state is a valid slot.
+            unsafe { (self.api().free_fmu_state.expect("free_fmu_state"))(self.c, state) }
+        }
+        fn state_size(&mut self, state: StatePtr, size: &mut usize) -> i32 {
+            // SAFETY: size is a valid out-parameter.
+            unsafe {
+                (self
+                    .api()
+                    .serialized_fmu_state_size
+                    .expect("serialized_fmu_state_size"))(self.c, state, size)
+            }
+        }
+        fn sink(&self) -> &Sink {
+            &self.sink
+        }
+        fn raw(&self) -> *mut c_void {
+            self.c
+        }
+    };
+}
+
+/// The categories as C strings and the array of their pointers (keep the strings
+/// while the pointers are used).
+fn c_categories(categories: &[&str]) -> (Vec<CString>, Vec<S>) {
+    let c: Vec<CString> = categories
+        .iter()
+        .map(|s| CString::new(*s).unwrap())
+        .collect();
+    let p = c.iter().map(|s| s.as_ptr()).collect();
+    (c, p)
+}
+
 pub struct Slave2 {
     fmu: &'static Fmu,
     inner: fmi2::Fmi2Slave,
@@ -289,9 +345,7 @@ impl Slave2 {
 }
 
 impl Slave for Slave2 {
-    fn fmu(&self) -> &'static Fmu {
-        self.fmu
-    }
+    same_calls!();
     fn new(fmu: &'static Fmu, name: &str) -> Self {
         let (s, msgs) = Self::try_instantiate(fmu, name, 1, &fmu.desc.guid, false);
         s.unwrap_or_else(|| panic!("fmi2Instantiate returned NULL: {msgs:?}"))
@@ -346,35 +400,6 @@ impl Slave for Slave2 {
         // SAFETY: live component.
         unsafe { (self.api().do_step)(self.c, t, h, 1) }
     }
-    fn terminate(&mut self) -> i32 {
-        // SAFETY: live component.
-        unsafe { (self.api().terminate)(self.c) }
-    }
-    fn reset(&mut self) -> i32 {
-        // SAFETY: live component.
-        unsafe { (self.api().reset.expect("reset"))(self.c) }
-    }
-    fn get_state(&mut self, state: &mut StatePtr) -> i32 {
-        // SAFETY: state is a valid slot.
-        unsafe { (self.api().get_fmu_state.expect("get_fmu_state"))(self.c, state) }
-    }
-    fn set_state(&mut self, state: StatePtr) -> i32 {
-        // SAFETY: state from this FMU.
-        unsafe { (self.api().set_fmu_state.expect("set_fmu_state"))(self.c, state) }
-    }
-    fn free_state(&mut self, state: &mut StatePtr) -> i32 {
-        // SAFETY: state is a valid slot.
-        unsafe { (self.api().free_fmu_state.expect("free_fmu_state"))(self.c, state) }
-    }
-    fn state_size(&mut self, state: StatePtr, size: &mut usize) -> i32 {
-        // SAFETY: size is a valid out-parameter.
-        unsafe {
-            (self
-                .api()
-                .serialized_fmu_state_size
-                .expect("serialized_fmu_state_size"))(self.c, state, size)
-        }
-    }
     fn serialize_into(&mut self, state: StatePtr, buf: *mut u8, size: usize) -> i32 {
         // SAFETY: the caller provides `size` writable bytes.
         unsafe {
@@ -398,11 +423,7 @@ impl Slave for Slave2 {
         }
     }
     fn set_debug_logging(&mut self, on: bool, categories: &[&str]) -> i32 {
-        let c: Vec<CString> = categories
-            .iter()
-            .map(|s| CString::new(*s).unwrap())
-            .collect();
-        let p: Vec<S> = c.iter().map(|s| s.as_ptr()).collect();
+        let (_c, p) = c_categories(categories);
         // SAFETY: p holds p.len() valid strings.
         unsafe {
             (self.api().set_debug_logging.expect("set_debug_logging"))(
@@ -412,12 +433,6 @@ impl Slave for Slave2 {
                 p.as_ptr(),
             )
         }
-    }
-    fn sink(&self) -> &Sink {
-        &self.sink
-    }
-    fn raw(&self) -> *mut c_void {
-        self.c
     }
 }
 
@@ -463,9 +478,7 @@ impl Slave3 {
 }
 
 impl Slave for Slave3 {
-    fn fmu(&self) -> &'static Fmu {
-        self.fmu
-    }
+    same_calls!();
     fn new(fmu: &'static Fmu, name: &str) -> Self {
         let (s, msgs) = Self::try_instantiate(fmu, name, &fmu.desc.guid, false, false);
         s.unwrap_or_else(|| panic!("fmi3InstantiateCoSimulation returned NULL: {msgs:?}"))
@@ -543,35 +556,6 @@ impl Slave for Slave3 {
         }
         s
     }
-    fn terminate(&mut self) -> i32 {
-        // SAFETY: live instance.
-        unsafe { (self.api().terminate)(self.c) }
-    }
-    fn reset(&mut self) -> i32 {
-        // SAFETY: live instance.
-        unsafe { (self.api().reset.expect("reset"))(self.c) }
-    }
-    fn get_state(&mut self, state: &mut StatePtr) -> i32 {
-        // SAFETY: valid slot.
-        unsafe { (self.api().get_fmu_state.expect("get_fmu_state"))(self.c, state) }
-    }
-    fn set_state(&mut self, state: StatePtr) -> i32 {
-        // SAFETY: state from this FMU.
-        unsafe { (self.api().set_fmu_state.expect("set_fmu_state"))(self.c, state) }
-    }
-    fn free_state(&mut self, state: &mut StatePtr) -> i32 {
-        // SAFETY: valid slot.
-        unsafe { (self.api().free_fmu_state.expect("free_fmu_state"))(self.c, state) }
-    }
-    fn state_size(&mut self, state: StatePtr, size: &mut usize) -> i32 {
-        // SAFETY: valid out-parameter.
-        unsafe {
-            (self
-                .api()
-                .serialized_fmu_state_size
-                .expect("serialized_fmu_state_size"))(self.c, state, size)
-        }
-    }
     fn serialize_into(&mut self, state: StatePtr, buf: *mut u8, size: usize) -> i32 {
         // SAFETY: the caller provides `size` writable bytes.
         unsafe {
@@ -588,11 +572,7 @@ impl Slave for Slave3 {
         }
     }
     fn set_debug_logging(&mut self, on: bool, categories: &[&str]) -> i32 {
-        let c: Vec<CString> = categories
-            .iter()
-            .map(|s| CString::new(*s).unwrap())
-            .collect();
-        let p: Vec<S> = c.iter().map(|s| s.as_ptr()).collect();
+        let (_c, p) = c_categories(categories);
         // SAFETY: p holds p.len() valid strings.
         unsafe {
             (self.api().set_debug_logging.expect("set_debug_logging"))(
@@ -602,12 +582,6 @@ impl Slave for Slave3 {
                 p.as_ptr(),
             )
         }
-    }
-    fn sink(&self) -> &Sink {
-        &self.sink
-    }
-    fn raw(&self) -> *mut c_void {
-        self.c
     }
 }
 

@@ -3,6 +3,34 @@
 
 use super::*;
 
+/// The `#[test]`s of one FMI version that each run one generic scenario on the test
+/// file's packaged FMU (its `fmu()`), skipped when it is missing: `test => scenario;`.
+#[allow(unused_macros)]
+macro_rules! scenario_tests {
+    ($slave:ty; $($test:ident => $scenario:ident;)*) => {$(
+        #[test]
+        fn $test() {
+            let Some(fmu) = fmu() else { return };
+            scenarios::$scenario::<$slave>(fmu);
+        }
+    )*};
+}
+#[allow(unused_imports)]
+pub(crate) use scenario_tests;
+
+/// The first step of a twitch, logSolver enabled, logs the solver statistics in
+/// category logSolver.
+pub fn log_solver_message<S: Slave>(s: &mut S) {
+    Case::Twitch.init(s, None);
+    Case::Twitch.step(s, 0);
+    let logs = s.logs();
+    assert!(
+        logs.iter()
+            .any(|m| m.category == "logSolver" && m.message.contains("RHS")),
+        "no logSolver message: {logs:?}"
+    );
+}
+
 /// Number of 1 ms steps of the isometric twitch (0.3 s, MODEL.md §4).
 pub const TWITCH_STEPS: usize = 300;
 
@@ -23,6 +51,16 @@ pub enum Case {
 }
 
 impl Case {
+    /// [`Case::Sine`] with the rigid tendon.
+    pub fn rigid_sine(amp: f64, freq: f64, act: f64) -> Self {
+        Case::Sine {
+            amp,
+            freq,
+            act,
+            rigid: true,
+        }
+    }
+
     pub fn sine(amp: f64, freq: f64, act: f64) -> Self {
         Case::Sine {
             amp,
@@ -536,12 +574,7 @@ fn mixed_cases() -> Vec<Case> {
         Case::sine(0.004, 2.0, 1.0),
         Case::sine(0.006, 1.0, 0.3),
         Case::sine(0.002, 5.0, 0.0),
-        Case::Sine {
-            amp: 0.004,
-            freq: 2.0,
-            act: 1.0,
-            rigid: true,
-        },
+        Case::rigid_sine(0.004, 2.0, 1.0),
         Case::sine(0.008, 0.5, 0.6),
         Case::sine(0.001, 8.0, 0.9),
         Case::sine(0.005, 3.0, 0.1),
@@ -599,12 +632,7 @@ pub fn rigid<S: Slave>(fmu: &'static Fmu) {
         if let Some(lts) = lts {
             assert_eq!(s.set("tendonSlackLength", lts), OK);
         }
-        let case = Case::Sine {
-            amp: 0.004,
-            freq: 2.0,
-            act,
-            rigid: true,
-        };
+        let case = Case::rigid_sine(0.004, 2.0, act);
         case.init(&mut s, None);
         let mut out = [0i64];
         assert_eq!(s.get_enum(&[s.vr("tendonModel")], &mut out), OK);
@@ -646,12 +674,7 @@ pub fn output_derivatives<S: Slave>(
 ) {
     for case in [
         Case::sine(0.004, 2.0, 1.0),
-        Case::Sine {
-            amp: 0.004,
-            freq: 2.0,
-            act: 1.0,
-            rigid: true,
-        },
+        Case::rigid_sine(0.004, 2.0, 1.0),
     ] {
         let mut s = S::new(fmu, "outputDerivatives");
         case.init(&mut s, None);
