@@ -308,7 +308,7 @@ fn run(args: Args) -> Result<()> {
                 lib_path: &lib_path,
                 dll: dll.as_deref(),
             };
-            write_model(&table, None, &bin, &[], &out, ztime)?;
+            print_paths(package::write_model(&table, None, &bin, &[], &out, ztime)?);
         }
     }
     // Every set: the one prebuilt set library around its table and resources.
@@ -333,14 +333,14 @@ fn run(args: Args) -> Result<()> {
             lib_path: &lib_path,
             dll: dll.as_deref(),
         };
-        write_model(
+        print_paths(package::write_model(
             &set.table,
             Some(&set.fragment),
             &bin,
             &set.resources,
             &out,
             ztime,
-        )?;
+        )?);
     }
     if !only_set && !args.no_ssp {
         write_ssps(root, &out)?;
@@ -351,20 +351,11 @@ fn run(args: Args) -> Result<()> {
 /// The cargo package of the set library (built once, for every set).
 const SET_PACKAGE: &str = "muscle-set-fmu";
 
-/// Zips one model's FMI 2.0 and FMI 3.0 FMUs ([`package::write_model`]) and prints
-/// their paths.
-fn write_model(
-    table: &ModelTable,
-    fragment: Option<&str>,
-    bin: &Binaries,
-    resources: &[(String, Vec<u8>)],
-    out: &Path,
-    ztime: zip::DateTime,
-) -> Result<()> {
-    for path in package::write_model(table, fragment, bin, resources, out, ztime)? {
+/// Prints the paths of the FMUs [`package::write_model`] wrote.
+fn print_paths(paths: Vec<PathBuf>) {
+    for path in paths {
         println!("{}", path.display());
     }
-    Ok(())
 }
 
 #[cfg(test)]
