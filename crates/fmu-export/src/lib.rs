@@ -235,45 +235,11 @@ macro_rules! export_fmu {
                 fmi3SetUInt64,
                 fmi3SetString
             );
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3GetBinary(
-                c: I3,
-                vr: Vr3,
-                nvr: usize,
-                _s: *mut usize,
-                _v: *mut *const u8,
-                _n: usize,
-            ) -> i32 {
-                unsafe { f3::no_variables::<M>(c, "fmi3GetBinary", vr, nvr) }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3SetBinary(
-                c: I3,
-                vr: Vr3,
-                nvr: usize,
-                _s: *const usize,
-                _v: *const *const u8,
-                _n: usize,
-            ) -> i32 {
-                unsafe { f3::no_variables::<M>(c, "fmi3SetBinary", vr, nvr) }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3GetClock(
-                c: I3,
-                vr: Vr3,
-                nvr: usize,
-                _v: *mut bool,
-            ) -> i32 {
-                unsafe { f3::no_variables::<M>(c, "fmi3GetClock", vr, nvr) }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3SetClock(
-                c: I3,
-                vr: Vr3,
-                nvr: usize,
-                _v: *const bool,
-            ) -> i32 {
-                unsafe { f3::no_variables::<M>(c, "fmi3SetClock", vr, nvr) }
+            $crate::__fmi3_no_variables_of! {
+                fmi3GetBinary(_s: *mut usize, _v: *mut *const u8, _n: usize);
+                fmi3SetBinary(_s: *const usize, _v: *const *const u8, _n: usize);
+                fmi3GetClock(_v: *mut bool);
+                fmi3SetClock(_v: *const bool);
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi3GetNumberOfVariableDependencies(
@@ -444,9 +410,21 @@ macro_rules! export_fmu {
 #[macro_export]
 macro_rules! __fmi3_no_variables {
     ($($name:ident),*) => {
+        $crate::__fmi3_no_variables_of! {
+            $($name(_v: *mut c_void, _n: usize);)*
+        }
+    };
+}
+
+/// Exports FMI 3 functions on value references of which the model has no variables:
+/// `(instance, valueReferences, nValueReferences)`, then the given arguments (unused).
+#[doc(hidden)]
+#[macro_export]
+macro_rules! __fmi3_no_variables_of {
+    ($($name:ident($($arg:ident: $ty:ty),*);)*) => {
         $(
             #[no_mangle]
-            pub unsafe extern "C" fn $name(c: I3, vr: Vr3, nvr: usize, _v: *mut c_void, _n: usize) -> i32 {
+            pub unsafe extern "C" fn $name(c: I3, vr: Vr3, nvr: usize, $($arg: $ty),*) -> i32 {
                 unsafe { f3::no_variables::<M>(c, stringify!($name), vr, nvr) }
             }
         )*
