@@ -109,20 +109,7 @@ fn model_description_value_references() {
     }
 }
 
-scenarios::scenario_tests! {
-    Slave2;
-    lifecycle_isometric_twitch => lifecycle;
-    wrong_state_calls_are_illegal_call_sequences => wrong_state;
-    refused_values_leave_the_instance_unchanged => refused_values;
-    refused_do_step_arguments => refused_steps;
-    fmu_state_get_set_serialize => fmu_state;
-    interleaved_instances_are_independent => interleaved;
-    eight_threads_equal_sequential => threads;
-    rigid_tendon_mode => rigid;
-    tolerance_selection => tolerance_selection;
-    input_semantics => input_semantics;
-    fmu_state_restores_the_mode => fmu_state_restores_the_mode;
-}
+scenarios::scenario_tests!(Slave2);
 
 #[test]
 fn output_derivatives() {

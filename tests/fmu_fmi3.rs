@@ -141,20 +141,7 @@ fn model_description_value_references() {
     }
 }
 
-scenarios::scenario_tests! {
-    Slave3;
-    lifecycle_isometric_twitch => lifecycle;
-    wrong_state_calls_are_illegal_call_sequences => wrong_state;
-    refused_values_leave_the_instance_unchanged => refused_values;
-    refused_do_step_arguments => refused_steps;
-    fmu_state_get_set_serialize => fmu_state;
-    interleaved_instances_are_independent => interleaved;
-    eight_threads_equal_sequential => threads;
-    rigid_tendon_mode => rigid;
-    tolerance_selection => tolerance_selection;
-    input_semantics => input_semantics;
-    fmu_state_restores_the_mode => fmu_state_restores_the_mode;
-}
+scenarios::scenario_tests!(Slave3);
 
 #[test]
 fn output_derivatives() {
@@ -193,28 +180,23 @@ fn null_pointers_and_refused_instantiation() {
             (api.acc.f64.0)(s.c, std::ptr::null(), 0, std::ptr::null_mut(), 0),
             OK
         );
-        let st = (api.do_step)(
-            std::ptr::null_mut(),
-            0.0,
-            H,
-            true,
-            std::ptr::null_mut(),
-            std::ptr::null_mut(),
-            std::ptr::null_mut(),
-            std::ptr::null_mut(),
-        );
+        // fmi3DoStep(c, 0, H, true) with NULL out-flags.
+        let null_flags_step = |c| {
+            (api.do_step)(
+                c,
+                0.0,
+                H,
+                true,
+                std::ptr::null_mut(),
+                std::ptr::null_mut(),
+                std::ptr::null_mut(),
+                std::ptr::null_mut(),
+            )
+        };
+        let st = null_flags_step(std::ptr::null_mut());
         assert_eq!(st, ERROR);
         // NULL out-flags of fmi3DoStep are tolerated.
-        let st = (api.do_step)(
-            s.c,
-            0.0,
-            H,
-            true,
-            std::ptr::null_mut(),
-            std::ptr::null_mut(),
-            std::ptr::null_mut(),
-            std::ptr::null_mut(),
-        );
+        let st = null_flags_step(s.c);
         assert_eq!(st, OK, "{:?}", s.logs());
         (api.free_instance)(std::ptr::null_mut());
     }

@@ -4,9 +4,24 @@
 use super::*;
 
 /// The `#[test]`s of one FMI version that each run one generic scenario on the test
-/// file's packaged FMU (its `fmu()`), skipped when it is missing: `test => scenario;`.
+/// file's packaged FMU (its `fmu()`): `scenario_tests!(Slave2);`.
 #[allow(unused_macros)]
 macro_rules! scenario_tests {
+    ($slave:ty) => {
+        scenarios::scenario_tests!($slave;
+            lifecycle_isometric_twitch => lifecycle;
+            wrong_state_calls_are_illegal_call_sequences => wrong_state;
+            refused_values_leave_the_instance_unchanged => refused_values;
+            refused_do_step_arguments => refused_steps;
+            fmu_state_get_set_serialize => fmu_state;
+            interleaved_instances_are_independent => interleaved;
+            eight_threads_equal_sequential => threads;
+            rigid_tendon_mode => rigid;
+            tolerance_selection => tolerance_selection;
+            input_semantics => input_semantics;
+            fmu_state_restores_the_mode => fmu_state_restores_the_mode;
+        );
+    };
     ($slave:ty; $($test:ident => $scenario:ident;)*) => {$(
         #[test]
         fn $test() {
