@@ -130,10 +130,10 @@ pub fn run(cx: &mut Context) -> Result<()> {
 
 /// `biceps-curl.png`: LM, dLM/dt, FM over time and FM over LM, elastic and rigid.
 fn curl_figure(cx: &mut Context, t: &Table) -> Result<()> {
-    let both = |e: &str, r: &str| -> Result<Vec<Series>> {
+    let both = |v: &str| -> Result<Vec<Series>> {
         Ok(vec![
-            over_time(t, e, "elastic tendon")?,
-            over_time(t, r, "rigid tendon")?,
+            over_time(t, &format!("elastic.{v}"), "elastic tendon")?,
+            over_time(t, &format!("rigid.{v}"), "rigid tendon")?,
         ])
     };
     let xy = |x: &str, y: &str, label: &str| -> Result<Series> {
@@ -148,67 +148,54 @@ fn curl_figure(cx: &mut Context, t: &Table) -> Result<()> {
         let d = e.iter().zip(r).map(|(a, b)| scale * (a - b)).collect();
         Ok(vec![Series::new("elastic - rigid", t.time.clone(), d)])
     };
+    // per variable: the elastic and rigid curves (title, y label), then elastic - rigid
+    // (title, y label, scale)
+    let rows = [
+        (
+            "muscleLength",
+            ("muscle length LM", "LM [m]"),
+            ("LM, elastic - rigid", "delta LM [mm]", 1e3),
+        ),
+        (
+            "muscleVelocity",
+            ("muscle velocity dLM/dt", "dLM/dt [m/s]"),
+            ("dLM/dt, elastic - rigid", "delta dLM/dt [mm/s]", 1e3),
+        ),
+        (
+            "activeForce",
+            ("muscle (clutch) force FM", "FM [N]"),
+            ("FM, elastic - rigid", "delta FM [N]", 1.0),
+        ),
+    ];
+    let mut panels = Vec::new();
+    for (v, (title, y), (d_title, d_y, scale)) in rows {
+        panels.push(panel(title, "time [s]", y, both(v)?));
+        panels.push(panel(d_title, "time [s]", d_y, diff(v, scale)?));
+    }
+    panels.push(panel(
+        "FM over LM",
+        "LM [m]",
+        "FM [N]",
+        vec![
+            xy(
+                "elastic.muscleLength",
+                "elastic.activeForce",
+                "elastic tendon",
+            )?,
+            xy("rigid.muscleLength", "rigid.activeForce", "rigid tendon")?,
+        ],
+    ));
+    panels.push(panel(
+        "tendon force FT, elastic - rigid",
+        "time [s]",
+        "delta FT [N]",
+        diff("tendonForce", 1.0)?,
+    ));
     let fig = figure(
         "biceps curl: prescribed elbow flexion 0 -> 90 deg in 1 s (Limb), a = 1, same L(t); \
          right column: elastic - rigid",
         2,
-        vec![
-            panel(
-                "muscle length LM",
-                "time [s]",
-                "LM [m]",
-                both("elastic.muscleLength", "rigid.muscleLength")?,
-            ),
-            panel(
-                "LM, elastic - rigid",
-                "time [s]",
-                "delta LM [mm]",
-                diff("muscleLength", 1e3)?,
-            ),
-            panel(
-                "muscle velocity dLM/dt",
-                "time [s]",
-                "dLM/dt [m/s]",
-                both("elastic.muscleVelocity", "rigid.muscleVelocity")?,
-            ),
-            panel(
-                "dLM/dt, elastic - rigid",
-                "time [s]",
-                "delta dLM/dt [mm/s]",
-                diff("muscleVelocity", 1e3)?,
-            ),
-            panel(
-                "muscle (clutch) force FM",
-                "time [s]",
-                "FM [N]",
-                both("elastic.activeForce", "rigid.activeForce")?,
-            ),
-            panel(
-                "FM, elastic - rigid",
-                "time [s]",
-                "delta FM [N]",
-                diff("activeForce", 1.0)?,
-            ),
-            panel(
-                "FM over LM",
-                "LM [m]",
-                "FM [N]",
-                vec![
-                    xy(
-                        "elastic.muscleLength",
-                        "elastic.activeForce",
-                        "elastic tendon",
-                    )?,
-                    xy("rigid.muscleLength", "rigid.activeForce", "rigid tendon")?,
-                ],
-            ),
-            panel(
-                "tendon force FT, elastic - rigid",
-                "time [s]",
-                "delta FT [N]",
-                diff("tendonForce", 1.0)?,
-            ),
-        ],
+        panels,
     );
     cx.save(&fig, "biceps-curl.png")
 }

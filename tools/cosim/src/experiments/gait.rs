@@ -760,24 +760,28 @@ fn report(cx: &mut Context, system: &System, case: &Case, settle: f64, rows: &[R
          single_support_dLT_elastic_mm,single_support_dLM_elastic_law1_mm,\
          single_support_dLT_elastic_law1_mm,single_support_dLM_rigid_mm\n",
     );
-    cx.say(format!(
-        "{:<13} {:>9} {:>8} {:>8} {:>8} {:>7} {:>7} {:>8} {:>6} {:>7} {:>7} {:>6} {:>6} {:>5} {:>5}",
-        "muscle",
-        "LTs/LMopt",
-        "peak e",
-        "peak r",
-        "peak CMC",
-        "RMS%F0",
-        "max%F0",
-        "R2 LM",
-        "share",
-        "W e",
-        "W r",
-        "r e",
-        "r r",
-        "v/b e",
-        "v/b r"
-    ));
+    // the summary's table: (heading, column of `cols` below, width, precision)
+    const SAY: [(&str, usize, usize, usize); 14] = [
+        ("LTs/LMopt", 1, 9, 2),
+        ("peak e", 2, 8, 0),
+        ("peak r", 3, 8, 0),
+        ("peak CMC", 4, 8, 0),
+        ("RMS%F0", 6, 7, 2),
+        ("max%F0", 8, 7, 2),
+        ("R2 LM", 9, 8, 4),
+        ("share", 10, 6, 3),
+        ("W e", 11, 7, 2),
+        ("W r", 12, 7, 2),
+        ("r e", 13, 6, 3),
+        ("r r", 14, 6, 3),
+        ("v/b e", 17, 5, 2),
+        ("v/b r", 18, 5, 2),
+    ];
+    let mut head = format!("{:<13}", "muscle");
+    for (h, _, w, _) in SAY {
+        head.push_str(&format!(" {h:>w$}"));
+    }
+    cx.say(head);
     for r in rows {
         let pct = |x: f64| 100.0 * x / r.f0;
         // report.md and report.csv: the same columns, each at its own precision
@@ -834,24 +838,11 @@ fn report(cx: &mut Context, system: &System, case: &Case, settle: f64, rows: &[R
             csv.push_str(&format!(",{:.3}", 1e3 * x));
         }
         csv.push('\n');
-        cx.say(format!(
-            "{:<13} {:>9.2} {:>8.0} {:>8.0} {:>8.0} {:>7.2} {:>7.2} {:>8.4} {:>6.3} {:>7.2} {:>7.2} {:>6.3} {:>6.3} {:>5.2} {:>5.2}",
-            r.name,
-            r.lts_lmopt,
-            r.peak_e,
-            r.peak_r,
-            r.peak_cmc,
-            pct(r.rms_er),
-            pct(r.max_er),
-            r.r2_lm,
-            r.share,
-            r.work_e,
-            r.work_r,
-            r.corr_e,
-            r.corr_r,
-            r.vb_e,
-            r.vb_r
-        ));
+        let mut line = format!("{:<13}", r.name);
+        for (_, i, w, p) in SAY {
+            line.push_str(&format!(" {:>w$.p$}", cols[i]));
+        }
+        cx.say(line);
     }
     md.push_str(&law1_table(rows));
     md.push_str(&support_table(rows));
