@@ -54,38 +54,40 @@ def test_fmi2_input_derivative_equals_rate_input(fmi2_path, tendon_model):
     assert np.all(err <= 1e-12), dict(zip(R.OUTPUT_NAMES, err))
 
 
-def test_fmi2_output_derivative_of_muscle_length(fmi2_path):
-    md = hillfmu.model_description(fmi2_path)
+def _output_derivative_steps(path, check):
+    """50 steps of sine_foh_a1; after each, check(inst, p, k) (skipped when the FMU
+    declares no output derivatives)."""
+    md = hillfmu.model_description(path)
     if md.coSimulation.maxOutputDerivativeOrder < 1:
         pytest.skip("FMU declares maxOutputDerivativeOrder 0")
-    p, sched, _, _ = cases.reference_for("sine_foh_a1", fmi2_path)
-    with hillfmu.Instance(fmi2_path) as inst:
+    p, sched, _, _ = cases.reference_for("sine_foh_a1", path)
+    with hillfmu.Instance(path) as inst:
         L0, Ld0, a0 = sched.init
         inst.initialize({}, dict(totalLength=L0, totalLengthRate=Ld0, activation=a0))
-        vr = [inst.vr["muscleLength"], inst.vr["tendonLength"]]
         for k in range(50):
             inst.set(totalLength=sched.L[k], totalLengthRate=sched.Ldot[k], activation=sched.a[k])
             inst.do_step(float(sched.times[k]), float(sched.times[k + 1] - sched.times[k]))
-            dLM, dLT = inst.fmu.getRealOutputDerivatives(vr, [1, 1])
-            v = inst.get("muscleVelocity", "tendonVelocity")
-            assert dLM == pytest.approx(v["muscleVelocity"], abs=1e-12 * p.vmax), k
-            assert dLT == pytest.approx(v["tendonVelocity"], abs=1e-12 * p.vmax), k
+            check(inst, p, k)
+
+
+def test_fmi2_output_derivative_of_muscle_length(fmi2_path):
+    def check(inst, p, k):
+        vr = [inst.vr["muscleLength"], inst.vr["tendonLength"]]
+        dLM, dLT = inst.fmu.getRealOutputDerivatives(vr, [1, 1])
+        v = inst.get("muscleVelocity", "tendonVelocity")
+        assert dLM == pytest.approx(v["muscleVelocity"], abs=1e-12 * p.vmax), k
+        assert dLT == pytest.approx(v["tendonVelocity"], abs=1e-12 * p.vmax), k
+
+    _output_derivative_steps(fmi2_path, check)
 
 
 def test_fmi3_output_derivative_of_muscle_length(fmi3_path):
-    md = hillfmu.model_description(fmi3_path)
-    if md.coSimulation.maxOutputDerivativeOrder < 1:
-        pytest.skip("FMU declares maxOutputDerivativeOrder 0")
-    p, sched, _, _ = cases.reference_for("sine_foh_a1", fmi3_path)
-    with hillfmu.Instance(fmi3_path) as inst:
-        L0, Ld0, a0 = sched.init
-        inst.initialize({}, dict(totalLength=L0, totalLengthRate=Ld0, activation=a0))
-        for k in range(50):
-            inst.set(totalLength=sched.L[k], totalLengthRate=sched.Ldot[k], activation=sched.a[k])
-            inst.do_step(float(sched.times[k]), float(sched.times[k + 1] - sched.times[k]))
-            (dLM,) = inst.fmu.getOutputDerivatives([inst.vr["muscleLength"]], [1])
-            v = inst.get("muscleVelocity")["muscleVelocity"]
-            assert dLM == pytest.approx(v, abs=1e-12 * p.vmax), k
+    def check(inst, p, k):
+        (dLM,) = inst.fmu.getOutputDerivatives([inst.vr["muscleLength"]], [1])
+        v = inst.get("muscleVelocity")["muscleVelocity"]
+        assert dLM == pytest.approx(v, abs=1e-12 * p.vmax), k
+
+    _output_derivative_steps(fmi3_path, check)
 
 
 def test_fmi2_input_derivative_unknown_or_order_refused(fmi2_path):

@@ -1,5 +1,7 @@
 """FMU state (get/set, serialize/deserialize), interleaved instances, reset."""
 
+import contextlib
+
 import numpy as np
 import pytest
 from fmpy.fmi1 import FMICallException
@@ -31,6 +33,16 @@ def _init(inst, sched, params=None):
     inst.initialize(params or {}, dict(totalLength=L0, totalLengthRate=Ld0, activation=a0))
 
 
+@contextlib.contextmanager
+def _stepped(path, k, **kw):
+    """An instance on sine_zoh_a0.5, initialised and stepped to step k: (inst, sched)."""
+    _, sched, _ = _sched(path)
+    with hillfmu.Instance(path, **kw) as inst:
+        _init(inst, sched)
+        _steps(inst, sched, 0, k)
+        yield inst, sched
+
+
 def _same_bits(a, b):
     return a.shape == b.shape and a.tobytes() == b.tobytes()
 
@@ -57,10 +69,7 @@ def test_get_set_state_round_trip(fmu_path, tendon_model):
 
 
 def test_state_restores_outputs_at_once(fmu_path):
-    p, sched, _ = _sched(fmu_path)
-    with hillfmu.Instance(fmu_path) as inst:
-        _init(inst, sched)
-        _steps(inst, sched, 0, 20)
+    with _stepped(fmu_path, 20) as (inst, sched):
         ref_out = inst.outputs()
         s = inst.get_state()
         _steps(inst, sched, 20, 30)
@@ -69,10 +78,7 @@ def test_state_restores_outputs_at_once(fmu_path):
 
 
 def test_serialize_round_trip_into_new_instance(fmu_path):
-    p, sched, _ = _sched(fmu_path)
-    with hillfmu.Instance(fmu_path) as a:
-        _init(a, sched)
-        _steps(a, sched, 0, 40)
+    with _stepped(fmu_path, 40) as (a, sched):
         s = a.get_state()
         data = a.serialize(s)
         assert isinstance(data, bytes) and len(data) > 0
@@ -106,10 +112,7 @@ def _corruptions(data):
 
 
 def test_corrupted_state_refused(fmu_path):
-    p, sched, _ = _sched(fmu_path)
-    with hillfmu.Instance(fmu_path, logging_on=True) as inst:
-        _init(inst, sched)
-        _steps(inst, sched, 0, 30)
+    with _stepped(fmu_path, 30, logging_on=True) as (inst, sched):
         data = inst.serialize(inst.get_state())
         before = inst.outputs()
         accepted = []
