@@ -6,7 +6,7 @@ mod common;
 use std::ffi::{c_int, CStr};
 
 use common::scenarios::{self, expect_error, Case};
-use common::{DescExt, Fmu, Slave, Slave2, Version, ERROR, H, OK};
+use common::{Fmu, Slave, Slave2, Version, ERROR, H, OK};
 
 fn fmu() -> Option<&'static Fmu> {
     common::load(Version::Fmi2)
@@ -66,11 +66,7 @@ const FMI2_FUNCTIONS: [&str; 44] = [
 #[test]
 fn exports_every_fmi2_function() {
     let Some(fmu) = fmu() else { return };
-    let missing: Vec<_> = FMI2_FUNCTIONS
-        .iter()
-        .filter(|n| !fmu.has_symbol(n))
-        .collect();
-    assert!(missing.is_empty(), "not exported: {missing:?}");
+    scenarios::assert_exports(fmu, &FMI2_FUNCTIONS);
     // SAFETY: static strings of the FMU.
     unsafe {
         let api = fmu.f2();
@@ -88,25 +84,7 @@ fn exports_every_fmi2_function() {
 #[test]
 fn model_description_value_references() {
     let Some(fmu) = fmu() else { return };
-    for (name, vr, causality) in [
-        ("totalLength", 1, "input"),
-        ("totalLengthRate", 2, "input"),
-        ("activation", 3, "input"),
-        ("tendonForce", 10, "output"),
-        ("muscleLength", 11, "output"),
-        ("tendonLength", 12, "output"),
-        ("tendonModel", 100, "parameter"),
-    ] {
-        let v = fmu.desc.var(name);
-        assert_eq!(
-            (
-                v.value_reference,
-                format!("{:?}", v.causality).to_lowercase()
-            ),
-            (vr, causality.to_string()),
-            "{name}"
-        );
-    }
+    scenarios::value_references(fmu, false);
 }
 
 scenarios::scenario_tests!(Slave2);

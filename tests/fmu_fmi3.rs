@@ -6,7 +6,7 @@ mod common;
 use std::ffi::{CStr, CString};
 
 use common::scenarios::{self, expect_error, Case};
-use common::{DescExt, Fmu, Slave, Slave3, Version, ERROR, H, OK};
+use common::{Fmu, Slave, Slave3, Version, ERROR, H, OK};
 
 fn fmu() -> Option<&'static Fmu> {
     common::load(Version::Fmi3)
@@ -106,11 +106,7 @@ const FMI3_FUNCTIONS: [&str; 75] = [
 #[test]
 fn exports_every_fmi3_function() {
     let Some(fmu) = fmu() else { return };
-    let missing: Vec<_> = FMI3_FUNCTIONS
-        .iter()
-        .filter(|n| !fmu.has_symbol(n))
-        .collect();
-    assert!(missing.is_empty(), "not exported: {missing:?}");
+    scenarios::assert_exports(fmu, &FMI3_FUNCTIONS);
     // SAFETY: static string of the FMU.
     let v = unsafe { CStr::from_ptr((fmu.f3().get_version.unwrap())()) };
     assert_eq!(v.to_str(), Ok("3.0"));
@@ -119,26 +115,7 @@ fn exports_every_fmi3_function() {
 #[test]
 fn model_description_value_references() {
     let Some(fmu) = fmu() else { return };
-    for (name, vr, causality, ty) in [
-        ("totalLength", 1, "input", "Float64"),
-        ("totalLengthRate", 2, "input", "Float64"),
-        ("activation", 3, "input", "Float64"),
-        ("tendonForce", 10, "output", "Float64"),
-        ("muscleLength", 11, "output", "Float64"),
-        ("tendonLength", 12, "output", "Float64"),
-        ("tendonModel", 100, "parameter", "Enumeration"),
-    ] {
-        let v = fmu.desc.var(name);
-        assert_eq!(
-            (
-                v.value_reference,
-                format!("{:?}", v.causality).to_lowercase(),
-                format!("{:?}", v.var_type)
-            ),
-            (vr, causality.to_string(), ty.to_string()),
-            "{name}"
-        );
-    }
+    scenarios::value_references(fmu, true);
 }
 
 scenarios::scenario_tests!(Slave3);

@@ -448,6 +448,26 @@ impl Slave3 {
         self.fmu.f3()
     }
 
+    /// A typed FMI 3 set: `values` for `vrs` (their lengths announced as they are).
+    fn typed_set<T>(&self, f: fmi_import::types::Fmi3Set<T>, vrs: &[u32], values: &[T]) -> i32 {
+        // SAFETY: live instance; arrays of the announced length.
+        unsafe {
+            f(
+                self.c,
+                vrs.as_ptr(),
+                vrs.len(),
+                values.as_ptr(),
+                values.len(),
+            )
+        }
+    }
+
+    /// A typed FMI 3 get into `out`.
+    fn typed_get<T>(&self, f: fmi_import::types::Fmi3Get<T>, vrs: &[u32], out: &mut [T]) -> i32 {
+        // SAFETY: live instance; arrays of the announced length.
+        unsafe { f(self.c, vrs.as_ptr(), vrs.len(), out.as_mut_ptr(), out.len()) }
+    }
+
     /// fmi3InstantiateCoSimulation with a capturing logger; returns the instance (None
     /// for NULL) and the messages logged during the call.
     pub fn try_instantiate(
@@ -501,46 +521,16 @@ impl Slave for Slave3 {
         unsafe { (self.api().exit_initialization_mode)(self.c) }
     }
     fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> i32 {
-        // SAFETY: arrays of the announced length.
-        unsafe {
-            (self.api().acc.f64.1)(
-                self.c,
-                vrs.as_ptr(),
-                vrs.len(),
-                values.as_ptr(),
-                values.len(),
-            )
-        }
+        self.typed_set(self.api().acc.f64.1, vrs, values)
     }
     fn get_real(&mut self, vrs: &[u32], out: &mut [f64]) -> i32 {
-        // SAFETY: arrays of the announced length.
-        unsafe {
-            (self.api().acc.f64.0)(self.c, vrs.as_ptr(), vrs.len(), out.as_mut_ptr(), out.len())
-        }
+        self.typed_get(self.api().acc.f64.0, vrs, out)
     }
     fn set_enum(&mut self, vrs: &[u32], values: &[i64]) -> i32 {
-        // SAFETY: arrays of the announced length.
-        unsafe {
-            (self.api().acc.i64.expect("Int64").1)(
-                self.c,
-                vrs.as_ptr(),
-                vrs.len(),
-                values.as_ptr(),
-                values.len(),
-            )
-        }
+        self.typed_set(self.api().acc.i64.expect("Int64").1, vrs, values)
     }
     fn get_enum(&mut self, vrs: &[u32], out: &mut [i64]) -> i32 {
-        // SAFETY: arrays of the announced length.
-        unsafe {
-            (self.api().acc.i64.expect("Int64").0)(
-                self.c,
-                vrs.as_ptr(),
-                vrs.len(),
-                out.as_mut_ptr(),
-                out.len(),
-            )
-        }
+        self.typed_get(self.api().acc.i64.expect("Int64").0, vrs, out)
     }
     fn do_step(&mut self, t: f64, h: f64) -> i32 {
         let (mut ev, mut term, mut early, mut last) = (true, true, true, f64::NAN);

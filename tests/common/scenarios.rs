@@ -46,6 +46,39 @@ pub fn log_solver_message<S: Slave>(s: &mut S) {
     );
 }
 
+/// Every function of `names` is exported by the FMU's binary.
+pub fn assert_exports(fmu: &Fmu, names: &[&str]) {
+    let missing: Vec<_> = names.iter().filter(|n| !fmu.has_symbol(n)).collect();
+    assert!(missing.is_empty(), "not exported: {missing:?}");
+}
+
+/// The value references and causalities of a few variables in the model description
+/// (`types`: and their types, as FMI 3 names them).
+pub fn value_references(fmu: &Fmu, types: bool) {
+    for (name, vr, causality, ty) in [
+        ("totalLength", 1, "input", "Float64"),
+        ("totalLengthRate", 2, "input", "Float64"),
+        ("activation", 3, "input", "Float64"),
+        ("tendonForce", 10, "output", "Float64"),
+        ("muscleLength", 11, "output", "Float64"),
+        ("tendonLength", 12, "output", "Float64"),
+        ("tendonModel", 100, "parameter", "Enumeration"),
+    ] {
+        let v = fmu.desc.var(name);
+        assert_eq!(
+            (
+                v.value_reference,
+                format!("{:?}", v.causality).to_lowercase()
+            ),
+            (vr, causality.to_string()),
+            "{name}"
+        );
+        if types {
+            assert_eq!(format!("{:?}", v.var_type), ty, "{name}");
+        }
+    }
+}
+
 /// Number of 1 ms steps of the isometric twitch (0.3 s, MODEL.md §4).
 pub const TWITCH_STEPS: usize = 300;
 
