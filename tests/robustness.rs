@@ -445,6 +445,17 @@ fn a_step_whose_end_time_overflows_is_refused() {
 // parameter set as a whole): the FMU could not read back its own state.
 // -------------------------------------------------------------------------------------
 
+/// The instance's FMU state taken, serialised and deserialised into a new state:
+/// (the taken state, its bytes, the deserialised state, the status of deserialising).
+fn state_reloaded<S: Slave>(s: &mut S) -> (StatePtr, Vec<u8>, StatePtr, i32) {
+    let mut a: StatePtr = std::ptr::null_mut();
+    assert_eq!(s.get_state(&mut a), OK);
+    let bytes = s.serialize(a);
+    let mut b: StatePtr = std::ptr::null_mut();
+    let st = s.deserialize(bytes.as_ptr(), bytes.len(), &mut b);
+    (a, bytes, b, st)
+}
+
 fn own_state_round_trip<S: Slave>(fmu: &'static common::Fmu) {
     let mut s = S::new(fmu, "roundtrip");
     // the fuzz case (LT0 overflowing) is refused at set since finding 5; the round
@@ -454,11 +465,7 @@ fn own_state_round_trip<S: Slave>(fmu: &'static common::Fmu) {
     assert_eq!(s.set("tendonSlackLength", 10.0), OK);
     assert_eq!(s.set("tendonStrainAtMaxForce", 10.0), OK);
     assert_eq!(s.set("maxContractionVelocity", 1e-4), OK);
-    let mut a: StatePtr = std::ptr::null_mut();
-    assert_eq!(s.get_state(&mut a), OK);
-    let bytes = s.serialize(a);
-    let mut b: StatePtr = std::ptr::null_mut();
-    let st = s.deserialize(bytes.as_ptr(), bytes.len(), &mut b);
+    let (a, bytes, mut b, st) = state_reloaded(&mut s);
     assert_eq!(st, OK, "own state refused: {:?}", s.logs());
     assert_eq!(s.serialize(b), bytes);
     assert_eq!(s.set_state(b), OK);
@@ -585,11 +592,7 @@ fn huge_step_state<S: Slave>(fmu: &'static common::Fmu) {
         let mut s = regime::<S>(fmu, &[("activation", a)], false);
         let st = s.do_step(0.0, h);
         assert!(st == OK || st == DISCARD, "a {a}, h {h:e}: {st}");
-        let mut x: StatePtr = std::ptr::null_mut();
-        assert_eq!(s.get_state(&mut x), OK);
-        let bytes = s.serialize(x);
-        let mut y: StatePtr = std::ptr::null_mut();
-        let st = s.deserialize(bytes.as_ptr(), bytes.len(), &mut y);
+        let (mut x, _bytes, mut y, st) = state_reloaded(&mut s);
         assert_eq!(st, OK, "a {a}, h {h:e}: own state refused: {:?}", s.logs());
         assert_eq!(s.free_state(&mut x), OK);
         assert_eq!(s.free_state(&mut y), OK);
