@@ -12,7 +12,7 @@ use clap::{Args, ValueEnum};
 
 use harness::master::{MasterConfig, Scheme};
 use harness::plot::{Figure, Panel, Series};
-use harness::system::System;
+use harness::system::{FmuEntry, System};
 use harness::{Error, Result, Table};
 
 #[path = "experiments/biceps_curl.rs"]
@@ -177,15 +177,20 @@ pub fn run_system(system: &System, cfg: Option<MasterConfig>) -> Result<Table> {
     master.run()
 }
 
-/// A parameter of an instance of the scenario: the scenario's value, else the FMU's
-/// start value from its model description.
-pub fn parameter(system: &System, instance: &str, name: &str) -> Result<f64> {
-    let e = system
+/// The scenario's FMU entry of instance `name`.
+fn entry<'s>(system: &'s System, name: &str) -> Result<&'s FmuEntry> {
+    system
         .file
         .fmus
         .iter()
-        .find(|f| f.name == instance)
-        .ok_or_else(|| Error::Config(format!("scenario has no instance {instance}")))?;
+        .find(|f| f.name == name)
+        .ok_or_else(|| Error::Config(format!("scenario has no instance {name}")))
+}
+
+/// A parameter of an instance of the scenario: the scenario's value, else the FMU's
+/// start value from its model description.
+pub fn parameter(system: &System, instance: &str, name: &str) -> Result<f64> {
+    let e = entry(system, instance)?;
     if let Some(v) = e.parameters.get(name) {
         return match v {
             toml::Value::Float(f) => Ok(*f),
@@ -223,12 +228,7 @@ pub fn instance(
     label: &str,
     overrides: &[(&str, String)],
 ) -> Result<harness::import::Instance> {
-    let e = system
-        .file
-        .fmus
-        .iter()
-        .find(|f| f.name == name)
-        .ok_or_else(|| Error::Config(format!("scenario has no instance {name}")))?;
+    let e = entry(system, name)?;
     let fmu = harness::import::Fmu::load(system.resolve(&e.path))?;
     let mut inst = fmu.instantiate(label, e.logging)?;
     for (k, v) in &e.parameters {
