@@ -442,28 +442,30 @@ impl ModelTable {
         let c = &self.capabilities;
         let b = |x: bool| x.to_string();
         let dd = c.provides_directional_derivatives;
-        if c.model_exchange {
-            x.empty(
-                "ModelExchange",
-                &[
-                    ("modelIdentifier", self.model.model_identifier.clone()),
-                    ("canGetAndSetFMUState", b(c.can_get_and_set_fmu_state)),
-                    ("canSerializeFMUState", b(c.can_serialize_fmu_state)),
-                    ("providesDirectionalDerivatives", b(dd)),
-                    ("providesAdjointDerivatives", b(dd)),
-                    ("needsCompletedIntegratorStep", b(false)),
-                    ("providesEvaluateDiscreteStates", b(false)),
-                ],
-            );
-        }
-        x.empty(
-            "CoSimulation",
-            &[
+        // the attributes both interface elements start with, then each its own
+        let with_shared = |own: &[(&'static str, String)]| {
+            let mut a = vec![
                 ("modelIdentifier", self.model.model_identifier.clone()),
                 ("canGetAndSetFMUState", b(c.can_get_and_set_fmu_state)),
                 ("canSerializeFMUState", b(c.can_serialize_fmu_state)),
                 ("providesDirectionalDerivatives", b(dd)),
                 ("providesAdjointDerivatives", b(dd)),
+            ];
+            a.extend_from_slice(own);
+            a
+        };
+        if c.model_exchange {
+            x.empty(
+                "ModelExchange",
+                &with_shared(&[
+                    ("needsCompletedIntegratorStep", b(false)),
+                    ("providesEvaluateDiscreteStates", b(false)),
+                ]),
+            );
+        }
+        x.empty(
+            "CoSimulation",
+            &with_shared(&[
                 (
                     "maxOutputDerivativeOrder",
                     c.max_output_derivative_order.to_string(),
@@ -474,7 +476,7 @@ impl ModelTable {
                     b(c.can_handle_variable_communication_step_size),
                 ),
                 ("hasEventMode", b(false)),
-            ],
+            ]),
         );
 
         self.write_units(&mut x);
