@@ -259,6 +259,11 @@ macro_rules! get_as_f64 {
 }
 
 macro_rules! set_from_f64 {
+    // integers: the value rounded to the nearest
+    ($self:ident, $field:ident, $t:ty, $name:literal, $vr:ident, $values:ident, round) => {
+        set_from_f64!($self, $field, $t, $name, $vr, $values, |v: f64| v.round()
+            as $t)
+    };
     ($self:ident, $field:ident, $t:ty, $name:literal, $vr:ident, $values:ident, $conv:expr) => {{
         let (_, s) = $self.api.f.acc.$field.ok_or_else(|| $self.missing($name))?;
         let buf: Vec<$t> = $values.iter().map(|v| $conv(*v)).collect();
@@ -372,68 +377,16 @@ impl Slave for Fmi3Slave {
                 set_from_f64!(self, f32, f32, "fmi3SetFloat32", vr, values, |v: f64| v
                     as f32)
             }
-            VarType::Int8 => set_from_f64!(self, i8, i8, "fmi3SetInt8", vr, values, |v: f64| v
-                .round()
-                as i8),
-            VarType::UInt8 => set_from_f64!(self, u8, u8, "fmi3SetUInt8", vr, values, |v: f64| v
-                .round()
-                as u8),
-            VarType::Int16 => set_from_f64!(
-                self,
-                i16,
-                i16,
-                "fmi3SetInt16",
-                vr,
-                values,
-                |v: f64| v.round() as i16
-            ),
-            VarType::UInt16 => set_from_f64!(
-                self,
-                u16,
-                u16,
-                "fmi3SetUInt16",
-                vr,
-                values,
-                |v: f64| v.round() as u16
-            ),
-            VarType::Int32 => set_from_f64!(
-                self,
-                i32,
-                i32,
-                "fmi3SetInt32",
-                vr,
-                values,
-                |v: f64| v.round() as i32
-            ),
-            VarType::UInt32 => set_from_f64!(
-                self,
-                u32,
-                u32,
-                "fmi3SetUInt32",
-                vr,
-                values,
-                |v: f64| v.round() as u32
-            ),
+            VarType::Int8 => set_from_f64!(self, i8, i8, "fmi3SetInt8", vr, values, round),
+            VarType::UInt8 => set_from_f64!(self, u8, u8, "fmi3SetUInt8", vr, values, round),
+            VarType::Int16 => set_from_f64!(self, i16, i16, "fmi3SetInt16", vr, values, round),
+            VarType::UInt16 => set_from_f64!(self, u16, u16, "fmi3SetUInt16", vr, values, round),
+            VarType::Int32 => set_from_f64!(self, i32, i32, "fmi3SetInt32", vr, values, round),
+            VarType::UInt32 => set_from_f64!(self, u32, u32, "fmi3SetUInt32", vr, values, round),
             VarType::Int64 | VarType::Enumeration => {
-                set_from_f64!(
-                    self,
-                    i64,
-                    i64,
-                    "fmi3SetInt64",
-                    vr,
-                    values,
-                    |v: f64| v.round() as i64
-                )
+                set_from_f64!(self, i64, i64, "fmi3SetInt64", vr, values, round)
             }
-            VarType::UInt64 => set_from_f64!(
-                self,
-                u64,
-                u64,
-                "fmi3SetUInt64",
-                vr,
-                values,
-                |v: f64| v.round() as u64
-            ),
+            VarType::UInt64 => set_from_f64!(self, u64, u64, "fmi3SetUInt64", vr, values, round),
             VarType::Boolean => set_from_f64!(
                 self,
                 boolean,

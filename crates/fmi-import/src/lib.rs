@@ -367,16 +367,18 @@ mod load {
             format!("{}/", self.dir.path().join("resources").display())
         }
 
+        /// The error of an instantiation for FMI `version` of an FMU of the other one.
+        fn not_fmi(&self, version: u8) -> Error {
+            Error::Config(format!("{}: not an FMI {version} FMU", self.path.display()))
+        }
+
         /// fmi2Instantiate with every argument given (an error for an FMI 3 FMU).
         pub fn instantiate_fmi2(&self, args: fmi2::Instantiate<'_>) -> Result<fmi2::Fmi2Slave> {
             match &self.api {
                 Api::Fmi2(api) => {
                     fmi2::Fmi2Slave::instantiate(api.clone(), Some(self.dir.clone()), args)
                 }
-                Api::Fmi3(_) => Err(Error::Config(format!(
-                    "{}: not an FMI 2 FMU",
-                    self.path.display()
-                ))),
+                Api::Fmi3(_) => Err(self.not_fmi(2)),
             }
         }
 
@@ -386,10 +388,7 @@ mod load {
                 Api::Fmi3(api) => {
                     fmi3::Fmi3Slave::instantiate(api.clone(), Some(self.dir.clone()), args)
                 }
-                Api::Fmi2(_) => Err(Error::Config(format!(
-                    "{}: not an FMI 3 FMU",
-                    self.path.display()
-                ))),
+                Api::Fmi2(_) => Err(self.not_fmi(3)),
             }
         }
 
