@@ -379,6 +379,35 @@ unsafe extern "C" fn logger(
     ));
 }
 
+/// fmi3InstantiateCoSimulation of a Counter (no resources, invisible, no event mode, no
+/// early return, no intermediate update); loggingOn when a logger is given.
+///
+/// # Safety
+/// As the function's: the instance is freed by the caller.
+unsafe fn instantiate_co_simulation(
+    name: &CStr,
+    token: &CStr,
+    logger: Option<fmu_export::log::Fmi3Logger>,
+) -> *mut c_void {
+    // SAFETY: valid NUL-terminated strings, no arrays.
+    unsafe {
+        fmu_export::fmi3::fmi3InstantiateCoSimulation::<Counter>(
+            name.as_ptr(),
+            token.as_ptr(),
+            std::ptr::null(),
+            false,
+            logger.is_some(),
+            false,
+            false,
+            std::ptr::null(),
+            0,
+            std::ptr::null_mut(),
+            logger,
+            std::ptr::null_mut(),
+        )
+    }
+}
+
 #[test]
 fn log_calls_carries_the_arguments() {
     let name = CString::new("c").unwrap();
@@ -386,20 +415,7 @@ fn log_calls_carries_the_arguments() {
     // SAFETY: valid NUL-terminated strings and a logger with the FMI 3 signature; the
     // instance is freed below and used only in between.
     unsafe {
-        let c = fmu_export::fmi3::fmi3InstantiateCoSimulation::<Counter>(
-            name.as_ptr(),
-            token.as_ptr(),
-            std::ptr::null(),
-            false,
-            true,
-            false,
-            false,
-            std::ptr::null(),
-            0,
-            std::ptr::null_mut(),
-            Some(logger),
-            std::ptr::null_mut(),
-        );
+        let c = instantiate_co_simulation(&name, &token, Some(logger));
         assert!(!c.is_null());
         let vrs = [vr::X0];
         let vals = [2.5];
@@ -491,20 +507,7 @@ fn a_state_of_the_other_interface_is_refused_when_deserialised() {
                     None,
                 )
             } else {
-                f3::fmi3InstantiateCoSimulation::<Counter>(
-                    name.as_ptr(),
-                    token.as_ptr(),
-                    std::ptr::null(),
-                    false,
-                    false,
-                    false,
-                    false,
-                    std::ptr::null(),
-                    0,
-                    std::ptr::null_mut(),
-                    None,
-                    std::ptr::null_mut(),
-                )
+                instantiate_co_simulation(&name, &token, None)
             };
             assert!(!c.is_null());
             let mut s: *mut c_void = std::ptr::null_mut();
