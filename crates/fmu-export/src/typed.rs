@@ -64,116 +64,67 @@ fn widen(vals: &[i32]) -> Vec<i64> {
     vals.iter().map(|v| i64::from(*v)).collect()
 }
 
-impl Kind for Float64 {
-    type C = f64;
-    fn get<M: Model>(
-        inst: &mut Instance<M>,
-        func: &str,
-        vrs: &[u32],
-        out: &mut [f64],
-    ) -> CallResult {
-        inst.get_f64(func, vrs, out)
-    }
-    fn set<M: Model>(inst: &mut Instance<M>, func: &str, vrs: &[u32], vals: &[f64]) -> CallResult {
-        inst.set_f64(func, vrs, vals)
-    }
+/// `impl Kind` for a value kind: its C type, then the get and set on the instance as
+/// closures of (instance, function name, value references, values).
+macro_rules! kind {
+    ($(
+        $kind:ty, $c:ty,
+        get: |$gi:ident, $gf:ident, $gv:ident, $go:ident| $get:expr,
+        set: |$si:ident, $sf:ident, $sv:ident, $sx:ident| $set:expr;
+    )*) => {$(
+        impl Kind for $kind {
+            type C = $c;
+            fn get<M: Model>(
+                $gi: &mut Instance<M>,
+                $gf: &str,
+                $gv: &[u32],
+                $go: &mut [$c],
+            ) -> CallResult {
+                $get
+            }
+            fn set<M: Model>(
+                $si: &mut Instance<M>,
+                $sf: &str,
+                $sv: &[u32],
+                $sx: &[$c],
+            ) -> CallResult {
+                $set
+            }
+        }
+    )*};
 }
 
-impl Kind for Fmi2Integer {
-    type C = c_int;
-    fn get<M: Model>(
-        inst: &mut Instance<M>,
-        func: &str,
-        vrs: &[u32],
-        out: &mut [c_int],
-    ) -> CallResult {
-        get_narrow(
-            inst,
-            func,
-            &[VarType::Int32, VarType::Enumeration],
-            vrs,
-            out,
-        )
-    }
-    fn set<M: Model>(
-        inst: &mut Instance<M>,
-        func: &str,
-        vrs: &[u32],
-        vals: &[c_int],
-    ) -> CallResult {
-        inst.set_int(func, vrs, &widen(vals))
-    }
-}
-
-impl Kind for Fmi2Boolean {
-    type C = c_int;
-    fn get<M: Model>(
-        inst: &mut Instance<M>,
-        func: &str,
-        vrs: &[u32],
-        out: &mut [c_int],
-    ) -> CallResult {
+kind! {
+    Float64, f64,
+    get: |inst, func, vrs, out| inst.get_f64(func, vrs, out),
+    set: |inst, func, vrs, vals| inst.set_f64(func, vrs, vals);
+    Fmi2Integer, c_int,
+    get: |inst, func, vrs, out| {
+        get_narrow(inst, func, &[VarType::Int32, VarType::Enumeration], vrs, out)
+    },
+    set: |inst, func, vrs, vals| inst.set_int(func, vrs, &widen(vals));
+    Fmi2Boolean, c_int,
+    get: |inst, func, vrs, out| {
         for (v, o) in vrs.iter().zip(out.iter_mut()) {
             let mut x = [false];
             inst.get_bool(func, std::slice::from_ref(v), &mut x)?;
             *o = c_int::from(x[0]);
         }
         Ok(())
-    }
-    fn set<M: Model>(
-        inst: &mut Instance<M>,
-        func: &str,
-        vrs: &[u32],
-        vals: &[c_int],
-    ) -> CallResult {
+    },
+    set: |inst, func, vrs, vals| {
         let bools: Vec<bool> = vals.iter().map(|v| *v != 0).collect();
         inst.set_bool(func, vrs, &bools)
-    }
-}
-
-impl Kind for Int64 {
-    type C = i64;
-    fn get<M: Model>(
-        inst: &mut Instance<M>,
-        func: &str,
-        vrs: &[u32],
-        out: &mut [i64],
-    ) -> CallResult {
-        inst.get_int(func, &[VarType::Enumeration], vrs, out)
-    }
-    fn set<M: Model>(inst: &mut Instance<M>, func: &str, vrs: &[u32], vals: &[i64]) -> CallResult {
-        inst.set_int_of(func, &[VarType::Enumeration], vrs, vals)
-    }
-}
-
-impl Kind for Int32 {
-    type C = i32;
-    fn get<M: Model>(
-        inst: &mut Instance<M>,
-        func: &str,
-        vrs: &[u32],
-        out: &mut [i32],
-    ) -> CallResult {
-        get_narrow(inst, func, &[VarType::Int32], vrs, out)
-    }
-    fn set<M: Model>(inst: &mut Instance<M>, func: &str, vrs: &[u32], vals: &[i32]) -> CallResult {
-        inst.set_int_of(func, &[VarType::Int32], vrs, &widen(vals))
-    }
-}
-
-impl Kind for Boolean {
-    type C = bool;
-    fn get<M: Model>(
-        inst: &mut Instance<M>,
-        func: &str,
-        vrs: &[u32],
-        out: &mut [bool],
-    ) -> CallResult {
-        inst.get_bool(func, vrs, out)
-    }
-    fn set<M: Model>(inst: &mut Instance<M>, func: &str, vrs: &[u32], vals: &[bool]) -> CallResult {
-        inst.set_bool(func, vrs, vals)
-    }
+    };
+    Int64, i64,
+    get: |inst, func, vrs, out| inst.get_int(func, &[VarType::Enumeration], vrs, out),
+    set: |inst, func, vrs, vals| inst.set_int_of(func, &[VarType::Enumeration], vrs, vals);
+    Int32, i32,
+    get: |inst, func, vrs, out| get_narrow(inst, func, &[VarType::Int32], vrs, out),
+    set: |inst, func, vrs, vals| inst.set_int_of(func, &[VarType::Int32], vrs, &widen(vals));
+    Boolean, bool,
+    get: |inst, func, vrs, out| inst.get_bool(func, vrs, out),
+    set: |inst, func, vrs, vals| inst.set_bool(func, vrs, vals);
 }
 
 /// FMI 3 passes the number of values beside that of the value references; with
@@ -209,38 +160,36 @@ unsafe fn access<M: Model>(
     })
 }
 
-/// A typed get: `nvr` value references at `vr`, room for `n` values at `values`.
-///
-/// # Safety
-/// `c` as for [`call`]; `vr` and `values` NULL or valid for `nvr` and `n` elements.
-pub(crate) unsafe fn get<M: Model, K: Kind>(
-    c: *mut c_void,
-    func: &'static str,
-    vrs: (*const u32, usize),
-    (values, n): (*mut K::C, usize),
-    names: ArgNames,
-) -> Status {
-    access::<M>(c, func, vrs, n, names, |inst, vrs| {
-        // SAFETY: by the caller's contract values has room for n values.
-        let out = unsafe { slice_mut(values, n, names.1)? };
-        K::get(inst, func, vrs, out)
-    })
+/// The typed get and set: `nvr` value references at `vr`, `n` values at `values` (room
+/// for them, for a get).
+macro_rules! get_and_set {
+    ($($(#[$doc:meta])* $name:ident($ptr:ty): $slice:ident;)*) => {$(
+        $(#[$doc])*
+        pub(crate) unsafe fn $name<M: Model, K: Kind>(
+            c: *mut c_void,
+            func: &'static str,
+            vrs: (*const u32, usize),
+            (values, n): ($ptr, usize),
+            names: ArgNames,
+        ) -> Status {
+            access::<M>(c, func, vrs, n, names, |inst, vrs| {
+                // SAFETY: by the caller's contract values holds (has room for) n values.
+                let values = unsafe { $slice(values, n, names.1)? };
+                K::$name(inst, func, vrs, values)
+            })
+        }
+    )*};
 }
 
-/// A typed set: `nvr` value references at `vr`, `n` values at `values`.
-///
-/// # Safety
-/// As [`get`].
-pub(crate) unsafe fn set<M: Model, K: Kind>(
-    c: *mut c_void,
-    func: &'static str,
-    vrs: (*const u32, usize),
-    (values, n): (*const K::C, usize),
-    names: ArgNames,
-) -> Status {
-    access::<M>(c, func, vrs, n, names, |inst, vrs| {
-        // SAFETY: by the caller's contract values holds n values.
-        let vals = unsafe { slice(values, n, names.1)? };
-        K::set(inst, func, vrs, vals)
-    })
+get_and_set! {
+    /// A typed get.
+    ///
+    /// # Safety
+    /// `c` as for [`call`]; `vr` and `values` NULL or valid for `nvr` and `n` elements.
+    get(*mut K::C): slice_mut;
+    /// A typed set.
+    ///
+    /// # Safety
+    /// As [`get`].
+    set(*const K::C): slice;
 }
