@@ -81,12 +81,6 @@ fn exports_every_fmi2_function() {
     }
 }
 
-#[test]
-fn model_description_value_references() {
-    let Some(fmu) = fmu() else { return };
-    scenarios::value_references(fmu, false);
-}
-
 scenarios::scenario_tests!(Slave2);
 
 #[test]

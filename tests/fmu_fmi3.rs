@@ -112,12 +112,6 @@ fn exports_every_fmi3_function() {
     assert_eq!(v.to_str(), Ok("3.0"));
 }
 
-#[test]
-fn model_description_value_references() {
-    let Some(fmu) = fmu() else { return };
-    scenarios::value_references(fmu, true);
-}
-
 scenarios::scenario_tests!(Slave3);
 
 #[test]

@@ -303,6 +303,21 @@ fn c_categories(categories: &[&str]) -> (Vec<CString>, Vec<S>) {
     (c, p)
 }
 
+/// The result of an instantiation `r` as a wrapper (None for a refusal) and the
+/// messages logged during it.
+macro_rules! wrapped {
+    ($slave:ident, $fmu:ident, $r:ident, $sink:ident) => {{
+        let msgs = $sink.take();
+        let s = $r.ok().map(|inner| $slave {
+            fmu: $fmu,
+            c: inner.raw(),
+            inner,
+            sink: $sink,
+        });
+        (s, msgs)
+    }};
+}
+
 pub struct Slave2 {
     fmu: &'static Fmu,
     inner: fmi2::Fmi2Slave,
@@ -333,14 +348,7 @@ impl Slave2 {
             logging_on,
             log,
         });
-        let msgs = sink.take();
-        let s = r.ok().map(|inner| Slave2 {
-            fmu,
-            c: inner.raw(),
-            inner,
-            sink,
-        });
-        (s, msgs)
+        wrapped!(Slave2, fmu, r, sink)
     }
 }
 
@@ -486,14 +494,7 @@ impl Slave3 {
             event_mode_used,
             log,
         });
-        let msgs = sink.take();
-        let s = r.ok().map(|inner| Slave3 {
-            fmu,
-            c: inner.raw(),
-            inner,
-            sink,
-        });
-        (s, msgs)
+        wrapped!(Slave3, fmu, r, sink)
     }
 }
 

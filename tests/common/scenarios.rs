@@ -9,6 +9,7 @@ use super::*;
 macro_rules! scenario_tests {
     ($slave:ty) => {
         scenarios::scenario_tests!($slave;
+            model_description_value_references => value_references;
             lifecycle_isometric_twitch => lifecycle;
             wrong_state_calls_are_illegal_call_sequences => wrong_state;
             refused_values_leave_the_instance_unchanged => refused_values;
@@ -53,8 +54,9 @@ pub fn assert_exports(fmu: &Fmu, names: &[&str]) {
 }
 
 /// The value references and causalities of a few variables in the model description
-/// (`types`: and their types, as FMI 3 names them).
-pub fn value_references(fmu: &Fmu, types: bool) {
+/// (FMI 3: and their types).
+pub fn value_references<S: Slave>(fmu: &'static Fmu) {
+    let types = fmu.version == Version::Fmi3;
     for (name, vr, causality, ty) in [
         ("totalLength", 1, "input", "Float64"),
         ("totalLengthRate", 2, "input", "Float64"),
