@@ -440,10 +440,10 @@ pub fn refused_values<S: Slave>(fmu: &'static Fmu) {
             let st = s.set(name, value);
             expect_error(&s, st, &[name], &format!("{name} = {value} in Step Mode"));
         }
-        assert_eq!(
-            before,
-            s.signal_bits(),
-            "step {k}: refused set changed signals"
+        assert_signals(
+            &mut s,
+            &before,
+            &format!("step {k}: refused set changed signals"),
         );
         assert_eq!(s.do_step(k as f64 * H, H), OK, "{:?}", s.logs());
         assert_eq!(
@@ -452,6 +452,11 @@ pub fn refused_values<S: Slave>(fmu: &'static Fmu) {
             "step {k}: trajectory changed by refused sets"
         );
     }
+}
+
+/// The instance's signals are still `before` (bit for bit).
+fn assert_signals<S: Slave>(s: &mut S, before: &[u64], what: &str) {
+    assert_eq!(before, s.signal_bits(), "{what}");
 }
 
 /// doStep with an illegal step size or communication point: Error, nothing changed.
@@ -477,11 +482,7 @@ pub fn refused_steps<S: Slave>(fmu: &'static Fmu) {
         ] {
             let st = s.do_step(tt, h);
             expect_error(&s, st, &[needle], &format!("doStep({tt}, {h}) at t = {t}"));
-            assert_eq!(
-                before,
-                s.signal_bits(),
-                "refused doStep changed the instance"
-            );
+            assert_signals(&mut s, &before, "refused doStep changed the instance");
         }
         assert_eq!(s.do_step(t, H), OK, "{:?}", s.logs());
         assert_eq!(s.signal_bits(), reference[k + 1], "step {k}");
