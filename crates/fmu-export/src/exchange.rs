@@ -6,7 +6,7 @@
 
 use crate::instance::{CallResult, Instance, Op, Phase, Refusal};
 use crate::model::{Interface, Model};
-use crate::variables::{Causality, VarType, Variability};
+use crate::variables::{Causality, VarType, Variability, VariableInfo};
 
 /// What the importer asks `fmi*NewDiscreteStates`/`fmi3UpdateDiscreteStates`:
 /// this FMU has no discrete states and no events, so every flag is false.
@@ -195,39 +195,57 @@ impl<M: Model> Instance<M> {
     /// `unknown` may be differentiated now: an output, or (Model Exchange) the
     /// derivative of a continuous state.
     fn check_unknown(&self, func: &str, vr: u32) -> CallResult {
-        let var = Self::variable(vr, &[VarType::Float64], func)?;
-        let me = self.interface == Interface::ModelExchange;
-        if var.causality == Causality::Output || (me && M::info().is_state_derivative(vr)) {
-            return Ok(());
-        }
-        Err(Refusal::error(format!(
-            "{func}: unknown '{}' (vr {vr}) is not {}",
-            var.name,
-            if me {
-                "an output or a state derivative"
-            } else {
-                "an output (Co-Simulation)"
-            }
-        )))
+        self.check_role(
+            func,
+            vr,
+            "unknown",
+            |var, me| {
+                var.causality == Causality::Output || (me && M::info().is_state_derivative(vr))
+            },
+            (
+                "an output or a state derivative",
+                "an output (Co-Simulation)",
+            ),
+        )
     }
 
     /// `known` may be varied: a continuous input, or (Model Exchange) a continuous state.
     fn check_known(&self, func: &str, vr: u32) -> CallResult {
+        self.check_role(
+            func,
+            vr,
+            "known",
+            |var, me| {
+                (var.causality == Causality::Input && var.variability == Variability::Continuous)
+                    || (me && M::info().state_index(vr).is_some())
+            },
+            (
+                "a continuous input or a continuous state",
+                "a continuous input (Co-Simulation)",
+            ),
+        )
+    }
+
+    /// The Float64 variable `vr` may be the `role` of a derivative: `ok(variable, Model
+    /// Exchange)`, else Error saying what it must be (`expected`: in Model Exchange, in
+    /// Co-Simulation).
+    fn check_role(
+        &self,
+        func: &str,
+        vr: u32,
+        role: &str,
+        ok: impl Fn(&VariableInfo, bool) -> bool,
+        expected: (&str, &str),
+    ) -> CallResult {
         let var = Self::variable(vr, &[VarType::Float64], func)?;
         let me = self.interface == Interface::ModelExchange;
-        if (var.causality == Causality::Input && var.variability == Variability::Continuous)
-            || (me && M::info().state_index(vr).is_some())
-        {
+        if ok(var, me) {
             return Ok(());
         }
         Err(Refusal::error(format!(
-            "{func}: known '{}' (vr {vr}) is not {}",
+            "{func}: {role} '{}' (vr {vr}) is not {}",
             var.name,
-            if me {
-                "a continuous input or a continuous state"
-            } else {
-                "a continuous input (Co-Simulation)"
-            }
+            if me { expected.0 } else { expected.1 }
         )))
     }
 

@@ -533,14 +533,22 @@ impl<M: Model> Instance<M> {
             self.check_settable(var, func)?;
             Self::check_range(var, *v as f64, func)?;
         }
+        self.apply(vrs, values, |m, vr, v| {
+            m.bound_set_int(vr, v);
+        });
+        Ok(())
+    }
+
+    /// Applies checked values: `set` puts each into the model, then its variable's
+    /// `after_set`; the outputs are stale from here on.
+    fn apply<T: Copy>(&mut self, vrs: &[u32], values: &[T], set: impl Fn(&mut M, u32, T)) {
         for (vr, v) in vrs.iter().zip(values) {
-            self.model.bound_set_int(*vr, *v);
+            set(&mut self.model, *vr, *v);
             if let Some(var) = M::info().variable(*vr) {
                 self.model.after_set(var);
             }
         }
         self.stale = true;
-        Ok(())
     }
 
     pub(crate) fn get_bool(&mut self, func: &str, vrs: &[u32], out: &mut [bool]) -> CallResult {
@@ -555,13 +563,9 @@ impl<M: Model> Instance<M> {
             let var = Self::variable(*vr, &[VarType::Boolean], func)?;
             self.check_settable(var, func)?;
         }
-        for (vr, v) in vrs.iter().zip(values) {
-            self.model.bound_set_bool(*vr, *v);
-            if let Some(var) = M::info().variable(*vr) {
-                self.model.after_set(var);
-            }
-        }
-        self.stale = true;
+        self.apply(vrs, values, |m, vr, v| {
+            m.bound_set_bool(vr, v);
+        });
         Ok(())
     }
 
