@@ -32,23 +32,22 @@ impl Persist for f64 {
     }
 }
 
-impl Persist for bool {
-    fn save(&self, w: &mut StateWriter) {
-        w.bool(*self);
-    }
-    fn load(r: &mut StateReader, field: &'static str) -> Result<Self, StateError> {
-        r.bool(field)
-    }
+/// `Persist` for types the writer and reader carry as they are, by the method of the
+/// type's name.
+macro_rules! persist_as_is {
+    ($($t:ident),*) => {$(
+        impl Persist for $t {
+            fn save(&self, w: &mut StateWriter) {
+                w.$t(*self);
+            }
+            fn load(r: &mut StateReader, field: &'static str) -> Result<Self, StateError> {
+                r.$t(field)
+            }
+        }
+    )*};
 }
 
-impl Persist for u64 {
-    fn save(&self, w: &mut StateWriter) {
-        w.u64(*self);
-    }
-    fn load(r: &mut StateReader, field: &'static str) -> Result<Self, StateError> {
-        r.u64(field)
-    }
-}
+persist_as_is!(bool, u64);
 
 impl Persist for i32 {
     fn save(&self, w: &mut StateWriter) {
