@@ -368,6 +368,14 @@ impl<M: Model> Direct<M> {
     pub fn do_step(&mut self, t: f64, h: f64) -> Result<(), String> {
         self.inst.do_step("doStep", t, h).map_err(|r| r.message)
     }
+    /// `n` equal steps from `t0` to `t1`; the first refusal ends them.
+    pub fn steps(&mut self, t0: f64, t1: f64, n: usize) -> Result<(), String> {
+        let h = (t1 - t0) / n as f64;
+        for k in 0..n {
+            self.do_step(t0 + k as f64 * h, h)?;
+        }
+        Ok(())
+    }
     /// The serialised FMU state (as `fmi*SerializeFMUState` writes it).
     pub fn serialize(&self) -> Vec<u8> {
         match self.inst.snapshot("getFMUState") {

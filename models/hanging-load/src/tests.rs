@@ -19,13 +19,6 @@ fn load_with(set: &[(u32, f64)], support: SupportMode) -> HangingLoad {
     m
 }
 
-fn run(m: &mut HangingLoad, t0: f64, t1: f64, n: usize) {
-    let h = (t1 - t0) / n as f64;
-    for k in 0..n {
-        m.do_step(t0 + k as f64 * h, h).unwrap();
-    }
-}
-
 #[test]
 fn defaults() {
     let mut m = HangingLoad::new();
@@ -39,7 +32,7 @@ fn defaults() {
 #[test]
 fn free_fall_without_tendon_force() {
     let mut m = load_with(&[], SupportMode::None);
-    run(&mut m, 0.0, 0.5, 50);
+    m.steps(0.0, 0.5, 50).unwrap();
     let g = 9.81;
     let t: f64 = 0.5;
     assert!((m.get_f64(vr::TOTAL_LENGTH) - (XS + 0.5 * g * t * t)).abs() < 1e-10);
@@ -58,7 +51,7 @@ fn free_fall_without_tendon_force() {
 fn damped_fall_reaches_terminal_velocity() {
     let mut m = load_with(&[(vr::DAMPING, 200.0)], SupportMode::None);
     m.set_f64(vr::TENDON_FORCE, 60.0).unwrap();
-    run(&mut m, 0.0, 2.0, 40);
+    m.steps(0.0, 2.0, 40).unwrap();
     assert!((m.get_f64(vr::TOTAL_LENGTH_RATE) - 40.0 / 200.0).abs() < 1e-8);
 }
 
@@ -66,7 +59,7 @@ fn damped_fall_reaches_terminal_velocity() {
 fn static_equilibrium_when_tendon_carries_the_weight() {
     let mut m = load_with(&[(vr::INITIAL_LENGTH, 0.13)], SupportMode::None);
     m.set_f64(vr::TENDON_FORCE, 100.0).unwrap();
-    run(&mut m, 0.0, 1.0, 10);
+    m.steps(0.0, 1.0, 10).unwrap();
     assert_eq!(m.get_f64(vr::TOTAL_LENGTH), 0.13);
     assert_eq!(m.get_f64(vr::TOTAL_LENGTH_RATE), 0.0);
 }
@@ -77,7 +70,7 @@ fn rests_on_support_until_tendon_force_exceeds_weight() {
     for ft in [0.0, 50.0, 100.0] {
         m.set_f64(vr::TENDON_FORCE, ft).unwrap();
         let t = m.time();
-        run(&mut m, t, t + 0.5, 5);
+        m.steps(t, t + 0.5, 5).unwrap();
         assert_eq!(m.get_f64(vr::TOTAL_LENGTH), XS);
         assert_eq!(m.get_f64(vr::TOTAL_LENGTH_RATE), 0.0);
         assert_eq!(m.get_f64(vr::SUPPORT_FORCE), 100.0 - ft);
@@ -88,7 +81,7 @@ fn rests_on_support_until_tendon_force_exceeds_weight() {
     let a = -50.0 / m.get_f64(vr::MASS);
     assert!((m.get_f64(vr::ACCELERATION) - a).abs() < 1e-14);
     let t0 = m.time();
-    run(&mut m, t0, t0 + 0.1, 10);
+    m.steps(t0, t0 + 0.1, 10).unwrap();
     assert!(!m.get_bool(vr::ON_SUPPORT));
     assert!((m.get_f64(vr::TOTAL_LENGTH) - (XS + 0.5 * a * 0.01)).abs() < 1e-12);
 }
@@ -101,7 +94,7 @@ fn landing_is_located_inside_the_step_and_inelastic() {
     let mut m = load_with(&[], SupportMode::Rigid);
     let mass = m.get_f64(vr::MASS);
     m.set_f64(vr::TENDON_FORCE, 150.0).unwrap();
-    run(&mut m, 0.0, 0.1, 1);
+    m.steps(0.0, 0.1, 1).unwrap();
     m.set_f64(vr::TENDON_FORCE, 50.0).unwrap();
     let mut mid = m.clone();
     mid.do_step(0.1, 0.15).unwrap();
@@ -150,7 +143,7 @@ fn lift_off_time_from_a_ramped_force_is_exact() {
 #[test]
 fn hanging_below_support_falls_onto_it() {
     let mut m = load_with(&[(vr::INITIAL_LENGTH, 0.13)], SupportMode::Rigid);
-    run(&mut m, 0.0, 1.0, 10);
+    m.steps(0.0, 1.0, 10).unwrap();
     assert_eq!(m.get_f64(vr::TOTAL_LENGTH), XS);
     assert!(m.get_bool(vr::ON_SUPPORT));
 }
@@ -159,12 +152,12 @@ fn hanging_below_support_falls_onto_it() {
 fn state_save_load_round_trip_is_bit_identical() {
     let mut a = load_with(&[(vr::DAMPING, 5.0)], SupportMode::Rigid);
     a.set_f64(vr::TENDON_FORCE, 130.0).unwrap();
-    run(&mut a, 0.0, 0.2, 20);
+    a.steps(0.0, 0.2, 20).unwrap();
     a.set_f64(vr::TENDON_FORCE, 90.0).unwrap();
     let buf = a.serialize();
     let mut b = HangingLoad::deserialize(&buf).unwrap();
     for m in [&mut a, &mut b] {
-        run(m, 0.2, 1.0, 40);
+        m.steps(0.2, 1.0, 40).unwrap();
     }
     for v in MODEL_INFO.variables {
         if v.var_type == fmu_export::VarType::Float64 {

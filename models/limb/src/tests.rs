@@ -15,13 +15,6 @@ fn limb_with(set: &[(u32, f64)], mode: MotionMode) -> Limb {
     m
 }
 
-fn run(m: &mut Limb, t0: f64, t1: f64, n: usize) {
-    let h = (t1 - t0) / n as f64;
-    for k in 0..n {
-        m.do_step(t0 + k as f64 * h, h).unwrap();
-    }
-}
-
 #[test]
 fn defaults_give_hillmuscle_start_length() {
     let mut m = Limb::new();
@@ -31,7 +24,7 @@ fn defaults_give_hillmuscle_start_length() {
     assert!((i - (0.0236 + 1.65 * 0.174 * 0.174)).abs() < 1e-15);
     // Hanging at full extension with no muscle force is an equilibrium.
     m.exit_initialization().unwrap();
-    run(&mut m, 0.0, 1.0, 100);
+    m.steps(0.0, 1.0, 100).unwrap();
     assert_eq!(m.get_f64(vr::ELBOW_ANGLE), 0.0);
     assert_eq!(m.get_f64(vr::TOTAL_LENGTH), 0.14145);
 }
@@ -102,17 +95,17 @@ fn static_equilibrium_torque_balance() {
     assert!(m.get_f64(vr::ELBOW_ANGULAR_ACCELERATION).abs() < 1e-12);
     assert!((m.get_f64(vr::MUSCLE_TORQUE) + m.get_f64(vr::GRAVITY_TORQUE)).abs() < 1e-12);
     assert!((m.get_f64(vr::REQUIRED_TENDON_FORCE) - ft).abs() < 1e-9);
-    run(&mut m, 0.0, 2.0, 50);
+    m.steps(0.0, 2.0, 50).unwrap();
     assert!((m.get_f64(vr::ELBOW_ANGLE) - theta).abs() < 1e-9);
     // A slightly larger force flexes the elbow, a smaller one lets it extend.
     let mut up = m.clone();
     up.set_f64(vr::TENDON_FORCE, ft * 1.05).unwrap();
-    run(&mut up, 2.0, 2.1, 10);
+    up.steps(2.0, 2.1, 10).unwrap();
     assert!(up.get_f64(vr::ELBOW_ANGLE) > theta + 1e-4);
     assert!(up.get_f64(vr::TOTAL_LENGTH_RATE) < 0.0);
     let mut down = m.clone();
     down.set_f64(vr::TENDON_FORCE, ft * 0.95).unwrap();
-    run(&mut down, 2.0, 2.1, 10);
+    down.steps(2.0, 2.1, 10).unwrap();
     assert!(down.get_f64(vr::ELBOW_ANGLE) < theta - 1e-4);
 }
 
@@ -193,14 +186,14 @@ fn prescribed_profile_endpoints_and_smoothness() {
         assert!(al_l.abs() < 1e-6 && al_r.abs() < 1e-6);
     }
     // Through the Model: L(t) and its rate are the exact images of the profile.
-    run(&mut m, 0.0, 0.75, 75);
+    m.steps(0.0, 0.75, 75).unwrap();
     let (th, om, al) = p.prescribed(0.75);
     assert!((m.get_f64(vr::ELBOW_ANGLE) - th).abs() < 1e-15);
     assert!((m.get_f64(vr::TOTAL_LENGTH) - p.length(th)).abs() < 1e-15);
     assert!((m.get_f64(vr::TOTAL_LENGTH_RATE) + p.moment_arm * om).abs() < 1e-15);
     let var = vr::TOTAL_LENGTH_RATE;
     assert!((m.get_output_derivative(var, 1).unwrap() + p.moment_arm * al).abs() < 1e-15);
-    run(&mut m, 0.75, 2.0, 10);
+    m.steps(0.75, 2.0, 10).unwrap();
     assert_eq!(m.get_f64(vr::ELBOW_ANGLE), theta_e);
     assert_eq!(m.get_f64(vr::TOTAL_LENGTH), p.length(theta_e));
     assert_eq!(m.get_f64(vr::TOTAL_LENGTH_RATE), 0.0);
@@ -210,7 +203,7 @@ fn prescribed_profile_endpoints_and_smoothness() {
 fn default_prescribed_curl_shortens_from_hillmuscle_start() {
     let mut m = limb_with(&[], MotionMode::Prescribed);
     assert_eq!(m.get_f64(vr::TOTAL_LENGTH), 0.14145);
-    run(&mut m, 0.0, 1.0, 100);
+    m.steps(0.0, 1.0, 100).unwrap();
     let l_end = 0.14145 - 0.025 * std::f64::consts::FRAC_PI_2;
     assert!((m.get_f64(vr::TOTAL_LENGTH) - l_end).abs() < 1e-15);
 }
@@ -222,11 +215,11 @@ fn state_save_load_round_trip_is_bit_identical() {
         MotionMode::Dynamic,
     );
     a.set_f64(vr::TENDON_FORCE, 150.0).unwrap();
-    run(&mut a, 0.0, 0.2, 20);
+    a.steps(0.0, 0.2, 20).unwrap();
     let buf = a.serialize();
     let mut b = Limb::deserialize(&buf).unwrap();
     for m in [&mut a, &mut b] {
-        run(m, 0.2, 0.5, 30);
+        m.steps(0.2, 0.5, 30).unwrap();
     }
     for v in MODEL_INFO.variables {
         if v.var_type == fmu_export::VarType::Float64 {
@@ -277,7 +270,7 @@ fn parameters_and_inputs_have_magnitude_limits() {
         (vr::LIMIT_STIFFNESS, 1e6),
     ] {
         let mut m = limb_with(&[(r, v)], MotionMode::Dynamic);
-        run(&mut m, 0.0, 0.01, 10);
+        m.steps(0.0, 0.01, 10).unwrap();
         for var in MODEL_INFO.variables {
             if var.var_type == fmu_export::VarType::Float64 {
                 let x = m.get_f64(var.value_reference);
