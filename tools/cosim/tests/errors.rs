@@ -13,6 +13,13 @@ fn msg(r: Result<Fmu, Error>) -> String {
     }
 }
 
+/// The error of loading an FMU `name` made of `entries`.
+fn load_error(name: &str, entries: &[(&str, &[u8])]) -> String {
+    let dir = tempfile::tempdir().unwrap();
+    let p = common::write_zip(dir.path(), name, entries);
+    msg(Fmu::load(&p))
+}
+
 #[test]
 fn missing_file() {
     let m = msg(Fmu::load("/nonexistent/X.fmu"));
@@ -33,24 +40,19 @@ fn not_a_zip() {
 
 #[test]
 fn no_model_description() {
-    let dir = tempfile::tempdir().unwrap();
-    let p = common::write_zip(dir.path(), "empty.fmu", &[("readme.txt", b"hi")]);
-    let m = msg(Fmu::load(&p));
+    let m = load_error("empty.fmu", &[("readme.txt", b"hi")]);
     assert!(m.contains("no modelDescription.xml"), "{m}");
 }
 
 #[test]
 fn bad_xml() {
-    let dir = tempfile::tempdir().unwrap();
-    let p = common::write_zip(
-        dir.path(),
+    let m = load_error(
         "badxml.fmu",
         &[(
             "modelDescription.xml",
             b"<fmiModelDescription fmiVersion=\"2.0\" guid=\"x\"><CoSim",
         )],
     );
-    let m = msg(Fmu::load(&p));
     assert!(
         m.contains("badxml.fmu") && m.contains("modelDescription.xml"),
         "{m}"
@@ -59,31 +61,25 @@ fn bad_xml() {
 
 #[test]
 fn model_exchange_only() {
-    let dir = tempfile::tempdir().unwrap();
-    let p = common::write_zip(
-        dir.path(),
+    let m = load_error(
         "me.fmu",
         &[(
             "modelDescription.xml",
             b"<fmiModelDescription fmiVersion=\"2.0\" guid=\"x\"><ModelExchange modelIdentifier=\"M\"/><ModelVariables/></fmiModelDescription>",
         )],
     );
-    let m = msg(Fmu::load(&p));
     assert!(m.contains("not a Co-Simulation FMU"), "{m}");
 }
 
 #[test]
 fn missing_binary() {
-    let dir = tempfile::tempdir().unwrap();
-    let p = common::write_zip(
-        dir.path(),
+    let m = load_error(
         "nobin.fmu",
         &[(
             "modelDescription.xml",
             b"<fmiModelDescription fmiVersion=\"3.0\" instantiationToken=\"x\"><CoSimulation modelIdentifier=\"Nothing\"/><ModelVariables/></fmiModelDescription>",
         )],
     );
-    let m = msg(Fmu::load(&p));
     assert!(
         m.contains("Nothing") && m.contains("binaries/x86_64-linux/Nothing.so"),
         "{m}"
@@ -92,9 +88,7 @@ fn missing_binary() {
 
 #[test]
 fn binary_not_a_library() {
-    let dir = tempfile::tempdir().unwrap();
-    let p = common::write_zip(
-        dir.path(),
+    let m = load_error(
         "garbage.fmu",
         &[
             (
@@ -104,7 +98,6 @@ fn binary_not_a_library() {
             ("binaries/linux64/G.so", b"not an ELF file"),
         ],
     );
-    let m = msg(Fmu::load(&p));
     assert!(
         m.contains("FMU G") && m.contains("cannot load shared library"),
         "{m}"
@@ -129,9 +122,7 @@ fn missing_symbol() {
         return;
     };
     let bytes = std::fs::read(libm).unwrap();
-    let dir = tempfile::tempdir().unwrap();
-    let p = common::write_zip(
-        dir.path(),
+    let m = load_error(
         "nosym.fmu",
         &[
             (
@@ -141,7 +132,6 @@ fn missing_symbol() {
             ("binaries/linux64/Hollow.so", &bytes),
         ],
     );
-    let m = msg(Fmu::load(&p));
     assert!(
         m.contains("FMU Hollow") && m.contains("does not export fmi2"),
         "{m}"
