@@ -20,6 +20,11 @@ fn load_error(name: &str, entries: &[(&str, &[u8])]) -> String {
     msg(Fmu::load(&p))
 }
 
+/// The error of loading an FMU `name` of only a modelDescription.xml, `xml`.
+fn md_error(name: &str, xml: &[u8]) -> String {
+    load_error(name, &[("modelDescription.xml", xml)])
+}
+
 #[test]
 fn missing_file() {
     let m = msg(Fmu::load("/nonexistent/X.fmu"));
@@ -46,12 +51,9 @@ fn no_model_description() {
 
 #[test]
 fn bad_xml() {
-    let m = load_error(
+    let m = md_error(
         "badxml.fmu",
-        &[(
-            "modelDescription.xml",
-            b"<fmiModelDescription fmiVersion=\"2.0\" guid=\"x\"><CoSim",
-        )],
+        b"<fmiModelDescription fmiVersion=\"2.0\" guid=\"x\"><CoSim",
     );
     assert!(
         m.contains("badxml.fmu") && m.contains("modelDescription.xml"),
@@ -61,24 +63,18 @@ fn bad_xml() {
 
 #[test]
 fn model_exchange_only() {
-    let m = load_error(
+    let m = md_error(
         "me.fmu",
-        &[(
-            "modelDescription.xml",
-            b"<fmiModelDescription fmiVersion=\"2.0\" guid=\"x\"><ModelExchange modelIdentifier=\"M\"/><ModelVariables/></fmiModelDescription>",
-        )],
+        b"<fmiModelDescription fmiVersion=\"2.0\" guid=\"x\"><ModelExchange modelIdentifier=\"M\"/><ModelVariables/></fmiModelDescription>",
     );
     assert!(m.contains("not a Co-Simulation FMU"), "{m}");
 }
 
 #[test]
 fn missing_binary() {
-    let m = load_error(
+    let m = md_error(
         "nobin.fmu",
-        &[(
-            "modelDescription.xml",
-            b"<fmiModelDescription fmiVersion=\"3.0\" instantiationToken=\"x\"><CoSimulation modelIdentifier=\"Nothing\"/><ModelVariables/></fmiModelDescription>",
-        )],
+        b"<fmiModelDescription fmiVersion=\"3.0\" instantiationToken=\"x\"><CoSimulation modelIdentifier=\"Nothing\"/><ModelVariables/></fmiModelDescription>",
     );
     assert!(
         m.contains("Nothing") && m.contains("binaries/x86_64-linux/Nothing.so"),
