@@ -639,6 +639,28 @@ fn edit_column(text: &str, column: &str, f: impl Fn(f64, &str) -> String) -> Str
     out
 }
 
+/// [`gait_fails_with`] `column` of data file `file` set to `value` for the times in
+/// `window`.
+fn gait_fails_with_value(
+    file: &str,
+    column: &str,
+    window: std::ops::Range<f64>,
+    value: &str,
+) -> String {
+    gait_fails_with(|f, text| {
+        if f != file {
+            return text;
+        }
+        edit_column(&text, column, |t, v| {
+            if window.contains(&t) {
+                value.into()
+            } else {
+                v.into()
+            }
+        })
+    })
+}
+
 #[test]
 fn gait_bad_data_is_named() {
     // A muscle missing in the lengths table.
@@ -671,18 +693,7 @@ fn gait_bad_data_is_named() {
         "{err}"
     );
     // A motion outside the model's range: vasti_r shorter than its tendon slack length.
-    let err = gait_fails_with(|f, text| {
-        if f != "walk_lengths.csv" {
-            return text;
-        }
-        edit_column(&text, "vasti_r.totalLength", |t, v| {
-            if (1.0..1.2).contains(&t) {
-                "0.15".into()
-            } else {
-                v.into()
-            }
-        })
-    });
+    let err = gait_fails_with_value("walk_lengths.csv", "vasti_r.totalLength", 1.0..1.2, "0.15");
     assert!(
         err.contains("vasti_r.totalLength")
             && err.contains("tendon slack length")
@@ -690,18 +701,12 @@ fn gait_bad_data_is_named() {
         "{err}"
     );
     // An excitation the FMU would refuse (> 1).
-    let err = gait_fails_with(|f, text| {
-        if f != "walk_cmc_excitations.csv" {
-            return text;
-        }
-        edit_column(&text, "tib_ant_l.excitation", |t, v| {
-            if (0.5..0.6).contains(&t) {
-                "1.5".into()
-            } else {
-                v.into()
-            }
-        })
-    });
+    let err = gait_fails_with_value(
+        "walk_cmc_excitations.csv",
+        "tib_ant_l.excitation",
+        0.5..0.6,
+        "1.5",
+    );
     assert!(
         err.contains("tib_ant_l.excitation") && err.contains("[0, 1]"),
         "{err}"
