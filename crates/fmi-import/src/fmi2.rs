@@ -377,10 +377,7 @@ impl Fmi2Slave {
             .api
             .f
             .set_debug_logging
-            .ok_or_else(|| Error::MissingSymbol {
-                fmu: self.name.clone(),
-                function: "fmi2SetDebugLogging".into(),
-            })?;
+            .ok_or_else(|| self.missing("fmi2SetDebugLogging"))?;
         let owned: Vec<CString> = categories
             .iter()
             .map(|s| CString::new(*s).map_err(|_| Error::Config("category with a NUL byte".into())))
@@ -428,6 +425,14 @@ impl Fmi2Slave {
             free_state(self.c, &mut state)
         });
         r.and(freed).map(|()| bytes)
+    }
+
+    /// The error of an absent optional function.
+    fn missing(&self, function: &str) -> Error {
+        Error::MissingSymbol {
+            fmu: self.name.clone(),
+            function: function.into(),
+        }
     }
 
     fn check(&self, function: &'static str, status: c_int) -> Result<()> {
@@ -550,10 +555,11 @@ impl Slave for Fmi2Slave {
     }
 
     fn set_string(&mut self, vr: &[u32], values: &[&str]) -> Result<()> {
-        let f = self.api.f.set_string.ok_or_else(|| Error::MissingSymbol {
-            fmu: self.name.clone(),
-            function: "fmi2SetString".into(),
-        })?;
+        let f = self
+            .api
+            .f
+            .set_string
+            .ok_or_else(|| self.missing("fmi2SetString"))?;
         let owned: Vec<CString> = values
             .iter()
             .map(|s| CString::new(*s).map_err(|_| Error::Config("string with a NUL byte".into())))
@@ -565,10 +571,11 @@ impl Slave for Fmi2Slave {
     }
 
     fn get_string(&mut self, vr: &[u32]) -> Result<Vec<String>> {
-        let f = self.api.f.get_string.ok_or_else(|| Error::MissingSymbol {
-            fmu: self.name.clone(),
-            function: "fmi2GetString".into(),
-        })?;
+        let f = self
+            .api
+            .f
+            .get_string
+            .ok_or_else(|| self.missing("fmi2GetString"))?;
         let mut ptrs = vec![std::ptr::null::<c_char>(); vr.len()];
         // SAFETY: arrays of length vr.len().
         let s = unsafe { f(self.c, vr.as_ptr(), vr.len(), ptrs.as_mut_ptr()) };
@@ -625,43 +632,7 @@ impl Slave for Fmi2Slave {
         }
     }
 
-    fn can_save_state(&self) -> bool {
-        self.api.f.get_fmu_state.is_some() && self.api.f.set_fmu_state.is_some()
-    }
-
-    fn save_state(&mut self) -> Result<()> {
-        let f = self
-            .api
-            .f
-            .get_fmu_state
-            .ok_or_else(|| Error::MissingSymbol {
-                fmu: self.name.clone(),
-                function: "fmi2GetFMUstate".into(),
-            })?;
-        // SAFETY: null or a state previously returned by this instance (updated in place).
-        let s = unsafe { f(self.c, &mut self.saved_state) };
-        self.check("fmi2GetFMUstate", s)
-    }
-
-    fn restore_state(&mut self) -> Result<()> {
-        let f = self
-            .api
-            .f
-            .set_fmu_state
-            .ok_or_else(|| Error::MissingSymbol {
-                fmu: self.name.clone(),
-                function: "fmi2SetFMUstate".into(),
-            })?;
-        if self.saved_state.is_null() {
-            return Err(Error::Config(format!(
-                "instance '{}': no saved FMU state to restore",
-                self.name
-            )));
-        }
-        // SAFETY: a state returned by this instance.
-        let s = unsafe { f(self.c, self.saved_state) };
-        self.check("fmi2SetFMUstate", s)
-    }
+    saved_state_calls!(c, "fmi2GetFMUstate", "fmi2SetFMUstate");
 
     fn set_input_derivatives(&mut self, vr: &[u32], order: i32, values: &[f64]) -> Result<()> {
         same_len(&self.name, vr.len(), values.len())?;
@@ -669,10 +640,7 @@ impl Slave for Fmi2Slave {
             .api
             .f
             .set_real_input_derivatives
-            .ok_or_else(|| Error::MissingSymbol {
-                fmu: self.name.clone(),
-                function: "fmi2SetRealInputDerivatives".into(),
-            })?;
+            .ok_or_else(|| self.missing("fmi2SetRealInputDerivatives"))?;
         let orders = vec![order as c_int; vr.len()];
         // SAFETY: arrays of length vr.len().
         let s = unsafe {
@@ -694,16 +662,4 @@ impl Slave for Fmi2Slave {
     }
 }
 
-impl Drop for Fmi2Slave {
-    fn drop(&mut self) {
-        // SAFETY: the instance and its saved state are valid and freed exactly once.
-        unsafe {
-            if !self.saved_state.is_null() {
-                if let Some(f) = self.api.f.free_fmu_state {
-                    let _ = f(self.c, &mut self.saved_state);
-                }
-            }
-            (self.api.f.free_instance)(self.c);
-        }
-    }
-}
+free_on_drop!(Fmi2Slave, c);

@@ -483,37 +483,7 @@ impl Slave for Fmi3Slave {
         }
     }
 
-    fn can_save_state(&self) -> bool {
-        self.api.f.get_fmu_state.is_some() && self.api.f.set_fmu_state.is_some()
-    }
-
-    fn save_state(&mut self) -> Result<()> {
-        let f = self
-            .api
-            .f
-            .get_fmu_state
-            .ok_or_else(|| self.missing("fmi3GetFMUState"))?;
-        // SAFETY: null or a state previously returned by this instance (updated in place).
-        let s = unsafe { f(self.i, &mut self.saved_state) };
-        self.check("fmi3GetFMUState", s)
-    }
-
-    fn restore_state(&mut self) -> Result<()> {
-        let f = self
-            .api
-            .f
-            .set_fmu_state
-            .ok_or_else(|| self.missing("fmi3SetFMUState"))?;
-        if self.saved_state.is_null() {
-            return Err(Error::Config(format!(
-                "instance '{}': no saved FMU state to restore",
-                self.name
-            )));
-        }
-        // SAFETY: a state returned by this instance.
-        let s = unsafe { f(self.i, self.saved_state) };
-        self.check("fmi3SetFMUState", s)
-    }
+    saved_state_calls!(i, "fmi3GetFMUState", "fmi3SetFMUState");
 
     fn set_input_derivatives(&mut self, _vr: &[u32], _order: i32, _values: &[f64]) -> Result<()> {
         Err(Error::Config(format!(
@@ -530,16 +500,4 @@ impl Slave for Fmi3Slave {
     }
 }
 
-impl Drop for Fmi3Slave {
-    fn drop(&mut self) {
-        // SAFETY: the instance and its saved state are valid and freed exactly once.
-        unsafe {
-            if !self.saved_state.is_null() {
-                if let Some(f) = self.api.f.free_fmu_state {
-                    let _ = f(self.i, &mut self.saved_state);
-                }
-            }
-            (self.api.f.free_instance)(self.i);
-        }
-    }
-}
+free_on_drop!(Fmi3Slave, i);

@@ -23,6 +23,58 @@ pub mod types;
 #[cfg(feature = "logger")]
 pub mod logger;
 
+/// The `Slave` methods of the saved FMU state, the same for both versions' instances:
+/// `$c` the instance field, the get/set function names as the version spells them
+/// (the instance's `missing` names an absent one, `check` the status).
+#[cfg(feature = "load")]
+macro_rules! saved_state_calls {
+    ($c:ident, $get:literal, $set:literal) => {
+        fn can_save_state(&self) -> bool {
+            self.api.f.get_fmu_state.is_some() && self.api.f.set_fmu_state.is_some()
+        }
+
+        fn save_state(&mut self) -> Result<()> {
+            let f = self.api.f.get_fmu_state.ok_or_else(|| self.missing($get))?;
+            // SAFETY: null or a state previously returned by this instance (updated in place).
+            let s = unsafe { f(self.$c, &mut self.saved_state) };
+            self.check($get, s)
+        }
+
+        fn restore_state(&mut self) -> Result<()> {
+            let f = self.api.f.set_fmu_state.ok_or_else(|| self.missing($set))?;
+            if self.saved_state.is_null() {
+                return Err(Error::Config(format!(
+                    "instance '{}': no saved FMU state to restore",
+                    self.name
+                )));
+            }
+            // SAFETY: a state returned by this instance.
+            let s = unsafe { f(self.$c, self.saved_state) };
+            self.check($set, s)
+        }
+    };
+}
+
+/// `Drop` of an instance (`$c` its field): its saved FMU state, then the instance.
+#[cfg(feature = "load")]
+macro_rules! free_on_drop {
+    ($slave:ty, $c:ident) => {
+        impl Drop for $slave {
+            fn drop(&mut self) {
+                // SAFETY: the instance and its saved state are valid and freed exactly once.
+                unsafe {
+                    if !self.saved_state.is_null() {
+                        if let Some(f) = self.api.f.free_fmu_state {
+                            let _ = f(self.$c, &mut self.saved_state);
+                        }
+                    }
+                    (self.api.f.free_instance)(self.$c);
+                }
+            }
+        }
+    };
+}
+
 #[cfg(feature = "load")]
 pub mod fmi2;
 #[cfg(feature = "load")]
