@@ -6,7 +6,7 @@ mod common;
 use std::ffi::{c_int, CStr};
 
 use common::scenarios::{self, expect_error, Case};
-use common::{DescExt, Fmu, Slave, Slave2, Version, ERROR, H, OK};
+use common::{Fmu, Slave, Slave2, Version, ERROR, H, OK};
 
 fn fmu() -> Option<&'static Fmu> {
     common::load(Version::Fmi2)
@@ -66,11 +66,7 @@ const FMI2_FUNCTIONS: [&str; 44] = [
 #[test]
 fn exports_every_fmi2_function() {
     let Some(fmu) = fmu() else { return };
-    let missing: Vec<_> = FMI2_FUNCTIONS
-        .iter()
-        .filter(|n| !fmu.has_symbol(n))
-        .collect();
-    assert!(missing.is_empty(), "not exported: {missing:?}");
+    scenarios::assert_exports(fmu, &FMI2_FUNCTIONS);
     // SAFETY: static strings of the FMU.
     unsafe {
         let api = fmu.f2();
@@ -85,77 +81,7 @@ fn exports_every_fmi2_function() {
     }
 }
 
-#[test]
-fn model_description_value_references() {
-    let Some(fmu) = fmu() else { return };
-    for (name, vr, causality) in [
-        ("totalLength", 1, "input"),
-        ("totalLengthRate", 2, "input"),
-        ("activation", 3, "input"),
-        ("tendonForce", 10, "output"),
-        ("muscleLength", 11, "output"),
-        ("tendonLength", 12, "output"),
-        ("tendonModel", 100, "parameter"),
-    ] {
-        let v = fmu.desc.var(name);
-        assert_eq!(
-            (
-                v.value_reference,
-                format!("{:?}", v.causality).to_lowercase()
-            ),
-            (vr, causality.to_string()),
-            "{name}"
-        );
-    }
-}
-
-#[test]
-fn lifecycle_isometric_twitch() {
-    let Some(fmu) = fmu() else { return };
-    scenarios::lifecycle::<Slave2>(fmu);
-}
-
-#[test]
-fn wrong_state_calls_are_illegal_call_sequences() {
-    let Some(fmu) = fmu() else { return };
-    scenarios::wrong_state::<Slave2>(fmu);
-}
-
-#[test]
-fn refused_values_leave_the_instance_unchanged() {
-    let Some(fmu) = fmu() else { return };
-    scenarios::refused_values::<Slave2>(fmu);
-}
-
-#[test]
-fn refused_do_step_arguments() {
-    let Some(fmu) = fmu() else { return };
-    scenarios::refused_steps::<Slave2>(fmu);
-}
-
-#[test]
-fn fmu_state_get_set_serialize() {
-    let Some(fmu) = fmu() else { return };
-    scenarios::fmu_state::<Slave2>(fmu);
-}
-
-#[test]
-fn interleaved_instances_are_independent() {
-    let Some(fmu) = fmu() else { return };
-    scenarios::interleaved::<Slave2>(fmu);
-}
-
-#[test]
-fn eight_threads_equal_sequential() {
-    let Some(fmu) = fmu() else { return };
-    scenarios::threads::<Slave2>(fmu);
-}
-
-#[test]
-fn rigid_tendon_mode() {
-    let Some(fmu) = fmu() else { return };
-    scenarios::rigid::<Slave2>(fmu);
-}
+scenarios::scenario_tests!(Slave2);
 
 #[test]
 fn output_derivatives() {
@@ -313,30 +239,5 @@ fn log_solver_category() {
     assert_eq!(s.set_debug_logging(true, &["logSolver"]), OK);
     let st = s.set_debug_logging(true, &["noSuchCategory"]);
     expect_error(&s, st, &["noSuchCategory"], "unknown log category");
-    Case::Twitch.init(&mut s, None);
-    Case::Twitch.step(&mut s, 0);
-    let logs = s.logs();
-    assert!(
-        logs.iter()
-            .any(|m| m.category == "logSolver" && m.message.contains("RHS")),
-        "no logSolver message: {logs:?}"
-    );
-}
-
-#[test]
-fn tolerance_selection() {
-    let Some(fmu) = fmu() else { return };
-    scenarios::tolerance_selection::<Slave2>(fmu);
-}
-
-#[test]
-fn input_semantics() {
-    let Some(fmu) = fmu() else { return };
-    scenarios::input_semantics::<Slave2>(fmu);
-}
-
-#[test]
-fn fmu_state_restores_the_mode() {
-    let Some(fmu) = fmu() else { return };
-    scenarios::fmu_state_restores_the_mode::<Slave2>(fmu);
+    scenarios::log_solver_message(&mut s);
 }

@@ -6,7 +6,7 @@ mod common;
 use std::ffi::{CStr, CString};
 
 use common::scenarios::{self, expect_error, Case};
-use common::{DescExt, Fmu, Slave, Slave3, Version, ERROR, H, OK};
+use common::{Fmu, Slave, Slave3, Version, ERROR, H, OK};
 
 fn fmu() -> Option<&'static Fmu> {
     common::load(Version::Fmi3)
@@ -106,88 +106,13 @@ const FMI3_FUNCTIONS: [&str; 75] = [
 #[test]
 fn exports_every_fmi3_function() {
     let Some(fmu) = fmu() else { return };
-    let missing: Vec<_> = FMI3_FUNCTIONS
-        .iter()
-        .filter(|n| !fmu.has_symbol(n))
-        .collect();
-    assert!(missing.is_empty(), "not exported: {missing:?}");
+    scenarios::assert_exports(fmu, &FMI3_FUNCTIONS);
     // SAFETY: static string of the FMU.
     let v = unsafe { CStr::from_ptr((fmu.f3().get_version.unwrap())()) };
     assert_eq!(v.to_str(), Ok("3.0"));
 }
 
-#[test]
-fn model_description_value_references() {
-    let Some(fmu) = fmu() else { return };
-    for (name, vr, causality, ty) in [
-        ("totalLength", 1, "input", "Float64"),
-        ("totalLengthRate", 2, "input", "Float64"),
-        ("activation", 3, "input", "Float64"),
-        ("tendonForce", 10, "output", "Float64"),
-        ("muscleLength", 11, "output", "Float64"),
-        ("tendonLength", 12, "output", "Float64"),
-        ("tendonModel", 100, "parameter", "Enumeration"),
-    ] {
-        let v = fmu.desc.var(name);
-        assert_eq!(
-            (
-                v.value_reference,
-                format!("{:?}", v.causality).to_lowercase(),
-                format!("{:?}", v.var_type)
-            ),
-            (vr, causality.to_string(), ty.to_string()),
-            "{name}"
-        );
-    }
-}
-
-#[test]
-fn lifecycle_isometric_twitch() {
-    let Some(fmu) = fmu() else { return };
-    scenarios::lifecycle::<Slave3>(fmu);
-}
-
-#[test]
-fn wrong_state_calls_are_illegal_call_sequences() {
-    let Some(fmu) = fmu() else { return };
-    scenarios::wrong_state::<Slave3>(fmu);
-}
-
-#[test]
-fn refused_values_leave_the_instance_unchanged() {
-    let Some(fmu) = fmu() else { return };
-    scenarios::refused_values::<Slave3>(fmu);
-}
-
-#[test]
-fn refused_do_step_arguments() {
-    let Some(fmu) = fmu() else { return };
-    scenarios::refused_steps::<Slave3>(fmu);
-}
-
-#[test]
-fn fmu_state_get_set_serialize() {
-    let Some(fmu) = fmu() else { return };
-    scenarios::fmu_state::<Slave3>(fmu);
-}
-
-#[test]
-fn interleaved_instances_are_independent() {
-    let Some(fmu) = fmu() else { return };
-    scenarios::interleaved::<Slave3>(fmu);
-}
-
-#[test]
-fn eight_threads_equal_sequential() {
-    let Some(fmu) = fmu() else { return };
-    scenarios::threads::<Slave3>(fmu);
-}
-
-#[test]
-fn rigid_tendon_mode() {
-    let Some(fmu) = fmu() else { return };
-    scenarios::rigid::<Slave3>(fmu);
-}
+scenarios::scenario_tests!(Slave3);
 
 #[test]
 fn output_derivatives() {
@@ -226,28 +151,23 @@ fn null_pointers_and_refused_instantiation() {
             (api.acc.f64.0)(s.c, std::ptr::null(), 0, std::ptr::null_mut(), 0),
             OK
         );
-        let st = (api.do_step)(
-            std::ptr::null_mut(),
-            0.0,
-            H,
-            true,
-            std::ptr::null_mut(),
-            std::ptr::null_mut(),
-            std::ptr::null_mut(),
-            std::ptr::null_mut(),
-        );
+        // fmi3DoStep(c, 0, H, true) with NULL out-flags.
+        let null_flags_step = |c| {
+            (api.do_step)(
+                c,
+                0.0,
+                H,
+                true,
+                std::ptr::null_mut(),
+                std::ptr::null_mut(),
+                std::ptr::null_mut(),
+                std::ptr::null_mut(),
+            )
+        };
+        let st = null_flags_step(std::ptr::null_mut());
         assert_eq!(st, ERROR);
         // NULL out-flags of fmi3DoStep are tolerated.
-        let st = (api.do_step)(
-            s.c,
-            0.0,
-            H,
-            true,
-            std::ptr::null_mut(),
-            std::ptr::null_mut(),
-            std::ptr::null_mut(),
-            std::ptr::null_mut(),
-        );
+        let st = null_flags_step(s.c);
         assert_eq!(st, OK, "{:?}", s.logs());
         (api.free_instance)(std::ptr::null_mut());
     }
@@ -314,30 +234,5 @@ fn log_solver_category() {
     let Some(fmu) = fmu() else { return };
     let mut s = Slave3::new(fmu, "logSolver");
     assert_eq!(s.set_debug_logging(true, &["logSolver"]), OK);
-    Case::Twitch.init(&mut s, None);
-    Case::Twitch.step(&mut s, 0);
-    let logs = s.logs();
-    assert!(
-        logs.iter()
-            .any(|m| m.category == "logSolver" && m.message.contains("RHS")),
-        "no logSolver message: {logs:?}"
-    );
-}
-
-#[test]
-fn tolerance_selection() {
-    let Some(fmu) = fmu() else { return };
-    scenarios::tolerance_selection::<Slave3>(fmu);
-}
-
-#[test]
-fn input_semantics() {
-    let Some(fmu) = fmu() else { return };
-    scenarios::input_semantics::<Slave3>(fmu);
-}
-
-#[test]
-fn fmu_state_restores_the_mode() {
-    let Some(fmu) = fmu() else { return };
-    scenarios::fmu_state_restores_the_mode::<Slave3>(fmu);
+    scenarios::log_solver_message(&mut s);
 }

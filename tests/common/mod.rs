@@ -247,6 +247,77 @@ pub trait Slave: Sized {
     }
 }
 
+/// The [`Slave`] calls that are the same in both versions' wrappers (the two function
+/// tables name these functions alike; `self.c` is the instance).
+macro_rules! same_calls {
+    () => {
+        fn fmu(&self) -> &'static Fmu {
+            self.fmu
+        }
+        fn terminate(&mut self) -> i32 {
+            // SAFETY: live instance.
+            unsafe { (self.api().terminate)(self.c) }
+        }
+        fn reset(&mut self) -> i32 {
+            // SAFETY: live instance.
+            unsafe { (self.api().reset.expect("reset"))(self.c) }
+        }
+        fn get_state(&mut self, state: &mut StatePtr) -> i32 {
+            // SAFETY: state is a valid slot.
+            unsafe { (self.api().get_fmu_state.expect("get_fmu_state"))(self.c, state) }
+        }
+        fn set_state(&mut self, state: StatePtr) -> i32 {
+            // SAFETY: state from this FMU.
+            unsafe { (self.api().set_fmu_state.expect("set_fmu_state"))(self.c, state) }
+        }
+        fn free_state(&mut self, state: &mut StatePtr) -> i32 {
+            // SAFETY: state is a valid slot.
+            unsafe { (self.api().free_fmu_state.expect("free_fmu_state"))(self.c, state) }
+        }
+        fn state_size(&mut self, state: StatePtr, size: &mut usize) -> i32 {
+            // SAFETY: size is a valid out-parameter.
+            unsafe {
+                (self
+                    .api()
+                    .serialized_fmu_state_size
+                    .expect("serialized_fmu_state_size"))(self.c, state, size)
+            }
+        }
+        fn sink(&self) -> &Sink {
+            &self.sink
+        }
+        fn raw(&self) -> *mut c_void {
+            self.c
+        }
+    };
+}
+
+/// The categories as C strings and the array of their pointers (keep the strings
+/// while the pointers are used).
+fn c_categories(categories: &[&str]) -> (Vec<CString>, Vec<S>) {
+    let c: Vec<CString> = categories
+        .iter()
+        .map(|s| CString::new(*s).unwrap())
+        .collect();
+    let p = c.iter().map(|s| s.as_ptr()).collect();
+    (c, p)
+}
+
+/// The result of an instantiation `r` as a wrapper (None for a refusal) and the
+/// messages logged during it.
+macro_rules! wrapped {
+    ($slave:ident, $fmu:ident, $r:ident, $sink:ident) => {{
+        let msgs = $sink.take();
+        let s = $r.ok().map(|inner| $slave {
+            fmu: $fmu,
+            c: inner.raw(),
+            inner,
+            sink: $sink,
+        });
+        (s, msgs)
+    }};
+}
+
 pub struct Slave2 {
     fmu: &'static Fmu,
     inner: fmi2::Fmi2Slave,
@@ -277,21 +348,12 @@ impl Slave2 {
             logging_on,
             log,
         });
-        let msgs = sink.take();
-        let s = r.ok().map(|inner| Slave2 {
-            fmu,
-            c: inner.raw(),
-            inner,
-            sink,
-        });
-        (s, msgs)
+        wrapped!(Slave2, fmu, r, sink)
     }
 }
 
 impl Slave for Slave2 {
-    fn fmu(&self) -> &'static Fmu {
-        self.fmu
-    }
+    same_calls!();
     fn new(fmu: &'static Fmu, name: &str) -> Self {
         let (s, msgs) = Self::try_instantiate(fmu, name, 1, &fmu.desc.guid, false);
         s.unwrap_or_else(|| panic!("fmi2Instantiate returned NULL: {msgs:?}"))
@@ -346,35 +408,6 @@ impl Slave for Slave2 {
         // SAFETY: live component.
         unsafe { (self.api().do_step)(self.c, t, h, 1) }
     }
-    fn terminate(&mut self) -> i32 {
-        // SAFETY: live component.
-        unsafe { (self.api().terminate)(self.c) }
-    }
-    fn reset(&mut self) -> i32 {
-        // SAFETY: live component.
-        unsafe { (self.api().reset.expect("reset"))(self.c) }
-    }
-    fn get_state(&mut self, state: &mut StatePtr) -> i32 {
-        // SAFETY: state is a valid slot.
-        unsafe { (self.api().get_fmu_state.expect("get_fmu_state"))(self.c, state) }
-    }
-    fn set_state(&mut self, state: StatePtr) -> i32 {
-        // SAFETY: state from this FMU.
-        unsafe { (self.api().set_fmu_state.expect("set_fmu_state"))(self.c, state) }
-    }
-    fn free_state(&mut self, state: &mut StatePtr) -> i32 {
-        // SAFETY: state is a valid slot.
-        unsafe { (self.api().free_fmu_state.expect("free_fmu_state"))(self.c, state) }
-    }
-    fn state_size(&mut self, state: StatePtr, size: &mut usize) -> i32 {
-        // SAFETY: size is a valid out-parameter.
-        unsafe {
-            (self
-                .api()
-                .serialized_fmu_state_size
-                .expect("serialized_fmu_state_size"))(self.c, state, size)
-        }
-    }
     fn serialize_into(&mut self, state: StatePtr, buf: *mut u8, size: usize) -> i32 {
         // SAFETY: the caller provides `size` writable bytes.
         unsafe {
@@ -398,11 +431,7 @@ impl Slave for Slave2 {
         }
     }
     fn set_debug_logging(&mut self, on: bool, categories: &[&str]) -> i32 {
-        let c: Vec<CString> = categories
-            .iter()
-            .map(|s| CString::new(*s).unwrap())
-            .collect();
-        let p: Vec<S> = c.iter().map(|s| s.as_ptr()).collect();
+        let (_c, p) = c_categories(categories);
         // SAFETY: p holds p.len() valid strings.
         unsafe {
             (self.api().set_debug_logging.expect("set_debug_logging"))(
@@ -412,12 +441,6 @@ impl Slave for Slave2 {
                 p.as_ptr(),
             )
         }
-    }
-    fn sink(&self) -> &Sink {
-        &self.sink
-    }
-    fn raw(&self) -> *mut c_void {
-        self.c
     }
 }
 
@@ -431,6 +454,26 @@ pub struct Slave3 {
 impl Slave3 {
     pub fn api(&self) -> &'static Fmi3Api {
         self.fmu.f3()
+    }
+
+    /// A typed FMI 3 set: `values` for `vrs` (their lengths announced as they are).
+    fn typed_set<T>(&self, f: fmi_import::types::Fmi3Set<T>, vrs: &[u32], values: &[T]) -> i32 {
+        // SAFETY: live instance; arrays of the announced length.
+        unsafe {
+            f(
+                self.c,
+                vrs.as_ptr(),
+                vrs.len(),
+                values.as_ptr(),
+                values.len(),
+            )
+        }
+    }
+
+    /// A typed FMI 3 get into `out`.
+    fn typed_get<T>(&self, f: fmi_import::types::Fmi3Get<T>, vrs: &[u32], out: &mut [T]) -> i32 {
+        // SAFETY: live instance; arrays of the announced length.
+        unsafe { f(self.c, vrs.as_ptr(), vrs.len(), out.as_mut_ptr(), out.len()) }
     }
 
     /// fmi3InstantiateCoSimulation with a capturing logger; returns the instance (None
@@ -451,21 +494,12 @@ impl Slave3 {
             event_mode_used,
             log,
         });
-        let msgs = sink.take();
-        let s = r.ok().map(|inner| Slave3 {
-            fmu,
-            c: inner.raw(),
-            inner,
-            sink,
-        });
-        (s, msgs)
+        wrapped!(Slave3, fmu, r, sink)
     }
 }
 
 impl Slave for Slave3 {
-    fn fmu(&self) -> &'static Fmu {
-        self.fmu
-    }
+    same_calls!();
     fn new(fmu: &'static Fmu, name: &str) -> Self {
         let (s, msgs) = Self::try_instantiate(fmu, name, &fmu.desc.guid, false, false);
         s.unwrap_or_else(|| panic!("fmi3InstantiateCoSimulation returned NULL: {msgs:?}"))
@@ -488,46 +522,16 @@ impl Slave for Slave3 {
         unsafe { (self.api().exit_initialization_mode)(self.c) }
     }
     fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> i32 {
-        // SAFETY: arrays of the announced length.
-        unsafe {
-            (self.api().acc.f64.1)(
-                self.c,
-                vrs.as_ptr(),
-                vrs.len(),
-                values.as_ptr(),
-                values.len(),
-            )
-        }
+        self.typed_set(self.api().acc.f64.1, vrs, values)
     }
     fn get_real(&mut self, vrs: &[u32], out: &mut [f64]) -> i32 {
-        // SAFETY: arrays of the announced length.
-        unsafe {
-            (self.api().acc.f64.0)(self.c, vrs.as_ptr(), vrs.len(), out.as_mut_ptr(), out.len())
-        }
+        self.typed_get(self.api().acc.f64.0, vrs, out)
     }
     fn set_enum(&mut self, vrs: &[u32], values: &[i64]) -> i32 {
-        // SAFETY: arrays of the announced length.
-        unsafe {
-            (self.api().acc.i64.expect("Int64").1)(
-                self.c,
-                vrs.as_ptr(),
-                vrs.len(),
-                values.as_ptr(),
-                values.len(),
-            )
-        }
+        self.typed_set(self.api().acc.i64.expect("Int64").1, vrs, values)
     }
     fn get_enum(&mut self, vrs: &[u32], out: &mut [i64]) -> i32 {
-        // SAFETY: arrays of the announced length.
-        unsafe {
-            (self.api().acc.i64.expect("Int64").0)(
-                self.c,
-                vrs.as_ptr(),
-                vrs.len(),
-                out.as_mut_ptr(),
-                out.len(),
-            )
-        }
+        self.typed_get(self.api().acc.i64.expect("Int64").0, vrs, out)
     }
     fn do_step(&mut self, t: f64, h: f64) -> i32 {
         let (mut ev, mut term, mut early, mut last) = (true, true, true, f64::NAN);
@@ -542,35 +546,6 @@ impl Slave for Slave3 {
             assert_eq!(last.to_bits(), (t + h).to_bits(), "lastSuccessfulTime");
         }
         s
-    }
-    fn terminate(&mut self) -> i32 {
-        // SAFETY: live instance.
-        unsafe { (self.api().terminate)(self.c) }
-    }
-    fn reset(&mut self) -> i32 {
-        // SAFETY: live instance.
-        unsafe { (self.api().reset.expect("reset"))(self.c) }
-    }
-    fn get_state(&mut self, state: &mut StatePtr) -> i32 {
-        // SAFETY: valid slot.
-        unsafe { (self.api().get_fmu_state.expect("get_fmu_state"))(self.c, state) }
-    }
-    fn set_state(&mut self, state: StatePtr) -> i32 {
-        // SAFETY: state from this FMU.
-        unsafe { (self.api().set_fmu_state.expect("set_fmu_state"))(self.c, state) }
-    }
-    fn free_state(&mut self, state: &mut StatePtr) -> i32 {
-        // SAFETY: valid slot.
-        unsafe { (self.api().free_fmu_state.expect("free_fmu_state"))(self.c, state) }
-    }
-    fn state_size(&mut self, state: StatePtr, size: &mut usize) -> i32 {
-        // SAFETY: valid out-parameter.
-        unsafe {
-            (self
-                .api()
-                .serialized_fmu_state_size
-                .expect("serialized_fmu_state_size"))(self.c, state, size)
-        }
     }
     fn serialize_into(&mut self, state: StatePtr, buf: *mut u8, size: usize) -> i32 {
         // SAFETY: the caller provides `size` writable bytes.
@@ -588,11 +563,7 @@ impl Slave for Slave3 {
         }
     }
     fn set_debug_logging(&mut self, on: bool, categories: &[&str]) -> i32 {
-        let c: Vec<CString> = categories
-            .iter()
-            .map(|s| CString::new(*s).unwrap())
-            .collect();
-        let p: Vec<S> = c.iter().map(|s| s.as_ptr()).collect();
+        let (_c, p) = c_categories(categories);
         // SAFETY: p holds p.len() valid strings.
         unsafe {
             (self.api().set_debug_logging.expect("set_debug_logging"))(
@@ -602,12 +573,6 @@ impl Slave for Slave3 {
                 p.as_ptr(),
             )
         }
-    }
-    fn sink(&self) -> &Sink {
-        &self.sink
-    }
-    fn raw(&self) -> *mut c_void {
-        self.c
     }
 }
 

@@ -3,6 +3,84 @@
 
 use super::*;
 
+/// The `#[test]`s of one FMI version that each run one generic scenario on the test
+/// file's packaged FMU (its `fmu()`): `scenario_tests!(Slave2);`.
+#[allow(unused_macros)]
+macro_rules! scenario_tests {
+    ($slave:ty) => {
+        scenarios::scenario_tests!($slave;
+            model_description_value_references => value_references;
+            lifecycle_isometric_twitch => lifecycle;
+            wrong_state_calls_are_illegal_call_sequences => wrong_state;
+            refused_values_leave_the_instance_unchanged => refused_values;
+            refused_do_step_arguments => refused_steps;
+            fmu_state_get_set_serialize => fmu_state;
+            interleaved_instances_are_independent => interleaved;
+            eight_threads_equal_sequential => threads;
+            rigid_tendon_mode => rigid;
+            tolerance_selection => tolerance_selection;
+            input_semantics => input_semantics;
+            fmu_state_restores_the_mode => fmu_state_restores_the_mode;
+        );
+    };
+    ($slave:ty; $($test:ident => $scenario:ident;)*) => {$(
+        #[test]
+        fn $test() {
+            let Some(fmu) = fmu() else { return };
+            scenarios::$scenario::<$slave>(fmu);
+        }
+    )*};
+}
+#[allow(unused_imports)]
+pub(crate) use scenario_tests;
+
+/// The first step of a twitch, logSolver enabled, logs the solver statistics in
+/// category logSolver.
+pub fn log_solver_message<S: Slave>(s: &mut S) {
+    Case::Twitch.init(s, None);
+    Case::Twitch.step(s, 0);
+    let logs = s.logs();
+    assert!(
+        logs.iter()
+            .any(|m| m.category == "logSolver" && m.message.contains("RHS")),
+        "no logSolver message: {logs:?}"
+    );
+}
+
+/// Every function of `names` is exported by the FMU's binary.
+pub fn assert_exports(fmu: &Fmu, names: &[&str]) {
+    let missing: Vec<_> = names.iter().filter(|n| !fmu.has_symbol(n)).collect();
+    assert!(missing.is_empty(), "not exported: {missing:?}");
+}
+
+/// The value references and causalities of a few variables in the model description
+/// (FMI 3: and their types).
+pub fn value_references<S: Slave>(fmu: &'static Fmu) {
+    let types = fmu.version == Version::Fmi3;
+    for (name, vr, causality, ty) in [
+        ("totalLength", 1, "input", "Float64"),
+        ("totalLengthRate", 2, "input", "Float64"),
+        ("activation", 3, "input", "Float64"),
+        ("tendonForce", 10, "output", "Float64"),
+        ("muscleLength", 11, "output", "Float64"),
+        ("tendonLength", 12, "output", "Float64"),
+        ("tendonModel", 100, "parameter", "Enumeration"),
+    ] {
+        let v = fmu.desc.var(name);
+        assert_eq!(
+            (
+                v.value_reference,
+                format!("{:?}", v.causality).to_lowercase()
+            ),
+            (vr, causality.to_string()),
+            "{name}"
+        );
+        if types {
+            assert_eq!(format!("{:?}", v.var_type), ty, "{name}");
+        }
+    }
+}
+
 /// Number of 1 ms steps of the isometric twitch (0.3 s, MODEL.md §4).
 pub const TWITCH_STEPS: usize = 300;
 
@@ -23,6 +101,16 @@ pub enum Case {
 }
 
 impl Case {
+    /// [`Case::Sine`] with the rigid tendon.
+    pub fn rigid_sine(amp: f64, freq: f64, act: f64) -> Self {
+        Case::Sine {
+            amp,
+            freq,
+            act,
+            rigid: true,
+        }
+    }
+
     pub fn sine(amp: f64, freq: f64, act: f64) -> Self {
         Case::Sine {
             amp,
@@ -352,10 +440,10 @@ pub fn refused_values<S: Slave>(fmu: &'static Fmu) {
             let st = s.set(name, value);
             expect_error(&s, st, &[name], &format!("{name} = {value} in Step Mode"));
         }
-        assert_eq!(
-            before,
-            s.signal_bits(),
-            "step {k}: refused set changed signals"
+        assert_signals(
+            &mut s,
+            &before,
+            &format!("step {k}: refused set changed signals"),
         );
         assert_eq!(s.do_step(k as f64 * H, H), OK, "{:?}", s.logs());
         assert_eq!(
@@ -364,6 +452,11 @@ pub fn refused_values<S: Slave>(fmu: &'static Fmu) {
             "step {k}: trajectory changed by refused sets"
         );
     }
+}
+
+/// The instance's signals are still `before` (bit for bit).
+fn assert_signals<S: Slave>(s: &mut S, before: &[u64], what: &str) {
+    assert_eq!(before, s.signal_bits(), "{what}");
 }
 
 /// doStep with an illegal step size or communication point: Error, nothing changed.
@@ -389,11 +482,7 @@ pub fn refused_steps<S: Slave>(fmu: &'static Fmu) {
         ] {
             let st = s.do_step(tt, h);
             expect_error(&s, st, &[needle], &format!("doStep({tt}, {h}) at t = {t}"));
-            assert_eq!(
-                before,
-                s.signal_bits(),
-                "refused doStep changed the instance"
-            );
+            assert_signals(&mut s, &before, "refused doStep changed the instance");
         }
         assert_eq!(s.do_step(t, H), OK, "{:?}", s.logs());
         assert_eq!(s.signal_bits(), reference[k + 1], "step {k}");
@@ -536,12 +625,7 @@ fn mixed_cases() -> Vec<Case> {
         Case::sine(0.004, 2.0, 1.0),
         Case::sine(0.006, 1.0, 0.3),
         Case::sine(0.002, 5.0, 0.0),
-        Case::Sine {
-            amp: 0.004,
-            freq: 2.0,
-            act: 1.0,
-            rigid: true,
-        },
+        Case::rigid_sine(0.004, 2.0, 1.0),
         Case::sine(0.008, 0.5, 0.6),
         Case::sine(0.001, 8.0, 0.9),
         Case::sine(0.005, 3.0, 0.1),
@@ -599,12 +683,7 @@ pub fn rigid<S: Slave>(fmu: &'static Fmu) {
         if let Some(lts) = lts {
             assert_eq!(s.set("tendonSlackLength", lts), OK);
         }
-        let case = Case::Sine {
-            amp: 0.004,
-            freq: 2.0,
-            act,
-            rigid: true,
-        };
+        let case = Case::rigid_sine(0.004, 2.0, act);
         case.init(&mut s, None);
         let mut out = [0i64];
         assert_eq!(s.get_enum(&[s.vr("tendonModel")], &mut out), OK);
@@ -646,12 +725,7 @@ pub fn output_derivatives<S: Slave>(
 ) {
     for case in [
         Case::sine(0.004, 2.0, 1.0),
-        Case::Sine {
-            amp: 0.004,
-            freq: 2.0,
-            act: 1.0,
-            rigid: true,
-        },
+        Case::rigid_sine(0.004, 2.0, 1.0),
     ] {
         let mut s = S::new(fmu, "outputDerivatives");
         case.init(&mut s, None);

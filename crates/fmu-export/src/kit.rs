@@ -32,23 +32,22 @@ impl Persist for f64 {
     }
 }
 
-impl Persist for bool {
-    fn save(&self, w: &mut StateWriter) {
-        w.bool(*self);
-    }
-    fn load(r: &mut StateReader, field: &'static str) -> Result<Self, StateError> {
-        r.bool(field)
-    }
+/// `Persist` for types the writer and reader carry as they are, by the method of the
+/// type's name.
+macro_rules! persist_as_is {
+    ($($t:ident),*) => {$(
+        impl Persist for $t {
+            fn save(&self, w: &mut StateWriter) {
+                w.$t(*self);
+            }
+            fn load(r: &mut StateReader, field: &'static str) -> Result<Self, StateError> {
+                r.$t(field)
+            }
+        }
+    )*};
 }
 
-impl Persist for u64 {
-    fn save(&self, w: &mut StateWriter) {
-        w.u64(*self);
-    }
-    fn load(r: &mut StateReader, field: &'static str) -> Result<Self, StateError> {
-        r.u64(field)
-    }
-}
+persist_as_is!(bool, u64);
 
 impl Persist for i32 {
     fn save(&self, w: &mut StateWriter) {
@@ -368,6 +367,14 @@ impl<M: Model> Direct<M> {
     }
     pub fn do_step(&mut self, t: f64, h: f64) -> Result<(), String> {
         self.inst.do_step("doStep", t, h).map_err(|r| r.message)
+    }
+    /// `n` equal steps from `t0` to `t1`; the first refusal ends them.
+    pub fn steps(&mut self, t0: f64, t1: f64, n: usize) -> Result<(), String> {
+        let h = (t1 - t0) / n as f64;
+        for k in 0..n {
+            self.do_step(t0 + k as f64 * h, h)?;
+        }
+        Ok(())
     }
     /// The serialised FMU state (as `fmi*SerializeFMUState` writes it).
     pub fn serialize(&self) -> Vec<u8> {
