@@ -2,7 +2,9 @@
 thesis options; written by commit 2fb21bf) and version 3 (before forceVelocityLaw and
 pennation; commit 8f4444a), each with that FMU's own continuation of the run
 (fixtures/make_state_v1.py). The current FMU, loading the old state, gets the thesis'
-force-velocity law and no pennation and continues bit for bit as the old FMU did."""
+force-velocity law and no pennation and continues as the old FMU did: to 1e-11 relative, not to the bit, since the laws' `exp` is
+the project's own since issue 18 (within 1 ulp of libm's; docs/batched.md), so the
+continuation differs in the last digits (2.6e-14 relative seen)."""
 
 from __future__ import annotations
 
@@ -40,14 +42,21 @@ def test_old_state_continues_as_the_old_fmu_did(fmu_path, tag):
         # the v1 state's parameters came with it
         assert m.get("tendonSlackLength")["tendonSlackLength"] == 0.0615
         assert m.get("activationDynamics")["activationDynamics"] == 1
+        scale, diff = {}, {}
         for j, k in enumerate(range(100, 200)):
             L, Ld = inputs(k)
             m.set(totalLength=L, totalLengthRate=Ld)
             m.do_step(k * 1e-3, 1e-3)
             got = m.get(*OUTS)
             for o in OUTS:
-                assert np.float64(got[o]).tobytes() == np.float64(expected[j][o]).tobytes(), \
-                    (k, o, got[o], expected[j][o])
+                x, y = got[o], expected[j][o]
+                assert x == pytest.approx(y, rel=1e-11, abs=1e-12), (k, o, x, y)
+                scale[o] = max(scale.get(o, 0.0), abs(y))
+                diff[o] = max(diff.get(o, 0.0), abs(x - y))
+        # the continuation follows the old one to rounding: each output within 1e-12 of its
+        # largest value in the run (2.6e-14 seen), far inside the tolerance above
+        for o in OUTS:
+            assert diff[o] <= 1e-12 * scale[o], (o, diff[o], scale[o])
 
 
 def test_a_corrupted_old_state_is_refused(fmu_path):
