@@ -199,15 +199,20 @@ impl Unit {
     /// after initialisation a `totalLength` the fibre can follow (docs/force-velocity.md,
     /// "Geometry"). Changes nothing.
     pub fn check_set(&self, name: &str, value: f64) -> Result<(), String> {
+        // totalLength first: it is set every step (the parameter names are a scan)
+        if name == "totalLength" {
+            // Model Exchange: the importer's integrator owns LM and probes states, so
+            // neither a state nor totalLength is refused for the geometry there
+            // (docs/model.md §6)
+            if self.initialized && !self.me {
+                if let Some(why) = self.path_problem(value) {
+                    return Err(why);
+                }
+            }
+            return Ok(());
+        }
         if PARAM_NAMES.contains(&name) {
             return check_param(name, value).map_err(|e| e.reason.to_string());
-        }
-        // Model Exchange: the importer's integrator owns LM and probes states, so neither
-        // a state nor totalLength is refused for the geometry there (docs/model.md §6)
-        if name == "totalLength" && self.initialized && !self.me {
-            if let Some(why) = self.path_problem(value) {
-                return Err(why);
-            }
         }
         Ok(())
     }
