@@ -107,7 +107,8 @@ impl Batch {
         Batch {
             isa,
             pre: Vec::new(),
-            chunk: Vec::new(),
+            // a chunk never holds more than LANES: allocated here, not in a step
+            chunk: Vec::with_capacity(LANES),
             laned: 0,
         }
     }

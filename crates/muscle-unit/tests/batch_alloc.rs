@@ -1,0 +1,85 @@
+//! A batched set step allocates nothing once its buffers have grown: a counting global
+//! allocator around 500 steps of 37 units (lane attempts, each unit's step, the outputs)
+//! after one warm-up step. Only allocations of the measuring thread count.
+
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::cell::Cell;
+use std::sync::atomic::{AtomicU64, Ordering};
+
+use lanes::Isa;
+use muscle_unit::batch::Batch;
+use muscle_unit::Unit;
+
+struct Counting;
+static ALLOCATIONS: AtomicU64 = AtomicU64::new(0);
+
+thread_local! {
+    // const-initialised Cell: reading it from the allocator allocates nothing.
+    static MEASURING: Cell<bool> = const { Cell::new(false) };
+}
+
+// SAFETY: forwards to the system allocator, only counting calls.
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        if MEASURING.with(Cell::get) {
+            ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+        }
+        // SAFETY: same contract as the caller's.
+        unsafe { System.alloc(layout) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        // SAFETY: ptr was allocated by System.alloc with this layout.
+        unsafe { System.dealloc(ptr, layout) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+fn step_all(units: &mut [Unit], batch: &mut Batch, t: f64, h: f64) -> usize {
+    for (i, u) in units.iter_mut().enumerate() {
+        u.l = 0.14145 + 0.004 * (7.0 * t + i as f64).sin();
+        u.l_dot = 0.028 * (7.0 * t + i as f64).cos();
+        u.length_set();
+        u.a_input = if (t * 20.0) as i64 % 2 == 0 { 1.0 } else { 0.2 };
+    }
+    batch.attempt(units, t, h, 1e-6);
+    for (i, u) in units.iter_mut().enumerate() {
+        let pre = batch.prestep(i);
+        u.step_with(pre, t, h, 1e-6).expect("step");
+        u.update_outputs_after(pre);
+    }
+    batch.laned
+}
+
+#[test]
+fn batched_steps_allocate_nothing() {
+    for isa in Isa::ALL.into_iter().filter(|i| i.available()) {
+        let mut units: Vec<Unit> = (0..37)
+            .map(|i| {
+                let mut u = Unit {
+                    l: 0.14145 + 1e-4 * i as f64,
+                    a_input: 1.0,
+                    rate_given: true,
+                    ..Default::default()
+                };
+                u.refresh();
+                u.initialize().unwrap();
+                u
+            })
+            .collect();
+        let mut batch = Batch::new(Some(isa));
+        let h = 1e-3;
+        step_all(&mut units, &mut batch, 0.0, h);
+        ALLOCATIONS.store(0, Ordering::Relaxed);
+        MEASURING.with(|m| m.set(true));
+        let mut laned = 0;
+        for k in 1..=500 {
+            laned += step_all(&mut units, &mut batch, k as f64 * h, h);
+        }
+        MEASURING.with(|m| m.set(false));
+        assert_eq!(ALLOCATIONS.load(Ordering::Relaxed), 0, "{isa:?}");
+        // the chunks took the steps (not only the scalar path)
+        assert!(laned * 4 > 3 * 500 * units.len(), "{isa:?}: {laned}");
+    }
+}
