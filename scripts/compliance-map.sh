@@ -11,16 +11,19 @@
 #                                                         workers need this venv's packages,
 #                                                         the package on PYTHONPATH and the FMU
 #                                                         at the same path)
-#   bash scripts/compliance-map.sh --bench                throughput with 1 and 2 workers
+#   bash scripts/compliance-map.sh --bench                throughput with 1 and 2 workers,
+#                                                         both engines side by side
 #   bash scripts/compliance-map.sh --test                 the engine's tests (pytest), incl.
 #                                                         killing a worker mid-run
 # Further options go to `python -m compliance_map run` (--workers N, --out DIR, --limit N,
-# --partition-size N). Results: target/compliance-map/{full,quick}/ (results.parquet,
+# --partition-size N, --engine set|single: a partition's simulations of one duration as the
+# muscles of one muscle-set FMU (default), or one HillMuscle simulation each; same results). Results: target/compliance-map/{full,quick}/ (results.parquet,
 # results.csv.gz, heatmap-*.png, report.md). A rerun skips the partitions already written.
 #
 # Installs its own pinned venv (scripts/compliance_map/requirements.txt) in
-# target/compliance-map/venv (COMPLIANCE_MAP_VENV overrides it) and packages the FMU if
-# target/fmu/fmi2/HillMuscle.fmu is missing.
+# target/compliance-map/venv (COMPLIANCE_MAP_VENV overrides it) and packages the FMUs if
+# target/fmu/fmi2/HillMuscle.fmu or the prebuilt set library (the set engine packages its
+# set FMUs around it, `package --muscles ... --no-build`) is missing.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 root=$(pwd)
@@ -38,7 +41,8 @@ fi
 py=$venv/bin/python
 export PYTHONPATH=$root/scripts${PYTHONPATH:+:$PYTHONPATH}
 
-if [ ! -f target/fmu/fmi2/HillMuscle.fmu ]; then
+if [ ! -f target/fmu/fmi2/HillMuscle.fmu ] || [ ! -f target/release/libMuscleSet.so ] \
+   || [ ! -x target/release/package ]; then
   cargo run --release -p package
 fi
 

@@ -39,9 +39,12 @@ def cmd_run(args):
             json.dump(dict(hash=h, spec=spec, steps=sim.STEPS, amplitude=sim.AMPLITUDE, law=law,
                            partition_size=args.partition_size, points=len(pts)), f, indent=1)
     parts = grid.partitions(pts, args.partition_size)
+    sets = engine.prepare(args.engine, args.fmu, out, parts, log=log)
     client, cluster = engine.connect(args.scheduler, args.workers)
     try:
-        stats = engine.run(client, args.fmu, out, parts, log=log, key_prefix=f"cm-{h}")
+        log(f"engine: {args.engine}")
+        stats = engine.run(client, args.fmu, out, parts, log=log, key_prefix=f"cm-{h}",
+                           sets=sets)
     finally:
         client.close()
         if cluster is not None:
@@ -64,48 +67,73 @@ def cmd_run(args):
 
 
 def cmd_bench(args):
-    """Throughput with 1, 2, ... workers on the first N points of the full grid."""
+    """Throughput of each engine with 1, 2, ... workers on the first N points of the full
+    grid, in one run (before: the single engine, after: the set engine)."""
     args.partition_size = args.partition_size or 60
     pts = grid.points(grid.FULL)[:args.points]
     parts = grid.partitions(pts, args.partition_size)
     rows = []
-    for n in args.workers_list:
-        out = os.path.join(args.out, f"bench-{n}w-{int(time.time())}")
-        client, cluster = engine.connect(None, n)
-        try:
-            # warm-up: every worker loads the FMU (one partition each, not timed)
+    for eng in args.engines:
+        for n in args.workers_list:
+            out = os.path.join(args.out, "bench", f"{eng}-{n}w-{int(time.time())}")
+            warm_pts = pts[:n * 4]
             warm = os.path.join(out, "warm")
-            engine.run(client, args.fmu, warm, grid.partitions(pts[:n * 4], 4), log=lambda m: None,
-                       key_prefix=f"warm-{n}")
-            s = engine.run(client, args.fmu, out, parts, log=log, key_prefix=f"bench-{n}")
-            ovh = engine.scheduler_overhead(client)
-        finally:
-            client.close()
-            cluster.close()
-        rows.append(dict(workers=n, sims=s["sims"], wall=s["wall"], rate=s["sims"] / s["wall"],
-                         per_sim_ms=1000 * s["task_seconds"] / s["sims"],
-                         per_task_ms=1000 * s["task_seconds"] / s["partitions"],
-                         overhead_ms=1000 * ovh,
-                         efficiency=s["task_seconds"] / (s["wall"] * n)))
-        log(f"{n} workers: {rows[-1]['rate']:.0f} simulations/s")
+            warm_parts = grid.partitions(warm_pts, 4)
+            warm_sets = engine.prepare(eng, args.fmu, warm, warm_parts, log=lambda m: None)
+            t0 = time.perf_counter()
+            sets = engine.prepare(eng, args.fmu, out, parts, log=log)
+            pack = time.perf_counter() - t0
+            client, cluster = engine.connect(None, n)
+            try:
+                # warm-up: every worker loads the FMUs (not timed): a few points, then the
+                # benchmark's own sets (a no-op task per worker loads them)
+                engine.run(client, args.fmu, warm, warm_parts, log=lambda m: None,
+                           key_prefix=f"warm-{eng}-{n}", sets=warm_sets)
+                if sets:
+                    client.run(engine.load_sets, sets)
+                s = engine.run(client, args.fmu, out, parts, log=log,
+                               key_prefix=f"bench-{eng}-{n}", sets=sets)
+                ovh = engine.scheduler_overhead(client)
+            finally:
+                client.close()
+                cluster.close()
+            rows.append(dict(engine=eng, workers=n, sims=s["sims"], wall=s["wall"],
+                             rate=s["sims"] / s["wall"],
+                             per_sim_ms=1000 * s["task_seconds"] / s["sims"],
+                             per_task_ms=1000 * s["task_seconds"] / s["partitions"],
+                             overhead_ms=1000 * ovh, pack=pack,
+                             efficiency=s["task_seconds"] / (s["wall"] * n)))
+            log(f"{eng} engine, {n} workers: {rows[-1]['rate']:.0f} simulations/s")
     sims_per_task = args.partition_size * len(sim.MODES)
-    r1 = rows[0]
-    lines = [f"Measured on this machine ({os.cpu_count()} cores), first {len(pts)} grid points of "
-             f"the full grid, partitions of {args.partition_size} points ({sims_per_task} "
-             "simulations per task), FMU loaded once per worker (warm-up not timed).", "",
-             "| workers | simulations | wall [s] | simulations/s | per simulation [ms] | per task [ms] | "
+    lines = [f"Measured on this machine ({os.cpu_count()} cores, shared: load average "
+             f"{os.getloadavg()[0]:.1f} at the end), first {len(pts)} grid points of the full "
+             f"grid, partitions of {args.partition_size} points ({sims_per_task} simulations "
+             "per task), FMUs loaded once per worker (warm-up not timed; the set engine's "
+             "packaging before the run is the `packaging` column, not in the wall time).", "",
+             "| engine | workers | simulations | wall [s] | simulations/s | per worker | "
+             "per simulation [ms] | per task [ms] | packaging [s] | "
              "scheduler round trip per no-op task [ms] | busy fraction |",
-             "|---|---|---|---|---|---|---|---|"]
+             "|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
-        lines.append(f"| {r['workers']} | {r['sims']} | {r['wall']:.2f} | {r['rate']:.0f} | "
-                     f"{r['per_sim_ms']:.3f} | {r['per_task_ms']:.1f} | {r['overhead_ms']:.2f} | "
-                     f"{r['efficiency']:.2f} |")
-    per_sim = r1["per_sim_ms"] / 1000
-    task = r1["per_task_ms"] / 1000
+        lines.append(f"| {r['engine']} | {r['workers']} | {r['sims']} | {r['wall']:.2f} | "
+                     f"{r['rate']:.0f} | {r['rate'] / r['workers']:.0f} | "
+                     f"{r['per_sim_ms']:.3f} | {r['per_task_ms']:.1f} | {r['pack']:.2f} | "
+                     f"{r['overhead_ms']:.2f} | {r['efficiency']:.2f} |")
+    by = {(r["engine"], r["workers"]): r for r in rows}
+    for n in args.workers_list:
+        if ("single", n) in by and ("set", n) in by:
+            lines.append("")
+            lines.append(f"{n} workers: set / single = "
+                         f"{by[('set', n)]['rate'] / by[('single', n)]['rate']:.1f}x "
+                         "simulations/s")
+    best = max(rows, key=lambda r: r["rate"] / r["workers"])
+    per_sim = min(r["per_sim_ms"] for r in rows if r["engine"] == best["engine"]) / 1000
+    task = best["per_task_ms"] / 1000
     ovh = min(r["overhead_ms"] for r in rows) / 1000
     ideal = 100 / per_sim
     sched_cap = sims_per_task / ovh
-    lines += ["", f"On paper, 100 workers: 100 / {per_sim * 1000:.3f} ms = {ideal:.0f} simulations/s "
+    lines += ["", f"On paper, 100 workers ({best['engine']} engine): 100 / "
+              f"{per_sim * 1000:.3f} ms = {ideal:.0f} simulations/s "
               f"if the workers were the limit; the scheduler hands out at most about 1 / "
               f"{ovh * 1000:.2f} ms = {1 / ovh:.0f} tasks/s, i.e. {sched_cap:.0f} simulations/s at "
               f"{sims_per_task} simulations per task, so 100 workers would give about "
@@ -130,6 +158,10 @@ def main(argv=None):
         p.add_argument("--partition-size", type=int, default=0,
                        help="grid points per task (default 60; 24 with --quick)")
     r.add_argument("--quick", action="store_true")
+    r.add_argument("--engine", choices=engine.ENGINES, default="set",
+                   help="set (default): a partition's simulations of one duration as the "
+                        "muscles of one muscle-set FMU; single: one HillMuscle simulation "
+                        "each (the same results)")
     r.add_argument("--force-velocity-law", type=int, choices=[1, 2], default=1,
                    help="1: the thesis' law (default, the map of docs/compliance-map.md); "
                         "2: the eccentric-saturating law (results in full-law2/, quick-law2/)")
@@ -138,6 +170,8 @@ def main(argv=None):
     r.add_argument("--out")
     r.add_argument("--limit", type=int, default=0, help="only the first N grid points")
     b.add_argument("--points", type=int, default=1800)
+    b.add_argument("--engines", type=lambda s: s.split(","), default=["single", "set"],
+                   help="engines to measure, comma-separated (default single,set)")
     b.add_argument("--workers-list", type=lambda s: [int(x) for x in s.split(",")],
                    default=[1, 2])
     b.add_argument("--out", default=os.path.join("target", "compliance-map"))

@@ -35,38 +35,50 @@ TOLERANCE = 1e-6
 # faster than the muscle can shorten at that activation; kept, flagged, left out of maps
 SLACK = 0.005
 
+# The FMUs' error messages in this process. fmpy's native logger proxy (addLoggerProxy)
+# keeps one logger per process, the last one installed, so every instance's messages land
+# in the logger of the last instance created: all instances share this list, and each run
+# clears it first (a worker runs one FMU call at a time).
+MESSAGES = []
+
+
+def load(fmu_path, name, messages):
+    """Extract and instantiate an FMI 2 co-simulation FMU through fmpy's low-level API;
+    the logger appends error messages (status >= error) to `messages` (at most 20).
+    Returns (modelDescription, unzip folder, FMU2Slave, callbacks)."""
+    from fmpy import extract, read_model_description
+    from fmpy.fmi2 import (FMU2Slave, fmi2CallbackAllocateMemoryTYPE,
+                           fmi2CallbackFreeMemoryTYPE, fmi2CallbackFunctions,
+                           fmi2CallbackLoggerTYPE)
+    from fmpy.fmi2 import calloc, free
+    md = read_model_description(fmu_path)
+    unzipdir = extract(fmu_path)
+
+    def logger(component, instance, status, category, message):
+        if status >= 2 and len(messages) < 20:
+            messages.append(message.decode("utf-8", "replace"))
+
+    cb = fmi2CallbackFunctions()
+    cb.logger = fmi2CallbackLoggerTYPE(logger)
+    cb.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
+    cb.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
+    try:
+        from fmpy.logging import addLoggerProxy
+        addLoggerProxy(ctypes.byref(cb))
+    except Exception:  # pragma: no cover - the proxy formats varargs; optional
+        pass
+    fmu = FMU2Slave(guid=md.guid, unzipDirectory=unzipdir,
+                    modelIdentifier=md.coSimulation.modelIdentifier, instanceName=name)
+    fmu.instantiate(callbacks=cb, loggingOn=False)
+    return md, unzipdir, fmu, cb
+
 
 class Instance:
     """One FMU instance that runs many parameter sets (fmi2Reset between runs)."""
 
     def __init__(self, fmu_path, name):
-        from fmpy import extract, read_model_description
-        from fmpy.fmi2 import (FMU2Slave, fmi2CallbackAllocateMemoryTYPE,
-                               fmi2CallbackFreeMemoryTYPE, fmi2CallbackFunctions,
-                               fmi2CallbackLoggerTYPE)
-        from fmpy.fmi2 import calloc, free
-        md = read_model_description(fmu_path)
-        self.unzipdir = extract(fmu_path)
-        self.messages = []
-
-        def logger(component, instance, status, category, message):
-            if status >= 2 and len(self.messages) < 20:
-                self.messages.append(message.decode("utf-8", "replace"))
-
-        cb = fmi2CallbackFunctions()
-        cb.logger = fmi2CallbackLoggerTYPE(logger)
-        cb.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
-        cb.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
-        try:
-            from fmpy.logging import addLoggerProxy
-            addLoggerProxy(ctypes.byref(cb))
-        except Exception:  # pragma: no cover - the proxy formats varargs; optional
-            pass
-        self._cb = cb
-        self.fmu = FMU2Slave(guid=md.guid, unzipDirectory=self.unzipdir,
-                             modelIdentifier=md.coSimulation.modelIdentifier,
-                             instanceName=name)
-        self.fmu.instantiate(callbacks=cb, loggingOn=False)
+        self.messages = MESSAGES
+        md, self.unzipdir, self.fmu, self._cb = load(fmu_path, name, self.messages)
         self.fresh = True
         self.runs = 0
         f = self.fmu._functions
@@ -93,15 +105,18 @@ class Instance:
         self.fresh = False
         self.runs += 1
         tm, rtl = MODES[mode]
-        fmu.setInteger([VR["tendonModel"], VR["rigidTendonLength"], VR["forceVelocityLaw"]],
-                       [tm, rtl, law])
-        fmu.setReal([VR["tendonSlackLength"], VR["tendonStrainAtMaxForce"],
-                     VR["relativeTolerance"], VR["activation"],
-                     VR["totalLength"], VR["totalLengthRate"]],
-                    [lts, eps0, TOLERANCE, a, lengths[0], rates[0]])
-        fmu.setupExperiment(startTime=0.0)
-        fmu.enterInitializationMode()
-        fmu.exitInitializationMode()
+        try:
+            fmu.setInteger([VR["tendonModel"], VR["rigidTendonLength"],
+                            VR["forceVelocityLaw"]], [tm, rtl, law])
+            fmu.setReal([VR["tendonSlackLength"], VR["tendonStrainAtMaxForce"],
+                         VR["relativeTolerance"], VR["activation"],
+                         VR["totalLength"], VR["totalLengthRate"]],
+                        [lts, eps0, TOLERANCE, a, lengths[0], rates[0]])
+            fmu.setupExperiment(startTime=0.0)
+            fmu.enterInitializationMode()
+            fmu.exitInitializationMode()
+        except Exception as exc:  # fmpy's exception names the call, the log the variable
+            raise RuntimeError(f"{exc} {'; '.join(self.messages)}".strip()) from exc
         n = len(rates)
         out = np.empty((n + 1, len(OUTPUTS)))
         c = fmu.component
@@ -151,6 +166,10 @@ def drop(fmu_path, mode):
         inst.free()
 
 
+# minimum-jerk profiles s(k h) by duration (a point's movement is L0 + sign A LMopt s)
+_PROFILES = {}
+
+
 def movement(p):
     """Total length samples and per-step secant rates for grid point p (a dict)."""
     T = p["duration"]
@@ -158,7 +177,9 @@ def movement(p):
     sign = -1.0 if p["direction"] == "shortening" else 1.0
     L0 = model.start_length(lm0, p["activation"], p["lts_ratio"] * model.LMOPT, p["eps0"])
     h = T / STEPS
-    s = np.array([model.min_jerk(k * h, T)[0] for k in range(STEPS + 1)])
+    s = _PROFILES.get(T)
+    if s is None:  # the same Python floats as before, computed once per duration
+        s = _PROFILES[T] = np.array([model.min_jerk(k * h, T)[0] for k in range(STEPS + 1)])
     L = L0 + sign * AMPLITUDE * model.LMOPT * s
     rates = np.diff(L) / h
     return L, rates, h
@@ -207,9 +228,9 @@ def tendon_share(e, rates):
     return float(share.mean()), float(share.max()), path
 
 
-def simulate_point(fmu_path, p):
-    """All three runs of grid point p; always returns a row (errors recorded)."""
-    t0 = time.perf_counter()
+def prepare(p):
+    """The row of grid point p with its movement's flags, and the movement (L, rates, h);
+    the movement is None (and the row an error) where the laws cannot place the point."""
     law = int(p.get("force_velocity_law", 1))
     row = dict(p)
     row.update(status="ok", error="")
@@ -221,20 +242,12 @@ def simulate_point(fmu_path, p):
                                         and np.abs(rates).max() > 0.9 * model.BETA)
     except Exception as exc:  # a grid point the laws cannot place
         row.update(status="error", error=f"movement: {exc!r}")
-        row["sim_seconds"] = time.perf_counter() - t0
-        return row
-    lts = p["lts_ratio"] * model.LMOPT
-    runs = {}
-    for mode in MODES:
-        try:
-            runs[mode] = instance(fmu_path, mode).run(mode, lts, p["eps0"], p["activation"],
-                                                      L, rates, h, law)
-            if not np.all(np.isfinite(runs[mode])):
-                raise RuntimeError("non-finite output")
-        except Exception as exc:
-            drop(fmu_path, mode)
-            row["status"] = "error"
-            row["error"] += f"{mode}: {exc}; "
+        return row, None
+    return row, (L, rates, h)
+
+
+def finish(row, runs, rates):
+    """Fill row with the measures of the runs that succeeded ({mode: outputs})."""
     e = runs.get("elastic")
     if e is not None:
         row["share_mean"], row["share_max"], row["share_path"] = tendon_share(e, rates)
@@ -247,5 +260,32 @@ def simulate_point(fmu_path, p):
             if mode in runs:
                 for k, v in compare(e, runs[mode], model.F0).items():
                     row[f"{mode}_{k}"] = float(v)
+    return row
+
+
+def simulate_point(fmu_path, p):
+    """All three runs of grid point p, one simulation of the HillMuscle FMU each (the
+    single engine); always returns a row (errors recorded)."""
+    t0 = time.perf_counter()
+    law = int(p.get("force_velocity_law", 1))
+    row, mv = prepare(p)
+    row["engine"] = "single"
+    if mv is None:
+        row["sim_seconds"] = time.perf_counter() - t0
+        return row
+    L, rates, h = mv
+    lts = p["lts_ratio"] * model.LMOPT
+    runs = {}
+    for mode in MODES:
+        try:
+            runs[mode] = instance(fmu_path, mode).run(mode, lts, p["eps0"], p["activation"],
+                                                      L, rates, h, law)
+            if not np.all(np.isfinite(runs[mode])):
+                raise RuntimeError("non-finite output")
+        except Exception as exc:
+            drop(fmu_path, mode)
+            row["status"] = "error"
+            row["error"] += f"{mode}: {exc}; "
+    finish(row, runs, rates)
     row["sim_seconds"] = time.perf_counter() - t0
     return row

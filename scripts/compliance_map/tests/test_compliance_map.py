@@ -8,9 +8,10 @@ import threading
 import time
 
 import numpy as np
+import pandas as pd
 import pytest
 
-from compliance_map import engine, grid, sim
+from compliance_map import engine, grid, setsim, sim
 
 ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", "..", ".."))
 FMU = os.path.join(ROOT, "target", "fmu", "fmi2", "HillMuscle.fmu")
@@ -19,6 +20,36 @@ pytestmark = pytest.mark.skipif(not os.path.exists(FMU), reason="FMU not package
 
 def small_points(n):
     return grid.points(grid.QUICK)[:n]
+
+
+@pytest.fixture(scope="module")
+def sets(tmp_path_factory):
+    """Set FMUs of every muscle count the tests' partitions need (packaged once)."""
+    counts = set(setsim.muscle_counts(grid.partitions(small_points(48), 4)))   # kill test
+    counts.update(setsim.muscle_counts(grid.partitions(small_points(48), 24)))  # 2 partitions
+    counts.add(len(sim.MODES) * 4)                                             # 4 points
+    return setsim.package_sets(sorted(counts), str(tmp_path_factory.mktemp("sets")), FMU)
+
+
+def measures(df):
+    """The rows' results: every column but the provenance (engine, timing, worker)."""
+    drop = {"engine", "sim_seconds", "partition", "worker_pid"}
+    return df[[c for c in df.columns if c not in drop]].sort_values("point_id") \
+        .reset_index(drop=True)
+
+
+def assert_rows_equal(a, b):
+    """Every row's every measure equal to the last bit (NaN where NaN)."""
+    a, b = measures(a), measures(b)
+    assert list(a.columns) == list(b.columns)
+    assert len(a) == len(b) and list(a.point_id) == list(b.point_id)
+    for col in a.columns:
+        x, y = a[col].to_numpy(), b[col].to_numpy()
+        if x.dtype.kind == "f":
+            same = (x == y) | (np.isnan(x) & np.isnan(y))
+        else:
+            same = x == y
+        assert same.all(), (col, list(a.point_id[~same])[:5], x[~same][:3], y[~same][:3])
 
 
 def test_modified_r2_matches_the_curl_definition():
@@ -74,7 +105,7 @@ def client():
     cluster.close()
 
 
-def test_killed_worker_partitions_are_retried_nothing_lost_or_duplicated(client, tmp_path):
+def test_killed_worker_partitions_are_retried_nothing_lost_or_duplicated(client, sets, tmp_path):
     pts = small_points(48)
     parts = grid.partitions(pts, 4)          # 12 partitions
     out = str(tmp_path)
@@ -100,13 +131,14 @@ def test_killed_worker_partitions_are_retried_nothing_lost_or_duplicated(client,
     t = threading.Thread(target=killer)
     t.start()
     # a delay per point keeps each partition running ~0.4 s, so the kill lands mid-task
-    stats = engine.run(client, FMU, out, parts, delay=0.1, log=print, key_prefix="killtest")
+    stats = engine.run(client, FMU, out, parts, delay=0.1, log=print, key_prefix="killtest",
+                       sets=sets)
     t.join()
     assert killed, "no worker was killed"
     df = engine.collect(out, len(parts))
     assert sorted(df.point_id) == [p["point_id"] for p in pts]     # nothing lost
     assert not df.point_id.duplicated().any()                      # nothing duplicated
-    assert (df.status == "ok").all()
+    assert (df.status == "ok").all() and (df.engine == "set").all()
     # the partition whose worker was killed was run again by another worker process
     redone = df[df.partition == killed["partition"]].worker_pid.unique()
     assert list(redone) != [killed["worker"]]
@@ -118,7 +150,8 @@ def test_killed_worker_partitions_are_retried_nothing_lost_or_duplicated(client,
     print(f"killed worker {killed['worker']} in partition {killed['partition']}: "
           f"retried by {list(redone)}, {len(df)} rows, 0 lost, 0 duplicated")
     # a rerun finds every partition finished and runs nothing
-    again = engine.run(client, FMU, out, parts, log=print, key_prefix="killtest-rerun")
+    again = engine.run(client, FMU, out, parts, log=print, key_prefix="killtest-rerun",
+                       sets=sets)
     assert again["partitions"] == 0
 
 
@@ -138,3 +171,57 @@ def test_force_velocity_law_2_bounds_a_fast_stretch_law_1_does_not():
     row = sim.simulate_point(FMU, dict(p, force_velocity_law=2))
     assert row["status"] == "ok" and not row["rigid_regularised"]
     assert sim.simulate_point(FMU, p)["rigid_regularised"]
+
+
+def test_a_set_muscle_is_the_single_fmu_bit_for_bit(sets):
+    # one duration, both directions, both laws: 4 points, 12 muscles of one set; every
+    # output at every step equal to the single FMU's run of that (point, mode)
+    pts = [p for p in grid.points(grid.QUICK) if p["duration"] == 0.3][:2]
+    pts += [dict(p, point_id=p["point_id"] + 10**6, force_velocity_law=2) for p in pts]
+    specs, lengths, rates = [], [], []
+    for k, p in enumerate(pts):
+        L, r, h = sim.movement(p)
+        lengths.append(L)
+        rates.append(r)
+        for mode in sim.MODES:
+            specs.append((mode, p["lts_ratio"] * sim.model.LMOPT, p["eps0"], p["activation"],
+                          int(p.get("force_velocity_law", 1)), k))
+    inst = setsim.set_instance(setsim.pick(sets, len(specs)))
+    out = inst.run(specs, lengths, rates, h)
+    assert out.shape == (sim.STEPS + 1, len(specs), len(sim.OUTPUTS))
+    for j, (mode, lts, eps0, a, law, k) in enumerate(specs):
+        single = sim.instance(FMU, mode).run(mode, lts, eps0, a, lengths[k], rates[k], h, law)
+        same = out[:, j, :] == single
+        assert same.all(), (pts[k]["point_id"], mode, np.argwhere(~same)[:3])
+
+
+def test_set_engine_rows_equal_single_engine_rows(sets, tmp_path):
+    # the quick grid's first two partitions (48 points, 4 durations each), both engines
+    parts = grid.partitions(grid.points(grid.QUICK), 24)[:2]
+    for pid, pts in enumerate(parts):
+        engine.run_partition(FMU, str(tmp_path / "single"), pid, pts)
+        engine.run_partition(FMU, str(tmp_path / "set"), pid, pts, sets=sets)
+    a = engine.collect(str(tmp_path / "single"), 2)
+    b = engine.collect(str(tmp_path / "set"), 2)
+    assert (a.engine == "single").all() and (b.engine == "set").all()
+    assert (b.status == "ok").all() and len(b) == 48
+    assert_rows_equal(a, b)
+
+
+def test_a_set_that_fails_reruns_its_points_on_the_single_engine(sets, tmp_path):
+    pts = small_points(6)                    # one duration: one set run of 18 muscles
+    pts[1] = dict(pts[1], eps0=-1.0)         # refused by the set: the whole group fails
+    engine.run_partition(FMU, str(tmp_path / "set"), 0, pts, sets=sets)
+    engine.run_partition(FMU, str(tmp_path / "single"), 0, pts)
+    b = engine.collect(str(tmp_path / "set"), 1)
+    bad = b[b.point_id == pts[1]["point_id"]].iloc[0]
+    assert bad.status == "error" and "tendonStrainAtMaxForce" in bad.error
+    # the set's message names the muscle by its point and mode
+    assert f"(point {pts[1]['point_id']} " in bad.engine, bad.engine
+    assert b.engine.str.startswith("single (set failed").all()
+    assert (b[b.point_id != pts[1]["point_id"]].status == "ok").all()
+    assert_rows_equal(engine.collect(str(tmp_path / "single"), 1), b)
+    # the set instance was replaced: the next group runs on the set again
+    rows = setsim.simulate_points(sets, FMU, small_points(6))
+    assert [r["engine"] for r in rows] == ["set"] * 6
+    assert all(r["status"] == "ok" for r in rows)
