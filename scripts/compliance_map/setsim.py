@@ -34,6 +34,14 @@ ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", ".."))
 INTEGERS = ("tendonModel", "rigidTendonLength", "forceVelocityLaw")
 REALS = ("tendonSlackLength", "tendonStrainAtMaxForce", "activation",
          "totalLength", "totalLengthRate")
+# the outputs a mode's measures use (sim.finish: tendonForce, muscleLength and activeForce
+# of every run; tendonLength and tendonVelocity of the elastic run only), as indices into
+# sim.OUTPUTS; the others are not read (a get costs ~30 ns per value in the set, a third of
+# a muscle-step) and are NaN in the arrays returned. Reading fewer cannot change a row: the
+# FMU refuses to return a non-finite value, and muscleVelocity of a run, tendonLength
+# and tendonVelocity of a rigid run (constant, 0) are not used.
+READ = {"elastic": (0, 1, 2, 4, 5), "rigidLTs": (0, 1, 5), "rigidLoaded": (0, 1, 5)}
+ALL = tuple(range(len(sim.OUTPUTS)))
 # HillMuscle's per-muscle parameters written into the set's table (its start values)
 TABLE_KEYS = (
     "maxIsometricForce", "optimalMuscleLength", "tendonSlackLength", "tendonStrainAtMaxForce",
@@ -142,7 +150,7 @@ class SetInstance:
         self.int_vr = vrs(INTEGERS)
         self.real_vr = vrs(REALS)
         self.in_vr = vrs(("totalLength", "totalLengthRate"))
-        self.out_vr = vrs(sim.OUTPUTS)
+        self.out_vr = vrs(sim.OUTPUTS).reshape(n, len(sim.OUTPUTS))
         f = self.fmu._functions
         addr = lambda name: ctypes.cast(f[name], _P).value  # noqa: E731
         self._set = _REAL_IO(addr("fmi2SetReal"))
@@ -176,11 +184,12 @@ class SetInstance:
         if status > 1:
             raise self.error(what)
 
-    def run(self, specs, lengths, rates, h):
+    def run(self, specs, lengths, rates, h, all_outputs=False):
         """Run the muscles of `specs` [(mode, lts, eps0, activation, law, k)] over the
         movements lengths[k], rates[k] (arrays of STEPS + 1 and STEPS) with step h;
-        returns an array (STEPS + 1, muscles, len(OUTPUTS)). Muscles beyond len(specs)
-        repeat the first spec (their outputs are not used)."""
+        returns one array (STEPS + 1, len(OUTPUTS)) per spec, the columns its mode's
+        measures do not use NaN (all read with `all_outputs`). Muscles beyond len(specs)
+        repeat the first spec and are not read."""
         n, m = self.n, len(specs)
         if m > n:
             raise ValueError(f"{m} muscles for a set of {n}")
@@ -216,10 +225,13 @@ class SetInstance:
         for j, s in enumerate(specs):
             inp[:, j, 0] = lengths[s[5]][:steps]
             inp[:, j, 1] = rates[s[5]]
-        no = len(sim.OUTPUTS)
-        out = np.empty((steps + 1, n, no))
-        ni, nout = 2 * n, no * n
-        ivr, ovr = self.in_vr.ctypes.data, self.out_vr.ctypes.data
+        # outputs, one row per step: the columns read of muscle 0, muscle 1, ... (m only)
+        cols = [ALL if all_outputs else READ[s[0]] for s in specs[:m]]
+        out_vr = np.concatenate([self.out_vr[j, list(cj)] for j, cj in enumerate(cols)])
+        nout = out_vr.size
+        out = np.empty((steps + 1, nout))
+        ni = 2 * n
+        ivr, ovr = self.in_vr.ctypes.data, out_vr.ctypes.data
         ib, istr = inp.ctypes.data, inp.strides[0]
         ob, ostr = out.ctypes.data, out.strides[0]
         set_, step, get = self._set, self._step, self._get
@@ -234,7 +246,13 @@ class SetInstance:
             t = (k + 1) * h
             if get(c, ovr, nout, ob + (k + 1) * ostr) > 1:
                 raise self.error(f"fmi2GetReal at t = {t:.6g} s")
-        return out[:, :m, :]
+        runs, off = [], 0
+        for cj in cols:
+            o = np.full((steps + 1, len(sim.OUTPUTS)), np.nan)
+            o[:, list(cj)] = out[:, off:off + len(cj)]
+            off += len(cj)
+            runs.append(o)
+        return runs
 
     def free(self):
         try:
@@ -327,9 +345,9 @@ def simulate_group(sets, fmu_path, pts):
         runs = {}
         row = rows[i]
         for mode in sim.MODES:
-            o = np.ascontiguousarray(out[:, j, :])
+            o = out[j]
             j += 1
-            if np.all(np.isfinite(o)):
+            if np.all(np.isfinite(o[:, list(READ[mode])])):
                 runs[mode] = o
             else:
                 row["status"] = "error"

@@ -187,12 +187,18 @@ def test_a_set_muscle_is_the_single_fmu_bit_for_bit(sets):
             specs.append((mode, p["lts_ratio"] * sim.model.LMOPT, p["eps0"], p["activation"],
                           int(p.get("force_velocity_law", 1)), k))
     inst = setsim.set_instance(setsim.pick(sets, len(specs)))
-    out = inst.run(specs, lengths, rates, h)
-    assert out.shape == (sim.STEPS + 1, len(specs), len(sim.OUTPUTS))
+    every = inst.run(specs, lengths, rates, h, all_outputs=True)
+    read = inst.run(specs, lengths, rates, h)   # the engine's: only the columns it uses
+    assert len(every) == len(read) == len(specs)
     for j, (mode, lts, eps0, a, law, k) in enumerate(specs):
         single = sim.instance(FMU, mode).run(mode, lts, eps0, a, lengths[k], rates[k], h, law)
-        same = out[:, j, :] == single
+        assert every[j].shape == single.shape == (sim.STEPS + 1, len(sim.OUTPUTS))
+        same = every[j] == single
         assert same.all(), (pts[k]["point_id"], mode, np.argwhere(~same)[:3])
+        cols = list(setsim.READ[mode])
+        assert (read[j][:, cols] == single[:, cols]).all(), (pts[k]["point_id"], mode)
+        others = [i for i in range(len(sim.OUTPUTS)) if i not in cols]
+        assert np.isnan(read[j][:, others]).all()
 
 
 def test_set_engine_rows_equal_single_engine_rows(sets, tmp_path):
