@@ -100,32 +100,37 @@ def cmd_bench(args):
             rows.append(dict(engine=eng, workers=n, sims=s["sims"], wall=s["wall"],
                              rate=s["sims"] / s["wall"],
                              per_sim_ms=1000 * s["task_seconds"] / s["sims"],
+                             cpu_ms=1000 * s["task_cpu"] / s["sims"],
                              per_task_ms=1000 * s["task_seconds"] / s["partitions"],
                              overhead_ms=1000 * ovh, pack=pack,
                              efficiency=s["task_seconds"] / (s["wall"] * n)))
             log(f"{eng} engine, {n} workers: {rows[-1]['rate']:.0f} simulations/s")
     sims_per_task = args.partition_size * len(sim.MODES)
-    lines = [f"Measured on this machine ({os.cpu_count()} cores, shared: load average "
+    lines = [f"Measured on this machine ({os.cpu_count()} cores, load average "
              f"{os.getloadavg()[0]:.1f} at the end), first {len(pts)} grid points of the full "
              f"grid, partitions of {args.partition_size} points ({sims_per_task} simulations "
              "per task), FMUs loaded once per worker (warm-up not timed; the set engine's "
-             "packaging before the run is the `packaging` column, not in the wall time).", "",
+             "packaging before the run is the `packaging` column, not in the wall time; "
+             "per simulation: the tasks' wall time, CPU: the task threads' CPU time, "
+             "which another load on the machine inflates less).", "",
              "| engine | workers | simulations | wall [s] | simulations/s | per worker | "
-             "per simulation [ms] | per task [ms] | packaging [s] | "
+             "per simulation [ms] | CPU per simulation [ms] | per task [ms] | packaging [s] | "
              "scheduler round trip per no-op task [ms] | busy fraction |",
-             "|---|---|---|---|---|---|---|---|---|---|---|"]
+             "|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
         lines.append(f"| {r['engine']} | {r['workers']} | {r['sims']} | {r['wall']:.2f} | "
                      f"{r['rate']:.0f} | {r['rate'] / r['workers']:.0f} | "
-                     f"{r['per_sim_ms']:.3f} | {r['per_task_ms']:.1f} | {r['pack']:.2f} | "
+                     f"{r['per_sim_ms']:.3f} | {r['cpu_ms']:.3f} | {r['per_task_ms']:.1f} | "
+                     f"{r['pack']:.2f} | "
                      f"{r['overhead_ms']:.2f} | {r['efficiency']:.2f} |")
     by = {(r["engine"], r["workers"]): r for r in rows}
     for n in args.workers_list:
         if ("single", n) in by and ("set", n) in by:
             lines.append("")
-            lines.append(f"{n} workers: set / single = "
-                         f"{by[('set', n)]['rate'] / by[('single', n)]['rate']:.1f}x "
-                         "simulations/s")
+            a, b = by[("single", n)], by[("set", n)]
+            lines.append(f"{n} workers: set / single = {b['rate'] / a['rate']:.1f}x "
+                         f"simulations/s, {a['cpu_ms'] / b['cpu_ms']:.1f}x in CPU time per "
+                         "simulation")
     best = max(rows, key=lambda r: r["rate"] / r["workers"])
     per_sim = min(r["per_sim_ms"] for r in rows if r["engine"] == best["engine"]) / 1000
     task = best["per_task_ms"] / 1000

@@ -33,12 +33,13 @@ def run_partition(fmu_path, out_dir, pid, pts, delay=0.0, sets=None):
     the file)."""
     path = part_path(out_dir, pid)
     if os.path.exists(path):
-        return dict(pid=pid, skipped=True, n=len(pts), seconds=0.0, sims=0, worker=os.getpid())
+        return dict(pid=pid, skipped=True, n=len(pts), seconds=0.0, cpu=0.0, sims=0,
+                    worker=os.getpid())
     os.makedirs(os.path.join(out_dir, "attempts"), exist_ok=True)
     os.makedirs(os.path.join(out_dir, "parts"), exist_ok=True)
     marker = os.path.join(out_dir, "attempts", f"{pid:05d}-{os.getpid()}-{uuid.uuid4().hex[:6]}")
     open(marker, "w").close()
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.thread_time()
     if sets:
         rows = setsim.simulate_points(sets, fmu_path, pts)
         if delay:
@@ -50,13 +51,14 @@ def run_partition(fmu_path, out_dir, pid, pts, delay=0.0, sets=None):
             if delay:
                 time.sleep(delay)
     seconds = time.perf_counter() - t0
+    cpu = time.thread_time() - c0  # this task's own CPU time (the machine may be shared)
     df = pd.DataFrame(rows)
     df["partition"] = pid
     df["worker_pid"] = os.getpid()
     tmp = f"{path}.tmp-{os.getpid()}-{uuid.uuid4().hex[:8]}"
     df.to_parquet(tmp, index=False)
     os.replace(tmp, path)
-    return dict(pid=pid, skipped=False, n=len(pts), seconds=seconds,
+    return dict(pid=pid, skipped=False, n=len(pts), seconds=seconds, cpu=cpu,
                 sims=len(pts) * len(sim.MODES), worker=os.getpid())
 
 
@@ -127,6 +129,7 @@ def run(client, fmu_path, out_dir, parts, delay=0.0, log=print, key_prefix="cm",
     return dict(wall=wall, partitions=len(ran), points=sum(r["n"] for r in ran),
                 sims=sum(r["sims"] for r in ran),
                 task_seconds=sum(r["seconds"] for r in ran),
+                task_cpu=sum(r["cpu"] for r in ran),
                 workers=len(client.scheduler_info()["workers"]))
 
 

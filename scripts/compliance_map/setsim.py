@@ -238,13 +238,14 @@ class SetInstance:
         if get(c, ovr, nout, ob) > 1:
             raise self.error("fmi2GetReal")
         t = 0.0
-        for k in range(steps):
-            if set_(c, ivr, ni, ib + k * istr) > 1:
+        for k, ia, oa in zip(range(1, steps + 1), range(ib, ib + steps * istr, istr),
+                             range(ob + ostr, ob + (steps + 1) * ostr, ostr)):
+            if set_(c, ivr, ni, ia) > 1:
                 raise self.error(f"fmi2SetReal at t = {t:.6g} s")
             if step(c, t, h, 1) > 1:
                 raise self.error(f"fmi2DoStep at t = {t:.6g} s")
-            t = (k + 1) * h
-            if get(c, ovr, nout, ob + (k + 1) * ostr) > 1:
+            t = k * h  # as the single engine: (k + 1) h after step k
+            if get(c, ovr, nout, oa) > 1:
                 raise self.error(f"fmi2GetReal at t = {t:.6g} s")
         runs, off = [], 0
         for cj in cols:
