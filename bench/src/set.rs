@@ -672,7 +672,7 @@ impl Rows<'_> {
             };
             let (table, act, h_ms) = (sc.table, sc.act.name(), sc.h * 1e3);
             println!(
-                "| {n} | {table} | {act} | {h_ms} | {label} | {cpu:.3e} | {:.0} | {us:.3} | {rhs_per:.2} | {state:.0} | {err:.2e} |",
+                "| {n} | {table} | {act} | {h_ms} | {label} | {cpu:.3e} | {:.3} | {us:.3} | {rhs_per:.2} | {state:.0} | {err:.2e} |",
                 1.0 / cpu
             );
             let _ = write!(

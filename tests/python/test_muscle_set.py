@@ -79,6 +79,12 @@ def test_each_muscle_equals_a_single_hill_muscle(versions, tendon, dynamics, law
     for m in MUSCLES:
         p[m][f"{m}.forceVelocityLaw"] = law
     s.set(relativeTolerance=1e-8)
+    # every muscle of the set in the configuration under test, so that the chunks hold
+    # the compared muscles (rect_fem_r, soleus_r, vasti_l: muscles 4, 7, 14 of 18)
+    every = [v[:-len(".tendonModel")] for v in s.vr if v.endswith(".tendonModel")]
+    for m in every:
+        s.set(**{f"{m}.tendonModel": tendon, f"{m}.activationDynamics": dynamics,
+                 f"{m}.forceVelocityLaw": law})
     for k, m in enumerate(MUSCLES):
         one = singles[m]
         one.enter_init(tolerance=None)
@@ -118,19 +124,20 @@ def test_each_muscle_equals_a_single_hill_muscle(versions, tendon, dynamics, law
     # the path under test took the steps: the set's logSolver lines say how many muscles
     # went through chunks (elastic tendon, activation input) and on which path
     lines = [m for (_st, c, m) in s.messages if c == "logSolver"]
-    assert len(lines) == n
+    # rigid tendons with the activation input integrate nothing: no solver line
+    assert len(lines) == (0 if (tendon, dynamics) == (2, 1) else n)
     laned = sum(int(m.split("; ")[1].split(" in chunks")[0]) for m in lines)
     if isa == "off":
         assert all(m.endswith("(chunks off)") for m in lines)
     else:
         assert all(m.endswith(f"({isa})") for m in lines)
-    # the set's other muscles keep their default modes (elastic, activation input)
-    n_set = sum(1 for v in s.vr if v.endswith(".tendonModel"))
-    eligible = n_set - len(MUSCLES) + (len(MUSCLES) if (tendon, dynamics) == (1, 1) else 0)
-    if isa == "off":
+    # chunks of 8; a last chunk of fewer than 4 takes the scalar path (MIN_LANES)
+    n_set = len(every)
+    chunked = 8 * (n_set // 8) + (n_set % 8 if n_set % 8 >= 4 else 0)
+    if isa == "off" or (tendon, dynamics) != (1, 1):
         assert laned == 0, laned
     else:
-        assert 0.9 * n * eligible < laned <= n * eligible, (laned, eligible)
+        assert 0.9 * n * chunked < laned <= n * chunked, (laned, chunked)
     for i in [s, *singles.values()]:
         i.free()
 

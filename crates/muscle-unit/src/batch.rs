@@ -76,6 +76,12 @@ pub struct Prestep {
     pub end: Option<Evolution>,
 }
 
+/// The fewest muscles a chunk is run for: a chunk costs about what 2 (AVX-512) to 4
+/// (baseline) scalar steps cost (`bash scripts/bench.sh --sets`, N = 1: a chunk with one
+/// muscle is 1.4–2.3× slower than its scalar step), so a group's last chunk with fewer
+/// muscles takes the scalar path (the same results either way).
+pub const MIN_LANES: usize = 4;
+
 const NOT_DONE: Prestep = Prestep {
     done: false,
     lm: 0.0,
@@ -151,6 +157,10 @@ impl Batch {
 
     fn run_chunk(&mut self, isa: Isa, units: &[Unit], t: f64, h: f64, rtol: f64) {
         let n = self.chunk.len();
+        if n < MIN_LANES {
+            // fewer muscles than a chunk's cost is worth: they take the scalar step
+            return;
+        }
         // a short chunk repeats its last unit in the spare lanes (results unused)
         let (idx, plans): ([usize; LANES], [StepPlan; LANES]) = (
             std::array::from_fn(|j| self.chunk[j.min(n - 1)].0),
