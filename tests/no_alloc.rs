@@ -2,38 +2,11 @@
 //! model (set inputs, step, read every output), elastic and rigid, at two tolerances.
 //! Only allocations of the measuring thread count (libtest's own threads allocate too).
 
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
-use std::sync::atomic::{AtomicU64, Ordering};
-
 use fmu_export::Direct;
 use HillMuscle::{vr, HillMuscle as Muscle};
 
-struct Counting;
-static ALLOCATIONS: AtomicU64 = AtomicU64::new(0);
-
-thread_local! {
-    // const-initialised Cell: reading it from the allocator allocates nothing.
-    static MEASURING: Cell<bool> = const { Cell::new(false) };
-}
-
-// SAFETY: forwards to the system allocator, only counting calls.
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        if MEASURING.with(Cell::get) {
-            ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
-        }
-        // SAFETY: same contract as the caller's.
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        // SAFETY: ptr was allocated by System.alloc with this layout.
-        unsafe { System.dealloc(ptr, layout) }
-    }
-}
-
 #[global_allocator]
-static GLOBAL: Counting = Counting;
+static GLOBAL: alloc_count::Counting = alloc_count::Counting;
 
 const OUTPUTS: [u32; 8] = [
     vr::TENDON_FORCE,
@@ -55,23 +28,22 @@ fn run(tendon_model: i64, rtol: f64) -> (u64, f64) {
     let h = 1e-3;
     let w = 2.0 * std::f64::consts::PI;
     let mut checksum = 0.0;
-    let before = ALLOCATIONS.load(Ordering::Relaxed);
-    MEASURING.with(|m| m.set(true));
-    for k in 0..1000 {
-        let t = k as f64 * h;
-        m.set_f64(vr::TOTAL_LENGTH, l0 + 0.006 * (w * t).sin())
-            .expect("set");
-        m.set_f64(vr::TOTAL_LENGTH_RATE, 0.006 * w * (w * t).cos())
-            .expect("set");
-        m.set_f64(vr::ACTIVATION, if k % 200 < 100 { 1.0 } else { 0.2 })
-            .expect("set");
-        m.do_step(t, h).expect("step");
-        for o in OUTPUTS {
-            checksum += m.get_f64(o);
+    let ((), allocs) = alloc_count::allocations(|| {
+        for k in 0..1000 {
+            let t = k as f64 * h;
+            m.set_f64(vr::TOTAL_LENGTH, l0 + 0.006 * (w * t).sin())
+                .expect("set");
+            m.set_f64(vr::TOTAL_LENGTH_RATE, 0.006 * w * (w * t).cos())
+                .expect("set");
+            m.set_f64(vr::ACTIVATION, if k % 200 < 100 { 1.0 } else { 0.2 })
+                .expect("set");
+            m.do_step(t, h).expect("step");
+            for o in OUTPUTS {
+                checksum += m.get_f64(o);
+            }
         }
-    }
-    MEASURING.with(|m| m.set(false));
-    (ALLOCATIONS.load(Ordering::Relaxed) - before, checksum)
+    });
+    (allocs, checksum)
 }
 
 #[test]
@@ -102,34 +74,33 @@ fn run_me(tendon_model: i64, activation_dynamics: i64) -> (u64, f64) {
     let (mut x, mut dx, mut jac) = ([0.0; 2], [0.0; 2], [0.0; 2]);
     m.get_continuous_states(&mut x).expect("states");
     let mut checksum = 0.0;
-    let before = ALLOCATIONS.load(Ordering::Relaxed);
-    MEASURING.with(|m| m.set(true));
-    for k in 0..1000 {
-        let t = k as f64 * h;
-        m.set_time(t).expect("time");
-        m.set_f64(vr::TOTAL_LENGTH, l0 + 0.006 * (w * t).sin())
-            .expect("set");
-        m.set_f64(vr::TOTAL_LENGTH_RATE, 0.006 * w * (w * t).cos())
-            .expect("set");
-        m.set_f64(vr::ACTIVATION, 1.0).expect("set");
-        m.set_f64(vr::EXCITATION, 1.0).expect("set");
-        m.set_continuous_states(&x).expect("states");
-        m.get_derivatives(&mut dx).expect("derivatives");
-        m.directional_derivative(
-            &[vr::MUSCLE_VELOCITY, vr::TENDON_FORCE],
-            &[vr::MUSCLE_LENGTH],
-            &[1.0],
-            &mut jac,
-            false,
-        )
-        .expect("directional derivative");
-        for (xi, d) in x.iter_mut().zip(dx) {
-            *xi += h * d;
+    let ((), allocs) = alloc_count::allocations(|| {
+        for k in 0..1000 {
+            let t = k as f64 * h;
+            m.set_time(t).expect("time");
+            m.set_f64(vr::TOTAL_LENGTH, l0 + 0.006 * (w * t).sin())
+                .expect("set");
+            m.set_f64(vr::TOTAL_LENGTH_RATE, 0.006 * w * (w * t).cos())
+                .expect("set");
+            m.set_f64(vr::ACTIVATION, 1.0).expect("set");
+            m.set_f64(vr::EXCITATION, 1.0).expect("set");
+            m.set_continuous_states(&x).expect("states");
+            m.get_derivatives(&mut dx).expect("derivatives");
+            m.directional_derivative(
+                &[vr::MUSCLE_VELOCITY, vr::TENDON_FORCE],
+                &[vr::MUSCLE_LENGTH],
+                &[1.0],
+                &mut jac,
+                false,
+            )
+            .expect("directional derivative");
+            for (xi, d) in x.iter_mut().zip(dx) {
+                *xi += h * d;
+            }
+            checksum += m.get_f64(vr::TENDON_FORCE) + jac[0];
         }
-        checksum += m.get_f64(vr::TENDON_FORCE) + jac[0];
-    }
-    MEASURING.with(|m| m.set(false));
-    (ALLOCATIONS.load(Ordering::Relaxed) - before, checksum)
+    });
+    (allocs, checksum)
 }
 
 #[test]

@@ -2,39 +2,12 @@
 //! allocator around 500 steps of 37 units (lane attempts, each unit's step, the outputs)
 //! after one warm-up step. Only allocations of the measuring thread count.
 
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
-use std::sync::atomic::{AtomicU64, Ordering};
-
 use lanes::Isa;
 use muscle_unit::batch::Batch;
 use muscle_unit::Unit;
 
-struct Counting;
-static ALLOCATIONS: AtomicU64 = AtomicU64::new(0);
-
-thread_local! {
-    // const-initialised Cell: reading it from the allocator allocates nothing.
-    static MEASURING: Cell<bool> = const { Cell::new(false) };
-}
-
-// SAFETY: forwards to the system allocator, only counting calls.
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        if MEASURING.with(Cell::get) {
-            ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
-        }
-        // SAFETY: same contract as the caller's.
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        // SAFETY: ptr was allocated by System.alloc with this layout.
-        unsafe { System.dealloc(ptr, layout) }
-    }
-}
-
 #[global_allocator]
-static GLOBAL: Counting = Counting;
+static GLOBAL: alloc_count::Counting = alloc_count::Counting;
 
 fn step_all(units: &mut [Unit], batch: &mut Batch, t: f64, h: f64) -> usize {
     for (i, u) in units.iter_mut().enumerate() {
@@ -71,14 +44,12 @@ fn batched_steps_allocate_nothing() {
         let mut batch = Batch::new(Some(isa));
         let h = 1e-3;
         step_all(&mut units, &mut batch, 0.0, h);
-        ALLOCATIONS.store(0, Ordering::Relaxed);
-        MEASURING.with(|m| m.set(true));
-        let mut laned = 0;
-        for k in 1..=500 {
-            laned += step_all(&mut units, &mut batch, k as f64 * h, h);
-        }
-        MEASURING.with(|m| m.set(false));
-        assert_eq!(ALLOCATIONS.load(Ordering::Relaxed), 0, "{isa:?}");
+        let (laned, allocs) = alloc_count::allocations(|| {
+            (1..=500)
+                .map(|k| step_all(&mut units, &mut batch, k as f64 * h, h))
+                .sum::<usize>()
+        });
+        assert_eq!(allocs, 0, "{isa:?}");
         // the chunks took the steps (not only the scalar path)
         assert!(laned * 4 > 3 * 500 * units.len(), "{isa:?}: {laned}");
     }

@@ -55,20 +55,17 @@ pub struct Tableau {
 }
 
 impl Method {
-    /// The coefficients of this method.
     /// The coefficients of this method, by reference (no copy per call).
-    pub fn coefficients(self) -> &'static Tableau {
+    pub const fn coefficients(self) -> &'static Tableau {
         match self {
             Method::Rodas4 => &RODAS4,
             Method::Rodas3 => &RODAS3,
         }
     }
 
+    /// The coefficients of this method (a copy).
     pub const fn tableau(self) -> Tableau {
-        match self {
-            Method::Rodas4 => RODAS4,
-            Method::Rodas3 => RODAS3,
-        }
+        *self.coefficients()
     }
 
     /// RHS evaluations per step attempt, excluding the Jacobian and

@@ -1,26 +1,10 @@
 //! `integrate` must not touch the heap: run it under a counting global
 //! allocator. (Own test binary so no other test allocates concurrently.)
 
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicU64, Ordering};
 use stiff_ode::*;
 
-struct CountingAlloc;
-static ALLOCS: AtomicU64 = AtomicU64::new(0);
-
-// SAFETY: forwards to the system allocator unchanged.
-unsafe impl GlobalAlloc for CountingAlloc {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCS.fetch_add(1, Ordering::SeqCst);
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        unsafe { System.dealloc(ptr, layout) }
-    }
-}
-
 #[global_allocator]
-static GLOBAL: CountingAlloc = CountingAlloc;
+static GLOBAL: alloc_count::Counting = alloc_count::Counting;
 
 struct Relax2;
 impl OdeSystem<2> for Relax2 {
@@ -37,11 +21,11 @@ fn integrate_does_not_allocate() {
     let opts = Options::<2>::new(1e-8, 1e-10);
     let mut st = SolverState::default();
     let mut y = [0.12, 0.0];
-    let before = ALLOCS.load(Ordering::SeqCst);
-    for k in 0..100 {
-        let (t0, t1) = (k as f64 * 1e-3, (k + 1) as f64 * 1e-3);
-        integrate(&mut Relax2, &mut st, &opts, t0, t1, &mut y).unwrap();
-    }
-    let after = ALLOCS.load(Ordering::SeqCst);
-    assert_eq!(after - before, 0, "heap allocations during integrate");
+    let ((), allocs) = alloc_count::allocations(|| {
+        for k in 0..100 {
+            let (t0, t1) = (k as f64 * 1e-3, (k + 1) as f64 * 1e-3);
+            integrate(&mut Relax2, &mut st, &opts, t0, t1, &mut y).unwrap();
+        }
+    });
+    assert_eq!(allocs, 0, "heap allocations during integrate");
 }
