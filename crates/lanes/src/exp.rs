@@ -13,7 +13,7 @@
 //! 0. Outside the laws' use: x < −708 gives 0 (the exact value is below 3.3e-308,
 //! subnormal), x > 709 gives +inf (the exact value overflows at 709.78), NaN gives NaN.
 
-use crate::Real;
+use crate::{clamp, Real};
 
 const LOG2E: f64 = std::f64::consts::LOG2_E;
 /// 1.5 · 2^52: adding it rounds to an integer held in the mantissa's low bits.
@@ -43,8 +43,7 @@ const INV_FACT: [f64; 12] = [
 /// e^x (see the module documentation for the error).
 #[inline(always)]
 pub fn exp<R: Real>(x: R) -> R {
-    let xc = R::select(x.lt(R::splat(LOW)), R::splat(LOW), x);
-    let xc = R::select(xc.gt(R::splat(HIGH)), R::splat(HIGH), xc);
+    let xc = clamp(x, LOW, HIGH);
     let t = xc * R::splat(LOG2E) + R::splat(SHIFTER);
     let kf = t - R::splat(SHIFTER);
     let r = (xc - kf * R::splat(LN2_HI)) - kf * R::splat(LN2_LO);

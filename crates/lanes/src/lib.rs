@@ -43,13 +43,10 @@ pub trait Real:
     fn eq(self, o: Self) -> Self::Mask;
     /// `if m { a } else { b }`, lane by lane.
     fn select(m: Self::Mask, a: Self, b: Self) -> Self;
-    fn all(m: Self::Mask) -> bool;
-    fn any(m: Self::Mask) -> bool;
     fn and(a: Self::Mask, b: Self::Mask) -> Self::Mask;
     fn not(m: Self::Mask) -> Self::Mask;
     /// Correctly rounded square root.
     fn sqrt(self) -> Self;
-    fn is_nan(self) -> Self::Mask;
     fn is_finite(self) -> Self::Mask;
     /// The IEEE bit patterns (for [`exp`]'s scaling by 2^k).
     fn map_bits(self, f: impl Fn(u64) -> u64) -> Self;
@@ -104,14 +101,6 @@ impl Real for f64 {
         }
     }
     #[inline(always)]
-    fn all(m: bool) -> bool {
-        m
-    }
-    #[inline(always)]
-    fn any(m: bool) -> bool {
-        m
-    }
-    #[inline(always)]
     fn and(a: bool, b: bool) -> bool {
         a && b
     }
@@ -122,10 +111,6 @@ impl Real for f64 {
     #[inline(always)]
     fn sqrt(self) -> Self {
         f64::sqrt(self)
-    }
-    #[inline(always)]
-    fn is_nan(self) -> bool {
-        f64::is_nan(self)
     }
     #[inline(always)]
     fn is_finite(self) -> bool {
@@ -305,14 +290,6 @@ impl Real for Lanes {
         }))
     }
     #[inline(always)]
-    fn all(m: LaneMask) -> bool {
-        Mask::all(m)
-    }
-    #[inline(always)]
-    fn any(m: LaneMask) -> bool {
-        Mask::any(m)
-    }
-    #[inline(always)]
     fn and(a: LaneMask, b: LaneMask) -> LaneMask {
         std::array::from_fn(|i| a[i] & b[i])
     }
@@ -323,10 +300,6 @@ impl Real for Lanes {
     #[inline(always)]
     fn sqrt(self) -> Self {
         Lanes(self.0.map(f64::sqrt))
-    }
-    #[inline(always)]
-    fn is_nan(self) -> LaneMask {
-        self.cmp(self, |a, b| a != b)
     }
     #[inline(always)]
     fn is_finite(self) -> LaneMask {
@@ -352,7 +325,7 @@ mod tests {
             let s = <f64 as Real>::select(x.lt(y), (x * y + x) / y, (x - y).sqrt());
             assert_eq!(r.lane(i).to_bits(), s.to_bits(), "lane {i}");
         }
-        assert!(Lanes::any(a.lt(b)) && !Lanes::all(a.lt(b)));
+        assert!(Mask::any(a.lt(b)) && !Mask::all(a.lt(b)));
         assert_eq!(a.abs().lane(0), 3.5);
         assert_eq!(a.max_of(b).lane(7), 3.5);
         assert_eq!(a.min_of(b).lane(0), -3.5);

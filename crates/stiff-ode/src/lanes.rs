@@ -22,11 +22,7 @@ pub trait LaneSystem<R: Real> {
 /// Whether [`integrate`](crate::integrate) from `state` over `[t0, t_end]` (t_end > t0)
 /// starts with one attempt over the whole interval: a carried step that covers it.
 pub fn whole_step_first(state: &SolverState, opts: &Options<1>, t0: f64, t_end: f64) -> bool {
-    let h_max = if opts.h_max > 0.0 {
-        opts.h_max
-    } else {
-        f64::INFINITY
-    };
+    let h_max = opts.step_limit();
     let habs = state.h_next.min(h_max);
     state.h_next > 0.0
         && state.h_next.is_finite()
@@ -138,11 +134,7 @@ pub fn accept(
     jacobian_rhs_evals: u64,
 ) -> (SolverState, Stats) {
     let tab = opts.method.coefficients();
-    let h_max = if opts.h_max > 0.0 {
-        opts.h_max
-    } else {
-        f64::INFINITY
-    };
+    let h_max = opts.step_limit();
     let ctl = Controller::new(opts, tab, h_max);
     let h_used = (t_end - t0).abs();
     let h_wanted = state.h_next.min(h_max);

@@ -215,6 +215,15 @@ pub struct Options<const N: usize> {
 }
 
 impl<const N: usize> Options<N> {
+    /// The largest step size in force: `h_max`, or unlimited when it is not > 0.
+    pub fn step_limit(&self) -> f64 {
+        if self.h_max > 0.0 {
+            self.h_max
+        } else {
+            f64::INFINITY
+        }
+    }
+
     /// Options with the given relative tolerance and a scalar absolute
     /// tolerance applied to every component; everything else default.
     pub fn new(rtol: f64, atol: f64) -> Self {
@@ -550,11 +559,7 @@ pub fn integrate<const N: usize, S: OdeSystem<N>>(
     }
     let tab = opts.method.coefficients();
     let dir = if t_end > t0 { 1.0 } else { -1.0 };
-    let h_max = if opts.h_max > 0.0 {
-        opts.h_max
-    } else {
-        f64::INFINITY
-    };
+    let h_max = opts.step_limit();
     let ctl = Controller::new(opts, tab, h_max);
     let root = |x: f64| ctl.root(x);
 
