@@ -9,8 +9,8 @@
 #![allow(non_snake_case)]
 
 use fmu_export::{
-    check_loaded_f64, check_loaded_int, Causality, DirectionalDerivatives, Interface, Log, Model,
-    ModelError, ModelExchange, OutputDerivatives, StateError, StateReader, Tolerance, VariableInfo,
+    check_loaded_f64, check_loaded_int, DirectionalDerivatives, Interface, Log, Model, ModelError,
+    ModelExchange, OutputDerivatives, StateError, StateReader, Tolerance, VariableInfo,
 };
 use muscle_unit::{InitError, Known, StepError, Tendon, Unit, Unknown};
 use stiff_ode::Stats;
@@ -50,16 +50,12 @@ impl HillMuscle {
 
 impl Model for HillMuscle {
     fn check_f64(&self, var: &VariableInfo, value: f64) -> Result<(), String> {
-        self.unit.check_set(var.name, value)
+        self.unit.check_set(var, value)
     }
 
     fn after_set(&mut self, var: &VariableInfo) {
-        match var.value_reference {
-            vr::TOTAL_LENGTH_RATE => self.unit.rate_given = true,
-            vr::TOTAL_LENGTH => self.unit.length_set(),
-            _ if var.causality == Causality::Parameter => self.unit.refresh(),
-            _ => {}
-        }
+        // HillMuscle's value references are the unit's local ones
+        self.unit.after_set(var.value_reference, var.causality);
     }
 
     fn update_outputs(&mut self) {

@@ -21,6 +21,14 @@ use std::time::Instant;
 use fmi_import::{Fmu, Instance};
 
 const ROUNDS: usize = 20_000;
+
+/// [`ROUNDS`], or `HILLBENCH_ROUNDS` (few, for an instruction count under callgrind).
+fn rounds() -> usize {
+    std::env::var("HILLBENCH_ROUNDS")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(ROUNDS)
+}
 const REPS: usize = 7;
 
 fn fmu_path(fmi: u8) -> PathBuf {
@@ -48,10 +56,10 @@ fn ns_per_value(per_round: usize, mut f: impl FnMut(usize)) -> f64 {
     let mut t: Vec<f64> = (0..REPS)
         .map(|_| {
             let start = Instant::now();
-            for k in 0..ROUNDS {
+            for k in 0..rounds() {
                 f(k);
             }
-            start.elapsed().as_secs_f64() * 1e9 / (ROUNDS * per_round) as f64
+            start.elapsed().as_secs_f64() * 1e9 / (rounds() * per_round) as f64
         })
         .collect();
     t.sort_by(f64::total_cmp);

@@ -611,6 +611,11 @@ fn variants() -> Vec<(&'static str, Option<&'static str>)> {
         v.push((label, Some(isa.name())));
     }
     v.push(("separate", None));
+    // HILLBENCH_SET_PATHS = a comma list of labels (e.g. `set avx512,separate`): those
+    // rows alone (for a profile of one path)
+    if let Ok(only) = std::env::var("HILLBENCH_SET_PATHS") {
+        v.retain(|(label, _)| only.split(',').any(|o| o.trim() == *label));
+    }
     v
 }
 

@@ -405,40 +405,33 @@ impl<M: Model> Instance<M> {
         ))
     }
 
-    /// A typed get: in a phase that reads, every reference a variable of `types`, the
-    /// outputs fresh, then `value` of each reference into `out`, logged.
+    /// A typed get: in a phase that reads, the outputs fresh, then `value` of each
+    /// reference (a variable of `types`) into `out`, logged. One lookup per value: an
+    /// unknown reference or a wrong type refuses the call (`out` then holds what was
+    /// read before it; the instance is unchanged).
     fn get_values<T: std::fmt::Debug>(
         &mut self,
         func: &str,
         types: &[VarType],
         vrs: &[u32],
         out: &mut [T],
-        value: impl Fn(&Self, u32) -> T,
+        value: impl Fn(&Self, &'static VariableInfo) -> T,
     ) -> CallResult {
         self.require(func, Op::Get)?;
-        for vr in vrs {
-            Self::variable(*vr, types, func)?;
-        }
         self.fresh_outputs();
         for (vr, o) in vrs.iter().zip(out.iter_mut()) {
-            *o = value(self, *vr);
+            *o = value(self, Self::variable(*vr, types, func)?);
         }
         self.log_call(func, || format!("vr = {vrs:?} -> {out:?}"));
         Ok(())
     }
 
     pub(crate) fn get_f64(&mut self, func: &str, vrs: &[u32], out: &mut [f64]) -> CallResult {
-        self.get_values(func, &[VarType::Float64], vrs, out, |s, vr| {
-            if M::info()
-                .variable(vr)
-                .is_some_and(|v| v.causality == Causality::Independent)
-            {
+        self.get_values(func, &[VarType::Float64], vrs, out, |s, var| {
+            if var.causality == Causality::Independent {
                 s.time
             } else {
-                match s.model.bound_get_f64(vr) {
-                    Some(x) => x,
-                    None => s.model.get_f64(vr),
-                }
+                s.model.value_f64(var)
             }
         })?;
         // An OK status never carries a non-finite value (possible only with parameters
@@ -464,14 +457,14 @@ impl<M: Model> Instance<M> {
         let mut moved = None;
         for (vr, given) in vrs.iter().zip(values) {
             let var = Self::variable(*vr, &[VarType::Float64], func)?;
-            let v = &tolerated(var, *given);
-            if v != given && moved.is_none() {
-                moved = Some((var, *given, *v));
+            let v = tolerated(var, *given);
+            if v != *given && moved.is_none() {
+                moved = Some((var, *given, v));
             }
             self.check_settable(var, func)?;
-            Self::check_range(var, *v, func)?;
+            Self::check_range(var, v, func)?;
             self.model
-                .check_f64(var, *v)
+                .check_f64(var, v)
                 .map_err(|r| Self::model_refusal(var, v, r, func))?;
         }
         if let (Some((var, given, v)), false) = (moved, self.tolerated) {
@@ -485,18 +478,9 @@ impl<M: Model> Instance<M> {
             ));
         }
         for (vr, given) in vrs.iter().zip(values) {
-            // the lookup again only when this call had a value to move (rare)
-            let v = match moved {
-                None => given,
-                Some(_) => &M::info()
-                    .variable(*vr)
-                    .map_or(*given, |var| tolerated(var, *given)),
-            };
-            if !self.model.bound_set_f64(*vr, *v) {
-                self.model.set_f64(*vr, *v);
-            }
+            // every reference passed the checks above
             if let Some(var) = M::info().variable(*vr) {
-                self.model.after_set(var);
+                self.model.apply_f64(var, tolerated(var, *given));
             }
         }
         self.stale = true;
@@ -511,8 +495,8 @@ impl<M: Model> Instance<M> {
         vrs: &[u32],
         out: &mut [i64],
     ) -> CallResult {
-        self.get_values(func, types, vrs, out, |s, vr| {
-            s.model.bound_get_int(vr).unwrap_or(0)
+        self.get_values(func, types, vrs, out, |s, var| {
+            s.model.bound_get_int(var.value_reference).unwrap_or(0)
         })
     }
 
@@ -552,8 +536,8 @@ impl<M: Model> Instance<M> {
     }
 
     pub(crate) fn get_bool(&mut self, func: &str, vrs: &[u32], out: &mut [bool]) -> CallResult {
-        self.get_values(func, &[VarType::Boolean], vrs, out, |s, vr| {
-            s.model.bound_get_bool(vr).unwrap_or(false)
+        self.get_values(func, &[VarType::Boolean], vrs, out, |s, var| {
+            s.model.bound_get_bool(var.value_reference).unwrap_or(false)
         })
     }
 
@@ -691,12 +675,20 @@ impl<M: Model> Instance<M> {
             )));
         }
         self.log_call(func, || format!("t = {t}, h = {h}"));
-        // The layer, not each model, keeps the instance unchanged by a failed step:
-        // the model before the step in the spare buffer (no allocation).
-        self.spare.clone_from(&self.model);
+        // The layer keeps the instance unchanged by a failed step: the model before the
+        // step in the spare buffer (no allocation), unless the model keeps what its
+        // step changes itself.
+        let saved = self.model.save_before_step();
+        if !saved {
+            self.spare.clone_from(&self.model);
+        }
         self.stale = true;
         if let Err(e) = self.model.do_step(t, h, &self.log) {
-            std::mem::swap(&mut self.model, &mut self.spare);
+            if saved {
+                self.model.restore_failed_step();
+            } else {
+                std::mem::swap(&mut self.model, &mut self.spare);
+            }
             return Err(Refusal::from(e));
         }
         self.stale = !self.model.step_updates_outputs();

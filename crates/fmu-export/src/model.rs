@@ -197,6 +197,25 @@ pub trait Model: Binding + Default + Clone + Send + 'static {
         let _ = var;
     }
 
+    /// Puts a checked value of `var` into the model, then [`Model::after_set`]: the
+    /// bound field, else [`Model::set_f64`]. A model whose value references need work
+    /// to resolve (a set's muscle and local reference) may resolve them once here.
+    fn apply_f64(&mut self, var: &'static VariableInfo, value: f64) {
+        if !self.bound_set_f64(var.value_reference, value) {
+            self.set_f64(var.value_reference, value);
+        }
+        self.after_set(var);
+    }
+
+    /// The value of `var` for a get (outputs fresh): the bound field, else
+    /// [`Model::get_f64`].
+    fn value_f64(&self, var: &'static VariableInfo) -> f64 {
+        match self.bound_get_f64(var.value_reference) {
+            Some(x) => x,
+            None => self.get_f64(var.value_reference),
+        }
+    }
+
     /// Set/get of variables the table does not bind (none, if every variable is bound).
     fn set_f64(&mut self, vr: u32, value: f64) {
         let _ = (vr, value);
@@ -223,6 +242,18 @@ pub trait Model: Binding + Default + Clone + Send + 'static {
     /// Advances from `t` to `t + h` (`h > 0`, finite, already checked). On `Err` the
     /// layer restores the instance as it was before the call.
     fn do_step(&mut self, t: f64, h: f64, log: &Log) -> Result<(), ModelError>;
+
+    /// Before [`Model::do_step`]: keep what a failed step must restore and return true,
+    /// or return false (the default) and the layer copies the whole model into its
+    /// spare buffer. A model whose step changes a small part of it (a set's units'
+    /// states, not their parameters) saves that copy.
+    fn save_before_step(&mut self) -> bool {
+        false
+    }
+
+    /// After a failed [`Model::do_step`] (when [`Model::save_before_step`] returned
+    /// true): the model as it was before the step.
+    fn restore_failed_step(&mut self) {}
 
     /// Whether a successful [`Model::do_step`] leaves the outputs computed (as
     /// [`Model::update_outputs`] would), so the next get does not recompute them.

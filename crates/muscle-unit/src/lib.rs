@@ -13,6 +13,7 @@
 // The generated binding names the unit's enumerations as `muscle_unit::...`.
 extern crate self as muscle_unit;
 
+use fmu_export::{Causality, VariableInfo};
 use hill_physics::{
     check_param, clutch_force_cubic, equilibrium_muscle_length, force_length, rigid_regions_at,
     rigid_state_at, tendon_force, tendon_length_at_force, tendon_stiffness, Evolution, Kernel,
@@ -188,33 +189,96 @@ pub struct Unit {
     pub warned: bool,
 }
 
+/// The fields of a [`Unit`] a step can change ([`Unit::step`], [`Unit::step_with`],
+/// the outputs after it, a set's region report): what a set's failed step restores,
+/// 248 of the unit's 696 bytes (docs/batched.md). Tested against the whole unit by
+/// crates/muscle-unit/tests/batch.rs::step_fields_undo_a_step.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct StepFields {
+    lm: f64,
+    act: f64,
+    integration: Integration,
+    l: f64,
+    l_step_start: f64,
+    h_last: f64,
+    out: MuscleState,
+    out_activation: f64,
+    out_activation_rate: f64,
+    lm_min: f64,
+    warned: bool,
+}
+
 impl Unit {
+    /// The fields a step can change, to undo it with [`Unit::restore_step_fields`].
+    pub fn step_fields(&self) -> StepFields {
+        StepFields {
+            lm: self.lm,
+            act: self.act,
+            integration: self.integration,
+            l: self.l,
+            l_step_start: self.l_step_start,
+            h_last: self.h_last,
+            out: self.out,
+            out_activation: self.out_activation,
+            out_activation_rate: self.out_activation_rate,
+            lm_min: self.lm_min,
+            warned: self.warned,
+        }
+    }
+
+    /// The unit as it was when `s` was taken, if only steps came in between.
+    pub fn restore_step_fields(&mut self, s: &StepFields) {
+        self.lm = s.lm;
+        self.act = s.act;
+        self.integration = s.integration;
+        self.l = s.l;
+        self.l_step_start = s.l_step_start;
+        self.h_last = s.h_last;
+        self.out = s.out;
+        self.out_activation = s.out_activation;
+        self.out_activation_rate = s.out_activation_rate;
+        self.lm_min = s.lm_min;
+        self.warned = s.warned;
+    }
+
     /// Recomputes what depends on the parameters only.
     pub fn refresh(&mut self) {
         self.kernel = Kernel::new(&self.params);
     }
 
-    /// Checks beyond the table of a value about to be set for the variable `name`
-    /// (HillMuscle's name): a parameter by the physics' rules ([`check_param`]), and
-    /// after initialisation a `totalLength` the fibre can follow (docs/force-velocity.md,
-    /// "Geometry"). Changes nothing.
-    pub fn check_set(&self, name: &str, value: f64) -> Result<(), String> {
-        // totalLength first: it is set every step (the parameter names are a scan)
-        if name == "totalLength" {
-            // Model Exchange: the importer's integrator owns LM and probes states, so
-            // neither a state nor totalLength is refused for the geometry there
-            // (docs/model.md §6)
-            if self.initialized && !self.me {
-                if let Some(why) = self.path_problem(value) {
-                    return Err(why);
+    /// Checks beyond the table of a value about to be set for the unit's variable `var`
+    /// (HillMuscle's, or a set muscle's row): a parameter by the physics' rules
+    /// ([`check_param`]), and after initialisation a `totalLength` the fibre can follow
+    /// (docs/force-velocity.md, "Geometry"). Changes nothing. By local value reference
+    /// first: totalLength is set every step, and the other inputs need no check.
+    pub fn check_set(&self, var: &VariableInfo, value: f64) -> Result<(), String> {
+        match var.value_reference {
+            table::vr::TOTAL_LENGTH => {
+                // Model Exchange: the importer's integrator owns LM and probes states,
+                // so neither a state nor totalLength is refused for the geometry there
+                // (docs/model.md §6)
+                match (self.initialized && !self.me).then(|| self.path_problem(value)) {
+                    Some(Some(why)) => Err(why),
+                    _ => Ok(()),
                 }
             }
-            return Ok(());
+            _ if var.causality == Causality::Parameter && PARAM_NAMES.contains(&var.name) => {
+                check_param(var.name, value).map_err(|e| e.reason.to_string())
+            }
+            _ => Ok(()),
         }
-        if PARAM_NAMES.contains(&name) {
-            return check_param(name, value).map_err(|e| e.reason.to_string());
+    }
+
+    /// After a value of the unit's variable of local value reference `local` (of
+    /// `causality`) was put in: the rate given, the fibre carried along, or the derived
+    /// constants of a parameter refreshed.
+    pub fn after_set(&mut self, local: u32, causality: Causality) {
+        match local {
+            table::vr::TOTAL_LENGTH_RATE => self.rate_given = true,
+            table::vr::TOTAL_LENGTH => self.length_set(),
+            _ if causality == Causality::Parameter => self.refresh(),
+            _ => {}
         }
-        Ok(())
     }
 
     /// The shortest total length the unit can follow now. Co-Simulation: the shortest

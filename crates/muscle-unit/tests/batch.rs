@@ -156,3 +156,49 @@ fn lanes_step_the_units_bit_for_bit_as_the_scalar_path() {
     off.attempt(&start, 0.0, 1e-3, 1e-6);
     assert!((0..start.len()).all(|i| !off.prestep(i).done) && off.laned == 0);
 }
+
+/// A set's failed step restores its units from their step fields (models/muscle-set's
+/// rollback copy), so every field a step changes must be among them: each unit is
+/// stepped (lanes and scalar paths, elastic, rigid and activation-dynamics units, 1 ms
+/// and 10 ms steps, activation jumps, the region flag flipped as the set's report
+/// would), its step fields restored, and the whole unit compared with a copy taken
+/// before the step (Debug prints every field, each f64 exactly).
+#[test]
+fn step_fields_undo_a_step() {
+    let mut r = Rng(0x2545_f491_4f6c_dd1d);
+    let start: Vec<Unit> = (0..24).map(|i| random_unit(&mut r, i)).collect();
+    let mut units = start.clone();
+    let mut batch = Batch::new(Some(Isa::Scalar));
+    let (mut t, mut laned) = (0.0, 0);
+    for k in 0..60 {
+        let h = if k < 40 { 1e-3 } else { 1e-2 };
+        let a = if k % 20 < 10 { 1.0 } else { 0.0 };
+        for (i, u) in units.iter_mut().enumerate() {
+            (u.l, u.l_dot) = path(&start[i], i, t);
+            u.length_set();
+            (u.a_input, u.u) = (a, a);
+        }
+        let before = units.clone();
+        let fields: Vec<_> = units.iter().map(Unit::step_fields).collect();
+        batch.attempt(&units, t, h, 1e-6);
+        laned += batch.laned;
+        for (i, u) in units.iter_mut().enumerate() {
+            let pre = batch.prestep(i);
+            assert!(u.step_with(pre, t, h, 1e-6).is_ok(), "step {k} unit {i}");
+            u.update_outputs_after(pre);
+            u.warned = !u.warned;
+        }
+        let stepped = units.clone();
+        for (i, (u, s)) in units.iter_mut().zip(&fields).enumerate() {
+            u.restore_step_fields(s);
+            assert_eq!(
+                format!("{u:?}"),
+                format!("{:?}", before[i]),
+                "step {k} unit {i}"
+            );
+        }
+        units = stepped;
+        t += h;
+    }
+    assert!(laned > 0, "the lanes took steps");
+}

@@ -41,7 +41,7 @@ impl Check<'_> {
             reason: format!("{vr} is no variable of a muscle"),
         })?;
         let why = fmu_export::range_problem(row, value)
-            .or_else(|| self.probe.check_set(row.name, value).err());
+            .or_else(|| self.probe.check_set(row, value).err());
         match why {
             None => Ok(row),
             Some(why) => Err(StateError::Invalid {
@@ -63,7 +63,7 @@ impl LoadCheck for Check<'_> {
 
 impl MuscleSet {
     /// Muscle i and the local value reference of a unit variable.
-    fn local(vr: u32) -> Option<(usize, u32)> {
+    pub(crate) fn local(vr: u32) -> Option<(usize, u32)> {
         Self::info().repeat?.unit_of(vr)
     }
 }

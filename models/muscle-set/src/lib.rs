@@ -23,7 +23,7 @@ use lanes::LANES;
 use muscle_set::fmu::{start_value, token, TABLE_FILE};
 use muscle_unit::batch::Batch;
 use muscle_unit::table::{vr as unit_vr, CONTINUOUS_STATES, VARIABLES};
-use muscle_unit::{Known, StepError, Unit, Unknown};
+use muscle_unit::{Known, StepError, StepFields, Unit, Unknown};
 
 mod binding;
 
@@ -151,6 +151,8 @@ pub struct MuscleSet {
     tolerance: Tolerance,
     /// the lane attempts' buffers (scratch, not part of the state)
     batch: Batch,
+    /// what the units' step can change, from before the step (scratch)
+    before_step: Vec<StepFields>,
 }
 
 impl Clone for MuscleSet {
@@ -159,6 +161,7 @@ impl Clone for MuscleSet {
             units: self.units.clone(),
             tolerance: self.tolerance,
             batch: Batch::new(self.batch.isa),
+            before_step: Vec::new(),
         }
     }
     /// Reuses the units' buffer: the export layer's rollback copy allocates nothing.
@@ -207,22 +210,35 @@ fn unit_row(local: u32) -> Option<&'static VariableInfo> {
 impl Model for MuscleSet {
     fn check_f64(&self, var: &VariableInfo, value: f64) -> Result<(), String> {
         match self.unit_var(var.value_reference) {
-            Some((i, v)) => self.units[i].check_set(v.name, value),
+            Some((i, v)) => self.units[i].check_set(v, value),
             None => Ok(()),
         }
     }
 
     fn after_set(&mut self, var: &VariableInfo) {
-        let Some((i, v)) = self.unit_var(var.value_reference) else {
+        if let Some((i, local)) = Self::local(var.value_reference) {
+            self.units[i].after_set(local, var.causality);
+        }
+    }
+
+    /// The muscle and its local reference resolved once for the put and the after-set.
+    fn apply_f64(&mut self, var: &'static VariableInfo, value: f64) {
+        let Some((i, local)) = Self::local(var.value_reference) else {
+            // the shared relativeTolerance (no after-set)
+            self.bound_set_f64(var.value_reference, value);
             return;
         };
         let u = &mut self.units[i];
-        match v.value_reference {
-            unit_vr::TOTAL_LENGTH_RATE => u.rate_given = true,
-            unit_vr::TOTAL_LENGTH => u.length_set(),
-            _ if var.causality == Causality::Parameter => u.refresh(),
-            _ => {}
+        u.bound_set_f64(local, value);
+        u.after_set(local, var.causality);
+    }
+
+    fn value_f64(&self, var: &'static VariableInfo) -> f64 {
+        match Self::local(var.value_reference) {
+            Some((i, local)) => self.units[i].bound_get_f64(local),
+            None => self.bound_get_f64(var.value_reference),
         }
+        .unwrap_or(f64::NAN)
     }
 
     fn update_outputs(&mut self) {
@@ -297,6 +313,21 @@ impl Model for MuscleSet {
 
     fn step_updates_outputs(&self) -> bool {
         true
+    }
+
+    /// The units' step fields, not the whole set (the parameters do not change in a
+    /// step): 248 of 696 bytes per muscle (docs/batched.md).
+    fn save_before_step(&mut self) -> bool {
+        self.before_step.clear();
+        self.before_step
+            .extend(self.units.iter().map(Unit::step_fields));
+        true
+    }
+
+    fn restore_failed_step(&mut self) {
+        for (u, s) in self.units.iter_mut().zip(&self.before_step) {
+            u.restore_step_fields(s);
+        }
     }
 
     fn validate_loaded(&mut self) -> Result<(), StateError> {
