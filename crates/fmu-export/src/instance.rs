@@ -346,8 +346,27 @@ impl<M: Model> Instance<M> {
         Ok(var)
     }
 
-    /// May `var` be set now? (FMI 2.0 §3.2.3, §4.2.4 / FMI 3.0 §2.3.4 tables.)
-    fn check_settable(&self, var: &VariableInfo, func: &str) -> CallResult {
+    /// The rules row of `vr` ([`crate::ModelInfo::rule`]), of one of the `expected`
+    /// types; the refusal names the variable by its own row.
+    pub(crate) fn rule(
+        vr: u32,
+        expected: &[VarType],
+        func: &str,
+    ) -> CallResult<&'static VariableInfo> {
+        match M::info().rule(vr) {
+            Some(rule) if expected.contains(&rule.var_type) => Ok(rule),
+            _ => Self::variable(vr, expected, func),
+        }
+    }
+
+    /// The name of `vr` in messages.
+    fn name_of(vr: u32) -> &'static str {
+        M::info().variable(vr).map_or("?", |v| v.name)
+    }
+
+    /// May `vr` (its rules row `var`) be set now? (FMI 2.0 §3.2.3, §4.2.4 / FMI 3.0
+    /// §2.3.4 tables.)
+    fn check_settable(&self, vr: u32, var: &VariableInfo, func: &str) -> CallResult {
         use Phase::*;
         let ok = match (var.causality, var.variability) {
             (Causality::Input, Variability::Continuous) => matches!(
@@ -365,8 +384,8 @@ impl<M: Model> Instance<M> {
             }
             _ => {
                 return Err(Refusal::error(format!(
-                    "{func}: variable '{}' (vr {}) has causality {:?} and variability {:?} and cannot be set",
-                    var.name, var.value_reference, var.causality, var.variability
+                    "{func}: variable '{}' (vr {vr}) has causality {:?} and variability {:?} and cannot be set",
+                    Self::name_of(vr), var.causality, var.variability
                 )))
             }
         };
@@ -375,7 +394,7 @@ impl<M: Model> Instance<M> {
         } else {
             Err(Refusal::error(format!(
                 "illegal call sequence: {func}: variable '{}' ({:?} {:?}) cannot be set in {}",
-                var.name,
+                Self::name_of(vr),
                 var.variability,
                 var.causality,
                 self.phase.name()
@@ -383,25 +402,25 @@ impl<M: Model> Instance<M> {
         }
     }
 
-    fn check_range(var: &VariableInfo, value: f64, func: &str) -> CallResult {
+    fn check_range(vr: u32, var: &VariableInfo, value: f64, func: &str) -> CallResult {
         match crate::kit::range_problem(var, value) {
             None => Ok(()),
             Some(r) => Err(Refusal::error(format!(
-                "{func}: variable '{}' (vr {}): value {value} {r}; value refused, instance unchanged",
-                var.name, var.value_reference
+                "{func}: variable '{}' (vr {vr}): value {value} {r}; value refused, instance unchanged",
+                Self::name_of(vr)
             ))),
         }
     }
 
     fn model_refusal(
-        var: &VariableInfo,
+        vr: u32,
         value: impl std::fmt::Display,
         reason: String,
         func: &str,
     ) -> Refusal {
         Refusal::error(format!(
-            "{func}: variable '{}' (vr {}): value {value} refused: {reason}; instance unchanged",
-            var.name, var.value_reference
+            "{func}: variable '{}' (vr {vr}): value {value} refused: {reason}; instance unchanged",
+            Self::name_of(vr)
         ))
     }
 
@@ -415,23 +434,23 @@ impl<M: Model> Instance<M> {
         types: &[VarType],
         vrs: &[u32],
         out: &mut [T],
-        value: impl Fn(&Self, &'static VariableInfo) -> T,
+        value: impl Fn(&Self, u32, &'static VariableInfo) -> T,
     ) -> CallResult {
         self.require(func, Op::Get)?;
         self.fresh_outputs();
         for (vr, o) in vrs.iter().zip(out.iter_mut()) {
-            *o = value(self, Self::variable(*vr, types, func)?);
+            *o = value(self, *vr, Self::rule(*vr, types, func)?);
         }
         self.log_call(func, || format!("vr = {vrs:?} -> {out:?}"));
         Ok(())
     }
 
     pub(crate) fn get_f64(&mut self, func: &str, vrs: &[u32], out: &mut [f64]) -> CallResult {
-        self.get_values(func, &[VarType::Float64], vrs, out, |s, var| {
-            if var.causality == Causality::Independent {
+        self.get_values(func, &[VarType::Float64], vrs, out, |s, vr, rule| {
+            if rule.causality == Causality::Independent {
                 s.time
             } else {
-                s.model.value_f64(var)
+                s.model.value_f64(vr)
             }
         })?;
         // An OK status never carries a non-finite value (possible only with parameters
@@ -456,31 +475,31 @@ impl<M: Model> Instance<M> {
         // Check every value before applying any, so a refused call changes nothing.
         let mut moved = None;
         for (vr, given) in vrs.iter().zip(values) {
-            let var = Self::variable(*vr, &[VarType::Float64], func)?;
-            let v = tolerated(var, *given);
+            let rule = Self::rule(*vr, &[VarType::Float64], func)?;
+            let v = tolerated(rule, *given);
             if v != *given && moved.is_none() {
-                moved = Some((var, *given, v));
+                moved = Some((*vr, *given, v));
             }
-            self.check_settable(var, func)?;
-            Self::check_range(var, v, func)?;
+            self.check_settable(*vr, rule, func)?;
+            Self::check_range(*vr, rule, v, func)?;
             self.model
-                .check_f64(var, v)
-                .map_err(|r| Self::model_refusal(var, v, r, func))?;
+                .check_f64_at(*vr, rule, v)
+                .map_err(|r| Self::model_refusal(*vr, v, r, func))?;
         }
-        if let (Some((var, given, v)), false) = (moved, self.tolerated) {
+        if let (Some((vr, given, v)), false) = (moved, self.tolerated) {
             self.tolerated = true;
             self.log.warning(&format!(
-                "{func}: variable '{}' (vr {}): value {given} lies outside its range by less \
+                "{func}: variable '{}' (vr {vr}): value {given} lies outside its range by less \
                  than {INPUT_TOLERANCE:e} (relative): taken as {v} (a master's probe or \
                  rounding); such values of any input are taken as the bound from now on \
                  without a further message",
-                var.name, var.value_reference
+                Self::name_of(vr)
             ));
         }
         for (vr, given) in vrs.iter().zip(values) {
             // every reference passed the checks above
-            if let Some(var) = M::info().variable(*vr) {
-                self.model.apply_f64(var, tolerated(var, *given));
+            if let Some(rule) = M::info().rule(*vr) {
+                self.model.apply_f64(*vr, rule, tolerated(rule, *given));
             }
         }
         self.stale = true;
@@ -495,8 +514,8 @@ impl<M: Model> Instance<M> {
         vrs: &[u32],
         out: &mut [i64],
     ) -> CallResult {
-        self.get_values(func, types, vrs, out, |s, var| {
-            s.model.bound_get_int(var.value_reference).unwrap_or(0)
+        self.get_values(func, types, vrs, out, |s, vr, _| {
+            s.model.bound_get_int(vr).unwrap_or(0)
         })
     }
 
@@ -514,8 +533,8 @@ impl<M: Model> Instance<M> {
         self.log_call(func, || format!("vr = {vrs:?}, value = {values:?}"));
         for (vr, v) in vrs.iter().zip(values) {
             let var = Self::variable(*vr, types, func)?;
-            self.check_settable(var, func)?;
-            Self::check_range(var, *v as f64, func)?;
+            self.check_settable(*vr, var, func)?;
+            Self::check_range(*vr, var, *v as f64, func)?;
         }
         self.apply(vrs, values, |m, vr, v| {
             m.bound_set_int(vr, v);
@@ -536,8 +555,8 @@ impl<M: Model> Instance<M> {
     }
 
     pub(crate) fn get_bool(&mut self, func: &str, vrs: &[u32], out: &mut [bool]) -> CallResult {
-        self.get_values(func, &[VarType::Boolean], vrs, out, |s, var| {
-            s.model.bound_get_bool(var.value_reference).unwrap_or(false)
+        self.get_values(func, &[VarType::Boolean], vrs, out, |s, vr, _| {
+            s.model.bound_get_bool(vr).unwrap_or(false)
         })
     }
 
@@ -545,7 +564,7 @@ impl<M: Model> Instance<M> {
         self.log_call(func, || format!("vr = {vrs:?}, value = {values:?}"));
         for vr in vrs {
             let var = Self::variable(*vr, &[VarType::Boolean], func)?;
-            self.check_settable(var, func)?;
+            self.check_settable(*vr, var, func)?;
         }
         self.apply(vrs, values, |m, vr, v| {
             m.bound_set_bool(vr, v);

@@ -197,22 +197,37 @@ pub trait Model: Binding + Default + Clone + Send + 'static {
         let _ = var;
     }
 
-    /// Puts a checked value of `var` into the model, then [`Model::after_set`]: the
-    /// bound field, else [`Model::set_f64`]. A model whose value references need work
-    /// to resolve (a set's muscle and local reference) may resolve them once here.
-    fn apply_f64(&mut self, var: &'static VariableInfo, value: f64) {
-        if !self.bound_set_f64(var.value_reference, value) {
-            self.set_f64(var.value_reference, value);
+    /// [`Model::check_f64`] of `vr`, whose rules row `rule` ([`ModelInfo::rule`]) the
+    /// layer has checked. A repeated model resolves its unit here, without the unit
+    /// variable's own row; the default reads that row.
+    fn check_f64_at(&self, vr: u32, rule: &'static VariableInfo, value: f64) -> Result<(), String> {
+        let _ = rule;
+        match Self::info().variable(vr) {
+            Some(var) => self.check_f64(var, value),
+            None => Ok(()),
         }
-        self.after_set(var);
     }
 
-    /// The value of `var` for a get (outputs fresh): the bound field, else
+    /// Puts a checked value of `vr` into the model, then [`Model::after_set`]: the
+    /// bound field, else [`Model::set_f64`]. A repeated model resolves its unit and local
+    /// reference once here, without the unit variable's own row (`rule` as for
+    /// [`Model::check_f64_at`]).
+    fn apply_f64(&mut self, vr: u32, rule: &'static VariableInfo, value: f64) {
+        let _ = rule;
+        if !self.bound_set_f64(vr, value) {
+            self.set_f64(vr, value);
+        }
+        if let Some(var) = Self::info().variable(vr) {
+            self.after_set(var);
+        }
+    }
+
+    /// The value of `vr` for a get (outputs fresh): the bound field, else
     /// [`Model::get_f64`].
-    fn value_f64(&self, var: &'static VariableInfo) -> f64 {
-        match self.bound_get_f64(var.value_reference) {
+    fn value_f64(&self, vr: u32) -> f64 {
+        match self.bound_get_f64(vr) {
             Some(x) => x,
-            None => self.get_f64(var.value_reference),
+            None => self.get_f64(vr),
         }
     }
 

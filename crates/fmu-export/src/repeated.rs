@@ -75,6 +75,7 @@ pub fn build(
             shared: template.variables.len() as u32,
             local_index: Box::leak(local_index.into_boxed_slice()),
             unit_states: units.states,
+            rows: units.rows,
         }),
         ..*template
     };

@@ -68,6 +68,9 @@ pub struct Repeat {
     pub local_index: &'static [u32],
     /// The unit's (state, derivative) local value references (Model Exchange).
     pub unit_states: &'static [(u32, u32)],
+    /// The unit's own rows (local value references, unprefixed names): the rules every
+    /// unit's variable shares ([`ModelInfo::rule`]).
+    pub rows: &'static [VariableInfo],
 }
 
 impl Repeat {
@@ -96,6 +99,20 @@ impl ModelInfo {
         }
         let i = self.by_vr.binary_search_by_key(&vr, |e| e.0).ok()?;
         self.variables.get(self.by_vr[i].1 as usize)
+    }
+
+    /// The row that says how `vr` may be used: its type, causality, variability,
+    /// min/max and items. For a repeated unit's variable that is the unit's own row
+    /// (shared by every unit, so a get or set of many units reads a few rows that stay
+    /// in the cache, not one row per unit: docs/batched.md), whose name and value
+    /// reference are the unit's local ones; else the variable's row.
+    pub fn rule(&self, vr: u32) -> Option<&'static VariableInfo> {
+        if let Some(r) = &self.repeat {
+            if let Some((_, local)) = r.unit_of(vr) {
+                return r.rows.get(r.local_index[local as usize] as usize);
+            }
+        }
+        self.variable(vr)
     }
 
     /// Position of `vr` in the state vector, if it is a continuous state (a repeated

@@ -221,22 +221,30 @@ impl Model for MuscleSet {
         }
     }
 
-    /// The muscle and its local reference resolved once for the put and the after-set.
-    fn apply_f64(&mut self, var: &'static VariableInfo, value: f64) {
-        let Some((i, local)) = Self::local(var.value_reference) else {
+    /// The muscle from the value reference, the rules from the unit's row (the check,
+    /// the put and the after-set never read the muscle variable's own row).
+    fn check_f64_at(&self, vr: u32, rule: &'static VariableInfo, value: f64) -> Result<(), String> {
+        match Self::local(vr) {
+            Some((i, _)) => self.units[i].check_set(rule, value),
+            None => Ok(()),
+        }
+    }
+
+    fn apply_f64(&mut self, vr: u32, rule: &'static VariableInfo, value: f64) {
+        let Some((i, local)) = Self::local(vr) else {
             // the shared relativeTolerance (no after-set)
-            self.bound_set_f64(var.value_reference, value);
+            self.bound_set_f64(vr, value);
             return;
         };
         let u = &mut self.units[i];
         u.bound_set_f64(local, value);
-        u.after_set(local, var.causality);
+        u.after_set(local, rule.causality);
     }
 
-    fn value_f64(&self, var: &'static VariableInfo) -> f64 {
-        match Self::local(var.value_reference) {
+    fn value_f64(&self, vr: u32) -> f64 {
+        match Self::local(vr) {
             Some((i, local)) => self.units[i].bound_get_f64(local),
-            None => self.bound_get_f64(var.value_reference),
+            None => self.bound_get_f64(vr),
         }
         .unwrap_or(f64::NAN)
     }
