@@ -5,7 +5,7 @@
 // significant digits (e.g. 0.25144401436465003).
 #![allow(clippy::excessive_precision)]
 
-use muscle_set::{osim, ErrorKind, MuscleSet};
+use muscle_set::{osim, ErrorKind, MuscleSet, MuscleSpec};
 
 const SUBJECT01: &str = concat!(
     env!("CARGO_MANIFEST_DIR"),
@@ -119,6 +119,27 @@ fn model(muscle: &str) -> String {
     )
 }
 
+/// A `class` muscle element `name` of force `f0`, LMopt 0.1 and LTS 0.2, then the `extra`
+/// lines (one line each, so the line numbers the tests expect stay put).
+fn element(class: &str, name: &str, f0: &str, extra: &[&str]) -> String {
+    let mut e = format!(
+        "<{class} name=\"{name}\">\n\
+         <max_isometric_force>{f0}</max_isometric_force>\n\
+         <optimal_fiber_length>0.1</optimal_fiber_length>\n\
+         <tendon_slack_length>0.2</tendon_slack_length>\n"
+    );
+    for line in extra {
+        e.push_str(line);
+        e.push('\n');
+    }
+    e + &format!("</{class}>")
+}
+
+/// The single-muscle model of a Thelen muscle `name`, F0 100 N and `extra` lines.
+fn thelen(name: &str, extra: &[&str]) -> String {
+    model(&element("Thelen2003Muscle", name, "100", extra))
+}
+
 fn parse(text: &str) -> Result<MuscleSet, muscle_set::Error> {
     osim::parse(text, "tiny.osim", "tiny")
 }
@@ -126,50 +147,47 @@ fn parse(text: &str) -> Result<MuscleSet, muscle_set::Error> {
 #[test]
 fn the_three_classes_and_their_defaults() {
     let text = model(
-        "<Thelen2003Muscle name=\"t\">\n\
-           <max_isometric_force>100</max_isometric_force>\n\
-           <optimal_fiber_length>0.1</optimal_fiber_length>\n\
-           <tendon_slack_length>0.2</tendon_slack_length>\n\
-         </Thelen2003Muscle>\n\
-         <Thelen2003Muscle name=\"t2\">\n\
-           <max_isometric_force>100</max_isometric_force>\n\
-           <optimal_fiber_length>0.1</optimal_fiber_length>\n\
-           <tendon_slack_length>0.2</tendon_slack_length>\n\
-           <FmaxTendonStrain>0.033</FmaxTendonStrain>\n\
-           <max_contraction_velocity>5</max_contraction_velocity>\n\
-           <activation_time_constant>0.02</activation_time_constant>\n\
-           <deactivation_time_constant>0.07</deactivation_time_constant>\n\
-         </Thelen2003Muscle>\n\
-         <CoordinateLimitForce name=\"not_a_muscle\"><upper_stiffness>1</upper_stiffness></CoordinateLimitForce>\n\
-         <Millard2012EquilibriumMuscle name=\"m_old\">\n\
-           <max_isometric_force>200</max_isometric_force>\n\
-           <optimal_fiber_length>0.1</optimal_fiber_length>\n\
-           <tendon_slack_length>0.2</tendon_slack_length>\n\
-           <MuscleFirstOrderActivationDynamicModel name=\"a\">\n\
-             <activation_time_constant>0.012</activation_time_constant>\n\
-             <deactivation_time_constant>0.045</deactivation_time_constant>\n\
-           </MuscleFirstOrderActivationDynamicModel>\n\
-           <TendonForceLengthCurve name=\"c\"><strain_at_one_norm_force>0.06</strain_at_one_norm_force></TendonForceLengthCurve>\n\
-         </Millard2012EquilibriumMuscle>\n\
-         <Millard2012EquilibriumMuscle name=\"m\">\n\
-           <max_isometric_force>200</max_isometric_force>\n\
-           <optimal_fiber_length>0.1</optimal_fiber_length>\n\
-           <tendon_slack_length>0.2</tendon_slack_length>\n\
-         </Millard2012EquilibriumMuscle>\n\
-         <DeGrooteFregly2016Muscle name=\"d\">\n\
-           <max_isometric_force>300</max_isometric_force>\n\
-           <optimal_fiber_length>0.1</optimal_fiber_length>\n\
-           <tendon_slack_length>0.2</tendon_slack_length>\n\
-         </DeGrooteFregly2016Muscle>\n\
-         <DeGrooteFregly2016Muscle name=\"d2\">\n\
-           <max_isometric_force>300</max_isometric_force>\n\
-           <optimal_fiber_length>0.1</optimal_fiber_length>\n\
-           <tendon_slack_length>0.2</tendon_slack_length>\n\
-           <tendon_strain_at_one_norm_force>0.1</tendon_strain_at_one_norm_force>\n\
-           <activation_time_constant>0.03</activation_time_constant>\n\
-           <deactivation_time_constant>0.08</deactivation_time_constant>\n\
-           <pennation_angle_at_optimal>0.2</pennation_angle_at_optimal>\n\
-         </DeGrooteFregly2016Muscle>",
+        &[
+            element("Thelen2003Muscle", "t", "100", &[]),
+            element(
+                "Thelen2003Muscle",
+                "t2",
+                "100",
+                &[
+                    "<FmaxTendonStrain>0.033</FmaxTendonStrain>",
+                    "<max_contraction_velocity>5</max_contraction_velocity>",
+                    "<activation_time_constant>0.02</activation_time_constant>",
+                    "<deactivation_time_constant>0.07</deactivation_time_constant>",
+                ],
+            ),
+            "<CoordinateLimitForce name=\"not_a_muscle\"><upper_stiffness>1</upper_stiffness></CoordinateLimitForce>".into(),
+            element(
+                "Millard2012EquilibriumMuscle",
+                "m_old",
+                "200",
+                &[
+                    "<MuscleFirstOrderActivationDynamicModel name=\"a\">",
+                    "<activation_time_constant>0.012</activation_time_constant>",
+                    "<deactivation_time_constant>0.045</deactivation_time_constant>",
+                    "</MuscleFirstOrderActivationDynamicModel>",
+                    "<TendonForceLengthCurve name=\"c\"><strain_at_one_norm_force>0.06</strain_at_one_norm_force></TendonForceLengthCurve>",
+                ],
+            ),
+            element("Millard2012EquilibriumMuscle", "m", "200", &[]),
+            element("DeGrooteFregly2016Muscle", "d", "300", &[]),
+            element(
+                "DeGrooteFregly2016Muscle",
+                "d2",
+                "300",
+                &[
+                    "<tendon_strain_at_one_norm_force>0.1</tendon_strain_at_one_norm_force>",
+                    "<activation_time_constant>0.03</activation_time_constant>",
+                    "<deactivation_time_constant>0.08</deactivation_time_constant>",
+                    "<pennation_angle_at_optimal>0.2</pennation_angle_at_optimal>",
+                ],
+            ),
+        ]
+        .join("\n"),
     );
     let set = parse(&text).unwrap_or_else(|e| panic!("{e}"));
     let row = |n: &str| {
@@ -197,16 +215,13 @@ fn the_three_classes_and_their_defaults() {
 
 #[test]
 fn unsupported_class_is_refused_with_name_and_line() {
-    let text = model(
-        "<Thelen2003Muscle name=\"ok\">\n\
-           <max_isometric_force>100</max_isometric_force>\n\
-           <optimal_fiber_length>0.1</optimal_fiber_length>\n\
-           <tendon_slack_length>0.2</tendon_slack_length>\n\
-         </Thelen2003Muscle>\n\
+    let text = model(&format!(
+        "{}\n\
          <RigidTendonMuscle name=\"rt\">\n\
            <max_isometric_force>100</max_isometric_force>\n\
          </RigidTendonMuscle>",
-    );
+        element("Thelen2003Muscle", "ok", "100", &[])
+    ));
     let e = parse(&text).unwrap_err();
     assert_eq!(
         e.kind,
@@ -223,16 +238,13 @@ fn unsupported_class_is_refused_with_name_and_line() {
 
 #[test]
 fn unsupported_muscles_are_all_named_or_skipped_and_other_forces_listed() {
-    let text = model(
-        "<Thelen2003Muscle name=\"ok\">\n\
-           <max_isometric_force>100</max_isometric_force>\n\
-           <optimal_fiber_length>0.1</optimal_fiber_length>\n\
-           <tendon_slack_length>0.2</tendon_slack_length>\n\
-         </Thelen2003Muscle>\n\
+    let text = model(&format!(
+        "{}\n\
          <Schutte1993Muscle_Deprecated name=\"ecrl\"><max_isometric_force>1</max_isometric_force></Schutte1993Muscle_Deprecated>\n\
          <McKibbenActuator name=\"pneu\"><thread_stiffness>1</thread_stiffness></McKibbenActuator>\n\
          <RigidTendonMuscle name=\"rt\"><max_isometric_force>1</max_isometric_force></RigidTendonMuscle>",
-    );
+        element("Thelen2003Muscle", "ok", "100", &[])
+    ));
     let e = parse(&text).unwrap_err();
     let msg = e.to_string();
     assert!(
@@ -285,13 +297,12 @@ fn missing_optimal_fiber_length_names_muscle_and_line() {
 
 #[test]
 fn negative_force_names_muscle_property_and_line() {
-    let text = model(
-        "<DeGrooteFregly2016Muscle name=\"vasti_r\">\n\
-           <max_isometric_force>-5000</max_isometric_force>\n\
-           <optimal_fiber_length>0.1</optimal_fiber_length>\n\
-           <tendon_slack_length>0.15</tendon_slack_length>\n\
-         </DeGrooteFregly2016Muscle>",
-    );
+    let text = model(&element(
+        "DeGrooteFregly2016Muscle",
+        "vasti_r",
+        "-5000",
+        &[],
+    ));
     let e = parse(&text).unwrap_err();
     assert_eq!(
         e.kind,
@@ -310,16 +321,7 @@ fn negative_force_names_muscle_property_and_line() {
 
 #[test]
 fn other_bad_values_are_refused() {
-    let muscle = |extra: &str| {
-        model(&format!(
-            "<Thelen2003Muscle name=\"m\">\n\
-               <max_isometric_force>100</max_isometric_force>\n\
-               <optimal_fiber_length>0.1</optimal_fiber_length>\n\
-               <tendon_slack_length>0.2</tendon_slack_length>\n\
-               {extra}\n\
-             </Thelen2003Muscle>"
-        ))
-    };
+    let muscle = |extra: &str| thelen("m", &[extra]);
     // Not a number, line 10.
     let e = parse(&muscle("<FmaxTendonStrain>abc</FmaxTendonStrain>")).unwrap_err();
     assert_eq!(
@@ -344,13 +346,7 @@ fn other_bad_values_are_refused() {
         assert!(e.line.is_some(), "{extra}");
     }
     // Outside HillMuscle's supported range (F0 <= 1e7 N).
-    let text = model(
-        "<Thelen2003Muscle name=\"huge\">\n\
-           <max_isometric_force>1e9</max_isometric_force>\n\
-           <optimal_fiber_length>0.1</optimal_fiber_length>\n\
-           <tendon_slack_length>0.2</tendon_slack_length>\n\
-         </Thelen2003Muscle>",
-    );
+    let text = model(&element("Thelen2003Muscle", "huge", "1e9", &[]));
     let e = parse(&text).unwrap_err();
     assert!(matches!(e.kind, ErrorKind::Param(ref p) if p.name == "maxIsometricForce"));
     assert_eq!((e.line, e.muscle.as_deref()), (Some(6), Some("huge")));
@@ -358,11 +354,7 @@ fn other_bad_values_are_refused() {
 
 #[test]
 fn duplicate_names_and_empty_sets_are_refused() {
-    let one = "<Thelen2003Muscle name=\"m\">\n\
-                 <max_isometric_force>100</max_isometric_force>\n\
-                 <optimal_fiber_length>0.1</optimal_fiber_length>\n\
-                 <tendon_slack_length>0.2</tendon_slack_length>\n\
-               </Thelen2003Muscle>";
+    let one = element("Thelen2003Muscle", "m", "100", &[]);
     let e = parse(&model(&format!("{one}\n{one}"))).unwrap_err();
     assert_eq!((e.kind, e.line), (ErrorKind::DuplicateName, Some(11)));
 
@@ -377,11 +369,8 @@ fn duplicate_names_and_empty_sets_are_refused() {
 fn malformed_xml_is_refused_with_line() {
     // Mismatched end tag on line 9.
     let text = model(
-        "<Thelen2003Muscle name=\"m\">\n\
-           <max_isometric_force>100</max_isometric_force>\n\
-           <optimal_fiber_length>0.1</optimal_fiber_length>\n\
-           <tendon_slack_length>0.2</tendon_slack_length>\n\
-         </Thelen2003Musle>",
+        &element("Thelen2003Muscle", "m", "100", &[])
+            .replace("</Thelen2003Muscle>", "</Thelen2003Musle>"),
     );
     let e = parse(&text).unwrap_err();
     assert!(matches!(e.kind, ErrorKind::Xml(_)), "{e}");
@@ -412,39 +401,51 @@ fn malformed_xml_is_refused_with_line() {
 /// One Thelen, one Millard and one DeGroote muscle with law-2 properties.
 fn law2_model() -> String {
     model(
-        "<Thelen2003Muscle name=\"t\">\n\
-           <max_isometric_force>100</max_isometric_force>\n\
-           <optimal_fiber_length>0.1</optimal_fiber_length>\n\
-           <tendon_slack_length>0.2</tendon_slack_length>\n\
-           <pennation_angle_at_optimal>0.2</pennation_angle_at_optimal>\n\
-           <Flen>1.6</Flen>\n\
-           <Af>0.3</Af>\n\
-           <KshapeActive>0.5</KshapeActive>\n\
-         </Thelen2003Muscle>\n\
-         <Millard2012EquilibriumMuscle name=\"m\">\n\
-           <max_isometric_force>200</max_isometric_force>\n\
-           <optimal_fiber_length>0.1</optimal_fiber_length>\n\
-           <tendon_slack_length>0.2</tendon_slack_length>\n\
-           <pennation_angle_at_optimal>0.3</pennation_angle_at_optimal>\n\
-           <fiber_damping>0.05</fiber_damping>\n\
-           <ForceVelocityCurve name=\"fv\">\n\
-             <max_eccentric_velocity_force_multiplier>1.5</max_eccentric_velocity_force_multiplier>\n\
-           </ForceVelocityCurve>\n\
-         </Millard2012EquilibriumMuscle>\n\
-         <DeGrooteFregly2016Muscle name=\"d\">\n\
-           <max_isometric_force>300</max_isometric_force>\n\
-           <optimal_fiber_length>0.1</optimal_fiber_length>\n\
-           <tendon_slack_length>0.2</tendon_slack_length>\n\
-         </DeGrooteFregly2016Muscle>",
+        &[
+            element(
+                "Thelen2003Muscle",
+                "t",
+                "100",
+                &[
+                    "<pennation_angle_at_optimal>0.2</pennation_angle_at_optimal>",
+                    "<Flen>1.6</Flen>",
+                    "<Af>0.3</Af>",
+                    "<KshapeActive>0.5</KshapeActive>",
+                ],
+            ),
+            element(
+                "Millard2012EquilibriumMuscle",
+                "m",
+                "200",
+                &[
+                    "<pennation_angle_at_optimal>0.3</pennation_angle_at_optimal>",
+                    "<fiber_damping>0.05</fiber_damping>",
+                    "<ForceVelocityCurve name=\"fv\">",
+                    "<max_eccentric_velocity_force_multiplier>1.5</max_eccentric_velocity_force_multiplier>",
+                    "</ForceVelocityCurve>",
+                ],
+            ),
+            element("DeGrooteFregly2016Muscle", "d", "300", &[]),
+        ]
+        .join("\n"),
     )
+}
+
+/// Muscle `name` of [`law2_model`] read with the default options, which map it onto law 2.
+fn law2_muscle(name: &str) -> MuscleSpec {
+    let set = parse(&law2_model()).unwrap_or_else(|e| panic!("{e}"));
+    let m = set.get(name).unwrap().clone();
+    assert_eq!(
+        m.params.law,
+        muscle_set::ForceVelocityLaw::EccentricSaturating
+    );
+    m
 }
 
 #[test]
 fn thelen_maps_onto_law_2_exactly() {
-    let set = parse(&law2_model()).unwrap_or_else(|e| panic!("{e}"));
-    let m = set.get("t").unwrap();
+    let m = law2_muscle("t");
     let p = &m.params;
-    assert_eq!(p.law, muscle_set::ForceVelocityLaw::EccentricSaturating);
     // By hand: Fecc = Flen, k = Af, sigma = LMopt sqrt(gamma / 2) = 0.1 sqrt(0.25),
     // Se = 2 (Thelen's lengthening slope factor), d = 0.1 (Thelen has none), alpha0.
     assert_eq!(
@@ -482,10 +483,8 @@ fn thelen_maps_onto_law_2_exactly() {
 
 #[test]
 fn millard_carries_plateau_damping_and_fits_k() {
-    let set = parse(&law2_model()).unwrap_or_else(|e| panic!("{e}"));
-    let m = set.get("m").unwrap();
+    let m = law2_muscle("m");
     let p = &m.params;
-    assert_eq!(p.law, muscle_set::ForceVelocityLaw::EccentricSaturating);
     assert_eq!((p.fecc, p.damping, p.penn0), (1.5, 0.05, 0.3));
     // Millard's isometric slope 5 (default) against law 2's (1 + k)/k: k near 0.25.
     let f = m.mapping.fitted("hillCurvature").unwrap();
@@ -507,8 +506,7 @@ fn millard_carries_plateau_damping_and_fits_k() {
 
 #[test]
 fn degroote_plateau_is_its_curve_at_vmax() {
-    let set = parse(&law2_model()).unwrap_or_else(|e| panic!("{e}"));
-    let p = &set.get("d").unwrap().params;
+    let p = &law2_muscle("d").params;
     // fV(1) = d1 ln(d2 + d3 + sqrt((d2 + d3)^2 + 1)) + d4, d2 + d3 = -8.523.
     let y: f64 = -8.149 - 0.374;
     let fv1 = -0.3211 * (y + (y * y + 1.0).sqrt()).ln() + 0.8825;
