@@ -166,6 +166,17 @@ fn assert_mentions(msg: &str, parts: &[&str]) {
     }
 }
 
+/// Edits `file` of the unpacked `system` package (`after`, `from`, `to` as [`edit`] takes
+/// them) and checks that reading the package is refused with an error that names the file,
+/// the edited line and every one of `parts`.
+fn refused(system: &str, file: &str, (after, from, to): (&str, &str, &str), parts: &[&str]) {
+    let (_dir, d) = unpacked(system);
+    let line = edit(&d.join(file), after, from, to);
+    let msg = read_err(&d.join("SystemStructure.ssd"));
+    assert_mentions(&msg, &[&format!("{file} line {line}:")]);
+    assert_mentions(&msg, parts);
+}
+
 #[test]
 fn missing_fmu_is_refused_and_nothing_runs() {
     let (dir, d) = unpacked("biceps-curl");
@@ -221,40 +232,29 @@ fn missing_fmu_is_refused_and_nothing_runs() {
 
 #[test]
 fn connection_to_unknown_connector_is_refused() {
-    let (_dir, d) = unpacked("biceps-curl");
-    let ssd = d.join("SystemStructure.ssd");
-    let line = edit(
-        &ssd,
-        "<ssd:Connection ",
-        "endConnector=\"totalLength\"",
-        "endConnector=\"totalLenght\"",
-    );
-    let msg = read_err(&ssd);
-    assert_mentions(
-        &msg,
-        &[
-            &format!("line {line}:"),
-            "endConnector \"totalLenght\"",
-            "component \"elastic\"",
-        ],
+    refused(
+        "biceps-curl",
+        "SystemStructure.ssd",
+        (
+            "<ssd:Connection ",
+            "endConnector=\"totalLength\"",
+            "endConnector=\"totalLenght\"",
+        ),
+        &["endConnector \"totalLenght\"", "component \"elastic\""],
     );
 }
 
 #[test]
 fn connector_type_mismatch_is_refused() {
-    let (_dir, d) = unpacked("biceps-curl");
-    let ssd = d.join("SystemStructure.ssd");
-    let line = edit(
-        &ssd,
-        "name=\"elastic\"",
-        "<ssc:Real unit=\"m\"/>",
-        "<ssc:Integer/>",
-    );
-    let msg = read_err(&ssd);
-    assert_mentions(
-        &msg,
+    refused(
+        "biceps-curl",
+        "SystemStructure.ssd",
+        (
+            "name=\"elastic\"",
+            "<ssc:Real unit=\"m\"/>",
+            "<ssc:Integer/>",
+        ),
         &[
-            &format!("line {line}:"),
             "Connector \"elastic.totalLength\"",
             "type mismatch",
             "ssc:Integer",
@@ -265,14 +265,11 @@ fn connector_type_mismatch_is_refused() {
 
 #[test]
 fn connector_unit_mismatch_is_refused() {
-    let (_dir, d) = unpacked("biceps-curl");
-    let ssd = d.join("SystemStructure.ssd");
-    let line = edit(&ssd, "name=\"rigid\"", "unit=\"m/s\"", "unit=\"mm/s\"");
-    let msg = read_err(&ssd);
-    assert_mentions(
-        &msg,
+    refused(
+        "biceps-curl",
+        "SystemStructure.ssd",
+        ("name=\"rigid\"", "unit=\"m/s\"", "unit=\"mm/s\""),
         &[
-            &format!("line {line}:"),
             "Connector \"rigid.totalLengthRate\"",
             "unit mismatch",
             "\"mm/s\"",
@@ -283,19 +280,15 @@ fn connector_unit_mismatch_is_refused() {
 
 #[test]
 fn parameter_naming_unknown_variable_is_refused() {
-    let (_dir, d) = unpacked("biceps-curl");
-    let ssv = d.join("resources/elastic.ssv");
-    let line = edit(
-        &ssv,
-        "<ssv:Parameters>",
-        "name=\"tendonModel\"",
-        "name=\"tendonModle\"",
-    );
-    let msg = read_err(&d.join("SystemStructure.ssd"));
-    assert_mentions(
-        &msg,
+    refused(
+        "biceps-curl",
+        "resources/elastic.ssv",
+        (
+            "<ssv:Parameters>",
+            "name=\"tendonModel\"",
+            "name=\"tendonModle\"",
+        ),
         &[
-            &format!("resources/elastic.ssv line {line}:"),
             "Parameter \"elastic.tendonModle\"",
             "HillMuscle.fmu (component elastic) has no variable tendonModle",
         ],
@@ -304,22 +297,15 @@ fn parameter_naming_unknown_variable_is_refused() {
 
 #[test]
 fn parameter_type_mismatch_is_refused() {
-    let (_dir, d) = unpacked("biceps-curl");
-    let ssv = d.join("resources/limb.ssv");
-    let line = edit(
-        &ssv,
-        "name=\"motionMode\"",
-        "<ssv:Integer value=\"2\"/>",
-        "<ssv:Real value=\"2.0\"/>",
-    );
-    let msg = read_err(&d.join("SystemStructure.ssd"));
-    assert_mentions(
-        &msg,
-        &[
-            &format!("line {line}:"),
-            "Parameter \"limb.motionMode\"",
-            "type mismatch",
-        ],
+    refused(
+        "biceps-curl",
+        "resources/limb.ssv",
+        (
+            "name=\"motionMode\"",
+            "<ssv:Integer value=\"2\"/>",
+            "<ssv:Real value=\"2.0\"/>",
+        ),
+        &["Parameter \"limb.motionMode\"", "type mismatch"],
     );
 }
 
@@ -366,19 +352,15 @@ fn parameter_units_are_converted_or_refused() {
 
 #[test]
 fn connection_unit_mismatch_is_refused() {
-    let (_dir, d) = unpacked("isotonic");
-    let ssd = d.join("SystemStructure.ssd");
-    let line = edit(
-        &ssd,
-        "<ssd:Connections>",
-        "startElement=\"muscle\" startConnector=\"tendonForce\"",
-        "startElement=\"load\" startConnector=\"totalLength\"",
-    );
-    let msg = read_err(&ssd);
-    assert_mentions(
-        &msg,
+    refused(
+        "isotonic",
+        "SystemStructure.ssd",
+        (
+            "<ssd:Connections>",
+            "startElement=\"muscle\" startConnector=\"tendonForce\"",
+            "startElement=\"load\" startConnector=\"totalLength\"",
+        ),
         &[
-            &format!("line {line}:"),
             "Connection load.totalLength -> load.tendonForce",
             "unit mismatch: \"m\" cannot be converted to \"N\"",
         ],
