@@ -25,6 +25,28 @@ fn md_error(name: &str, xml: &[u8]) -> String {
     load_error(name, &[("modelDescription.xml", xml)])
 }
 
+/// A model description of FMI `version` ("2.0" or "3.0") with one `interface` element
+/// (`CoSimulation` or `ModelExchange`) of model identifier `id` and no variables.
+fn description(version: &str, interface: &str, id: &str) -> String {
+    let token = if version == "2.0" {
+        "guid"
+    } else {
+        "instantiationToken"
+    };
+    format!(
+        "<fmiModelDescription fmiVersion=\"{version}\" {token}=\"x\"><{interface} \
+         modelIdentifier=\"{id}\"/><ModelVariables/></fmiModelDescription>"
+    )
+}
+
+/// The error of loading an FMI 2 co-simulation FMU `name` of model identifier `id` whose
+/// binaries/linux64 library is `so`.
+fn library_error(name: &str, id: &str, so: &[u8]) -> String {
+    let md = description("2.0", "CoSimulation", id);
+    let lib = format!("binaries/linux64/{id}.so");
+    load_error(name, &[("modelDescription.xml", md.as_bytes()), (&lib, so)])
+}
+
 #[test]
 fn missing_file() {
     let m = msg(Fmu::load("/nonexistent/X.fmu"));
@@ -37,10 +59,7 @@ fn not_a_zip() {
     let p = dir.path().join("bad.fmu");
     std::fs::write(&p, b"this is not a zip").unwrap();
     let m = msg(Fmu::load(&p));
-    assert!(
-        m.contains("bad.fmu") && m.contains("not a readable FMU archive"),
-        "{m}"
-    );
+    common::assert_mentions(&m, &["bad.fmu", "not a readable FMU archive"]);
 }
 
 #[test]
@@ -55,17 +74,14 @@ fn bad_xml() {
         "badxml.fmu",
         b"<fmiModelDescription fmiVersion=\"2.0\" guid=\"x\"><CoSim",
     );
-    assert!(
-        m.contains("badxml.fmu") && m.contains("modelDescription.xml"),
-        "{m}"
-    );
+    common::assert_mentions(&m, &["badxml.fmu", "modelDescription.xml"]);
 }
 
 #[test]
 fn model_exchange_only() {
     let m = md_error(
         "me.fmu",
-        b"<fmiModelDescription fmiVersion=\"2.0\" guid=\"x\"><ModelExchange modelIdentifier=\"M\"/><ModelVariables/></fmiModelDescription>",
+        description("2.0", "ModelExchange", "M").as_bytes(),
     );
     assert!(m.contains("not a Co-Simulation FMU"), "{m}");
 }
@@ -74,30 +90,15 @@ fn model_exchange_only() {
 fn missing_binary() {
     let m = md_error(
         "nobin.fmu",
-        b"<fmiModelDescription fmiVersion=\"3.0\" instantiationToken=\"x\"><CoSimulation modelIdentifier=\"Nothing\"/><ModelVariables/></fmiModelDescription>",
+        description("3.0", "CoSimulation", "Nothing").as_bytes(),
     );
-    assert!(
-        m.contains("Nothing") && m.contains("binaries/x86_64-linux/Nothing.so"),
-        "{m}"
-    );
+    common::assert_mentions(&m, &["Nothing", "binaries/x86_64-linux/Nothing.so"]);
 }
 
 #[test]
 fn binary_not_a_library() {
-    let m = load_error(
-        "garbage.fmu",
-        &[
-            (
-                "modelDescription.xml",
-                b"<fmiModelDescription fmiVersion=\"2.0\" guid=\"x\"><CoSimulation modelIdentifier=\"G\"/><ModelVariables/></fmiModelDescription>",
-            ),
-            ("binaries/linux64/G.so", b"not an ELF file"),
-        ],
-    );
-    assert!(
-        m.contains("FMU G") && m.contains("cannot load shared library"),
-        "{m}"
-    );
+    let m = library_error("garbage.fmu", "G", b"not an ELF file");
+    common::assert_mentions(&m, &["FMU G", "cannot load shared library"]);
 }
 
 /// An FMI 2 model description over the FMI 3 HillMuscle library: the library exports
@@ -118,20 +119,8 @@ fn missing_symbol() {
         return;
     };
     let bytes = std::fs::read(libm).unwrap();
-    let m = load_error(
-        "nosym.fmu",
-        &[
-            (
-                "modelDescription.xml",
-                b"<fmiModelDescription fmiVersion=\"2.0\" guid=\"x\"><CoSimulation modelIdentifier=\"Hollow\"/><ModelVariables/></fmiModelDescription>",
-            ),
-            ("binaries/linux64/Hollow.so", &bytes),
-        ],
-    );
-    assert!(
-        m.contains("FMU Hollow") && m.contains("does not export fmi2"),
-        "{m}"
-    );
+    let m = library_error("nosym.fmu", "Hollow", &bytes);
+    common::assert_mentions(&m, &["FMU Hollow", "does not export fmi2"]);
 }
 
 #[test]
@@ -163,7 +152,7 @@ fn wrong_guid_fails_at_instantiate() {
         .err()
         .expect("instantiate must fail");
     let m = e.to_string();
-    assert!(m.contains("inst") && m.contains("fmi2Instantiate"), "{m}");
+    common::assert_mentions(&m, &["inst", "fmi2Instantiate"]);
 }
 
 #[test]

@@ -160,12 +160,6 @@ fn read_err(ssd: &Path) -> String {
     }
 }
 
-fn assert_mentions(msg: &str, parts: &[&str]) {
-    for p in parts {
-        assert!(msg.contains(p), "\"{p}\" not in the error: {msg}");
-    }
-}
-
 /// Edits `file` of the unpacked `system` package (`after`, `from`, `to` as [`edit`] takes
 /// them) and checks that reading the package is refused with an error that names the file,
 /// the edited line and every one of `parts`.
@@ -173,8 +167,8 @@ fn refused(system: &str, file: &str, (after, from, to): (&str, &str, &str), part
     let (_dir, d) = unpacked(system);
     let line = edit(&d.join(file), after, from, to);
     let msg = read_err(&d.join("SystemStructure.ssd"));
-    assert_mentions(&msg, &[&format!("{file} line {line}:")]);
-    assert_mentions(&msg, parts);
+    common::assert_mentions(&msg, &[&format!("{file} line {line}:")]);
+    common::assert_mentions(&msg, parts);
 }
 
 #[test]
@@ -189,7 +183,7 @@ fn missing_fmu_is_refused_and_nothing_runs() {
     );
     std::fs::remove_file(d.join("resources/Limb.fmu")).unwrap();
     let msg = read_err(&ssd);
-    assert_mentions(
+    common::assert_mentions(
         &msg,
         &[
             &format!("line {line}:"),
@@ -219,7 +213,7 @@ fn missing_fmu_is_refused_and_nothing_runs() {
         .unwrap();
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(!o.status.success());
-    assert_mentions(
+    common::assert_mentions(
         &err,
         &[
             "broken.ssp: SystemStructure.ssd line",
@@ -338,7 +332,7 @@ fn parameter_units_are_converted_or_refused() {
     assert_eq!(load.parameters["weight"].as_float(), Some(250.0));
     let line = edit(&ssv, "name=\"initialLength\"", "unit=\"m\"", "unit=\"kN\"");
     let msg = read_err(&ssd);
-    assert_mentions(
+    common::assert_mentions(
         &msg,
         &[
             &format!("line {line}:"),

@@ -10,6 +10,13 @@ pub fn hill_muscle_fmu(version: u32) -> Option<PathBuf> {
     Some(harness::import::packaged::fmu(version, "HillMuscle"))
 }
 
+/// Asserts that the error message `msg` contains every one of `parts`.
+pub fn assert_mentions(msg: &str, parts: &[&str]) {
+    for p in parts {
+        assert!(msg.contains(p), "\"{p}\" not in the error: {msg}");
+    }
+}
+
 /// Writes an .fmu (zip) with the given entries into `dir`.
 pub fn write_zip(dir: &std::path::Path, name: &str, entries: &[(&str, &[u8])]) -> PathBuf {
     use std::io::Write;
