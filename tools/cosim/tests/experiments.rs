@@ -57,6 +57,16 @@ fn experiment(name: &str, out: &Path, fmi: u32) -> String {
     stdout
 }
 
+/// Runs experiment `name` over FMI `fmi` into a fresh directory (the FMUs packaged first):
+/// the directory (kept while the test reads it), the summary and the experiment's table.
+fn run(name: &str, fmi: u32) -> (tempfile::TempDir, String, Table) {
+    fmus_present();
+    let dir = tempfile::tempdir().unwrap();
+    let summary = experiment(name, dir.path(), fmi);
+    let t = table(dir.path(), name);
+    (dir, summary, t)
+}
+
 fn table(out: &Path, name: &str) -> Table {
     Table::read_csv(out.join(name).join(format!("{name}.csv"))).unwrap()
 }
@@ -117,15 +127,10 @@ fn isometric_twitch() {
 
 #[test]
 fn isotonic_lifts_only_while_active() {
-    if !fmus_present() {
-        return;
-    }
-    let dir = tempfile::tempdir().unwrap();
-    let summary = experiment("isotonic", dir.path(), 2);
+    let (dir, summary, r) = run("isotonic", 2);
     assert!(summary.contains("quasi-static"), "{summary}");
     // The run with the support released at lift-off: the weight then stretches the passive
     // muscle after deactivation until FPE = W.
-    let r = table(dir.path(), "isotonic");
     let (rel, lm, fpe_r, ft_r) = (
         c(&r, "load.released"),
         c(&r, "muscle.muscleLength"),
@@ -197,13 +202,8 @@ fn fpe(lm: f64) -> f64 {
 
 #[test]
 fn isotonic_quasistatic_holds_the_weight() {
-    if !fmus_present() {
-        return;
-    }
-    let dir = tempfile::tempdir().unwrap();
-    let summary = experiment("isotonic-quasistatic", dir.path(), 2);
+    let (_dir, summary, t) = run("isotonic-quasistatic", 2);
     assert!(summary.contains("FPE(LM) = W"), "{summary}");
-    let t = table(dir.path(), "isotonic-quasistatic");
     let (a, l, lm, lt, ft, fm, fpe_c) = (
         c(&t, "muscle.activation"),
         c(&t, "muscle.totalLength"),
@@ -310,12 +310,7 @@ fn curl_ascent_and_descent_from_a_given_force() {
 
 #[test]
 fn biceps_curl_report() {
-    if !fmus_present() {
-        return;
-    }
-    let dir = tempfile::tempdir().unwrap();
-    experiment("biceps-curl", dir.path(), 2);
-    let t = table(dir.path(), "biceps-curl");
+    let (dir, _, t) = run("biceps-curl", 2);
     let lt_e = c(&t, "elastic.tendonLength");
     let lt_r = c(&t, "rigid.tendonLength");
     let range = |y: &[f64]| {
@@ -362,12 +357,7 @@ fn biceps_curl_report() {
 
 #[test]
 fn curl_dynamic_settles_against_gravity() {
-    if !fmus_present() {
-        return;
-    }
-    let dir = tempfile::tempdir().unwrap();
-    experiment("curl-dynamic", dir.path(), 3);
-    let t = table(dir.path(), "curl-dynamic");
+    let (_dir, _, t) = run("curl-dynamic", 3);
     let (th, ft, tg) = (
         c(&t, "limb.elbowAngle"),
         c(&t, "muscle.tendonForce"),
@@ -386,12 +376,7 @@ fn curl_dynamic_settles_against_gravity() {
 
 #[test]
 fn sinusoid_work_loops() {
-    if !fmus_present() {
-        return;
-    }
-    let dir = tempfile::tempdir().unwrap();
-    experiment("sinusoid", dir.path(), 2);
-    let t = table(dir.path(), "sinusoid");
+    let (_dir, _, t) = run("sinusoid", 2);
     let l = c(&t, "a0.totalLength");
     for (&time, &li) in t.time.iter().zip(l) {
         let want = 0.14145 + 0.05 * 0.123 * (2.0 * std::f64::consts::PI * time).sin();
