@@ -788,27 +788,23 @@ pub fn scale(root: &Path, tables: &Path, out: &Path) {
         let w0 = std::time::Instant::now();
         let fmu = Fmu::load(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
         let load = w0.elapsed().as_secs_f64();
+        // A run of `steps` steps (0: instantiate and initialise only).
+        let run_steps = |steps| {
+            run(
+                &fmu,
+                Some(&muscles),
+                &muscles,
+                (Act::None, H),
+                1e-6,
+                steps,
+                false,
+            )
+        };
         let w1 = std::time::Instant::now();
-        let r = run(
-            &fmu,
-            Some(&muscles),
-            &muscles,
-            (Act::None, H),
-            1e-6,
-            0,
-            false,
-        );
+        let r = run_steps(0);
         let init = w1.elapsed().as_secs_f64() - r.cpu;
         let steps = 1000;
-        let r = run(
-            &fmu,
-            Some(&muscles),
-            &muscles,
-            (Act::None, H),
-            1e-6,
-            steps,
-            false,
-        );
+        let r = run_steps(steps);
         let per = 1e6 * r.cpu / (steps as f64 * n as f64);
         let _ = writeln!(
             md,
