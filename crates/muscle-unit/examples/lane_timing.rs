@@ -8,21 +8,9 @@ use lanes::Isa;
 use muscle_unit::batch::Batch;
 use muscle_unit::Unit;
 
-fn units(n: usize) -> Vec<Unit> {
-    (0..n)
-        .map(|i| {
-            let mut u = Unit {
-                l: 0.14145 + 1e-4 * i as f64,
-                a_input: 1.0,
-                rate_given: true,
-                ..Default::default()
-            };
-            u.refresh();
-            u.initialize().unwrap();
-            u
-        })
-        .collect()
-}
+#[path = "../tests/common/mod.rs"]
+mod common;
+use common::units;
 
 fn main() {
     let n = 96;

@@ -6,6 +6,8 @@ use lanes::Isa;
 use muscle_unit::batch::Batch;
 use muscle_unit::Unit;
 
+mod common;
+
 #[global_allocator]
 static GLOBAL: alloc_count::Counting = alloc_count::Counting;
 
@@ -28,19 +30,7 @@ fn step_all(units: &mut [Unit], batch: &mut Batch, t: f64, h: f64) -> usize {
 #[test]
 fn batched_steps_allocate_nothing() {
     for isa in Isa::ALL.into_iter().filter(|i| i.available()) {
-        let mut units: Vec<Unit> = (0..37)
-            .map(|i| {
-                let mut u = Unit {
-                    l: 0.14145 + 1e-4 * i as f64,
-                    a_input: 1.0,
-                    rate_given: true,
-                    ..Default::default()
-                };
-                u.refresh();
-                u.initialize().unwrap();
-                u
-            })
-            .collect();
+        let mut units = common::units(37);
         let mut batch = Batch::new(Some(isa));
         let h = 1e-3;
         step_all(&mut units, &mut batch, 0.0, h);
