@@ -30,6 +30,37 @@ unsafe fn snapshot_ref<'a, M: Model>(
     }
 }
 
+/// The importer's state variable `*state`; NULL `state` is refused.
+///
+/// # Safety
+/// `state` NULL or pointing to the importer's state variable.
+unsafe fn state_slot<'a>(state: *mut *mut c_void, func: &str) -> CallResult<&'a mut *mut c_void> {
+    if state.is_null() {
+        return Err(Refusal::error(format!(
+            "{func}: pointer to the FMU state is NULL"
+        )));
+    }
+    // SAFETY: state points to an FMU-state variable of the importer.
+    Ok(unsafe { &mut *state })
+}
+
+/// [`call`] with the checked state `state` of model `M` (set, size and serialise).
+///
+/// # Safety
+/// As [`call`]; `state` NULL or a state of this FMU.
+unsafe fn call_on_state<M: Model>(
+    c: *mut c_void,
+    state: *mut c_void,
+    func: &'static str,
+    body: impl FnOnce(&mut Instance<M>, &mut Snapshot<M>) -> CallResult,
+) -> Status {
+    call::<M>(c, func, |inst| {
+        // SAFETY: see snapshot_ref.
+        let snap = unsafe { snapshot_ref::<M>(state, func) }?;
+        body(inst, snap)
+    })
+}
+
 /// `fmi*GetFMUState`: a new state if `*state` is NULL, else overwritten in place.
 ///
 /// # Safety
@@ -40,13 +71,8 @@ pub(crate) unsafe fn get_state<M: Model>(
     func: &'static str,
 ) -> Status {
     call::<M>(c, func, |inst| {
-        if state.is_null() {
-            return Err(Refusal::error(format!(
-                "{func}: pointer to the FMU state is NULL"
-            )));
-        }
-        // SAFETY: state points to an FMU-state variable of the importer.
-        let slot = unsafe { &mut *state };
+        // SAFETY: as this function.
+        let slot = unsafe { state_slot(state, func) }?;
         if slot.is_null() {
             let snap = inst.snapshot(func)?;
             *slot = Box::into_raw(Box::new(snap)) as *mut c_void;
@@ -68,11 +94,7 @@ pub(crate) unsafe fn set_state<M: Model>(
     state: *mut c_void,
     func: &'static str,
 ) -> Status {
-    call::<M>(c, func, |inst| {
-        // SAFETY: see snapshot_ref.
-        let snap = unsafe { snapshot_ref::<M>(state, func) }?;
-        inst.restore(func, snap)
-    })
+    call_on_state::<M>(c, state, func, |inst, snap| inst.restore(func, snap))
 }
 
 /// `fmi*FreeFMUState`: frees `*state` and sets it to NULL (NULL is a no-op).
@@ -113,9 +135,7 @@ pub(crate) unsafe fn serialized_size<M: Model>(
     size: *mut usize,
     func: &'static str,
 ) -> Status {
-    call::<M>(c, func, |_| {
-        // SAFETY: see snapshot_ref.
-        let snap = unsafe { snapshot_ref::<M>(state, func) }?;
+    call_on_state::<M>(c, state, func, |_, snap| {
         if size.is_null() {
             return Err(Refusal::error(format!("{func}: size is NULL")));
         }
@@ -136,9 +156,7 @@ pub(crate) unsafe fn serialize<M: Model>(
     size: usize,
     func: &'static str,
 ) -> Status {
-    call::<M>(c, func, |_| {
-        // SAFETY: see snapshot_ref.
-        let snap = unsafe { snapshot_ref::<M>(state, func) }?;
+    call_on_state::<M>(c, state, func, |_, snap| {
         let data = Instance::<M>::serialize(snap);
         if size < data.len() {
             return Err(Refusal::error(format!(
@@ -166,11 +184,8 @@ pub(crate) unsafe fn deserialize<M: Model>(
     func: &'static str,
 ) -> Status {
     call::<M>(c, func, |inst| {
-        if state.is_null() {
-            return Err(Refusal::error(format!(
-                "{func}: pointer to the FMU state is NULL"
-            )));
-        }
+        // SAFETY: as this function.
+        let slot = unsafe { state_slot(state, func) }?;
         // SAFETY: the importer provides `size` readable bytes.
         let data = unsafe { slice(bytes, size, "serializedState") }?;
         let snap = Instance::<M>::deserialize(data).map_err(|r| Refusal {
@@ -185,8 +200,6 @@ pub(crate) unsafe fn deserialize<M: Model>(
                 inst.interface
             )));
         }
-        // SAFETY: state points to the importer's state variable.
-        let slot = unsafe { &mut *state };
         if slot.is_null() {
             *slot = Box::into_raw(Box::new(snap)) as *mut c_void;
         } else {
