@@ -30,6 +30,13 @@ def gait(*args):
     return r
 
 
+def gait_refused(tmp_path, message, *args):
+    """gait.sh with `args` (writing under tmp_path) fails, naming `message` on stderr."""
+    r = gait(*args, "--out", str(tmp_path / "out"))
+    assert r.returncode != 0
+    assert message in r.stderr, r.stderr
+
+
 def osim_f0(path):
     """max_isometric_force per muscle, read from the .osim text (not by the code under test)."""
     text = open(path).read()
@@ -152,26 +159,21 @@ def test_motion_column_the_model_lacks_is_named(tmp_path):
     src[i + 2:] = [l + "\t0" for l in src[i + 2:] if l.strip()]
     mot = tmp_path / "walk.mot"
     mot.write_text("\n".join(src) + "\n")
-    r = gait("--model", os.path.join(G10, "subject01.osim"), "--motion", str(mot),
-             "--out", str(tmp_path / "out"))
-    assert r.returncode != 0
-    assert "['wrist_flexion'] name no coordinate of the model" in r.stderr, r.stderr
+    gait_refused(tmp_path, "['wrist_flexion'] name no coordinate of the model",
+                 "--model", os.path.join(G10, "subject01.osim"), "--motion", str(mot))
 
 
 def test_muscle_missing_in_the_excitations_is_named(tmp_path):
     # Gait10dof18musc's muscles against Gait2354's CMC controls: other names
-    r = gait("--model", os.path.join(G10, "subject01.osim"),
-             "--motion", os.path.join(G10, "subject01_walk_IK.mot"),
-             "--excitations", os.path.join(G2354, "subject01_walk1_controls.sto"),
-             "--out", str(tmp_path / "out"))
-    assert r.returncode != 0
-    assert "no excitation column for muscle(s) ['hamstrings_r'" in r.stderr, r.stderr
+    gait_refused(tmp_path, "no excitation column for muscle(s) ['hamstrings_r'",
+                 "--model", os.path.join(G10, "subject01.osim"),
+                 "--motion", os.path.join(G10, "subject01_walk_IK.mot"),
+                 "--excitations", os.path.join(G2354, "subject01_walk1_controls.sto"))
 
 
 def test_run_outside_the_excitations_is_named(tmp_path):
-    r = gait("--model", os.path.join(G2354, "subject01_simbody_adjusted.osim"),
-             "--motion", os.path.join(G2354, "subject01_walk1_ik.mot"),
-             "--excitations", os.path.join(G2354, "subject01_walk1_controls.sto"),
-             "--start", "0.5", "--out", str(tmp_path / "out"))
-    assert r.returncode != 0
-    assert "excitations.csv: covers 0.83 .. 1.19 s, the run needs 0.5 .. " in r.stderr, r.stderr
+    gait_refused(tmp_path, "excitations.csv: covers 0.83 .. 1.19 s, the run needs 0.5 .. ",
+                 "--model", os.path.join(G2354, "subject01_simbody_adjusted.osim"),
+                 "--motion", os.path.join(G2354, "subject01_walk1_ik.mot"),
+                 "--excitations", os.path.join(G2354, "subject01_walk1_controls.sto"),
+                 "--start", "0.5")

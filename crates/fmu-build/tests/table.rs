@@ -339,6 +339,29 @@ fn names(els: &[(String, Vec<(String, String)>)]) -> Vec<&str> {
     els.iter().map(|e| e.0.as_str()).collect()
 }
 
+/// An element of [`elements`]: its name and attributes.
+type El = (String, Vec<(String, String)>);
+
+/// The elements named `tag`, in document order.
+fn tagged<'a>(els: &'a [El], tag: &str) -> Vec<&'a El> {
+    els.iter().filter(|e| e.0 == tag).collect()
+}
+
+/// The first element named `tag`.
+fn first<'a>(els: &'a [El], tag: &str) -> &'a El {
+    els.iter()
+        .find(|e| e.0 == tag)
+        .unwrap_or_else(|| panic!("no <{tag}>"))
+}
+
+/// The attribute `k` of the elements named `tag`, in document order.
+fn attrs<'a>(els: &'a [El], tag: &str, k: &str) -> Vec<&'a str> {
+    tagged(els, tag)
+        .into_iter()
+        .map(|e| attr(e, k).unwrap())
+        .collect()
+}
+
 #[test]
 fn fmi2_xml_structure() {
     let t = hill_muscle();
@@ -380,7 +403,7 @@ fn fmi2_xml_structure() {
         n.iter().filter(|x| **x == "ScalarVariable").count(),
         t.variables.len()
     );
-    let sv: Vec<_> = els.iter().filter(|e| e.0 == "ScalarVariable").collect();
+    let sv = tagged(&els, "ScalarVariable");
     let time = sv[0];
     assert_eq!(attr(time, "causality"), Some("independent"));
     assert_eq!(attr(time, "initial"), None);
@@ -410,11 +433,11 @@ fn fmi2_xml_structure() {
         els.iter()
             .filter(|e| e.0 == "Real" && attr(e, "unit").is_some())
             .count(),
-        els.iter().filter(|e| e.0 == "SimpleType").count() - t.enumerations.len()
+        tagged(&els, "SimpleType").len() - t.enumerations.len()
     );
     // Outputs, Derivatives (muscleVelocity, activationRate), then InitialUnknowns: the
     // outputs, the states and their derivatives (all initial="calculated").
-    let unknowns: Vec<_> = els.iter().filter(|e| e.0 == "Unknown").collect();
+    let unknowns = tagged(&els, "Unknown");
     assert_eq!(unknowns.len(), 15);
     let idx: Vec<_> = unknowns.iter().map(|e| attr(e, "index").unwrap()).collect();
     assert_eq!(
@@ -431,10 +454,7 @@ fn fmi2_xml_structure() {
         .map(|e| attr(e, "derivative").unwrap())
         .collect();
     assert_eq!(ders, ["7", "15"]);
-    let me = els
-        .iter()
-        .find(|e| e.0 == "ModelExchange")
-        .expect("ModelExchange");
+    let me = first(&els, "ModelExchange");
     assert_eq!(attr(me, "providesDirectionalDerivative"), Some("true"));
 }
 
@@ -450,12 +470,12 @@ fn fmi3_xml_structure() {
         Some(t.model.instantiation_token.as_str())
     );
     assert_eq!(attr(root, "guid"), None);
-    let cs = els.iter().find(|e| e.0 == "CoSimulation").unwrap();
+    let cs = first(&els, "CoSimulation");
     assert_eq!(attr(cs, "canGetAndSetFMUState"), Some("true"));
     assert_eq!(attr(cs, "hasEventMode"), Some("false"));
-    let et = els.iter().find(|e| e.0 == "EnumerationType").unwrap();
+    let et = first(&els, "EnumerationType");
     assert_eq!(attr(et, "name"), Some("TendonModel"));
-    assert_eq!(els.iter().filter(|e| e.0 == "Item").count(), 12);
+    assert_eq!(tagged(&els, "Item").len(), 12);
     let vars: Vec<_> = els
         .iter()
         .filter(|e| {
@@ -465,7 +485,7 @@ fn fmi3_xml_structure() {
     assert_eq!(vars.len(), t.variables.len());
     // fmi-sim's FMI 3 reader refuses unit and nominal on a variable: they are on the
     // Float64Type the variable declares.
-    let types: Vec<_> = els.iter().filter(|e| e.0 == "Float64Type").collect();
+    let types = tagged(&els, "Float64Type");
     for (e, v) in vars.iter().zip(&t.variables) {
         assert_eq!(attr(e, "name"), Some(v.name.as_str()));
         assert_eq!(attr(e, "valueReference"), Some(v.vr.to_string().as_str()));
@@ -502,23 +522,15 @@ fn fmi3_xml_structure() {
             .count(),
         1
     );
-    let outputs: Vec<_> = els.iter().filter(|e| e.0 == "Output").collect();
+    let outputs = tagged(&els, "Output");
     assert_eq!(outputs.len(), 5);
     assert_eq!(attr(outputs[0], "valueReference"), Some("10"));
     assert_eq!(attr(outputs[0], "dependencies"), Some("1 2 3 11 25"));
     assert_eq!(attr(outputs[1], "dependencies"), Some("1 11"));
     assert_eq!(attr(outputs[1], "dependenciesKind"), Some("fixed constant"));
-    let iu: Vec<_> = els
-        .iter()
-        .filter(|e| e.0 == "InitialUnknown")
-        .map(|e| attr(e, "valueReference").unwrap())
-        .collect();
+    let iu = attrs(&els, "InitialUnknown", "valueReference");
     assert_eq!(iu, ["10", "11", "12", "13", "20", "25", "26", "14"]);
-    let csd: Vec<_> = els
-        .iter()
-        .filter(|e| e.0 == "ContinuousStateDerivative")
-        .map(|e| attr(e, "valueReference").unwrap())
-        .collect();
+    let csd = attrs(&els, "ContinuousStateDerivative", "valueReference");
     assert_eq!(csd, ["20", "26"]);
     let ders: Vec<_> = els
         .iter()
@@ -526,10 +538,7 @@ fn fmi3_xml_structure() {
         .map(|e| (attr(e, "name").unwrap(), attr(e, "derivative").unwrap()))
         .collect();
     assert_eq!(ders, [("muscleVelocity", "11"), ("activationRate", "25")]);
-    let me = els
-        .iter()
-        .find(|e| e.0 == "ModelExchange")
-        .expect("ModelExchange");
+    let me = first(&els, "ModelExchange");
     assert_eq!(attr(me, "providesAdjointDerivatives"), Some("true"));
 }
 
