@@ -269,6 +269,20 @@ struct Fingerprint {
     states: Vec<(i32, Vec<u64>)>,
 }
 
+/// An FMI array getter (`fmi2GetDerivatives`, `fmi3GetEventIndicators`, ...): instance,
+/// values, their number.
+type GetArray = unsafe fn(*mut c_void, *mut f64, usize) -> i32;
+
+/// The out-array `v`, or NULL when the case hands the FMU a NULL pointer (to be refused
+/// whenever the FMU would write through it).
+fn ptr_or_null<T>(v: &mut [T], null: bool) -> *mut T {
+    if null {
+        std::ptr::null_mut()
+    } else {
+        v.as_mut_ptr()
+    }
+}
+
 fn step_status_ok(s: i32) -> bool {
     s == OK || s == WARNING
 }
@@ -656,6 +670,14 @@ impl<M: Model> Driver<M> {
         if trace() {
             eprintln!("  {name} -> {st}");
         }
+        self.check_status(name, st, &before);
+        self.check_lengths();
+        st
+    }
+
+    /// Every call's status is a valid one, and a refusal leaves the instance as it was
+    /// `before` the call.
+    fn check_status(&self, name: &str, st: i32, before: &Fingerprint) {
         assert!(
             (0..=4).contains(&st),
             "FINDING: {name} returned status {st}"
@@ -663,36 +685,42 @@ impl<M: Model> Driver<M> {
         if !step_status_ok(st) {
             let after = self.fingerprint();
             assert!(
-                before == after,
+                *before == after,
                 "FINDING: {name} returned {st} but changed the instance:\n before {before:?}\n after  {after:?}"
             );
         }
-        self.check_lengths();
-        st
     }
 
     // ---- Model Exchange wrappers ---------------------------------------------------
 
-    fn get_x(&self, x: &mut [f64]) -> i32 {
-        // SAFETY: room for x.len() values.
-        unsafe {
-            match self.ver {
-                Ver::Fmi2 => f2::fmi2GetContinuousStates::<M>(self.c, x.as_mut_ptr(), x.len()),
-                Ver::Fmi3 => f3::fmi3GetContinuousStates::<M>(self.c, x.as_mut_ptr(), x.len()),
-            }
+    /// The FMI 2 or the FMI 3 function of `get`, by this driver's version.
+    fn pick(&self, (get2, get3): (GetArray, GetArray)) -> GetArray {
+        match self.ver {
+            Ver::Fmi2 => get2,
+            Ver::Fmi3 => get3,
         }
     }
 
+    /// `get`'s function of this driver's version into all of `v`.
+    fn get_into(&self, get: (GetArray, GetArray), v: &mut [f64]) -> i32 {
+        // SAFETY: live instance, room for v.len() values.
+        unsafe { self.pick(get)(self.c, v.as_mut_ptr(), v.len()) }
+    }
+
+    fn get_x(&self, x: &mut [f64]) -> i32 {
+        let get: (GetArray, GetArray) = (
+            f2::fmi2GetContinuousStates::<M>,
+            f3::fmi3GetContinuousStates::<M>,
+        );
+        self.get_into(get, x)
+    }
+
     fn get_dx(&self, dx: &mut [f64]) -> i32 {
-        // SAFETY: room for dx.len() values.
-        unsafe {
-            match self.ver {
-                Ver::Fmi2 => f2::fmi2GetDerivatives::<M>(self.c, dx.as_mut_ptr(), dx.len()),
-                Ver::Fmi3 => {
-                    f3::fmi3GetContinuousStateDerivatives::<M>(self.c, dx.as_mut_ptr(), dx.len())
-                }
-            }
-        }
+        let get: (GetArray, GetArray) = (
+            f2::fmi2GetDerivatives::<M>,
+            f3::fmi3GetContinuousStateDerivatives::<M>,
+        );
+        self.get_into(get, dx)
     }
 
     fn set_x(&self, x: &[f64]) -> i32 {
@@ -1258,6 +1286,32 @@ impl<M: Model> Driver<M> {
         }
     }
 
+    /// fmi2GetRealOutputDerivatives / fmi3GetOutputDerivatives of `vrs` at `orders`, one
+    /// value each into `out`.
+    ///
+    /// # Safety
+    /// `self.c` is this driver's live instance; the three arrays are of the same length.
+    unsafe fn get_output_derivatives(&self, vrs: &[u32], orders: &[i32], out: &mut [f64]) -> i32 {
+        let (c, n) = (self.c, vrs.len());
+        match self.ver {
+            Ver::Fmi2 => f2::fmi2GetRealOutputDerivatives::<M>(
+                c,
+                vrs.as_ptr(),
+                n,
+                orders.as_ptr(),
+                out.as_mut_ptr(),
+            ),
+            Ver::Fmi3 => f3::fmi3GetOutputDerivatives::<M>(
+                c,
+                vrs.as_ptr(),
+                n,
+                orders.as_ptr(),
+                out.as_mut_ptr(),
+                n,
+            ),
+        }
+    }
+
     /// Input derivatives (FMI 2) / output derivatives (both).
     fn op_io_derivatives(&mut self, input: &mut Input) -> (&'static str, i32) {
         let c = self.c;
@@ -1301,25 +1355,7 @@ impl<M: Model> Driver<M> {
         }
         let mut out = vec![f64::NAN; n];
         // SAFETY: c is this driver's live instance; arrays of n values.
-        let st = unsafe {
-            match self.ver {
-                Ver::Fmi2 => f2::fmi2GetRealOutputDerivatives::<M>(
-                    c,
-                    vrs.as_ptr(),
-                    n,
-                    orders.as_ptr(),
-                    out.as_mut_ptr(),
-                ),
-                Ver::Fmi3 => f3::fmi3GetOutputDerivatives::<M>(
-                    c,
-                    vrs.as_ptr(),
-                    n,
-                    orders.as_ptr(),
-                    out.as_mut_ptr(),
-                    n,
-                ),
-            }
-        };
+        let st = unsafe { self.get_output_derivatives(&vrs, &orders, &mut out) };
         if st == OK {
             for v in &out {
                 assert!(v.is_finite(), "FINDING: OK output derivative {v}");
@@ -1558,7 +1594,7 @@ impl<M: Model> Driver<M> {
             next_event_time: f64::NAN,
         };
         let null = input.u8().is_multiple_of(16);
-        let p: *mut f2::Fmi2EventInfo = if null { std::ptr::null_mut() } else { &mut e };
+        let p: *mut f2::Fmi2EventInfo = ptr_or_null(std::slice::from_mut(&mut e), null);
         // SAFETY: c is this driver's live instance; p is NULL (to be refused) or a local.
         let st = unsafe { f2::fmi2NewDiscreteStates::<M>(self.c, p) };
         if st == OK {
@@ -1685,77 +1721,77 @@ impl<M: Model> Driver<M> {
         ("setContinuousStates", st)
     }
 
-    fn op_get_states_or_nominals(&mut self, input: &mut Input) -> (&'static str, i32) {
-        let (c, nx) = (self.c, self.nx);
-        let n = self.n_of(input);
-        let nominals = input.u8() & 1 != 0;
-        let null = input.u8().is_multiple_of(16);
-        let mut x = vec![f64::NAN; n];
-        let p = if null {
-            std::ptr::null_mut()
-        } else {
-            x.as_mut_ptr()
-        };
+    /// `get`'s FMI 2 or FMI 3 function (by this driver's version) into `n` NaNs, or on NULL
+    /// when `null`: the status and the values.
+    fn get_array(&self, get: (GetArray, GetArray), n: usize, null: bool) -> (i32, Vec<f64>) {
+        let mut v = vec![f64::NAN; n];
+        let p = ptr_or_null(&mut v, null);
         // SAFETY: c is this driver's live instance; p is NULL or has room for n values.
-        let (name, st) = unsafe {
-            match (nominals, self.ver) {
-                (false, Ver::Fmi2) => (
-                    "getContinuousStates",
-                    f2::fmi2GetContinuousStates::<M>(c, p, n),
-                ),
-                (false, Ver::Fmi3) => (
-                    "getContinuousStates",
-                    f3::fmi3GetContinuousStates::<M>(c, p, n),
-                ),
-                (true, Ver::Fmi2) => (
-                    "getNominalsOfContinuousStates",
-                    f2::fmi2GetNominalsOfContinuousStates::<M>(c, p, n),
-                ),
-                (true, Ver::Fmi3) => (
-                    "getNominalsOfContinuousStates",
-                    f3::fmi3GetNominalsOfContinuousStates::<M>(c, p, n),
-                ),
-            }
-        };
+        let st = unsafe { self.pick(get)(self.c, p, n) };
+        (st, v)
+    }
+
+    /// A read of a state-sized array (`name`, by [`Self::get_array`]): accepted only for
+    /// `nx` values into a real array, and then finite.
+    fn get_state_array(
+        &self,
+        name: &str,
+        get: (GetArray, GetArray),
+        n: usize,
+        null: bool,
+    ) -> (i32, Vec<f64>) {
+        let (st, v) = self.get_array(get, n, null);
+        let nx = self.nx;
         if st == OK {
             assert!(
                 n == nx && !(null && n > 0),
                 "FINDING: {name} n = {n} (nx = {nx}, NULL {null}) accepted"
             );
+            for x in &v {
+                assert!(x.is_finite(), "FINDING: OK {name} returned {v:?}");
+            }
+        }
+        (st, v)
+    }
+
+    fn op_get_states_or_nominals(&mut self, input: &mut Input) -> (&'static str, i32) {
+        let n = self.n_of(input);
+        let nominals = input.u8() & 1 != 0;
+        let null = input.u8().is_multiple_of(16);
+        let (name, get): (_, (GetArray, GetArray)) = if nominals {
+            (
+                "getNominalsOfContinuousStates",
+                (
+                    f2::fmi2GetNominalsOfContinuousStates::<M>,
+                    f3::fmi3GetNominalsOfContinuousStates::<M>,
+                ),
+            )
+        } else {
+            (
+                "getContinuousStates",
+                (
+                    f2::fmi2GetContinuousStates::<M>,
+                    f3::fmi3GetContinuousStates::<M>,
+                ),
+            )
+        };
+        let (st, x) = self.get_state_array(name, get, n, null);
+        if st == OK && nominals {
             for v in &x {
-                assert!(v.is_finite(), "FINDING: OK {name} returned {x:?}");
-                assert!(!nominals || *v > 0.0, "FINDING: nominal {v}");
+                assert!(*v > 0.0, "FINDING: nominal {v}");
             }
         }
         (name, st)
     }
 
     fn op_get_derivatives(&mut self, input: &mut Input) -> (&'static str, i32) {
-        let (c, nx) = (self.c, self.nx);
         let n = self.n_of(input);
         let null = input.u8().is_multiple_of(16);
-        let mut dx = vec![f64::NAN; n];
-        let p = if null {
-            std::ptr::null_mut()
-        } else {
-            dx.as_mut_ptr()
-        };
-        // SAFETY: c is this driver's live instance; p is NULL or has room for n values.
-        let st = unsafe {
-            match self.ver {
-                Ver::Fmi2 => f2::fmi2GetDerivatives::<M>(c, p, n),
-                Ver::Fmi3 => f3::fmi3GetContinuousStateDerivatives::<M>(c, p, n),
-            }
-        };
-        if st == OK {
-            assert!(
-                n == nx && !(null && n > 0),
-                "FINDING: getDerivatives n = {n} (nx = {nx}, NULL {null}) accepted"
-            );
-            for v in &dx {
-                assert!(v.is_finite(), "FINDING: OK getDerivatives returned {dx:?}");
-            }
-        }
+        let get: (GetArray, GetArray) = (
+            f2::fmi2GetDerivatives::<M>,
+            f3::fmi3GetContinuousStateDerivatives::<M>,
+        );
+        let (st, _) = self.get_state_array("getDerivatives", get, n, null);
         ("getDerivatives", st)
     }
 
@@ -1766,7 +1802,7 @@ impl<M: Model> Driver<M> {
         let null = input.u8().is_multiple_of(8);
         if self.ver == Ver::Fmi3 && (which == 2 || which == 3) {
             let mut n = usize::MAX;
-            let p: *mut usize = if null { std::ptr::null_mut() } else { &mut n };
+            let p: *mut usize = ptr_or_null(std::slice::from_mut(&mut n), null);
             // SAFETY: c is this driver's live instance; p is NULL or a local.
             let (name, st, want) = unsafe {
                 if which == 2 {
@@ -1793,19 +1829,11 @@ impl<M: Model> Driver<M> {
             0 | 1 => 0,
             _ => 1 + (input.u8() % 4) as usize,
         };
-        let mut z = vec![f64::NAN; n];
-        let p = if null {
-            std::ptr::null_mut()
-        } else {
-            z.as_mut_ptr()
-        };
-        // SAFETY: c is this driver's live instance; p is NULL or has room for n values.
-        let st = unsafe {
-            match self.ver {
-                Ver::Fmi2 => f2::fmi2GetEventIndicators::<M>(c, p, n),
-                Ver::Fmi3 => f3::fmi3GetEventIndicators::<M>(c, p, n),
-            }
-        };
+        let get: (GetArray, GetArray) = (
+            f2::fmi2GetEventIndicators::<M>,
+            f3::fmi3GetEventIndicators::<M>,
+        );
+        let (st, _) = self.get_array(get, n, null);
         if st == OK {
             assert_eq!(n, 0, "FINDING: {n} event indicators read (none declared)");
         }
@@ -1846,23 +1874,7 @@ impl<M: Model> Driver<M> {
                     let vr = [self.vr_from(&self.output_vrs, input)];
                     let o = [1];
                     let mut v = [f64::NAN];
-                    let st = match self.ver {
-                        Ver::Fmi2 => f2::fmi2GetRealOutputDerivatives::<M>(
-                            c,
-                            vr.as_ptr(),
-                            1,
-                            o.as_ptr(),
-                            v.as_mut_ptr(),
-                        ),
-                        Ver::Fmi3 => f3::fmi3GetOutputDerivatives::<M>(
-                            c,
-                            vr.as_ptr(),
-                            1,
-                            o.as_ptr(),
-                            v.as_mut_ptr(),
-                            1,
-                        ),
-                    };
+                    let st = self.get_output_derivatives(&vr, &o, &mut v);
                     ("getOutputDerivatives", st)
                 }
                 (_, Ver::Fmi2) => {
@@ -1915,17 +1927,7 @@ impl<M: Model> Driver<M> {
             }
             if let Some((name, st)) = result {
                 check_log();
-                assert!(
-                    (0..=4).contains(&st),
-                    "FINDING: {name} returned status {st}"
-                );
-                if !step_status_ok(st) {
-                    let after = self.fingerprint();
-                    assert!(
-                        before == after,
-                        "FINDING: {name} returned {st} but changed the instance:\n before {before:?}\n after  {after:?}"
-                    );
-                }
+                self.check_status(name, st, &before);
             }
             check_log();
             self.check_lengths();
