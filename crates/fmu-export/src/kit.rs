@@ -401,4 +401,14 @@ impl<M: Model> Direct<M> {
     pub fn time(&self) -> f64 {
         self.inst.time
     }
+    /// Every Float64 variable of the model's table, its name and its value's bits: two
+    /// instances in the same state give the same list.
+    pub fn float64_bits(&mut self) -> Vec<(&'static str, u64)> {
+        M::info()
+            .variables
+            .iter()
+            .filter(|v| v.var_type == crate::VarType::Float64)
+            .map(|v| (v.name, self.get_f64(v.value_reference).to_bits()))
+            .collect()
+    }
 }

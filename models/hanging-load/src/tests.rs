@@ -159,12 +159,7 @@ fn state_save_load_round_trip_is_bit_identical() {
     for m in [&mut a, &mut b] {
         m.steps(0.2, 1.0, 40).unwrap();
     }
-    for v in MODEL_INFO.variables {
-        if v.var_type == fmu_export::VarType::Float64 {
-            let (x, y) = (a.get_f64(v.value_reference), b.get_f64(v.value_reference));
-            assert_eq!(x.to_bits(), y.to_bits(), "{}", v.name);
-        }
-    }
+    assert_eq!(a.float64_bits(), b.float64_bits());
     assert!(HangingLoad::deserialize(&buf[..buf.len() - 1]).is_err());
 }
 
