@@ -122,11 +122,55 @@ static void resources_of(const char *lib) {
 #define MAX_NX 256
 static double xs[MAX_NX], dxs[MAX_NX];
 
+/* The VR=VALUE arguments, set after instantiation. */
+static int n_par;
+static unsigned par_vr[64];
+static double par_value[64];
+
+typedef int (*Mode)(void *);
+typedef void (*Free)(void *);
+typedef int (*RealIO)(void *, const unsigned *, size_t, double *);
+typedef int (*F64IO)(void *, const unsigned *, size_t, double *, size_t);
+
+/* FMI 2, either interface: the parameters, the experiment (from 0, no tolerance, no stop
+   time) and Initialization Mode. */
+static void init2(void *c, RealIO set) {
+    typedef int (*Setup)(void *, int, double, double, int, double);
+    if (n_par) check(set(c, par_vr, (size_t)n_par, par_value), "fmi2SetReal (parameters)");
+    check(((Setup)sym("fmi2SetupExperiment"))(c, 0, 0.0, 0.0, 0, 0.0),
+          "fmi2SetupExperiment");
+    check(((Mode)sym("fmi2EnterInitializationMode"))(c), "fmi2EnterInitializationMode");
+    check(((Mode)sym("fmi2ExitInitializationMode"))(c), "fmi2ExitInitializationMode");
+}
+
+/* FMI 3, either interface: the parameters and Initialization Mode (from 0, no tolerance,
+   no stop time). */
+static void init3(void *c, F64IO set) {
+    typedef int (*Enter)(void *, bool, double, double, bool, double);
+    if (n_par)
+        check(set(c, par_vr, (size_t)n_par, par_value, (size_t)n_par),
+              "fmi3SetFloat64 (parameters)");
+    check(((Enter)sym("fmi3EnterInitializationMode"))(c, false, 0.0, 0.0, false, 0.0),
+          "fmi3EnterInitializationMode");
+    check(((Mode)sym("fmi3ExitInitializationMode"))(c), "fmi3ExitInitializationMode");
+}
+
+/* Terminate and free instance c of FMI 2 or 3. */
+static void finish(int fmi, void *c) {
+    if (fmi == 2) {
+        check(((Mode)sym("fmi2Terminate"))(c), "fmi2Terminate");
+        ((Free)sym("fmi2FreeInstance"))(c);
+    } else {
+        check(((Mode)sym("fmi3Terminate"))(c), "fmi3Terminate");
+        ((Free)sym("fmi3FreeInstance"))(c);
+    }
+}
+
 int main(int argc, char **argv) {
-    int fmi, n, on, off, i, k, n_par, me = 0;
+    int fmi, n, on, off, i, k, me = 0;
     size_t nx = 0;
-    double h, y[64], par_value[64];
-    unsigned vr_in, par_vr[64];
+    double h, y[64];
+    unsigned vr_in;
     const char *token;
     char *s;
     if (argc < 10) {
@@ -179,9 +223,6 @@ int main(int argc, char **argv) {
     if (fmi == 2 && me) {
         typedef void *(*Inst)(const char *, int, const char *, const char *,
                               const fmi2CallbackFunctions *, int, int);
-        typedef int (*Setup)(void *, int, double, double, int, double);
-        typedef int (*Mode)(void *);
-        typedef int (*RealIO)(void *, const unsigned *, size_t, double *);
         typedef int (*Vec)(void *, double *, size_t);
         typedef int (*Time)(void *, double);
         typedef int (*Done)(void *, int, int *, int *);
@@ -191,7 +232,6 @@ int main(int argc, char **argv) {
             double next_event_time;
         } EventInfo;
         typedef int (*Discrete)(void *, EventInfo *);
-        typedef void (*Free)(void *);
         fmi2CallbackFunctions cb = {logger2, calloc, free, NULL, NULL};
         EventInfo info;
         RealIO set = (RealIO)sym("fmi2SetReal"), get = (RealIO)sym("fmi2GetReal");
@@ -205,11 +245,7 @@ int main(int argc, char **argv) {
             fprintf(stderr, "driver: fmi2Instantiate (ME) returned NULL or bad NX\n");
             return 1;
         }
-        if (n_par) check(set(c, par_vr, (size_t)n_par, par_value), "fmi2SetReal (parameters)");
-        check(((Setup)sym("fmi2SetupExperiment"))(c, 0, 0.0, 0.0, 0, 0.0),
-              "fmi2SetupExperiment");
-        check(((Mode)sym("fmi2EnterInitializationMode"))(c), "fmi2EnterInitializationMode");
-        check(((Mode)sym("fmi2ExitInitializationMode"))(c), "fmi2ExitInitializationMode");
+        init2(c, set);
         check(((Discrete)sym("fmi2NewDiscreteStates"))(c, &info), "fmi2NewDiscreteStates");
         check(((Mode)sym("fmi2EnterContinuousTimeMode"))(c), "fmi2EnterContinuousTimeMode");
         check(get_x(c, xs, nx), "fmi2GetContinuousStates");
@@ -229,20 +265,15 @@ int main(int argc, char **argv) {
             check(get(c, out_vr, (size_t)n_out, y), "fmi2GetReal");
             print_row((i + 1) * h, y);
         }
-        check(((Mode)sym("fmi2Terminate"))(c), "fmi2Terminate");
-        ((Free)sym("fmi2FreeInstance"))(c);
+        finish(2, c);
     } else if (fmi == 3 && me) {
         typedef void *(*Inst)(const char *, const char *, const char *, bool, bool, void *,
                               void (*)(void *, int, const char *, const char *));
-        typedef int (*Enter)(void *, bool, double, double, bool, double);
-        typedef int (*Mode)(void *);
-        typedef int (*F64IO)(void *, const unsigned *, size_t, double *, size_t);
         typedef int (*Vec)(void *, double *, size_t);
         typedef int (*Count)(void *, size_t *);
         typedef int (*Time)(void *, double);
         typedef int (*Done)(void *, bool, bool *, bool *);
         typedef int (*Discrete)(void *, bool *, bool *, bool *, bool *, bool *, double *);
-        typedef void (*Free)(void *);
         bool f1, f2, f3, f4, f5;
         double next;
         F64IO set = (F64IO)sym("fmi3SetFloat64"), get = (F64IO)sym("fmi3GetFloat64");
@@ -263,12 +294,7 @@ int main(int argc, char **argv) {
             fprintf(stderr, "driver: %lu continuous states\n", (unsigned long)nx);
             return 1;
         }
-        if (n_par)
-            check(set(c, par_vr, (size_t)n_par, par_value, (size_t)n_par),
-                  "fmi3SetFloat64 (parameters)");
-        check(((Enter)sym("fmi3EnterInitializationMode"))(c, false, 0.0, 0.0, false, 0.0),
-              "fmi3EnterInitializationMode");
-        check(((Mode)sym("fmi3ExitInitializationMode"))(c), "fmi3ExitInitializationMode");
+        init3(c, set);
         check(((Discrete)sym("fmi3UpdateDiscreteStates"))(c, &f1, &f2, &f3, &f4, &f5, &next),
               "fmi3UpdateDiscreteStates");
         check(((Mode)sym("fmi3EnterContinuousTimeMode"))(c), "fmi3EnterContinuousTimeMode");
@@ -289,16 +315,11 @@ int main(int argc, char **argv) {
             check(get(c, out_vr, (size_t)n_out, y, (size_t)n_out), "fmi3GetFloat64");
             print_row((i + 1) * h, y);
         }
-        check(((Mode)sym("fmi3Terminate"))(c), "fmi3Terminate");
-        ((Free)sym("fmi3FreeInstance"))(c);
+        finish(3, c);
     } else if (fmi == 2) {
         typedef void *(*Inst)(const char *, int, const char *, const char *,
                               const fmi2CallbackFunctions *, int, int);
-        typedef int (*Setup)(void *, int, double, double, int, double);
-        typedef int (*Mode)(void *);
-        typedef int (*RealIO)(void *, const unsigned *, size_t, double *);
         typedef int (*Step)(void *, double, double, int);
-        typedef void (*Free)(void *);
         fmi2CallbackFunctions cb = {logger2, calloc, free, NULL, NULL};
         Inst inst = (Inst)sym("fmi2Instantiate");
         RealIO set = (RealIO)sym("fmi2SetReal"), get = (RealIO)sym("fmi2GetReal");
@@ -309,11 +330,7 @@ int main(int argc, char **argv) {
             fprintf(stderr, "driver: fmi2Instantiate returned NULL\n");
             return 1;
         }
-        if (n_par) check(set(c, par_vr, (size_t)n_par, par_value), "fmi2SetReal (parameters)");
-        check(((Setup)sym("fmi2SetupExperiment"))(c, 0, 0.0, 0.0, 0, 0.0),
-              "fmi2SetupExperiment");
-        check(((Mode)sym("fmi2EnterInitializationMode"))(c), "fmi2EnterInitializationMode");
-        check(((Mode)sym("fmi2ExitInitializationMode"))(c), "fmi2ExitInitializationMode");
+        init2(c, set);
         check(get(c, out_vr, (size_t)n_out, y), "fmi2GetReal");
         print_row(0.0, y);
         for (i = 0; i < n; i++) {
@@ -323,17 +340,12 @@ int main(int argc, char **argv) {
             check(get(c, out_vr, (size_t)n_out, y), "fmi2GetReal");
             print_row((i + 1) * h, y);
         }
-        check(((Mode)sym("fmi2Terminate"))(c), "fmi2Terminate");
-        ((Free)sym("fmi2FreeInstance"))(c);
+        finish(2, c);
     } else if (fmi == 3) {
         typedef void *(*Inst)(const char *, const char *, const char *, bool, bool, bool, bool,
                               const unsigned *, size_t, void *,
                               void (*)(void *, int, const char *, const char *), void *);
-        typedef int (*Enter)(void *, bool, double, double, bool, double);
-        typedef int (*Mode)(void *);
-        typedef int (*F64IO)(void *, const unsigned *, size_t, double *, size_t);
         typedef int (*Step)(void *, double, double, bool, bool *, bool *, bool *, double *);
-        typedef void (*Free)(void *);
         Inst inst = (Inst)sym("fmi3InstantiateCoSimulation");
         F64IO set = (F64IO)sym("fmi3SetFloat64"), get = (F64IO)sym("fmi3GetFloat64");
         Step step = (Step)sym("fmi3DoStep");
@@ -343,12 +355,7 @@ int main(int argc, char **argv) {
             fprintf(stderr, "driver: fmi3InstantiateCoSimulation returned NULL\n");
             return 1;
         }
-        if (n_par)
-            check(set(c, par_vr, (size_t)n_par, par_value, (size_t)n_par),
-                  "fmi3SetFloat64 (parameters)");
-        check(((Enter)sym("fmi3EnterInitializationMode"))(c, false, 0.0, 0.0, false, 0.0),
-              "fmi3EnterInitializationMode");
-        check(((Mode)sym("fmi3ExitInitializationMode"))(c), "fmi3ExitInitializationMode");
+        init3(c, set);
         check(get(c, out_vr, (size_t)n_out, y, (size_t)n_out), "fmi3GetFloat64");
         print_row(0.0, y);
         for (i = 0; i < n; i++) {
@@ -359,8 +366,7 @@ int main(int argc, char **argv) {
             check(get(c, out_vr, (size_t)n_out, y, (size_t)n_out), "fmi3GetFloat64");
             print_row((i + 1) * h, y);
         }
-        check(((Mode)sym("fmi3Terminate"))(c), "fmi3Terminate");
-        ((Free)sym("fmi3FreeInstance"))(c);
+        finish(3, c);
     } else {
         fprintf(stderr, "driver: FMI must be 2 or 3\n");
         return 2;
