@@ -1,7 +1,7 @@
 //! FMI 2.0 Co-Simulation binding: the function table (resolved from a shared library or
 //! linked into the binary) and the [`Slave`] implementation over it.
 
-use std::ffi::{c_char, c_int, c_void, CString};
+use std::ffi::{c_char, c_int, c_void};
 use std::sync::Arc;
 
 use libloading::Library;
@@ -378,11 +378,7 @@ impl Fmi2Slave {
             .f
             .set_debug_logging
             .ok_or_else(|| self.missing("fmi2SetDebugLogging"))?;
-        let owned: Vec<CString> = categories
-            .iter()
-            .map(|s| CString::new(*s).map_err(|_| Error::Config("category with a NUL byte".into())))
-            .collect::<Result<_>>()?;
-        let ptrs: Vec<*const c_char> = owned.iter().map(|s| s.as_ptr()).collect();
+        let (_owned, ptrs) = super::c_strings(categories, "category")?;
         // SAFETY: ptrs holds ptrs.len() valid strings, alive during the call.
         let s = unsafe { f(self.c, c_int::from(on), ptrs.len(), ptrs.as_ptr()) };
         self.check("fmi2SetDebugLogging", s)
@@ -560,11 +556,7 @@ impl Slave for Fmi2Slave {
             .f
             .set_string
             .ok_or_else(|| self.missing("fmi2SetString"))?;
-        let owned: Vec<CString> = values
-            .iter()
-            .map(|s| CString::new(*s).map_err(|_| Error::Config("string with a NUL byte".into())))
-            .collect::<Result<_>>()?;
-        let ptrs: Vec<*const c_char> = owned.iter().map(|s| s.as_ptr()).collect();
+        let (_owned, ptrs) = super::c_strings(values, "string")?;
         // SAFETY: arrays of length vr.len(), strings alive during the call.
         let s = unsafe { f(self.c, vr.as_ptr(), vr.len(), ptrs.as_ptr()) };
         self.check("fmi2SetString", s)

@@ -1,6 +1,6 @@
 //! FMI 3.0 Co-Simulation binding: the function table and the [`Slave`] implementation.
 
-use std::ffi::{c_char, c_int, c_void, CString};
+use std::ffi::{c_char, c_int, c_void};
 use std::sync::Arc;
 
 use libloading::Library;
@@ -410,11 +410,7 @@ impl Slave for Fmi3Slave {
             .acc
             .string
             .ok_or_else(|| self.missing("fmi3SetString"))?;
-        let owned: Vec<CString> = values
-            .iter()
-            .map(|s| CString::new(*s).map_err(|_| Error::Config("string with a NUL byte".into())))
-            .collect::<Result<_>>()?;
-        let ptrs: Vec<*const c_char> = owned.iter().map(|s| s.as_ptr()).collect();
+        let (_owned, ptrs) = super::c_strings(values, "string")?;
         // SAFETY: arrays of length vr.len(), strings alive during the call.
         let s = unsafe { f(self.i, vr.as_ptr(), vr.len(), ptrs.as_ptr(), ptrs.len()) };
         self.check("fmi3SetString", s)

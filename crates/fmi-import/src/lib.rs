@@ -210,6 +210,25 @@ mod load {
         std::ffi::CString::new(s).map_err(|_| Error::Config(format!("{what} contains a NUL byte")))
     }
 
+    /// C strings of `values` for an FMI string-array argument: the strings (to keep alive
+    /// through the call) and the array of pointers to them; a NUL byte is refused with
+    /// "`what` with a NUL byte".
+    pub(crate) fn c_strings(
+        values: &[&str],
+        what: &str,
+    ) -> Result<(Vec<std::ffi::CString>, Vec<*const std::ffi::c_char>)> {
+        let owned = values
+            .iter()
+            .map(|s| {
+                std::ffi::CString::new(*s)
+                    .map_err(|_| Error::Config(format!("{what} with a NUL byte")))
+            })
+            .collect::<Result<Vec<_>>>()?;
+        // The pointers stay valid when `owned` moves: they point into its strings' heap.
+        let ptrs = owned.iter().map(|s| s.as_ptr()).collect();
+        Ok((owned, ptrs))
+    }
+
     pub(crate) fn same_len(instance: &str, a: usize, b: usize) -> Result<()> {
         if a == b {
             Ok(())
