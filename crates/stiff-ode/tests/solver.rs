@@ -40,6 +40,17 @@ impl OdeSystem<2> for Nonlin {
     }
 }
 
+/// [`integrate`] from a fresh solver state.
+fn integrate_fresh<const N: usize, S: OdeSystem<N>>(
+    sys: &mut S,
+    opts: &Options<N>,
+    t0: f64,
+    t_end: f64,
+    y: &mut [f64; N],
+) -> Result<Stats, SolverError> {
+    integrate(sys, &mut SolverState::default(), opts, t0, t_end, y)
+}
+
 fn max_abs_err<const N: usize>(a: &[f64; N], b: &[f64; N]) -> f64 {
     a.iter()
         .zip(b)
@@ -57,21 +68,15 @@ fn measured_orders(method: Method) -> Vec<f64> {
     errs.windows(2).map(|w| (w[0] / w[1]).log2()).collect()
 }
 
+/// The global error of fixed steps falls as h^order (the coarsest step left out).
 #[test]
-fn order_rodas4() {
-    let p = measured_orders(Method::Rodas4);
-    eprintln!("RODAS4 orders {p:?}");
-    for o in &p[1..] {
-        assert!((o - 4.0).abs() < 0.3, "{p:?}");
-    }
-}
-
-#[test]
-fn order_rodas3() {
-    let p = measured_orders(Method::Rodas3);
-    eprintln!("RODAS3 orders {p:?}");
-    for o in &p[1..] {
-        assert!((o - 3.0).abs() < 0.3, "{p:?}");
+fn convergence_orders() {
+    for (method, q) in [(Method::Rodas4, 4.0), (Method::Rodas3, 3.0)] {
+        let p = measured_orders(method);
+        eprintln!("{method:?} orders {p:?}");
+        for o in &p[1..] {
+            assert!((o - q).abs() < 0.3, "{method:?}: {p:?}");
+        }
     }
 }
 
@@ -260,28 +265,12 @@ fn van_der_pol_mu1000() {
     let y0 = [2.0, 0.0];
     let mut yref = y0;
     let opts = Options::<2>::new(1e-12, 1e-12);
-    integrate(
-        &mut Vdp { mu: 1000.0 },
-        &mut SolverState::default(),
-        &opts,
-        0.0,
-        t_end,
-        &mut yref,
-    )
-    .unwrap();
+    integrate_fresh(&mut Vdp { mu: 1000.0 }, &opts, 0.0, t_end, &mut yref).unwrap();
     for k in [4, 6, 8] {
         let rtol = 10f64.powi(-k);
         let mut y = y0;
         let opts = Options::<2>::new(rtol, rtol);
-        let s = integrate(
-            &mut Vdp { mu: 1000.0 },
-            &mut SolverState::default(),
-            &opts,
-            0.0,
-            t_end,
-            &mut y,
-        )
-        .unwrap();
+        let s = integrate_fresh(&mut Vdp { mu: 1000.0 }, &opts, 0.0, t_end, &mut y).unwrap();
         let e = ((y[0] - yref[0]) / yref[0]).abs();
         eprintln!("VdP rtol {rtol:e}: rel err y1 {e:e} {s:?}");
         assert!(e < 100.0 * rtol, "rtol {rtol}: {e}");
@@ -418,14 +407,7 @@ fn nan_is_an_error_and_y_unchanged() {
     }
     // non-finite input
     let mut y = [f64::NAN];
-    let r = integrate(
-        &mut Dahlquist(-1.0),
-        &mut SolverState::default(),
-        &opts,
-        0.0,
-        1.0,
-        &mut y,
-    );
+    let r = integrate_fresh(&mut Dahlquist(-1.0), &opts, 0.0, 1.0, &mut y);
     assert!(matches!(r, Err(SolverError::NonFinite { .. })));
     assert!(y[0].is_nan());
 }
@@ -485,15 +467,7 @@ fn edge_intervals() {
     assert!(y[0].abs() < 1e-10, "{y:?}");
     // backward integration
     let mut y = [(-1.0f64).exp()];
-    let s = integrate(
-        &mut Dahlquist(-1.0),
-        &mut SolverState::default(),
-        &opts,
-        1.0,
-        0.0,
-        &mut y,
-    )
-    .unwrap();
+    let s = integrate_fresh(&mut Dahlquist(-1.0), &opts, 1.0, 0.0, &mut y).unwrap();
     assert!((y[0] - 1.0).abs() < 1e-7, "{y:?} {s:?}");
 }
 
@@ -504,14 +478,7 @@ fn max_steps_and_step_too_small() {
         ..Options::new(1e-10, 1e-12)
     };
     let mut y = [1.0];
-    let r = integrate(
-        &mut Dahlquist(-800.0),
-        &mut SolverState::default(),
-        &opts,
-        0.0,
-        1.0,
-        &mut y,
-    );
+    let r = integrate_fresh(&mut Dahlquist(-800.0), &opts, 0.0, 1.0, &mut y);
     assert!(matches!(r, Err(SolverError::MaxSteps { .. })));
     assert_eq!(y, [1.0]);
     let opts = Options::<1> {
