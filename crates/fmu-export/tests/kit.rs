@@ -145,6 +145,26 @@ fn model_exchange_state_machine_states_and_derivatives() {
     b.set_continuous_states(&[0.25]).unwrap();
 }
 
+/// A Co-Simulation counter with the given Float64 and integer values, out of
+/// Initialization Mode.
+fn initialized(f64s: &[(u32, f64)], ints: &[(u32, i64)]) -> Direct<Counter> {
+    let mut m = Direct::<Counter>::new();
+    for &(vr, v) in f64s {
+        m.set_f64(vr, v).unwrap();
+    }
+    for &(vr, v) in ints {
+        m.set_int(vr, v).unwrap();
+    }
+    m.exit_initialization().unwrap();
+    m
+}
+
+/// The refusal of d `unknowns` / d `knowns` (seed 1).
+fn refused_derivative(m: &mut Direct<Counter>, unknowns: &[u32], knowns: &[u32]) -> String {
+    m.directional_derivative(unknowns, knowns, &[1.0], &mut [0.0], false)
+        .unwrap_err()
+}
+
 #[test]
 fn directional_derivatives_by_interface() {
     let mut me = Direct::<Counter>::new_model_exchange();
@@ -158,26 +178,19 @@ fn directional_derivatives_by_interface() {
     me.directional_derivative(&[vr::X_RATE, vr::X], &[vr::X], &[1.0, 1.0], &mut adj, true)
         .unwrap();
     assert_eq!(adj, [-2.0]);
-    let e = me
-        .directional_derivative(&[vr::X], &[vr::RATE], &[1.0], &mut [0.0], false)
-        .unwrap_err();
+    let e = refused_derivative(&mut me, &[vr::X], &[vr::RATE]);
     assert!(
         e.contains("'rate'") && e.contains("not a continuous input or a continuous state"),
         "{e}"
     );
     // Co-Simulation: outputs by inputs only
-    let mut cs = Direct::<Counter>::new();
-    cs.exit_initialization().unwrap();
-    let e = cs
-        .directional_derivative(&[vr::X], &[vr::X], &[1.0], &mut [0.0], false)
-        .unwrap_err();
+    let mut cs = initialized(&[], &[]);
+    let e = refused_derivative(&mut cs, &[vr::X], &[vr::X]);
     assert!(
         e.contains("known 'x'") && e.contains("(Co-Simulation)"),
         "{e}"
     );
-    let e = cs
-        .directional_derivative(&[vr::X_RATE], &[vr::INPUT], &[1.0], &mut [0.0], false)
-        .unwrap_err();
+    let e = refused_derivative(&mut cs, &[vr::X_RATE], &[vr::INPUT]);
     assert!(e.contains("unknown 'xRate'"), "{e}");
     let mut d = [9.0];
     cs.directional_derivative(&[vr::X], &[vr::INPUT], &[1.0], &mut d, false)
@@ -191,10 +204,7 @@ fn directional_derivatives_by_interface() {
 
 #[test]
 fn steps_follow_the_exact_decay_and_max_steps_is_an_error() {
-    let mut m = Direct::<Counter>::new();
-    m.set_f64(vr::RATE, 2.0).unwrap();
-    m.set_int(vr::MAX_STEPS, 4).unwrap();
-    m.exit_initialization().unwrap();
+    let mut m = initialized(&[(vr::RATE, 2.0)], &[(vr::MAX_STEPS, 4)]);
     for k in 0..4 {
         m.do_step(k as f64 * 0.25, 0.25).unwrap();
     }
@@ -278,8 +288,7 @@ fn state_machine_refuses_illegal_sequences() {
 
 #[test]
 fn a_failed_step_leaves_the_instance_as_it_was() {
-    let mut m = Direct::<Counter>::new();
-    m.exit_initialization().unwrap();
+    let mut m = initialized(&[], &[]);
     m.do_step(0.0, 0.1).unwrap();
     m.set_bool(vr::FAIL_NEXT_STEP, true).unwrap();
     let before = m.serialize();
@@ -298,8 +307,7 @@ fn a_failed_step_leaves_the_instance_as_it_was() {
 
 #[test]
 fn outputs_are_computed_once_per_change() {
-    let mut m = Direct::<Counter>::new();
-    m.exit_initialization().unwrap();
+    let mut m = initialized(&[], &[]);
     let n0 = m.model().updates;
     for _ in 0..5 {
         m.get_f64(vr::X);
@@ -336,10 +344,7 @@ fn derivatives_go_through_the_binding() {
 
 #[test]
 fn state_round_trip_and_loaded_values_pass_the_checks_of_a_set() {
-    let mut a = Direct::<Counter>::new();
-    a.set_int(vr::MODE, 2).unwrap();
-    a.set_int(vr::MAX_STEPS, 7).unwrap();
-    a.exit_initialization().unwrap();
+    let mut a = initialized(&[], &[(vr::MODE, 2), (vr::MAX_STEPS, 7)]);
     a.do_step(0.0, 0.25).unwrap();
     let bytes = a.serialize();
     let mut b = Direct::<Counter>::deserialize(&bytes).unwrap();
@@ -487,8 +492,7 @@ fn a_state_of_the_other_interface_is_refused_when_deserialised() {
     let token = CString::new(INSTANTIATION_TOKEN).unwrap();
     let mut me = Direct::<Counter>::new_model_exchange();
     me.exit_initialization().unwrap();
-    let mut cs = Direct::<Counter>::new();
-    cs.exit_initialization().unwrap();
+    let cs = initialized(&[], &[]);
     // SAFETY: valid strings; the instances are freed below and used only in between;
     // the byte arrays are passed with their lengths.
     unsafe {
