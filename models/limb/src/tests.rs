@@ -29,20 +29,30 @@ fn defaults_give_hillmuscle_start_length() {
     assert_eq!(m.get_f64(vr::TOTAL_LENGTH), 0.14145);
 }
 
+/// A dynamic limb released at rest from 1 rad with joint damping `damping`, the lower
+/// joint limit out of the swing's reach, and the `extra` values; with its parameters.
+fn released(damping: f64, extra: &[(u32, f64)]) -> (Limb, LimbParams) {
+    let mut set = vec![
+        (vr::JOINT_DAMPING, damping),
+        (vr::INITIAL_ANGLE, 1.0),
+        (vr::MIN_ANGLE, -3.0),
+    ];
+    set.extend_from_slice(extra);
+    let m = limb_with(&set, MotionMode::Dynamic);
+    let p = *m.model().params();
+    (m, p)
+}
+
 #[test]
 fn pendulum_conserves_energy_without_damping() {
-    let mut m = limb_with(
+    let (mut m, p) = released(
+        0.0,
         &[
-            (vr::JOINT_DAMPING, 0.0),
-            (vr::INITIAL_ANGLE, 1.0),
-            (vr::MIN_ANGLE, -3.0),
             (vr::MAX_ANGLE, 3.0),
             (vr::HAND_LOAD_MASS, 2.0),
             (vr::RELATIVE_TOLERANCE, 1e-10),
         ],
-        MotionMode::Dynamic,
     );
-    let p = *m.model().params();
     let e0 = p.energy(1.0, 0.0);
     let mut min_theta = f64::INFINITY;
     for k in 0..400 {
@@ -64,15 +74,7 @@ fn pendulum_conserves_energy_without_damping() {
 
 #[test]
 fn damping_dissipates_energy() {
-    let mut m = limb_with(
-        &[
-            (vr::JOINT_DAMPING, 0.2),
-            (vr::INITIAL_ANGLE, 1.0),
-            (vr::MIN_ANGLE, -3.0),
-        ],
-        MotionMode::Dynamic,
-    );
-    let p = *m.model().params();
+    let (mut m, p) = released(0.2, &[]);
     let mut e_prev = p.energy(1.0, 0.0);
     for k in 0..200 {
         m.do_step(k as f64 * 0.01, 0.01).unwrap();
