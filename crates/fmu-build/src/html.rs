@@ -49,16 +49,16 @@ impl ModelTable {
         if let Some(a) = &m.author {
             facts.push(("Author", a.clone()));
         }
-        let d = &self.default_experiment;
-        let exp: Vec<String> = [
-            ("start", d.start_time),
-            ("stop", d.stop_time),
-            ("step", d.step_size),
-            ("tolerance", d.tolerance),
-        ]
-        .iter()
-        .filter_map(|(k, v)| v.map(|v| format!("{k} {}", fmt_real(v))))
-        .collect();
+        // "start 0, stop 1, ...": the first word of each field's name.
+        let exp: Vec<String> = self
+            .default_experiment
+            .fields()
+            .iter()
+            .filter_map(|(k, v)| {
+                let k = k.split('_').next().unwrap_or(k);
+                v.map(|v| format!("{k} {}", fmt_real(v)))
+            })
+            .collect();
         if !exp.is_empty() {
             facts.push(("Default experiment", exp.join(", ")));
         }

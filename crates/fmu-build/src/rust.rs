@@ -53,16 +53,11 @@ impl ModelTable {
             "pub const INSTANTIATION_TOKEN: &str = {:?};",
             m.instantiation_token
         );
-        let d = &self.default_experiment;
-        for (name, v) in [
-            ("DEFAULT_START_TIME", d.start_time),
-            ("DEFAULT_STOP_TIME", d.stop_time),
-            ("DEFAULT_STEP_SIZE", d.step_size),
-            ("DEFAULT_TOLERANCE", d.tolerance),
-        ] {
+        for (name, v) in self.default_experiment.fields() {
             if let Some(v) = v {
                 let _ = writeln!(o, "/// DefaultExperiment.");
-                let _ = writeln!(o, "pub const {name}: f64 = {};", f64_lit(v));
+                let name = name.to_uppercase();
+                let _ = writeln!(o, "pub const DEFAULT_{name}: f64 = {};", f64_lit(v));
             }
         }
         o.push('\n');

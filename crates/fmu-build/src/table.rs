@@ -158,6 +158,18 @@ pub struct DefaultExperiment {
     pub tolerance: Option<f64>,
 }
 
+impl DefaultExperiment {
+    /// The fields by their table names, in table order (checks, constants, documentation).
+    pub fn fields(&self) -> [(&'static str, Option<f64>); 4] {
+        [
+            ("start_time", self.start_time),
+            ("stop_time", self.stop_time),
+            ("step_size", self.step_size),
+            ("tolerance", self.tolerance),
+        ]
+    }
+}
+
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct LogCategory {
@@ -838,12 +850,7 @@ impl ModelTable {
         }
 
         let de = &self.default_experiment;
-        for (what, v) in [
-            ("start_time", de.start_time),
-            ("stop_time", de.stop_time),
-            ("step_size", de.step_size),
-            ("tolerance", de.tolerance),
-        ] {
+        for (what, v) in de.fields() {
             if let Some(v) = v {
                 if !v.is_finite() {
                     p.push(format!("default_experiment.{what} = {v} is not finite"));
