@@ -25,6 +25,28 @@ fn doc_line(out: &mut String, indent: &str, text: &str) {
     }
 }
 
+/// A description, when there is one, as doc comments at `indent`.
+fn doc_opt(out: &mut String, indent: &str, description: &Option<String>) {
+    if let Some(d) = description {
+        doc_line(out, indent, d);
+    }
+}
+
+/// `pub const NAME: ty = value;` at `indent`, NAME the SCREAMING_SNAKE form of `name`,
+/// after its description.
+fn documented_const(
+    out: &mut String,
+    indent: &str,
+    description: &Option<String>,
+    name: &str,
+    ty: &str,
+    value: &str,
+) {
+    doc_opt(out, indent, description);
+    let name = crate::table::screaming_snake(name);
+    let _ = writeln!(out, "{indent}pub const {name}: {ty} = {value};");
+}
+
 impl ModelTable {
     /// Rust items for `include!(concat!(env!("OUT_DIR"), "/model_info.rs"))`:
     /// `vr::*` value references, `start::*` start values, `enums::*` item
@@ -109,24 +131,15 @@ impl ModelTable {
             let _ = writeln!(o, "/// Item values of the enumeration types.");
             let _ = writeln!(o, "pub mod enums {{");
             for e in &self.enumerations {
-                if let Some(desc) = &e.description {
-                    doc_line(&mut o, "    ", desc);
-                }
+                doc_opt(&mut o, "    ", &e.description);
                 let _ = writeln!(
                     o,
                     "    pub mod {} {{",
                     crate::table::screaming_snake(&e.name).to_lowercase()
                 );
                 for it in &e.items {
-                    if let Some(desc) = &it.description {
-                        doc_line(&mut o, "        ", desc);
-                    }
-                    let _ = writeln!(
-                        o,
-                        "        pub const {}: i64 = {};",
-                        crate::table::screaming_snake(&it.name),
-                        it.value
-                    );
+                    let value = it.value.to_string();
+                    documented_const(&mut o, "        ", &it.description, &it.name, "i64", &value);
                 }
                 let _ = writeln!(o, "    }}");
             }
@@ -142,15 +155,9 @@ impl ModelTable {
         );
         let _ = writeln!(o, "pub mod category {{");
         for (i, c) in self.log_categories.iter().enumerate() {
-            if let Some(d) = &c.description {
-                doc_line(&mut o, "    ", d);
-            }
-            let _ = writeln!(
-                o,
-                "    pub const {}: ::fmu_export::Category = ::fmu_export::Category::new({i}, {:?});",
-                crate::table::screaming_snake(&c.name),
-                c.name
-            );
+            let value = format!("::fmu_export::Category::new({i}, {:?})", c.name);
+            let ty = "::fmu_export::Category";
+            documented_const(&mut o, "    ", &c.description, &c.name, ty, &value);
         }
         let _ = writeln!(o, "}}\n");
 
@@ -226,18 +233,14 @@ impl ModelTable {
     }
 
     fn enum_type(&self, o: &mut String, e: &crate::table::Enumeration) {
-        if let Some(d) = &e.description {
-            doc_line(o, "", d);
-        }
+        doc_opt(o, "", &e.description);
         let _ = writeln!(
             o,
             "#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]\npub enum {} {{",
             e.name
         );
         for (i, it) in e.items.iter().enumerate() {
-            if let Some(d) = &it.description {
-                doc_line(o, "    ", d);
-            }
+            doc_opt(o, "    ", &it.description);
             if i == 0 {
                 let _ = writeln!(o, "    #[default]");
             }
@@ -527,17 +530,20 @@ impl ModelTable {
         let _ = writeln!(o, "            _ => {{\n                let _ = (order, value);\n                Err(format!(\"input derivatives are not accepted for '{{}}'\", var.name))\n            }}\n        }}\n    }}");
     }
 
+    /// The outputs whose first derivative is bound to a model field (`derivative_bind`),
+    /// with the field.
+    fn bound_output_derivative_fields(&self) -> impl Iterator<Item = (&Variable, &str)> {
+        self.variables
+            .iter()
+            .filter(|v| v.causality == Causality::Output)
+            .filter_map(|v| Some((v, v.derivative_bind.as_deref()?)))
+    }
+
     /// The bound first derivatives of outputs (`derivative_bind`), by value reference.
     fn bound_output_derivatives(&self, o: &mut String) {
         let _ = writeln!(o, "    #[allow(unreachable_patterns)]\n    fn bound_output_derivative(&self, vr: u32) -> Option<f64> {{\n        match vr {{");
-        for v in self
-            .variables
-            .iter()
-            .filter(|v| v.causality == Causality::Output)
-        {
-            if let Some(b) = &v.derivative_bind {
-                let _ = writeln!(o, "            vr::{} => Some(self.{b}),", v.const_name());
-            }
+        for (v, b) in self.bound_output_derivative_fields() {
+            let _ = writeln!(o, "            vr::{} => Some(self.{b}),", v.const_name());
         }
         let _ = writeln!(o, "            _ => None,\n        }}\n    }}");
     }
@@ -548,14 +554,8 @@ impl ModelTable {
         if c.max_output_derivative_order > 0 {
             let m = c.max_output_derivative_order;
             let _ = writeln!(o, "        if order < 1 || order > {m} {{\n            return Err(format!(\"order {{order}} is not provided (maxOutputDerivativeOrder = {m})\"));\n        }}");
-            for v in self
-                .variables
-                .iter()
-                .filter(|v| v.causality == Causality::Output)
-            {
-                if let Some(b) = &v.derivative_bind {
-                    let _ = writeln!(o, "        if order == 1 && var.value_reference == vr::{} {{\n            return Ok(self.{b});\n        }}", v.const_name());
-                }
+            for (v, b) in self.bound_output_derivative_fields() {
+                let _ = writeln!(o, "        if order == 1 && var.value_reference == vr::{} {{\n            return Ok(self.{b});\n        }}", v.const_name());
             }
             let _ = writeln!(o, "        <Self as ::fmu_export::OutputDerivatives>::get_output_derivative(self, var, order)");
         } else {
@@ -636,9 +636,7 @@ impl UnitTable {
 pub mod vr {{"
         );
         for v in &t.variables {
-            if let Some(d) = &v.description {
-                doc_line(&mut o, "    ", d);
-            }
+            doc_opt(&mut o, "    ", &v.description);
             let _ = writeln!(o, "    pub const {}: u32 = {};", v.const_name(), v.vr);
         }
         let _ = writeln!(
