@@ -362,18 +362,40 @@ fn attrs<'a>(els: &'a [El], tag: &str, k: &str) -> Vec<&'a str> {
         .collect()
 }
 
+/// Both descriptions' root: the FMI version, and the token under that version's name only.
+#[test]
+fn xml_roots_carry_version_and_token() {
+    let t = hill_muscle();
+    for (xml, version, token, other) in [
+        (
+            t.fmi2_model_description(),
+            "2.0",
+            "guid",
+            "instantiationToken",
+        ),
+        (
+            t.fmi3_model_description(),
+            "3.0",
+            "instantiationToken",
+            "guid",
+        ),
+    ] {
+        let els = elements(&xml);
+        let root = &els[0];
+        assert_eq!(root.0, "fmiModelDescription");
+        assert_eq!(attr(root, "fmiVersion"), Some(version));
+        let expected = t.model.instantiation_token.as_str();
+        assert_eq!(attr(root, token), Some(expected), "{version}");
+        assert_eq!(attr(root, other), None, "{version}");
+    }
+}
+
 #[test]
 fn fmi2_xml_structure() {
     let t = hill_muscle();
     let xml = t.fmi2_model_description();
     let els = elements(&xml);
     let root = &els[0];
-    assert_eq!(root.0, "fmiModelDescription");
-    assert_eq!(attr(root, "fmiVersion"), Some("2.0"));
-    assert_eq!(
-        attr(root, "guid"),
-        Some(t.model.instantiation_token.as_str())
-    );
     assert_eq!(attr(root, "generationTool"), Some("HillMuscle fmu-build"));
     assert_eq!(attr(root, "variableNamingConvention"), Some("flat"));
     assert_eq!(attr(root, "numberOfEventIndicators"), Some("0"));
@@ -463,13 +485,6 @@ fn fmi3_xml_structure() {
     let t = hill_muscle();
     let xml = t.fmi3_model_description();
     let els = elements(&xml);
-    let root = &els[0];
-    assert_eq!(attr(root, "fmiVersion"), Some("3.0"));
-    assert_eq!(
-        attr(root, "instantiationToken"),
-        Some(t.model.instantiation_token.as_str())
-    );
-    assert_eq!(attr(root, "guid"), None);
     let cs = first(&els, "CoSimulation");
     assert_eq!(attr(cs, "canGetAndSetFMUState"), Some("true"));
     assert_eq!(attr(cs, "hasEventMode"), Some("false"));
