@@ -537,34 +537,35 @@ def plots(runs, halving, outdir, rep=None, fstat=None, rep0=None):
     fig.tight_layout(); fig.savefig(outdir / "joint_angles.png", dpi=110); plt.close(fig)
 
     names = runs["native"]["names"]
-    fig, axs = plt.subplots(4, 2, figsize=(11, 9), sharex=True)
-    for ax, n in zip(axs.flat, PLOT_MUSCLES):
-        j = names.index(n)
-        for v, r in runs.items():
-            col, ls, lab = sty[v]
-            ax.plot(r["t"], r["f"][:, j], color=col, ls=ls, lw=1.1, label=lab)
-        ax.set_title(n, fontsize=9); ax.grid(alpha=0.3); ax.set_ylabel("force [N]", fontsize=8)
-    axs[0, 0].legend(fontsize=7)
-    for ax in axs[-1]:
-        ax.set_xlabel("time [s]")
-    fig.suptitle("Muscle (tendon) forces, closed loop")
-    fig.tight_layout(); fig.savefig(outdir / "forces.png", dpi=110); plt.close(fig)
 
-    if rep is not None:
+    def muscle_forces(title, filename, draw):
+        """A panel per muscle of PLOT_MUSCLES; draw(ax, j) plots muscle j's forces."""
         fig, axs = plt.subplots(4, 2, figsize=(11, 9), sharex=True)
-        nat = runs["native"]
         for ax, n in zip(axs.flat, PLOT_MUSCLES):
-            j = names.index(n)
-            ax.plot(nat["t"], nat["f"][:, j], "k-", lw=1.2, label="MuJoCo native")
-            ax.plot(rep["t"], rep["f"][:, j], "--", color="tab:blue", lw=1.1, label="FMU rigid, same kinematics")
-            ax.plot(nat["t"], fstat[:, j], "-", color="0.6", lw=0.9, label="MuJoCo native, rate 0")
-            ax.plot(rep0["t"], rep0["f"][:, j], ":", color="tab:green", lw=1.3, label="FMU rigid, rate 0")
+            draw(ax, names.index(n))
             ax.set_title(n, fontsize=9); ax.grid(alpha=0.3); ax.set_ylabel("force [N]", fontsize=8)
         axs[0, 0].legend(fontsize=7)
         for ax in axs[-1]:
             ax.set_xlabel("time [s]")
-        fig.suptitle("Open loop: FMU (rigid) driven by the native run's lengths and rates")
-        fig.tight_layout(); fig.savefig(outdir / "open_loop_forces.png", dpi=110); plt.close(fig)
+        fig.suptitle(title)
+        fig.tight_layout(); fig.savefig(outdir / filename, dpi=110); plt.close(fig)
+
+    def closed_loop(ax, j):
+        for v, r in runs.items():
+            col, ls, lab = sty[v]
+            ax.plot(r["t"], r["f"][:, j], color=col, ls=ls, lw=1.1, label=lab)
+    muscle_forces("Muscle (tendon) forces, closed loop", "forces.png", closed_loop)
+
+    if rep is not None:
+        nat = runs["native"]
+
+        def open_loop(ax, j):
+            ax.plot(nat["t"], nat["f"][:, j], "k-", lw=1.2, label="MuJoCo native")
+            ax.plot(rep["t"], rep["f"][:, j], "--", color="tab:blue", lw=1.1, label="FMU rigid, same kinematics")
+            ax.plot(nat["t"], fstat[:, j], "-", color="0.6", lw=0.9, label="MuJoCo native, rate 0")
+            ax.plot(rep0["t"], rep0["f"][:, j], ":", color="tab:green", lw=1.3, label="FMU rigid, rate 0")
+        muscle_forces("Open loop: FMU (rigid) driven by the native run's lengths and rates",
+                      "open_loop_forces.png", open_loop)
 
     if halving:
         fig, axs = plt.subplots(2, 1, figsize=(9, 6), sharex=True)
