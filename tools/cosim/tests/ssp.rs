@@ -160,10 +160,15 @@ fn read_err(ssd: &Path) -> String {
     }
 }
 
-fn assert_mentions(msg: &str, parts: &[&str]) {
-    for p in parts {
-        assert!(msg.contains(p), "\"{p}\" not in the error: {msg}");
-    }
+/// Edits `file` of the unpacked `system` package (`after`, `from`, `to` as [`edit`] takes
+/// them) and checks that reading the package is refused with an error that names the file,
+/// the edited line and every one of `parts`.
+fn refused(system: &str, file: &str, (after, from, to): (&str, &str, &str), parts: &[&str]) {
+    let (_dir, d) = unpacked(system);
+    let line = edit(&d.join(file), after, from, to);
+    let msg = read_err(&d.join("SystemStructure.ssd"));
+    common::assert_mentions(&msg, &[&format!("{file} line {line}:")]);
+    common::assert_mentions(&msg, parts);
 }
 
 #[test]
@@ -178,7 +183,7 @@ fn missing_fmu_is_refused_and_nothing_runs() {
     );
     std::fs::remove_file(d.join("resources/Limb.fmu")).unwrap();
     let msg = read_err(&ssd);
-    assert_mentions(
+    common::assert_mentions(
         &msg,
         &[
             &format!("line {line}:"),
@@ -208,7 +213,7 @@ fn missing_fmu_is_refused_and_nothing_runs() {
         .unwrap();
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(!o.status.success());
-    assert_mentions(
+    common::assert_mentions(
         &err,
         &[
             "broken.ssp: SystemStructure.ssd line",
@@ -221,40 +226,29 @@ fn missing_fmu_is_refused_and_nothing_runs() {
 
 #[test]
 fn connection_to_unknown_connector_is_refused() {
-    let (_dir, d) = unpacked("biceps-curl");
-    let ssd = d.join("SystemStructure.ssd");
-    let line = edit(
-        &ssd,
-        "<ssd:Connection ",
-        "endConnector=\"totalLength\"",
-        "endConnector=\"totalLenght\"",
-    );
-    let msg = read_err(&ssd);
-    assert_mentions(
-        &msg,
-        &[
-            &format!("line {line}:"),
-            "endConnector \"totalLenght\"",
-            "component \"elastic\"",
-        ],
+    refused(
+        "biceps-curl",
+        "SystemStructure.ssd",
+        (
+            "<ssd:Connection ",
+            "endConnector=\"totalLength\"",
+            "endConnector=\"totalLenght\"",
+        ),
+        &["endConnector \"totalLenght\"", "component \"elastic\""],
     );
 }
 
 #[test]
 fn connector_type_mismatch_is_refused() {
-    let (_dir, d) = unpacked("biceps-curl");
-    let ssd = d.join("SystemStructure.ssd");
-    let line = edit(
-        &ssd,
-        "name=\"elastic\"",
-        "<ssc:Real unit=\"m\"/>",
-        "<ssc:Integer/>",
-    );
-    let msg = read_err(&ssd);
-    assert_mentions(
-        &msg,
+    refused(
+        "biceps-curl",
+        "SystemStructure.ssd",
+        (
+            "name=\"elastic\"",
+            "<ssc:Real unit=\"m\"/>",
+            "<ssc:Integer/>",
+        ),
         &[
-            &format!("line {line}:"),
             "Connector \"elastic.totalLength\"",
             "type mismatch",
             "ssc:Integer",
@@ -265,14 +259,11 @@ fn connector_type_mismatch_is_refused() {
 
 #[test]
 fn connector_unit_mismatch_is_refused() {
-    let (_dir, d) = unpacked("biceps-curl");
-    let ssd = d.join("SystemStructure.ssd");
-    let line = edit(&ssd, "name=\"rigid\"", "unit=\"m/s\"", "unit=\"mm/s\"");
-    let msg = read_err(&ssd);
-    assert_mentions(
-        &msg,
+    refused(
+        "biceps-curl",
+        "SystemStructure.ssd",
+        ("name=\"rigid\"", "unit=\"m/s\"", "unit=\"mm/s\""),
         &[
-            &format!("line {line}:"),
             "Connector \"rigid.totalLengthRate\"",
             "unit mismatch",
             "\"mm/s\"",
@@ -283,19 +274,15 @@ fn connector_unit_mismatch_is_refused() {
 
 #[test]
 fn parameter_naming_unknown_variable_is_refused() {
-    let (_dir, d) = unpacked("biceps-curl");
-    let ssv = d.join("resources/elastic.ssv");
-    let line = edit(
-        &ssv,
-        "<ssv:Parameters>",
-        "name=\"tendonModel\"",
-        "name=\"tendonModle\"",
-    );
-    let msg = read_err(&d.join("SystemStructure.ssd"));
-    assert_mentions(
-        &msg,
+    refused(
+        "biceps-curl",
+        "resources/elastic.ssv",
+        (
+            "<ssv:Parameters>",
+            "name=\"tendonModel\"",
+            "name=\"tendonModle\"",
+        ),
         &[
-            &format!("resources/elastic.ssv line {line}:"),
             "Parameter \"elastic.tendonModle\"",
             "HillMuscle.fmu (component elastic) has no variable tendonModle",
         ],
@@ -304,22 +291,15 @@ fn parameter_naming_unknown_variable_is_refused() {
 
 #[test]
 fn parameter_type_mismatch_is_refused() {
-    let (_dir, d) = unpacked("biceps-curl");
-    let ssv = d.join("resources/limb.ssv");
-    let line = edit(
-        &ssv,
-        "name=\"motionMode\"",
-        "<ssv:Integer value=\"2\"/>",
-        "<ssv:Real value=\"2.0\"/>",
-    );
-    let msg = read_err(&d.join("SystemStructure.ssd"));
-    assert_mentions(
-        &msg,
-        &[
-            &format!("line {line}:"),
-            "Parameter \"limb.motionMode\"",
-            "type mismatch",
-        ],
+    refused(
+        "biceps-curl",
+        "resources/limb.ssv",
+        (
+            "name=\"motionMode\"",
+            "<ssv:Integer value=\"2\"/>",
+            "<ssv:Real value=\"2.0\"/>",
+        ),
+        &["Parameter \"limb.motionMode\"", "type mismatch"],
     );
 }
 
@@ -352,7 +332,7 @@ fn parameter_units_are_converted_or_refused() {
     assert_eq!(load.parameters["weight"].as_float(), Some(250.0));
     let line = edit(&ssv, "name=\"initialLength\"", "unit=\"m\"", "unit=\"kN\"");
     let msg = read_err(&ssd);
-    assert_mentions(
+    common::assert_mentions(
         &msg,
         &[
             &format!("line {line}:"),
@@ -366,19 +346,15 @@ fn parameter_units_are_converted_or_refused() {
 
 #[test]
 fn connection_unit_mismatch_is_refused() {
-    let (_dir, d) = unpacked("isotonic");
-    let ssd = d.join("SystemStructure.ssd");
-    let line = edit(
-        &ssd,
-        "<ssd:Connections>",
-        "startElement=\"muscle\" startConnector=\"tendonForce\"",
-        "startElement=\"load\" startConnector=\"totalLength\"",
-    );
-    let msg = read_err(&ssd);
-    assert_mentions(
-        &msg,
+    refused(
+        "isotonic",
+        "SystemStructure.ssd",
+        (
+            "<ssd:Connections>",
+            "startElement=\"muscle\" startConnector=\"tendonForce\"",
+            "startElement=\"load\" startConnector=\"totalLength\"",
+        ),
         &[
-            &format!("line {line}:"),
             "Connection load.totalLength -> load.tendonForce",
             "unit mismatch: \"m\" cannot be converted to \"N\"",
         ],
