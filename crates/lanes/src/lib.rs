@@ -227,6 +227,10 @@ impl Lanes {
     pub fn from_fn(f: impl FnMut(usize) -> f64) -> Self {
         Lanes(std::array::from_fn(f))
     }
+    // Every element-wise operation is a plain loop over the array, never
+    // `std::array::from_fn` or `<[T; N]>::map`: those are library functions the
+    // optimiser may leave as calls (compiled for the baseline, with every vector register
+    // spilled around the call) inside an [`Isa`] kernel.
     #[inline(always)]
     fn zip(self, o: Self, f: impl Fn(f64, f64) -> f64) -> Self {
         let mut r = self.0;
@@ -236,9 +240,31 @@ impl Lanes {
         Lanes(r)
     }
     #[inline(always)]
-    fn cmp(self, o: Self, f: impl Fn(f64, f64) -> bool) -> LaneMask {
-        std::array::from_fn(|i| if f(self.0[i], o.0[i]) { !0 } else { 0 })
+    fn map(self, f: impl Fn(f64) -> f64) -> Self {
+        let mut r = self.0;
+        for x in r.iter_mut() {
+            *x = f(*x);
+        }
+        Lanes(r)
     }
+    #[inline(always)]
+    fn cmp(self, o: Self, f: impl Fn(f64, f64) -> bool) -> LaneMask {
+        let mut m = [0u64; LANES];
+        for ((m, x), y) in m.iter_mut().zip(self.0).zip(o.0) {
+            *m = if f(x, y) { !0 } else { 0 };
+        }
+        m
+    }
+}
+
+/// `f` of two masks, lane by lane (a loop, as [`Lanes::zip`]).
+#[inline(always)]
+fn mask_zip(a: LaneMask, b: LaneMask, f: impl Fn(u64, u64) -> u64) -> LaneMask {
+    let mut r = a;
+    for (x, y) in r.iter_mut().zip(b) {
+        *x = f(*x, y);
+    }
+    r
 }
 
 macro_rules! lane_op {
@@ -261,7 +287,7 @@ impl Neg for Lanes {
     type Output = Lanes;
     #[inline(always)]
     fn neg(self) -> Lanes {
-        Lanes(self.0.map(|x| -x))
+        self.map(|x| -x)
     }
 }
 
@@ -285,21 +311,23 @@ impl Real for Lanes {
     }
     #[inline(always)]
     fn select(m: LaneMask, a: Self, b: Self) -> Self {
-        Lanes(std::array::from_fn(|i| {
-            f64::from_bits((a.0[i].to_bits() & m[i]) | (b.0[i].to_bits() & !m[i]))
-        }))
+        let mut r = a.0;
+        for ((x, y), m) in r.iter_mut().zip(b.0).zip(m) {
+            *x = f64::from_bits((x.to_bits() & m) | (y.to_bits() & !m));
+        }
+        Lanes(r)
     }
     #[inline(always)]
     fn and(a: LaneMask, b: LaneMask) -> LaneMask {
-        std::array::from_fn(|i| a[i] & b[i])
+        mask_zip(a, b, |x, y| x & y)
     }
     #[inline(always)]
     fn not(m: LaneMask) -> LaneMask {
-        m.map(|x| !x)
+        mask_zip(m, m, |x, _| !x)
     }
     #[inline(always)]
     fn sqrt(self) -> Self {
-        Lanes(self.0.map(f64::sqrt))
+        self.map(f64::sqrt)
     }
     #[inline(always)]
     fn is_finite(self) -> LaneMask {
@@ -307,7 +335,7 @@ impl Real for Lanes {
     }
     #[inline(always)]
     fn map_bits(self, f: impl Fn(u64) -> u64) -> Self {
-        Lanes(self.0.map(|x| f64::from_bits(f(x.to_bits()))))
+        self.map(|x| f64::from_bits(f(x.to_bits())))
     }
 }
 
