@@ -104,51 +104,97 @@ impl Kernel {
     /// The constants of [`LANES`] muscles as one chunk, lane i from `ks[i]` (all of one
     /// force–velocity law: the caller groups them).
     pub fn gather(ks: &[&Kernel; LANES]) -> Kernel<Lanes> {
-        macro_rules! lanes_of {
-            ($($f:ident).+) => {
-                Lanes::from_fn(|i| ks[i].$($f).+)
+        // Every field of `Kernel` once: the chunk starts as lane 0's constants in every
+        // lane, then each other kernel's fields (adjacent in memory) are written into its
+        // lane, in place (no per-field temporary arrays copied into the result).
+        macro_rules! fields {
+            ($m:ident) => {
+                $m!(
+                    f0,
+                    lts,
+                    inv_dlt,
+                    jt,
+                    exp_mjt,
+                    inv_den,
+                    xc,
+                    gc,
+                    dgc,
+                    lm_opt,
+                    inv_lm_opt,
+                    c2,
+                    scale,
+                    lc,
+                    fpe_c,
+                    dfpe_c,
+                    mu,
+                    inv_sigma,
+                    min_proj,
+                    law.f0,
+                    law.alpha,
+                    law.beta,
+                    law.dc,
+                    law.law2.k,
+                    law.law2.beta,
+                    law.law2.beta_e,
+                    law.law2.fecc,
+                    law.law2.c,
+                    law.geo.h,
+                    law.geo.lm_min,
+                    law.geo.band
+                )
             };
         }
-        Kernel {
-            f0: lanes_of!(f0),
-            lts: lanes_of!(lts),
-            inv_dlt: lanes_of!(inv_dlt),
-            jt: lanes_of!(jt),
-            exp_mjt: lanes_of!(exp_mjt),
-            inv_den: lanes_of!(inv_den),
-            xc: lanes_of!(xc),
-            gc: lanes_of!(gc),
-            dgc: lanes_of!(dgc),
-            lm_opt: lanes_of!(lm_opt),
-            inv_lm_opt: lanes_of!(inv_lm_opt),
-            c2: lanes_of!(c2),
-            scale: lanes_of!(scale),
-            lc: lanes_of!(lc),
-            fpe_c: lanes_of!(fpe_c),
-            dfpe_c: lanes_of!(dfpe_c),
-            mu: lanes_of!(mu),
-            inv_sigma: lanes_of!(inv_sigma),
-            min_proj: lanes_of!(min_proj),
+        let k0 = ks[0];
+        let s = Lanes::splat;
+        let mut out = Kernel {
+            f0: s(k0.f0),
+            lts: s(k0.lts),
+            inv_dlt: s(k0.inv_dlt),
+            jt: s(k0.jt),
+            exp_mjt: s(k0.exp_mjt),
+            inv_den: s(k0.inv_den),
+            xc: s(k0.xc),
+            gc: s(k0.gc),
+            dgc: s(k0.dgc),
+            lm_opt: s(k0.lm_opt),
+            inv_lm_opt: s(k0.inv_lm_opt),
+            c2: s(k0.c2),
+            scale: s(k0.scale),
+            lc: s(k0.lc),
+            fpe_c: s(k0.fpe_c),
+            dfpe_c: s(k0.dfpe_c),
+            mu: s(k0.mu),
+            inv_sigma: s(k0.inv_sigma),
+            min_proj: s(k0.min_proj),
             law: LawConsts {
-                law: ks[0].law.law,
-                f0: lanes_of!(law.f0),
-                alpha: lanes_of!(law.alpha),
-                beta: lanes_of!(law.beta),
-                dc: lanes_of!(law.dc),
+                law: k0.law.law,
+                f0: s(k0.law.f0),
+                alpha: s(k0.law.alpha),
+                beta: s(k0.law.beta),
+                dc: s(k0.law.dc),
                 law2: Law2 {
-                    k: lanes_of!(law.law2.k),
-                    beta: lanes_of!(law.law2.beta),
-                    beta_e: lanes_of!(law.law2.beta_e),
-                    fecc: lanes_of!(law.law2.fecc),
-                    c: lanes_of!(law.law2.c),
+                    k: s(k0.law.law2.k),
+                    beta: s(k0.law.law2.beta),
+                    beta_e: s(k0.law.law2.beta_e),
+                    fecc: s(k0.law.law2.fecc),
+                    c: s(k0.law.law2.c),
                 },
                 geo: Geometry {
-                    h: lanes_of!(law.geo.h),
-                    lm_min: lanes_of!(law.geo.lm_min),
-                    band: lanes_of!(law.geo.band),
+                    h: s(k0.law.geo.h),
+                    lm_min: s(k0.law.geo.lm_min),
+                    band: s(k0.law.geo.band),
                 },
             },
+        };
+        for (i, k) in ks.iter().enumerate().skip(1) {
+            macro_rules! put {
+                ($($($f:ident).+),*) => {
+                    $( out.$($f).+.0[i] = k.$($f).+; )*
+                };
+            }
+            fields!(put);
         }
+        out
     }
 
     /// d(dLM/dt)/da at (lm, l, a): tau0 = F0 fL a (3.35) enters through the
