@@ -8,7 +8,7 @@
 
 use lanes::Real;
 
-use crate::{Controller, Options, SolverState, Stats};
+use crate::{Controller, Options, SolverState, Stats, Tableau};
 
 /// `y' = f(t, y)` for one scalar state per lane.
 pub trait LaneSystem<R: Real> {
@@ -21,6 +21,7 @@ pub trait LaneSystem<R: Real> {
 
 /// Whether [`integrate`](crate::integrate) from `state` over `[t0, t_end]` (t_end > t0)
 /// starts with one attempt over the whole interval: a carried step that covers it.
+#[inline]
 pub fn whole_step_first(state: &SolverState, opts: &Options<1>, t0: f64, t_end: f64) -> bool {
     let h_max = opts.step_limit();
     let habs = state.h_next.min(h_max);
@@ -68,37 +69,28 @@ pub fn attempt<R: Real, S: LaneSystem<R>>(
     let inv_h = 1.0 / h;
     let mut u = [zero; crate::MAX_STAGES];
     let mut fi = f0;
-    for i in 0..tab.stages {
-        if i > 0 && tab.new_f[i] {
-            let mut yi = y;
-            for (j, uj) in u.iter().enumerate().take(i) {
-                let a = tab.a[i][j];
-                if a != 0.0 {
-                    yi = yi + R::splat(a) * *uj;
+    let st = Stage {
+        t0,
+        t_end,
+        h,
+        inv_h,
+        y,
+        dfdt,
+        inv_diag,
+    };
+    // the stages one by one with literal indices (not a loop), so that for a known
+    // tableau every coefficient is a constant and every zero term is dropped
+    macro_rules! stages {
+        ($($i:literal)*) => {
+            $(
+                if $i < tab.stages {
+                    ok = R::and(ok, st.run(sys, tab, $i, &mut u, &mut fi));
                 }
-            }
-            let ti = if tab.alpha[i] == 1.0 {
-                t_end
-            } else {
-                t0 + tab.alpha[i] * h
-            };
-            fi = sys.rhs(ti, yi);
-            ok = R::and(ok, finite(fi));
-        }
-        let mut r = fi;
-        let hd = h * tab.d[i];
-        if hd != 0.0 {
-            r = r + R::splat(hd) * dfdt;
-        }
-        for (j, uj) in u.iter().enumerate().take(i) {
-            let c = tab.c[i][j] * inv_h;
-            if c != 0.0 {
-                r = r + R::splat(c) * *uj;
-            }
-        }
-        u[i] = r * inv_diag;
-        ok = R::and(ok, finite(u[i]));
+            )*
+        };
     }
+    const _: () = assert!(crate::MAX_STAGES == 6);
+    stages!(0 1 2 3 4 5);
     let mut y_new = y;
     let mut err = zero;
     for (i, ui) in u.iter().enumerate().take(tab.stages) {
@@ -123,9 +115,71 @@ pub fn attempt<R: Real, S: LaneSystem<R>>(
     }
 }
 
+/// What every stage of [`attempt`] shares.
+struct Stage<R> {
+    t0: f64,
+    t_end: f64,
+    h: f64,
+    inv_h: f64,
+    y: R,
+    dfdt: R,
+    inv_diag: R,
+}
+
+impl<R: Real> Stage<R> {
+    /// Stage `i` (as `ros_step`'s loop body for N = 1): `u[i]`, and `fi` the RHS value at
+    /// the stage point; returns whether it and `u[i]` are finite.
+    #[inline(always)]
+    fn run<S: LaneSystem<R>>(
+        &self,
+        sys: &mut S,
+        tab: &Tableau,
+        i: usize,
+        u: &mut [R; crate::MAX_STAGES],
+        fi: &mut R,
+    ) -> R::Mask {
+        let mut fi_ok = None;
+        if i > 0 && tab.new_f[i] {
+            let mut yi = self.y;
+            for (j, uj) in u.iter().enumerate().take(i) {
+                let a = tab.a[i][j];
+                if a != 0.0 {
+                    yi = yi + R::splat(a) * *uj;
+                }
+            }
+            let ti = if tab.alpha[i] == 1.0 {
+                self.t_end
+            } else {
+                self.t0 + tab.alpha[i] * self.h
+            };
+            *fi = sys.rhs(ti, yi);
+            fi_ok = Some(fi.is_finite());
+        }
+        let mut r = *fi;
+        let hd = self.h * tab.d[i];
+        if hd != 0.0 {
+            r = r + R::splat(hd) * self.dfdt;
+        }
+        for (j, uj) in u.iter().enumerate().take(i) {
+            let c = tab.c[i][j] * self.inv_h;
+            if c != 0.0 {
+                r = r + R::splat(c) * *uj;
+            }
+        }
+        u[i] = r * self.inv_diag;
+        let u_ok = u[i].is_finite();
+        match fi_ok {
+            Some(m) => R::and(m, u_ok),
+            None => u_ok,
+        }
+    }
+}
+
 /// The solver state and work counters after an accepted whole-interval attempt with
 /// error norm `err` (what [`integrate`](crate::integrate) records for it), for a system
-/// whose Jacobian costs `jacobian_rhs_evals` RHS evaluations.
+/// whose Jacobian costs `jacobian_rhs_evals` RHS evaluations. Inlined: the caller's
+/// options are constants there, so the controller's constants fold.
+#[inline]
 pub fn accept(
     state: &SolverState,
     opts: &Options<1>,
