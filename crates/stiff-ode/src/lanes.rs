@@ -8,7 +8,7 @@
 
 use lanes::Real;
 
-use crate::{Controller, Options, SolverState, Stats, Tableau};
+use crate::{Controller, Options, SolverState, Stats};
 
 /// `y' = f(t, y)` for one scalar state per lane.
 pub trait LaneSystem<R: Real> {
@@ -69,28 +69,39 @@ pub fn attempt<R: Real, S: LaneSystem<R>>(
     let inv_h = 1.0 / h;
     let mut u = [zero; crate::MAX_STAGES];
     let mut fi = f0;
-    let st = Stage {
-        t0,
-        t_end,
-        h,
-        inv_h,
-        y,
-        dfdt,
-        inv_diag,
-    };
-    // the stages one by one with literal indices (not a loop), so that for a known
-    // tableau every coefficient is a constant and every zero term is dropped
-    macro_rules! stages {
-        ($($i:literal)*) => {
-            $(
-                if $i < tab.stages {
-                    ok = R::and(ok, st.run(sys, tab, $i, &mut u, &mut fi));
+    // a loop, not unrolled by hand: with the stages unrolled (six inlined evaluations
+    // of the laws per instruction set and law) muscle-unit took 3x as long to compile
+    for i in 0..tab.stages {
+        if i > 0 && tab.new_f[i] {
+            let mut yi = y;
+            for (j, uj) in u.iter().enumerate().take(i) {
+                let a = tab.a[i][j];
+                if a != 0.0 {
+                    yi = yi + R::splat(a) * *uj;
                 }
-            )*
-        };
+            }
+            let ti = if tab.alpha[i] == 1.0 {
+                t_end
+            } else {
+                t0 + tab.alpha[i] * h
+            };
+            fi = sys.rhs(ti, yi);
+            ok = R::and(ok, finite(fi));
+        }
+        let mut r = fi;
+        let hd = h * tab.d[i];
+        if hd != 0.0 {
+            r = r + R::splat(hd) * dfdt;
+        }
+        for (j, uj) in u.iter().enumerate().take(i) {
+            let c = tab.c[i][j] * inv_h;
+            if c != 0.0 {
+                r = r + R::splat(c) * *uj;
+            }
+        }
+        u[i] = r * inv_diag;
+        ok = R::and(ok, finite(u[i]));
     }
-    const _: () = assert!(crate::MAX_STAGES == 6);
-    stages!(0 1 2 3 4 5);
     let mut y_new = y;
     let mut err = zero;
     for (i, ui) in u.iter().enumerate().take(tab.stages) {
@@ -112,66 +123,6 @@ pub fn attempt<R: Real, S: LaneSystem<R>>(
         y_new,
         err: norm,
         ok,
-    }
-}
-
-/// What every stage of [`attempt`] shares.
-struct Stage<R> {
-    t0: f64,
-    t_end: f64,
-    h: f64,
-    inv_h: f64,
-    y: R,
-    dfdt: R,
-    inv_diag: R,
-}
-
-impl<R: Real> Stage<R> {
-    /// Stage `i` (as `ros_step`'s loop body for N = 1): `u[i]`, and `fi` the RHS value at
-    /// the stage point; returns whether it and `u[i]` are finite.
-    #[inline(always)]
-    fn run<S: LaneSystem<R>>(
-        &self,
-        sys: &mut S,
-        tab: &Tableau,
-        i: usize,
-        u: &mut [R; crate::MAX_STAGES],
-        fi: &mut R,
-    ) -> R::Mask {
-        let mut fi_ok = None;
-        if i > 0 && tab.new_f[i] {
-            let mut yi = self.y;
-            for (j, uj) in u.iter().enumerate().take(i) {
-                let a = tab.a[i][j];
-                if a != 0.0 {
-                    yi = yi + R::splat(a) * *uj;
-                }
-            }
-            let ti = if tab.alpha[i] == 1.0 {
-                self.t_end
-            } else {
-                self.t0 + tab.alpha[i] * self.h
-            };
-            *fi = sys.rhs(ti, yi);
-            fi_ok = Some(fi.is_finite());
-        }
-        let mut r = *fi;
-        let hd = self.h * tab.d[i];
-        if hd != 0.0 {
-            r = r + R::splat(hd) * self.dfdt;
-        }
-        for (j, uj) in u.iter().enumerate().take(i) {
-            let c = tab.c[i][j] * self.inv_h;
-            if c != 0.0 {
-                r = r + R::splat(c) * *uj;
-            }
-        }
-        u[i] = r * self.inv_diag;
-        let u_ok = u[i].is_finite();
-        match fi_ok {
-            Some(m) => R::and(m, u_ok),
-            None => u_ok,
-        }
     }
 }
 
