@@ -157,3 +157,116 @@ pub fn accept(
     };
     (st, stats)
 }
+
+/// The solver memory of every lane (as [`SolverState`], one lane each).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LaneState<R: Real> {
+    pub h_next: R,
+    pub h_acc: R,
+    pub err_acc: R,
+}
+
+/// [`accept`]'s solver state for every lane at once, the same operations lane by lane
+/// (`Controller::accepted`, `next_after_last`), so lane i is bit for bit
+/// `accept(lane i, ..).0` (tested below); the work counters are `accept`'s, the same for
+/// every lane. `None` if the method's error order is not 4 (its root is then `powf`,
+/// which is not written over lanes). Every lane must be an accepted attempt (finite
+/// error norm ≤ 1): a lane that is not may be anything.
+#[inline(always)]
+pub fn accept_lanes<R: Real>(
+    state: &LaneState<R>,
+    opts: &Options<1>,
+    (t0, t_end): (f64, f64),
+    err: R,
+) -> Option<LaneState<R>> {
+    let tab = opts.method.coefficients();
+    let h_max = opts.step_limit();
+    let ctl = Controller::new(opts, tab, h_max);
+    if !ctl.quartic {
+        return None;
+    }
+    let root = |x: R| x.sqrt().sqrt();
+    let (zero, safe, h_max_r) = (R::splat(0.0), R::splat(ctl.safe), R::splat(h_max));
+    let h_used = (t_end - t0).abs();
+    let h_used_r = R::splat(h_used);
+    let h_wanted = state.h_next.min_of(h_max_r);
+    // Controller::fac, Controller::accepted (reject = false)
+    let ep = root(err);
+    let mut fac = lanes::clamp(ep / safe, ctl.fac_lo, ctl.fac_hi);
+    let mut fac_raw = ep / safe;
+    let gustafsson = R::and(state.h_acc.gt(zero), state.err_acc.gt(zero));
+    let gus = (state.h_acc / h_used_r) * root(err * err / state.err_acc) / safe;
+    fac_raw = R::select(gustafsson, fac_raw.max_of(gus), fac_raw);
+    let gus_fac = fac.max_of(lanes::clamp(gus, ctl.fac_lo, ctl.fac_hi));
+    fac = R::select(gustafsson, gus_fac, fac);
+    let h_new = (h_used_r / fac).min_of(h_max_r);
+    let h_opt = h_used_r / fac_raw;
+    // Controller::next_after_last
+    let h_next = h_new
+        .max_of(h_wanted.min_of(h_opt))
+        .min_of(h_max_r)
+        .min_of(R::splat(f64::MAX));
+    Some(LaneState {
+        h_next,
+        h_acc: h_used_r,
+        err_acc: err.max_of(R::splat(1e-2)),
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use lanes::{Lanes, LANES};
+
+    /// Lane i of `accept_lanes` is `accept` of lane i, bit for bit: fresh and carried
+    /// memories, error norms from 0 to 1, with and without `h_max`.
+    #[test]
+    fn accept_lanes_is_accept_per_lane() {
+        let mut seed = 0x2545_f491_4f6c_dd1du64;
+        let mut rnd = || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        for case in 0..4000 {
+            let mut opts = Options::<1>::new(1e-6, 1e-9);
+            if case % 3 == 0 {
+                opts.h_max = 2e-3 * rnd();
+            }
+            let (t0, t_end) = (rnd(), rnd() + 1.0);
+            let states: [SolverState; LANES] = std::array::from_fn(|i| SolverState {
+                h_next: 10.0 * rnd(),
+                h_acc: if (case + i) % 4 == 0 { 0.0 } else { rnd() },
+                err_acc: if (case + i) % 5 == 0 { 0.0 } else { rnd() },
+            });
+            let errs: [f64; LANES] = std::array::from_fn(|i| match (case + i) % 7 {
+                0 => 0.0,
+                1 => 1.0,
+                _ => rnd(),
+            });
+            let lane = LaneState {
+                h_next: Lanes::from_fn(|i| states[i].h_next),
+                h_acc: Lanes::from_fn(|i| states[i].h_acc),
+                err_acc: Lanes::from_fn(|i| states[i].err_acc),
+            };
+            let r = accept_lanes(&lane, &opts, (t0, t_end), Lanes::from_fn(|i| errs[i])).unwrap();
+            for i in 0..LANES {
+                let (s, _) = accept(&states[i], &opts, (t0, t_end), errs[i], 0);
+                let got = [r.h_next.lane(i), r.h_acc.lane(i), r.err_acc.lane(i)];
+                let want = [s.h_next, s.h_acc, s.err_acc];
+                assert_eq!(got.map(f64::to_bits), want.map(f64::to_bits), "{case} {i}");
+            }
+        }
+        let rodas3 = Options::<1> {
+            method: crate::Method::Rodas3,
+            ..Options::new(1e-6, 1e-9)
+        };
+        let s = LaneState {
+            h_next: 1.0,
+            h_acc: 0.0,
+            err_acc: 0.0,
+        };
+        assert!(accept_lanes(&s, &rodas3, (0.0, 1.0), 0.5).is_none());
+    }
+}
