@@ -102,7 +102,9 @@ impl Kernel {
     }
 
     /// The constants of [`LANES`] muscles as one chunk, lane i from `ks[i]` (all of one
-    /// force–velocity law: the caller groups them).
+    /// force–velocity law: the caller groups them). Inlined: the chunk is then written
+    /// where the caller keeps it (no copy of the 2 KB result).
+    #[inline]
     pub fn gather(ks: &[&Kernel; LANES]) -> Kernel<Lanes> {
         // Every field of `Kernel` once: the chunk starts as lane 0's constants in every
         // lane, then each other kernel's fields (adjacent in memory) are written into its
