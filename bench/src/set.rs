@@ -98,20 +98,9 @@ pub fn tables(root: &Path, dir: &Path, quick: bool) {
     }
 }
 
-/// A small deterministic generator (xorshift64*), values in [0, 1).
-struct Rng(u64);
-
-impl Rng {
-    fn next(&mut self) -> f64 {
-        self.0 ^= self.0 >> 12;
-        self.0 ^= self.0 << 25;
-        self.0 ^= self.0 >> 27;
-        (self.0.wrapping_mul(0x2545_f491_4f6c_dd1d) >> 11) as f64 / (1u64 << 53) as f64
-    }
-    fn pick<'a, T>(&mut self, v: &'a [T]) -> &'a T {
-        &v[((self.next() * v.len() as f64) as usize).min(v.len() - 1)]
-    }
-}
+#[path = "../../crates/muscle-unit/tests/common/rng.rs"]
+mod rng;
+use rng::Rng;
 
 /// The hard table: N muscles whose parameters are drawn independently, each from a
 /// random muscle of the committed models (the lengths from one, the shape ratios, strain,

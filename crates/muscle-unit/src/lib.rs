@@ -36,65 +36,32 @@ mod ode;
 pub use activation::{activation_rate, activation_rate_du, ActivationParams};
 pub use exchange::{Known, Unknown};
 pub use hill_physics::ForceVelocityLaw;
-use ode::{ActivationOde, ElasticActivationOde, ElasticOde, LengthRamp};
+use ode::{ActivationOde, ElasticActivationOde, ElasticOde, Fibre, LengthRamp};
 
-/// Which tendon law is in force (`tendonModel`).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-pub enum Tendon {
-    /// LM follows the evolution law (3.38).
-    #[default]
-    Elastic = 1,
-    /// LT = LTs, dLT/dt = 0 (the classical assumption).
-    Rigid = 2,
-}
-
-/// Where the activation comes from (`activationDynamics`).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-pub enum ActivationDynamics {
-    /// The `activation` input is the activation.
-    #[default]
-    None = 1,
-    /// da/dt from the `excitation` input (Thelen 2003 / Winters 1995).
-    FirstOrder = 2,
-}
-
-/// How the initial state is found (`initialization`).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-pub enum Initialization {
-    /// LM from the static equilibrium of the inputs (dLM/dt = 0).
-    #[default]
-    StaticEquilibrium = 1,
-    /// LM = L - LT(FT) for the given `initialTendonForce` (the thesis' curl runs).
-    TendonForce = 2,
-}
-
-/// The length of the rigid tendon (`rigidTendonLength`, rigid mode only).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-pub enum RigidTendonLength {
-    /// LT = LTs, the classical assumption.
-    #[default]
-    Slack = 1,
-    /// LT = the tendon length at initialisation (loaded), held from then on.
-    InitialLoaded = 2,
-}
-
-/// The clutch force law (`clutchLaw`), thesis (3.26) or (3.27); the evolution law is
-/// the same for both (docs/clutch-law.md), only FM and FD differ.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-pub enum ClutchLaw {
-    /// FM = kappa (dLM/dt + vmax) (3.26).
-    #[default]
-    Linear = 1,
-    /// FM = kappa (dLM/dt + vmax)^3 (3.27).
-    Cubic = 2,
-}
-
+/// Declares an FMI enumeration of the unit: the enum (items with their FMI values, the
+/// first item the default), `from_i64` and `value`.
 macro_rules! fmi_enum {
-    ($t:ty { $($v:literal => $item:ident),* }) => {
+    (
+        $(#[$meta:meta])*
+        $t:ident {
+            $(#[$dmeta:meta])* $default:ident = $dv:literal,
+            $($(#[$imeta:meta])* $item:ident = $v:literal,)*
+        }
+    ) => {
+        $(#[$meta])*
+        #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+        pub enum $t {
+            $(#[$dmeta])*
+            #[default]
+            $default = $dv,
+            $($(#[$imeta])* $item = $v,)*
+        }
+
         impl $t {
             /// The item of an FMI value, if it is one.
             pub const fn from_i64(v: i64) -> Option<Self> {
                 match v {
+                    $dv => Some(Self::$default),
                     $($v => Some(Self::$item),)*
                     _ => None,
                 }
@@ -106,11 +73,57 @@ macro_rules! fmi_enum {
         }
     };
 }
-fmi_enum!(Tendon { 1 => Elastic, 2 => Rigid });
-fmi_enum!(ActivationDynamics { 1 => None, 2 => FirstOrder });
-fmi_enum!(Initialization { 1 => StaticEquilibrium, 2 => TendonForce });
-fmi_enum!(RigidTendonLength { 1 => Slack, 2 => InitialLoaded });
-fmi_enum!(ClutchLaw { 1 => Linear, 2 => Cubic });
+
+fmi_enum! {
+    /// Which tendon law is in force (`tendonModel`).
+    Tendon {
+        /// LM follows the evolution law (3.38).
+        Elastic = 1,
+        /// LT = LTs, dLT/dt = 0 (the classical assumption).
+        Rigid = 2,
+    }
+}
+
+fmi_enum! {
+    /// Where the activation comes from (`activationDynamics`).
+    ActivationDynamics {
+        /// The `activation` input is the activation.
+        None = 1,
+        /// da/dt from the `excitation` input (Thelen 2003 / Winters 1995).
+        FirstOrder = 2,
+    }
+}
+
+fmi_enum! {
+    /// How the initial state is found (`initialization`).
+    Initialization {
+        /// LM from the static equilibrium of the inputs (dLM/dt = 0).
+        StaticEquilibrium = 1,
+        /// LM = L - LT(FT) for the given `initialTendonForce` (the thesis' curl runs).
+        TendonForce = 2,
+    }
+}
+
+fmi_enum! {
+    /// The length of the rigid tendon (`rigidTendonLength`, rigid mode only).
+    RigidTendonLength {
+        /// LT = LTs, the classical assumption.
+        Slack = 1,
+        /// LT = the tendon length at initialisation (loaded), held from then on.
+        InitialLoaded = 2,
+    }
+}
+
+fmi_enum! {
+    /// The clutch force law (`clutchLaw`), thesis (3.26) or (3.27); the evolution law is
+    /// the same for both (docs/clutch-law.md), only FM and FD differ.
+    ClutchLaw {
+        /// FM = kappa (dLM/dt + vmax) (3.26).
+        Linear = 1,
+        /// FM = kappa (dLM/dt + vmax)^3 (3.27).
+        Cubic = 2,
+    }
+}
 
 /// Why a step could not be taken (the unit is then unchanged).
 #[derive(Debug, Clone, PartialEq)]
@@ -565,16 +578,19 @@ impl Unit {
         let plan = self.plan(h)?;
         let (l_start, l_dot) = (plan.l_start, plan.l_dot);
         let mut solver = self.integration.solver;
+        let fibre = Fibre {
+            k: self.kernel,
+            l: LengthRamp {
+                t0: t,
+                l0: l_start,
+                l_dot,
+            },
+        };
         let stats = match (self.tendon, self.activation.mode) {
             (Tendon::Elastic, ActivationDynamics::None) => {
                 let opts = Options::new(0.0, self.lm_tolerance(rtol));
                 let mut sys = ElasticOde {
-                    k: self.kernel,
-                    l: LengthRamp {
-                        t0: t,
-                        l0: l_start,
-                        l_dot,
-                    },
+                    fibre,
                     a: self.a_input,
                 };
                 let mut y = [self.lm];
@@ -589,13 +605,8 @@ impl Unit {
                 let scale = self.lm_tolerance(1.0);
                 let opts = Options::new(0.0, rtol);
                 let mut sys = ElasticActivationOde {
-                    k: self.kernel,
+                    fibre,
                     act: self.activation,
-                    l: LengthRamp {
-                        t0: t,
-                        l0: l_start,
-                        l_dot,
-                    },
                     u: self.u,
                     scale,
                 };

@@ -22,10 +22,28 @@ impl LengthRamp {
     }
 }
 
-/// dLM/dt = f(t, LM) by (3.38), the activation held.
-pub(crate) struct ElasticOde {
+/// The evolution law (3.38) along a [`LengthRamp`]: dLM/dt at (t, LM, a).
+#[derive(Clone, Copy)]
+pub(crate) struct Fibre {
     pub k: Kernel,
     pub l: LengthRamp,
+}
+
+impl Fibre {
+    fn velocity(&self, t: f64, lm: f64, a: f64) -> f64 {
+        self.k.velocity(lm, self.l.at(t), a)
+    }
+
+    /// (dLM/dt, its partial by LM, its partial by t through L(t)).
+    fn velocity_and_partials(&self, t: f64, lm: f64, a: f64) -> (f64, f64, f64) {
+        let (v, d_lm, d_l) = self.k.velocity_and_partials(lm, self.l.at(t), a);
+        (v, d_lm, d_l * self.l.l_dot)
+    }
+}
+
+/// dLM/dt = f(t, LM) by (3.38), the activation held.
+pub(crate) struct ElasticOde {
+    pub fibre: Fibre,
     pub a: f64,
 }
 
@@ -34,17 +52,17 @@ impl OdeSystem<1> for ElasticOde {
     const JACOBIAN_RHS_EVALS: u64 = 0;
 
     fn rhs(&mut self, t: f64, y: &[f64; 1]) -> [f64; 1] {
-        [self.k.velocity(y[0], self.l.at(t), self.a)]
+        [self.fibre.velocity(t, y[0], self.a)]
     }
 
     fn jacobian(&mut self, t: f64, y: &[f64; 1]) -> ([[f64; 1]; 1], [f64; 1]) {
-        let (_, d_lm, d_l) = self.k.velocity_and_partials(y[0], self.l.at(t), self.a);
-        ([[d_lm]], [d_l * self.l.l_dot])
+        let (_, j, ft) = self.rhs_and_jacobian(t, y);
+        (j, ft)
     }
 
     fn rhs_and_jacobian(&mut self, t: f64, y: &[f64; 1]) -> ([f64; 1], [[f64; 1]; 1], [f64; 1]) {
-        let (v, d_lm, d_l) = self.k.velocity_and_partials(y[0], self.l.at(t), self.a);
-        ([v], [[d_lm]], [d_l * self.l.l_dot])
+        let (v, d_lm, d_t) = self.fibre.velocity_and_partials(t, y[0], self.a);
+        ([v], [[d_lm]], [d_t])
     }
 }
 
@@ -71,9 +89,8 @@ impl OdeSystem<1> for ActivationOde {
 /// components. The column of d(dLM/dt)/da is a forward difference (one more law
 /// evaluation per Jacobian); the rest is analytic.
 pub(crate) struct ElasticActivationOde {
-    pub k: Kernel,
+    pub fibre: Fibre,
     pub act: ActivationParams,
-    pub l: LengthRamp,
     pub u: f64,
     pub scale: f64,
 }
@@ -84,7 +101,7 @@ impl OdeSystem<2> for ElasticActivationOde {
     fn rhs(&mut self, t: f64, y: &[f64; 2]) -> [f64; 2] {
         let lm = y[0] * self.scale;
         [
-            self.k.velocity(lm, self.l.at(t), y[1]) / self.scale,
+            self.fibre.velocity(t, lm, y[1]) / self.scale,
             activation_rate(&self.act, y[1], self.u).0,
         ]
     }
@@ -96,17 +113,16 @@ impl OdeSystem<2> for ElasticActivationOde {
 
     fn rhs_and_jacobian(&mut self, t: f64, y: &[f64; 2]) -> ([f64; 2], [[f64; 2]; 2], [f64; 2]) {
         let lm = y[0] * self.scale;
-        let l = self.l.at(t);
         let a = y[1];
-        let (v, d_lm, d_l) = self.k.velocity_and_partials(lm, l, a);
+        let (v, d_lm, d_t) = self.fibre.velocity_and_partials(t, lm, a);
         // the activation column by a forward difference inside [0, 1]
         let da = if a < 0.5 { 1e-7 } else { -1e-7 };
-        let d_a = (self.k.velocity(lm, l, a + da) - v) / da;
+        let d_a = (self.fibre.velocity(t, lm, a + da) - v) / da;
         let (fa, dfa) = activation_rate(&self.act, a, self.u);
         (
             [v / self.scale, fa],
             [[d_lm, d_a / self.scale], [0.0, dfa]],
-            [d_l * self.l.l_dot / self.scale, 0.0],
+            [d_t / self.scale, 0.0],
         )
     }
 }

@@ -10,19 +10,9 @@ use lanes::Isa;
 use muscle_unit::batch::Batch;
 use muscle_unit::{ActivationDynamics, ActivationParams, Tendon, Unit};
 
-/// A small deterministic generator (xorshift64*), values in [0, 1).
-struct Rng(u64);
-impl Rng {
-    fn next(&mut self) -> f64 {
-        self.0 ^= self.0 >> 12;
-        self.0 ^= self.0 << 25;
-        self.0 ^= self.0 >> 27;
-        (self.0.wrapping_mul(0x2545_f491_4f6c_dd1d) >> 11) as f64 / (1u64 << 53) as f64
-    }
-    fn range(&mut self, lo: f64, hi: f64) -> f64 {
-        lo + (hi - lo) * self.next()
-    }
-}
+#[path = "common/rng.rs"]
+mod rng;
+use rng::Rng;
 
 fn random_unit(r: &mut Rng, i: usize) -> Unit {
     let lm_opt = r.range(0.03, 0.2);
