@@ -20,7 +20,7 @@ use hill_physics::{
     MuscleState, ParamError, Params, Regions, LENGTH_LIMIT, PARAM_NAMES,
 };
 use stiff_ode::Integration;
-use stiff_ode::{integrate, Options, SolverError};
+use stiff_ode::{integrate, OdeSystem, Options, SolverError, SolverState, Stats};
 
 mod activation;
 pub mod batch;
@@ -36,7 +36,7 @@ mod ode;
 pub use activation::{activation_rate, activation_rate_du, ActivationParams};
 pub use exchange::{Known, Unknown};
 pub use hill_physics::ForceVelocityLaw;
-use ode::{ActivationOde, ElasticActivationOde, ElasticOde, Fibre, LengthRamp};
+use ode::{ActivationOde, ElasticActivationOde, ElasticOde, Fibre, LengthRamp, Scalar};
 
 /// Declares an FMI enumeration of the unit: the enum (items with their FMI values, the
 /// first item the default), `from_i64` and `value`.
@@ -135,6 +135,19 @@ pub enum StepError {
     /// The path became shorter than the fibre's projection (the tendon would have a
     /// negative length): docs/force-velocity.md, "Geometry".
     Geometry(String),
+}
+
+/// One step's integration from `t` to `t + h` from `y`: the statistics and the new state.
+fn solve<const N: usize, S: OdeSystem<N>>(
+    sys: &mut S,
+    solver: &mut SolverState,
+    opts: &Options<N>,
+    t: f64,
+    h: f64,
+    mut y: [f64; N],
+) -> Result<(Stats, [f64; N]), StepError> {
+    let s = integrate(sys, solver, opts, t, t + h, &mut y).map_err(StepError::Integration)?;
+    Ok((s, y))
 }
 
 /// The inputs' hold over one step: L(t) = l_start + l_dot (t - t0), ending at l_end.
@@ -589,13 +602,11 @@ impl Unit {
         let stats = match (self.tendon, self.activation.mode) {
             (Tendon::Elastic, ActivationDynamics::None) => {
                 let opts = Options::new(0.0, self.lm_tolerance(rtol));
-                let mut sys = ElasticOde {
+                let mut sys = Scalar(ElasticOde {
                     fibre,
                     a: self.a_input,
-                };
-                let mut y = [self.lm];
-                let s = integrate(&mut sys, &mut solver, &opts, t, t + h, &mut y)
-                    .map_err(StepError::Integration)?;
+                });
+                let (s, y) = solve(&mut sys, &mut solver, &opts, t, h, [self.lm])?;
                 self.lm = y[0];
                 Some(s)
             }
@@ -610,22 +621,25 @@ impl Unit {
                     u: self.u,
                     scale,
                 };
-                let mut y = [self.lm / scale, self.act];
-                let s = integrate(&mut sys, &mut solver, &opts, t, t + h, &mut y)
-                    .map_err(StepError::Integration)?;
+                let (s, y) = solve(
+                    &mut sys,
+                    &mut solver,
+                    &opts,
+                    t,
+                    h,
+                    [self.lm / scale, self.act],
+                )?;
                 self.lm = y[0] * scale;
                 self.act = y[1];
                 Some(s)
             }
             (Tendon::Rigid, ActivationDynamics::FirstOrder) => {
                 let opts = Options::new(0.0, rtol);
-                let mut sys = ActivationOde {
+                let mut sys = Scalar(ActivationOde {
                     act: self.activation,
                     u: self.u,
-                };
-                let mut y = [self.act];
-                let s = integrate(&mut sys, &mut solver, &opts, t, t + h, &mut y)
-                    .map_err(StepError::Integration)?;
+                });
+                let (s, y) = solve(&mut sys, &mut solver, &opts, t, h, [self.act])?;
                 self.act = y[0];
                 Some(s)
             }

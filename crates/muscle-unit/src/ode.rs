@@ -47,22 +47,13 @@ pub(crate) struct ElasticOde {
     pub a: f64,
 }
 
-impl OdeSystem<1> for ElasticOde {
-    // The Jacobian is analytic.
-    const JACOBIAN_RHS_EVALS: u64 = 0;
-
-    fn rhs(&mut self, t: f64, y: &[f64; 1]) -> [f64; 1] {
-        [self.fibre.velocity(t, y[0], self.a)]
+impl ScalarLaw for ElasticOde {
+    fn f(&self, t: f64, lm: f64) -> f64 {
+        self.fibre.velocity(t, lm, self.a)
     }
 
-    fn jacobian(&mut self, t: f64, y: &[f64; 1]) -> ([[f64; 1]; 1], [f64; 1]) {
-        let (_, j, ft) = self.rhs_and_jacobian(t, y);
-        (j, ft)
-    }
-
-    fn rhs_and_jacobian(&mut self, t: f64, y: &[f64; 1]) -> ([f64; 1], [[f64; 1]; 1], [f64; 1]) {
-        let (v, d_lm, d_t) = self.fibre.velocity_and_partials(t, y[0], self.a);
-        ([v], [[d_lm]], [d_t])
+    fn f_and_partials(&self, t: f64, lm: f64) -> (f64, f64, f64) {
+        self.fibre.velocity_and_partials(t, lm, self.a)
     }
 }
 
@@ -72,15 +63,42 @@ pub(crate) struct ActivationOde {
     pub u: f64,
 }
 
-impl OdeSystem<1> for ActivationOde {
-    const JACOBIAN_RHS_EVALS: u64 = 0;
-
-    fn rhs(&mut self, _t: f64, y: &[f64; 1]) -> [f64; 1] {
-        [activation_rate(&self.act, y[0], self.u).0]
+impl ScalarLaw for ActivationOde {
+    fn f(&self, _t: f64, a: f64) -> f64 {
+        activation_rate(&self.act, a, self.u).0
     }
 
-    fn jacobian(&mut self, _t: f64, y: &[f64; 1]) -> ([[f64; 1]; 1], [f64; 1]) {
-        ([[activation_rate(&self.act, y[0], self.u).1]], [0.0])
+    fn f_and_partials(&self, _t: f64, a: f64) -> (f64, f64, f64) {
+        let (f, df) = activation_rate(&self.act, a, self.u);
+        (f, df, 0.0)
+    }
+}
+
+/// A one-state law dy/dt = f(t, y) with analytic partials.
+pub(crate) trait ScalarLaw {
+    fn f(&self, t: f64, y: f64) -> f64;
+    /// (f, df/dy, df/dt).
+    fn f_and_partials(&self, t: f64, y: f64) -> (f64, f64, f64);
+}
+
+/// A [`ScalarLaw`] as a one-component system (the Jacobian analytic).
+pub(crate) struct Scalar<L>(pub L);
+
+impl<L: ScalarLaw> OdeSystem<1> for Scalar<L> {
+    const JACOBIAN_RHS_EVALS: u64 = 0;
+
+    fn rhs(&mut self, t: f64, y: &[f64; 1]) -> [f64; 1] {
+        [self.0.f(t, y[0])]
+    }
+
+    fn jacobian(&mut self, t: f64, y: &[f64; 1]) -> ([[f64; 1]; 1], [f64; 1]) {
+        let (_, j, ft) = self.rhs_and_jacobian(t, y);
+        (j, ft)
+    }
+
+    fn rhs_and_jacobian(&mut self, t: f64, y: &[f64; 1]) -> ([f64; 1], [[f64; 1]; 1], [f64; 1]) {
+        let (f, d_y, d_t) = self.0.f_and_partials(t, y[0]);
+        ([f], [[d_y]], [d_t])
     }
 }
 
