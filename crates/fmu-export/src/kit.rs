@@ -223,6 +223,18 @@ impl<M: Model> Clone for Direct<M> {
     }
 }
 
+/// Methods of [`Direct`] that forward one argument to the [`Instance`] method of the same
+/// name, under the FMI function name given, the error as its message.
+macro_rules! forward {
+    ($($name:ident($arg:ident: $ty:ty) => $func:literal;)*) => {
+        $(
+            pub fn $name(&mut self, $arg: $ty) -> Result<(), String> {
+                self.inst.$name($func, $arg).map_err(|r| r.message)
+            }
+        )*
+    };
+}
+
 impl<M: Model> Direct<M> {
     /// A Co-Simulation instance.
     pub fn new() -> Self {
@@ -245,28 +257,12 @@ impl<M: Model> Direct<M> {
             .enter_continuous_time_mode("enterContinuousTimeMode")
             .map_err(|r| r.message)
     }
-    pub fn set_time(&mut self, t: f64) -> Result<(), String> {
-        self.inst.set_time("setTime", t).map_err(|r| r.message)
-    }
-    pub fn set_continuous_states(&mut self, x: &[f64]) -> Result<(), String> {
-        self.inst
-            .set_continuous_states("setContinuousStates", x)
-            .map_err(|r| r.message)
-    }
-    pub fn get_continuous_states(&mut self, x: &mut [f64]) -> Result<(), String> {
-        self.inst
-            .get_continuous_states("getContinuousStates", x)
-            .map_err(|r| r.message)
-    }
-    pub fn get_derivatives(&mut self, dx: &mut [f64]) -> Result<(), String> {
-        self.inst
-            .get_derivatives("getDerivatives", dx)
-            .map_err(|r| r.message)
-    }
-    pub fn get_nominals(&mut self, x: &mut [f64]) -> Result<(), String> {
-        self.inst
-            .get_nominals("getNominals", x)
-            .map_err(|r| r.message)
+    forward! {
+        set_time(t: f64) => "setTime";
+        set_continuous_states(x: &[f64]) => "setContinuousStates";
+        get_continuous_states(x: &mut [f64]) => "getContinuousStates";
+        get_derivatives(dx: &mut [f64]) => "getDerivatives";
+        get_nominals(x: &mut [f64]) => "getNominals";
     }
     /// d unknowns / d knowns · seed (`adjoint`: seed · d unknowns / d knowns).
     pub fn directional_derivative(
