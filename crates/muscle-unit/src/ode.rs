@@ -22,29 +22,38 @@ impl LengthRamp {
     }
 }
 
-/// dLM/dt = f(t, LM) by (3.38), the activation held.
-pub(crate) struct ElasticOde {
+/// The evolution law (3.38) along a [`LengthRamp`]: dLM/dt at (t, LM, a).
+#[derive(Clone, Copy)]
+pub(crate) struct Fibre {
     pub k: Kernel,
     pub l: LengthRamp,
+}
+
+impl Fibre {
+    fn velocity(&self, t: f64, lm: f64, a: f64) -> f64 {
+        self.k.velocity(lm, self.l.at(t), a)
+    }
+
+    /// (dLM/dt, its partial by LM, its partial by t through L(t)).
+    fn velocity_and_partials(&self, t: f64, lm: f64, a: f64) -> (f64, f64, f64) {
+        let (v, d_lm, d_l) = self.k.velocity_and_partials(lm, self.l.at(t), a);
+        (v, d_lm, d_l * self.l.l_dot)
+    }
+}
+
+/// dLM/dt = f(t, LM) by (3.38), the activation held.
+pub(crate) struct ElasticOde {
+    pub fibre: Fibre,
     pub a: f64,
 }
 
-impl OdeSystem<1> for ElasticOde {
-    // The Jacobian is analytic.
-    const JACOBIAN_RHS_EVALS: u64 = 0;
-
-    fn rhs(&mut self, t: f64, y: &[f64; 1]) -> [f64; 1] {
-        [self.k.velocity(y[0], self.l.at(t), self.a)]
+impl ScalarLaw for ElasticOde {
+    fn f(&self, t: f64, lm: f64) -> f64 {
+        self.fibre.velocity(t, lm, self.a)
     }
 
-    fn jacobian(&mut self, t: f64, y: &[f64; 1]) -> ([[f64; 1]; 1], [f64; 1]) {
-        let (_, d_lm, d_l) = self.k.velocity_and_partials(y[0], self.l.at(t), self.a);
-        ([[d_lm]], [d_l * self.l.l_dot])
-    }
-
-    fn rhs_and_jacobian(&mut self, t: f64, y: &[f64; 1]) -> ([f64; 1], [[f64; 1]; 1], [f64; 1]) {
-        let (v, d_lm, d_l) = self.k.velocity_and_partials(y[0], self.l.at(t), self.a);
-        ([v], [[d_lm]], [d_l * self.l.l_dot])
+    fn f_and_partials(&self, t: f64, lm: f64) -> (f64, f64, f64) {
+        self.fibre.velocity_and_partials(t, lm, self.a)
     }
 }
 
@@ -54,15 +63,42 @@ pub(crate) struct ActivationOde {
     pub u: f64,
 }
 
-impl OdeSystem<1> for ActivationOde {
-    const JACOBIAN_RHS_EVALS: u64 = 0;
-
-    fn rhs(&mut self, _t: f64, y: &[f64; 1]) -> [f64; 1] {
-        [activation_rate(&self.act, y[0], self.u).0]
+impl ScalarLaw for ActivationOde {
+    fn f(&self, _t: f64, a: f64) -> f64 {
+        activation_rate(&self.act, a, self.u).0
     }
 
-    fn jacobian(&mut self, _t: f64, y: &[f64; 1]) -> ([[f64; 1]; 1], [f64; 1]) {
-        ([[activation_rate(&self.act, y[0], self.u).1]], [0.0])
+    fn f_and_partials(&self, _t: f64, a: f64) -> (f64, f64, f64) {
+        let (f, df) = activation_rate(&self.act, a, self.u);
+        (f, df, 0.0)
+    }
+}
+
+/// A one-state law dy/dt = f(t, y) with analytic partials.
+pub(crate) trait ScalarLaw {
+    fn f(&self, t: f64, y: f64) -> f64;
+    /// (f, df/dy, df/dt).
+    fn f_and_partials(&self, t: f64, y: f64) -> (f64, f64, f64);
+}
+
+/// A [`ScalarLaw`] as a one-component system (the Jacobian analytic).
+pub(crate) struct Scalar<L>(pub L);
+
+impl<L: ScalarLaw> OdeSystem<1> for Scalar<L> {
+    const JACOBIAN_RHS_EVALS: u64 = 0;
+
+    fn rhs(&mut self, t: f64, y: &[f64; 1]) -> [f64; 1] {
+        [self.0.f(t, y[0])]
+    }
+
+    fn jacobian(&mut self, t: f64, y: &[f64; 1]) -> ([[f64; 1]; 1], [f64; 1]) {
+        let (_, j, ft) = self.rhs_and_jacobian(t, y);
+        (j, ft)
+    }
+
+    fn rhs_and_jacobian(&mut self, t: f64, y: &[f64; 1]) -> ([f64; 1], [[f64; 1]; 1], [f64; 1]) {
+        let (f, d_y, d_t) = self.0.f_and_partials(t, y[0]);
+        ([f], [[d_y]], [d_t])
     }
 }
 
@@ -71,9 +107,8 @@ impl OdeSystem<1> for ActivationOde {
 /// components. The column of d(dLM/dt)/da is a forward difference (one more law
 /// evaluation per Jacobian); the rest is analytic.
 pub(crate) struct ElasticActivationOde {
-    pub k: Kernel,
+    pub fibre: Fibre,
     pub act: ActivationParams,
-    pub l: LengthRamp,
     pub u: f64,
     pub scale: f64,
 }
@@ -84,7 +119,7 @@ impl OdeSystem<2> for ElasticActivationOde {
     fn rhs(&mut self, t: f64, y: &[f64; 2]) -> [f64; 2] {
         let lm = y[0] * self.scale;
         [
-            self.k.velocity(lm, self.l.at(t), y[1]) / self.scale,
+            self.fibre.velocity(t, lm, y[1]) / self.scale,
             activation_rate(&self.act, y[1], self.u).0,
         ]
     }
@@ -96,17 +131,16 @@ impl OdeSystem<2> for ElasticActivationOde {
 
     fn rhs_and_jacobian(&mut self, t: f64, y: &[f64; 2]) -> ([f64; 2], [[f64; 2]; 2], [f64; 2]) {
         let lm = y[0] * self.scale;
-        let l = self.l.at(t);
         let a = y[1];
-        let (v, d_lm, d_l) = self.k.velocity_and_partials(lm, l, a);
+        let (v, d_lm, d_t) = self.fibre.velocity_and_partials(t, lm, a);
         // the activation column by a forward difference inside [0, 1]
         let da = if a < 0.5 { 1e-7 } else { -1e-7 };
-        let d_a = (self.k.velocity(lm, l, a + da) - v) / da;
+        let d_a = (self.fibre.velocity(t, lm, a + da) - v) / da;
         let (fa, dfa) = activation_rate(&self.act, a, self.u);
         (
             [v / self.scale, fa],
             [[d_lm, d_a / self.scale], [0.0, dfa]],
-            [d_l * self.l.l_dot / self.scale, 0.0],
+            [d_t / self.scale, 0.0],
         )
     }
 }
