@@ -331,6 +331,20 @@ fn refuse_real<S: Slave>(s: &mut S, vrs: &[u32], values: &[f64], needle: &str, w
     assert_eq!(before, bits(&s.all_reals()), "{what}: instance changed");
 }
 
+/// Input values refused in every mode (not finite, a negative length, an activation
+/// outside [0, 1]), by the set of a value and by the step that would use it.
+const BAD_INPUTS: &[(&str, f64)] = &[
+    ("totalLength", f64::NAN),
+    ("totalLength", f64::INFINITY),
+    ("totalLength", f64::NEG_INFINITY),
+    ("totalLength", -1.0),
+    ("activation", 1.5),
+    ("activation", -0.1),
+    ("activation", f64::NAN),
+    ("totalLengthRate", f64::NAN),
+    ("totalLengthRate", f64::INFINITY),
+];
+
 /// Illegal values are refused with a message naming the variable; state unchanged.
 pub fn refused_values<S: Slave>(fmu: &'static Fmu) {
     let mut s = S::new(fmu, "refused");
@@ -338,15 +352,7 @@ pub fn refused_values<S: Slave>(fmu: &'static Fmu) {
     // effect through Initialization Mode, where both are possible.
     assert_eq!(s.enter_init(None), OK);
     let vr = |n: &str| fmu.vr(n);
-    let cases: &[(&str, f64)] = &[
-        ("totalLength", f64::NAN),
-        ("totalLength", f64::INFINITY),
-        ("totalLength", f64::NEG_INFINITY),
-        ("totalLength", -1.0),
-        ("activation", 1.5),
-        ("activation", -0.1),
-        ("activation", f64::NAN),
-        ("totalLengthRate", f64::NAN),
+    let parameters: &[(&str, f64)] = &[
         ("maxIsometricForce", 0.0),
         ("maxIsometricForce", -289.0),
         ("tendonStrainAtMaxForce", 0.0),
@@ -354,7 +360,7 @@ pub fn refused_values<S: Slave>(fmu: &'static Fmu) {
         ("forceLengthWidth", 0.0),
         ("relativeTolerance", 0.0),
     ];
-    for (name, value) in cases {
+    for (name, value) in BAD_INPUTS.iter().chain(parameters) {
         refuse_real(
             &mut s,
             &[vr(name)],
@@ -422,53 +428,54 @@ pub fn refused_values<S: Slave>(fmu: &'static Fmu) {
     assert_eq!(s.exit_init(), OK, "{:?}", s.logs());
 
     // Step Mode: the inputs' refusals leave the trajectory untouched.
-    let case = Case::sine(0.004, 3.0, 0.7);
-    let reference = case.run::<S>(fmu, "reference", 20);
-    let mut s = S::new(fmu, "refusedStep");
-    case.init(&mut s, None);
-    for k in 0..20 {
-        case.apply(&mut s, k);
-        let before = s.signal_bits();
-        for (name, value) in [
-            ("totalLength", f64::NAN),
-            ("totalLength", f64::INFINITY),
-            ("totalLength", -1.0),
-            ("activation", 1.5),
-            ("activation", -0.1),
-            ("totalLengthRate", f64::INFINITY),
-        ] {
+    refusals_along_a_run::<S>(fmu, "refusedStep", 20, |s, k, _| {
+        for &(name, value) in BAD_INPUTS {
             let st = s.set(name, value);
-            expect_error(&s, st, &[name], &format!("{name} = {value} in Step Mode"));
+            expect_error(
+                s,
+                st,
+                &[name],
+                &format!("{name} = {value} in Step Mode (step {k})"),
+            );
         }
-        assert_signals(
-            &mut s,
-            &before,
-            &format!("step {k}: refused set changed signals"),
+    });
+}
+
+/// Steps the sine case `steps` times; before each step `refuse(s, k, t)` makes calls
+/// that must each be refused: the signals must be unchanged by them, and the run's
+/// trajectory must be that of a run without them (bit for bit).
+fn refusals_along_a_run<S: Slave>(
+    fmu: &'static Fmu,
+    name: &str,
+    steps: usize,
+    mut refuse: impl FnMut(&mut S, usize, f64),
+) {
+    let case = Case::sine(0.004, 3.0, 0.7);
+    let reference = case.run::<S>(fmu, "reference", steps);
+    let mut s = S::new(fmu, name);
+    case.init(&mut s, None);
+    for k in 0..steps {
+        case.apply(&mut s, k);
+        let t = k as f64 * H;
+        let before = s.signal_bits();
+        refuse(&mut s, k, t);
+        assert_eq!(
+            before,
+            s.signal_bits(),
+            "step {k}: refused calls changed the signals"
         );
-        assert_eq!(s.do_step(k as f64 * H, H), OK, "{:?}", s.logs());
+        assert_eq!(s.do_step(t, H), OK, "{:?}", s.logs());
         assert_eq!(
             s.signal_bits(),
             reference[k + 1],
-            "step {k}: trajectory changed by refused sets"
+            "step {k}: trajectory changed"
         );
     }
 }
 
-/// The instance's signals are still `before` (bit for bit).
-fn assert_signals<S: Slave>(s: &mut S, before: &[u64], what: &str) {
-    assert_eq!(before, s.signal_bits(), "{what}");
-}
-
 /// doStep with an illegal step size or communication point: Error, nothing changed.
 pub fn refused_steps<S: Slave>(fmu: &'static Fmu) {
-    let case = Case::sine(0.004, 3.0, 0.7);
-    let reference = case.run::<S>(fmu, "reference", 10);
-    let mut s = S::new(fmu, "refusedSteps");
-    case.init(&mut s, None);
-    for k in 0..10 {
-        case.apply(&mut s, k);
-        let t = k as f64 * H;
-        let before = s.signal_bits();
+    refusals_along_a_run::<S>(fmu, "refusedSteps", 10, |s, _, t| {
         for (tt, h, needle) in [
             (t, 0.0, "communicationStepSize"),
             (t, -H, "communicationStepSize"),
@@ -480,13 +487,16 @@ pub fn refused_steps<S: Slave>(fmu: &'static Fmu) {
             (t + H, H, "currentCommunicationPoint"),
             (t - 1e-4, H, "currentCommunicationPoint"),
         ] {
+            let before = s.signal_bits();
             let st = s.do_step(tt, h);
-            expect_error(&s, st, &[needle], &format!("doStep({tt}, {h}) at t = {t}"));
-            assert_signals(&mut s, &before, "refused doStep changed the instance");
+            expect_error(s, st, &[needle], &format!("doStep({tt}, {h}) at t = {t}"));
+            assert_eq!(
+                before,
+                s.signal_bits(),
+                "refused doStep changed the instance"
+            );
         }
-        assert_eq!(s.do_step(t, H), OK, "{:?}", s.logs());
-        assert_eq!(s.signal_bits(), reference[k + 1], "step {k}");
-    }
+    });
 }
 
 /// Runs the twitch steps `from..to`, returning the signal bits after each.

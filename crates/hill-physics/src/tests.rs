@@ -31,6 +31,11 @@ fn fd(f: impl Fn(f64) -> f64, x: f64, h: f64) -> f64 {
     (f(x + h) - f(x - h)) / (2.0 * h)
 }
 
+/// `slope` is df/dx at x: within 1e-6 (relative) or 1e-9 of the central difference.
+fn assert_slope(f: impl Fn(f64) -> f64, slope: f64, x: f64, h: f64) {
+    assert_close(slope, fd(f, x, h), 1e-6, 1e-9);
+}
+
 // ---------------------------------------------------------------- params
 
 #[test]
@@ -178,8 +183,7 @@ fn tendon_stiffness_matches_finite_differences() {
             }
             let lt = LTS + x * (LT0 - LTS);
             let h = 1e-6 * (LT0 - LTS);
-            let num = fd(|l| tendon_force(&p, l), lt, h);
-            assert_close(tendon_stiffness(&p, lt), num, 1e-6, 1e-9);
+            assert_slope(|l| tendon_force(&p, l), tendon_stiffness(&p, lt), lt, h);
         }
     }
 }
@@ -267,11 +271,9 @@ fn passive_derivatives_match_finite_differences() {
         for &lam in &[1.05, 1.3, 1.6, 2.0, 0.9 * lc, 1.2 * lc, 5.0 * lc] {
             let lm = lam * LMOPT;
             let h = 1e-7 * LMOPT;
-            let num = fd(|x| passive_force(&p, x), lm, h);
-            assert_close(passive_stiffness(&p, lm), num, 1e-6, 1e-9);
+            assert_slope(|x| passive_force(&p, x), passive_stiffness(&p, lm), lm, h);
             // FPE = dPsi/dLM (4.9)
-            let num_e = fd(|x| passive_energy(&p, x), lm, h);
-            assert_close(passive_force(&p, lm), num_e, 1e-6, 1e-9);
+            assert_slope(|x| passive_energy(&p, x), passive_force(&p, lm), lm, h);
         }
     }
 }
@@ -332,8 +334,12 @@ fn force_length_analytic_values() {
             force_length_and_slope(&p, lm),
             (force_length(&p, lm), force_length_slope(&p, lm))
         );
-        let num = fd(|x| force_length(&p, x), lm, 1e-7);
-        assert_close(force_length_slope(&p, lm), num, 1e-6, 1e-9);
+        assert_slope(
+            |x| force_length(&p, x),
+            force_length_slope(&p, lm),
+            lm,
+            1e-7,
+        );
     }
 }
 
