@@ -6,7 +6,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 root=$(pwd)
 
-step() { printf '\n==> %s\n' "$*"; }
+step() { printf '\n==> [%4ds] %s\n' "$SECONDS" "$*"; }
 
 step "system packages"
 if command -v apt-get >/dev/null 2>&1 && [ "$(id -u)" = 0 ]; then
@@ -40,7 +40,7 @@ step "cargo test (unit + integration tests through the packaged FMUs)"
 cargo test --workspace --release
 
 step "pytest (fmpy, fmutool, reference implementation)"
-HILLMUSCLE_REQUIRE_FMU=1 PATH="$root/.venv/bin:$PATH" .venv/bin/python -m pytest tests/python -q -ra
+HILLMUSCLE_REQUIRE_FMU=1 PATH="$root/.venv/bin:$PATH" .venv/bin/python -m pytest tests/python -q -ra --durations=15
 
 # Further bounded campaigns (external masters, fuzzing, memcheck, soak, ...), one script each.
 for extra in scripts/test.d/*.sh; do
@@ -48,3 +48,4 @@ for extra in scripts/test.d/*.sh; do
   step "$extra"
   bash "$extra"
 done
+step "done"
