@@ -70,7 +70,7 @@ impl Log {
     }
 
     fn index_enabled(&self, index: Option<usize>) -> bool {
-        if !self.logging_on || matches!(self.callback, Callback::None) {
+        if !self.on() {
             return false;
         }
         match index {
@@ -95,7 +95,13 @@ impl Log {
     /// The export layer's own categories (`logStatusWarning`, `logCalls`), by name:
     /// a model that does not declare one simply never enables it.
     pub(crate) fn enabled_name(&self, name: &str) -> bool {
-        self.index_enabled(self.category_index(name))
+        // the switch first: the name is searched for (on every call, for `logCalls`)
+        // only when logging is on
+        self.on() && self.index_enabled(self.category_index(name))
+    }
+
+    fn on(&self) -> bool {
+        self.logging_on && !matches!(self.callback, Callback::None)
     }
 
     pub(crate) fn log_name(&self, status: Status, name: &str, message: &str) {

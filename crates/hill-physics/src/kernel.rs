@@ -18,6 +18,8 @@
 //! and one for the force-length curve. Same clamps, caps, continuations and
 //! regularisation as [`Evolution::new`]; results agree to rounding (tested).
 
+use std::sync::atomic::{AtomicU64, Ordering};
+
 use lanes::{clamp, exp, pick, Lanes, Real, LANES};
 
 use crate::{
@@ -53,7 +55,12 @@ pub struct Kernel<R = f64> {
     min_proj: R,
     /// the force–velocity law and the geometry (shared with [`Evolution::new`])
     law: LawConsts<R>,
+    /// [`Kernel::id`] (0 for a gathered chunk)
+    id: u64,
 }
+
+/// The source of [`Kernel::id`]: one number per [`Kernel::new`] in the process.
+static NEXT_ID: AtomicU64 = AtomicU64::new(1);
 
 impl Default for Kernel {
     /// The kernel of the default parameters.
@@ -93,7 +100,16 @@ impl Kernel {
             inv_sigma: 1.0 / p.sigma,
             min_proj: Geometry::new(p).min_projection(),
             law: LawConsts::new(p),
+            id: NEXT_ID.fetch_add(1, Ordering::Relaxed),
         }
+    }
+
+    /// A number that names this kernel's constants: the same for its copies, another
+    /// for every other [`Kernel::new`] (the fields are private, so a kernel's constants
+    /// never change). A chunk's gathered constants can be kept while its kernels' ids
+    /// stay the same.
+    pub fn id(&self) -> u64 {
+        self.id
     }
 
     /// The force–velocity law in force.
@@ -187,6 +203,7 @@ impl Kernel {
                     band: s(k0.law.geo.band),
                 },
             },
+            id: 0,
         };
         for (i, k) in ks.iter().enumerate().skip(1) {
             macro_rules! put {

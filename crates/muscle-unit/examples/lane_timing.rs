@@ -24,7 +24,10 @@ fn median(v: &mut [f64]) -> f64 {
 
 fn main() {
     let n = 96;
-    let steps = 2000;
+    let steps: usize = std::env::var("LANE_STEPS")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(2000);
     let h = 1e-3;
     let drive = |us: &mut [Unit], t: f64| {
         for (i, u) in us.iter_mut().enumerate() {

@@ -151,7 +151,7 @@ fn solve<const N: usize, S: OdeSystem<N>>(
 }
 
 /// The inputs' hold over one step: L(t) = l_start + l_dot (t - t0), ending at l_end.
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone, Copy, Default)]
 pub(crate) struct StepPlan {
     pub l_start: f64,
     pub l_dot: f64,

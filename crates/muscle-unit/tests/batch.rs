@@ -98,6 +98,13 @@ fn lanes_step_the_units_bit_for_bit_as_the_scalar_path() {
                 0.0
             };
             for set in [&mut batched, &mut scalar] {
+                if k == 150 {
+                    // a parameter changes mid-run: the chunks' kept constants must follow
+                    for u in set.iter_mut().step_by(3) {
+                        u.params.f0 *= 1.25;
+                        u.refresh();
+                    }
+                }
                 for (i, u) in set.iter_mut().enumerate() {
                     let (l, l_dot) = path(&start[i], i, t);
                     u.l = l;

@@ -147,15 +147,21 @@ pub fn accept(
     let ep = ctl.root(err);
     let (h_new, h_opt) = ctl.accepted(&mut st, err, ep, ctl.fac(ep), h_used, false);
     st.h_next = ctl.next_after_last(h_new, h_wanted, h_opt);
+    (st, accepted_stats(opts, jacobian_rhs_evals))
+}
+
+/// The work counters [`accept`] records for an accepted whole-interval attempt.
+#[inline]
+pub fn accepted_stats(opts: &Options<1>, jacobian_rhs_evals: u64) -> Stats {
+    let tab = opts.method.coefficients();
     let new_f = tab.new_f[1..tab.stages].iter().filter(|&&n| n).count() as u64;
-    let stats = Stats {
+    Stats {
         steps: 1,
         rejected: 0,
         rhs_evals: 1 + jacobian_rhs_evals + new_f,
         jac_evals: 1,
         lu_decomps: 1,
-    };
-    (st, stats)
+    }
 }
 
 /// The solver memory of every lane (as [`SolverState`], one lane each).

@@ -210,7 +210,7 @@ fn unit_row(local: u32) -> Option<&'static VariableInfo> {
 impl Model for MuscleSet {
     fn check_f64(&self, var: &VariableInfo, value: f64) -> Result<(), String> {
         match self.unit_var(var.value_reference) {
-            Some((i, v)) => self.units[i].check_set(v, value),
+            Some((_, rule)) => self.check_f64_at(var.value_reference, rule, value),
             None => Ok(()),
         }
     }
@@ -239,14 +239,6 @@ impl Model for MuscleSet {
         let u = &mut self.units[i];
         u.bound_set_f64(local, value);
         u.after_set(local, rule.causality);
-    }
-
-    fn value_f64(&self, vr: u32) -> f64 {
-        match Self::local(vr) {
-            Some((i, local)) => self.units[i].bound_get_f64(local),
-            None => self.bound_get_f64(vr),
-        }
-        .unwrap_or(f64::NAN)
     }
 
     fn update_outputs(&mut self) {
