@@ -13,8 +13,11 @@ CARGO_FUZZ_VERSION=0.13.2
 step() { printf '\n--> [%3ds] %s\n' "$SECONDS" "$*"; }
 
 # cargo-fuzz uses nightly-only rustc flags (-Zsanitizer, sancov passes); no nightly
-# toolchain can be fetched here, so the stable compiler is told to accept them.
-export RUSTC_BOOTSTRAP=1
+# toolchain can be fetched here, so the stable compiler is told to accept them, for the
+# fuzz builds only: cargo counts RUSTC_BOOTSTRAP in its fingerprints, so exported it
+# would rebuild the release workspace for the memcheck and the soak below, and again for
+# every later script.
+fuzz_cargo() { RUSTC_BOOTSTRAP=1 cargo fuzz "$@"; }
 
 step "cargo-fuzz $CARGO_FUZZ_VERSION"
 if ! cargo fuzz --version 2>/dev/null | grep -q "$CARGO_FUZZ_VERSION"; then
@@ -26,7 +29,7 @@ fuzz_dir=()
 [ -n "${FUZZ_TARGET_DIR:-}" ] && fuzz_dir=(--target-dir "$FUZZ_TARGET_DIR")
 
 step "build the fuzz targets (HillMuscle, AddressSanitizer)"
-cargo fuzz build -O "${fuzz_dir[@]}"
+fuzz_cargo build -O "${fuzz_dir[@]}"
 
 corpus=$(mktemp -d)
 trap 'rm -rf "$corpus"' EXIT
@@ -34,7 +37,7 @@ fuzz() { # target seconds [cargo-fuzz options...]
   local t=$1 secs=$2
   shift 2
   mkdir -p "$corpus/$t"
-  if ! cargo fuzz run -O "${fuzz_dir[@]}" "$@" "$t" "$corpus/$t" "fuzz/seeds/$t" -- \
+  if ! fuzz_cargo run -O "${fuzz_dir[@]}" "$@" "$t" "$corpus/$t" "fuzz/seeds/$t" -- \
       -max_total_time="$secs" -max_len=2048 -print_final_stats=1 \
       >"$corpus/$t.log" 2>&1; then
     tail -n 60 "$corpus/$t.log" >&2
