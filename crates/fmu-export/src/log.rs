@@ -70,13 +70,12 @@ impl Log {
     }
 
     fn index_enabled(&self, index: Option<usize>) -> bool {
-        if !self.on() {
-            return false;
-        }
-        match index {
-            Some(i) if i < 64 => self.enabled & (1 << i) != 0,
-            _ => false,
-        }
+        self.on() && self.category_bit(index)
+    }
+
+    /// The category's bit, whatever the switch.
+    fn category_bit(&self, index: Option<usize>) -> bool {
+        matches!(index, Some(i) if i < 64 && self.enabled & (1 << i) != 0)
     }
 
     /// Whether messages of `category` reach the importer (check before formatting
@@ -97,7 +96,7 @@ impl Log {
     pub(crate) fn enabled_name(&self, name: &str) -> bool {
         // the switch first: the name is searched for (on every call, for `logCalls`)
         // only when logging is on
-        self.on() && self.index_enabled(self.category_index(name))
+        self.on() && self.category_bit(self.category_index(name))
     }
 
     fn on(&self) -> bool {

@@ -31,7 +31,7 @@ use crate::{
 
 /// Parameter-only constants of the evolution law: of one muscle (`R = f64`), or of a
 /// chunk of muscles in structure-of-arrays form (`R = Lanes`, [`Kernel::gather`]).
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy)]
 pub struct Kernel<R = f64> {
     f0: R,
     lts: R,
@@ -59,6 +59,46 @@ pub struct Kernel<R = f64> {
     id: u64,
 }
 
+/// Every constant field of [`Kernel`] once (not `law.law`, the enum, nor `id`), for
+/// [`Kernel::gather`] and `PartialEq`.
+macro_rules! fields {
+    ($m:ident) => {
+        $m!(
+            f0,
+            lts,
+            inv_dlt,
+            jt,
+            exp_mjt,
+            inv_den,
+            xc,
+            gc,
+            dgc,
+            lm_opt,
+            inv_lm_opt,
+            c2,
+            scale,
+            lc,
+            fpe_c,
+            dfpe_c,
+            mu,
+            inv_sigma,
+            min_proj,
+            law.f0,
+            law.alpha,
+            law.beta,
+            law.dc,
+            law.law2.k,
+            law.law2.beta,
+            law.law2.beta_e,
+            law.law2.fecc,
+            law.law2.c,
+            law.geo.h,
+            law.geo.lm_min,
+            law.geo.band
+        )
+    };
+}
+
 /// The source of [`Kernel::id`]: one number per [`Kernel::new`] in the process.
 static NEXT_ID: AtomicU64 = AtomicU64::new(1);
 
@@ -66,6 +106,19 @@ impl Default for Kernel {
     /// The kernel of the default parameters.
     fn default() -> Self {
         Kernel::new(&Params::default())
+    }
+}
+
+/// Equal constants and force–velocity law; the [`Kernel::id`] is not compared (two
+/// kernels of the same parameters are equal).
+impl<R: PartialEq> PartialEq for Kernel<R> {
+    fn eq(&self, other: &Self) -> bool {
+        macro_rules! same {
+            ($($($f:ident).+),*) => {
+                $( self.$($f).+ == other.$($f).+ )&&*
+            };
+        }
+        self.law.law == other.law.law && fields!(same)
     }
 }
 
@@ -122,46 +175,9 @@ impl Kernel {
     /// where the caller keeps it (no copy of the 2 KB result).
     #[inline]
     pub fn gather(ks: &[&Kernel; LANES]) -> Kernel<Lanes> {
-        // Every field of `Kernel` once: the chunk starts as lane 0's constants in every
-        // lane, then each other kernel's fields (adjacent in memory) are written into its
-        // lane, in place (no per-field temporary arrays copied into the result).
-        macro_rules! fields {
-            ($m:ident) => {
-                $m!(
-                    f0,
-                    lts,
-                    inv_dlt,
-                    jt,
-                    exp_mjt,
-                    inv_den,
-                    xc,
-                    gc,
-                    dgc,
-                    lm_opt,
-                    inv_lm_opt,
-                    c2,
-                    scale,
-                    lc,
-                    fpe_c,
-                    dfpe_c,
-                    mu,
-                    inv_sigma,
-                    min_proj,
-                    law.f0,
-                    law.alpha,
-                    law.beta,
-                    law.dc,
-                    law.law2.k,
-                    law.law2.beta,
-                    law.law2.beta_e,
-                    law.law2.fecc,
-                    law.law2.c,
-                    law.geo.h,
-                    law.geo.lm_min,
-                    law.geo.band
-                )
-            };
-        }
+        // The chunk starts as lane 0's constants in every lane, then each other
+        // kernel's fields (adjacent in memory) are written into its lane, in place (no
+        // per-field temporary arrays copied into the result).
         let k0 = ks[0];
         let s = Lanes::splat;
         let mut out = Kernel {
@@ -447,6 +463,26 @@ mod tests {
             }
             assert!(n > 10_000);
         }
+    }
+
+    /// Equality is of the constants, not of the id: the same parameters give equal
+    /// kernels with different ids, another parameter an unequal kernel.
+    #[test]
+    fn kernels_equal_by_constants() {
+        let p = Params::default();
+        let (a, b) = (Kernel::new(&p), Kernel::new(&p));
+        assert_ne!(a.id(), b.id());
+        assert_eq!(a, b);
+        let c = Kernel::new(&Params {
+            c2: p.c2 * 1.5,
+            ..p
+        });
+        assert_ne!(a, c);
+        let d = Kernel::new(&Params {
+            law: ForceVelocityLaw::EccentricSaturating,
+            ..p
+        });
+        assert_ne!(a, d);
     }
 
     #[test]

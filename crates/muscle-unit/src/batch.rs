@@ -319,11 +319,14 @@ impl Unit {
         if !pre.done {
             return self.step(t, h, rtol);
         }
-        let opts = Options::new(0.0, self.lm_tolerance(rtol));
         // the elastic ODE's Jacobian is analytic: no extra RHS evaluations
         let (solver, stats) = match pre.solver {
-            Some(s) => (s, accepted_stats(&opts, 0)),
-            None => accept(&self.integration.solver, &opts, (t, t + h), pre.err, 0),
+            // only the method counts there (its stages)
+            Some(s) => (s, accepted_stats(&Options::new(0.0, 0.0), 0)),
+            None => {
+                let opts = Options::new(0.0, self.lm_tolerance(rtol));
+                accept(&self.integration.solver, &opts, (t, t + h), pre.err, 0)
+            }
         };
         self.lm = pre.lm;
         self.integration.record(solver, stats);

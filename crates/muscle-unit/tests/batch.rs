@@ -84,7 +84,7 @@ fn lanes_step_the_units_bit_for_bit_as_the_scalar_path() {
     let start: Vec<Unit> = (0..53).map(|i| random_unit(&mut r, i)).collect();
     let mut covered = Vec::new();
     for isa in Isa::ALL.into_iter().filter(|i| i.available()) {
-        let (mut laned, mut fallback, mut outputs_from_lanes) = (0, 0, 0);
+        let (mut laned, mut fallback, mut outputs_from_lanes, mut own_accepts) = (0, 0, 0, 0);
         let mut batched = start.clone();
         let mut scalar = start.clone();
         let mut batch = Batch::new(Some(isa));
@@ -119,14 +119,24 @@ fn lanes_step_the_units_bit_for_bit_as_the_scalar_path() {
             for (i, (b, s)) in batched.iter_mut().zip(scalar.iter_mut()).enumerate() {
                 let pre = batch.prestep(i);
                 fallback += usize::from(!pre.done && b.tendon == Tendon::Elastic);
+                // the lane step without the lanes' solver state: the scalar `accept`
+                // (the path of a method whose error order is not 4)
+                let mut own = *pre;
+                own.solver = None;
+                let mut c = b.clone();
+                let rc = c.step_with(&own, t, h, 1e-6);
                 let rb = b.step_with(pre, t, h, 1e-6);
                 let rs = s.step(t, h, 1e-6);
                 assert_eq!(rb, rs, "{isa:?} step {k} unit {i}");
                 // the batched unit's outputs from the lanes' evaluation at the step's end
                 b.update_outputs_after(pre);
                 s.update_outputs();
+                c.update_outputs_after(&own);
                 outputs_from_lanes += usize::from(pre.end.is_some());
+                own_accepts += usize::from(pre.done && pre.solver.is_some());
                 assert!(same(b, s), "{isa:?} step {k} unit {i}: {b:?}\n{s:?}");
+                assert_eq!(rc, rb, "{isa:?} step {k} unit {i}");
+                assert!(same(&c, b), "{isa:?} step {k} unit {i}: {c:?}\n{b:?}");
             }
             t += h;
         }
@@ -144,6 +154,7 @@ fn lanes_step_the_units_bit_for_bit_as_the_scalar_path() {
         );
         assert!(fallback > 50, "{isa:?}: {fallback} fallbacks");
         assert_eq!(outputs_from_lanes, laned);
+        assert_eq!(own_accepts, laned, "{isa:?}");
         covered.push(isa);
     }
     assert!(covered.contains(&Isa::Scalar));
