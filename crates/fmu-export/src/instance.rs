@@ -366,9 +366,19 @@ impl<M: Model> Instance<M> {
 
     /// May `vr` (its rules row `var`) be set now? (FMI 2.0 §3.2.3, §4.2.4 / FMI 3.0
     /// §2.3.4 tables.)
+    #[inline]
     fn check_settable(&self, vr: u32, var: &VariableInfo, func: &str) -> CallResult {
+        match self.settable_now(var) {
+            Some(true) => Ok(()),
+            never_or_not_now => Err(self.not_settable(vr, var, func, never_or_not_now.is_none())),
+        }
+    }
+
+    /// Whether `var` may be set in this phase; None: in no phase.
+    #[inline]
+    fn settable_now(&self, var: &VariableInfo) -> Option<bool> {
         use Phase::*;
-        let ok = match (var.causality, var.variability) {
+        Some(match (var.causality, var.variability) {
             (Causality::Input, Variability::Continuous) => matches!(
                 self.phase,
                 Instantiated | Initialization | Step | Event | ContinuousTime
@@ -382,23 +392,26 @@ impl<M: Model> Instance<M> {
             (Causality::Parameter, Variability::Fixed) => {
                 matches!(self.phase, Phase::Instantiated | Phase::Initialization)
             }
-            _ => {
-                return Err(Refusal::error(format!(
-                    "{func}: variable '{}' (vr {vr}) has causality {:?} and variability {:?} and cannot be set",
-                    Self::name_of(vr), var.causality, var.variability
-                )))
-            }
-        };
-        if ok {
-            Ok(())
+            _ => return None,
+        })
+    }
+
+    #[cold]
+    #[inline(never)]
+    fn not_settable(&self, vr: u32, var: &VariableInfo, func: &str, never: bool) -> Refusal {
+        if never {
+            Refusal::error(format!(
+                "{func}: variable '{}' (vr {vr}) has causality {:?} and variability {:?} and cannot be set",
+                Self::name_of(vr), var.causality, var.variability
+            ))
         } else {
-            Err(Refusal::error(format!(
+            Refusal::error(format!(
                 "illegal call sequence: {func}: variable '{}' ({:?} {:?}) cannot be set in {}",
                 Self::name_of(vr),
                 var.variability,
                 var.causality,
                 self.phase.name()
-            )))
+            ))
         }
     }
 
@@ -476,12 +489,21 @@ impl<M: Model> Instance<M> {
         let mut moved = None;
         for (vr, given) in vrs.iter().zip(values) {
             let rule = Self::rule(*vr, &[VarType::Float64], func)?;
-            let v = tolerated(rule, *given);
+            // the common case, a value within what the variable declares, is taken as
+            // given without the tolerance's and the range's messages
+            let within = crate::kit::within_declared(rule, *given);
+            let v = if within {
+                *given
+            } else {
+                tolerated(rule, *given)
+            };
             if v != *given && moved.is_none() {
                 moved = Some((*vr, *given, v));
             }
             self.check_settable(*vr, rule, func)?;
-            Self::check_range(*vr, rule, v, func)?;
+            if !within {
+                Self::check_range(*vr, rule, v, func)?;
+            }
             self.model
                 .check_f64_at(*vr, rule, v)
                 .map_err(|r| Self::model_refusal(*vr, v, r, func))?;
@@ -499,7 +521,13 @@ impl<M: Model> Instance<M> {
         for (vr, given) in vrs.iter().zip(values) {
             // every reference passed the checks above
             if let Some(rule) = M::info().rule(*vr) {
-                self.model.apply_f64(*vr, rule, tolerated(rule, *given));
+                // no value was moved to a bound: each is taken as given
+                let v = if moved.is_some() {
+                    tolerated(rule, *given)
+                } else {
+                    *given
+                };
+                self.model.apply_f64(*vr, rule, v);
             }
         }
         self.stale = true;

@@ -146,22 +146,38 @@ impl Persist for Integration {
     }
 }
 
+/// Whether `value` is what `var` declares: finite, within min/max, one of the
+/// enumeration items (the common case of a set, tested without building a message).
+#[inline]
+pub fn within_declared(var: &VariableInfo, value: f64) -> bool {
+    value.is_finite()
+        && var.min.is_none_or(|m| value >= m)
+        && var.max.is_none_or(|m| value <= m)
+        && (var.enum_values.is_empty() || var.enum_values.contains(&(value as i64)))
+}
+
 /// The checks of a set call (finite, declared min/max), as the reason of a refusal.
 /// Why `value` is outside what `var` declares (finite, min/max, enumeration items).
+#[inline]
 pub fn range_problem(var: &VariableInfo, value: f64) -> Option<String> {
-    if !value.is_finite() {
-        Some("is not finite".to_string())
-    } else if var.min.is_some_and(|m| value < m) {
-        Some(format!("is below min {}", var.min.unwrap_or_default()))
-    } else if var.max.is_some_and(|m| value > m) {
-        Some(format!("is above max {}", var.max.unwrap_or_default()))
-    } else if !var.enum_values.is_empty() && !var.enum_values.contains(&(value as i64)) {
-        Some(format!(
-            "is not an item value (items: {:?})",
-            var.enum_values
-        ))
-    } else {
+    if within_declared(var, value) {
         None
+    } else {
+        Some(range_reason(var, value))
+    }
+}
+
+#[cold]
+#[inline(never)]
+fn range_reason(var: &VariableInfo, value: f64) -> String {
+    if !value.is_finite() {
+        "is not finite".to_string()
+    } else if var.min.is_some_and(|m| value < m) {
+        format!("is below min {}", var.min.unwrap_or_default())
+    } else if var.max.is_some_and(|m| value > m) {
+        format!("is above max {}", var.max.unwrap_or_default())
+    } else {
+        format!("is not an item value (items: {:?})", var.enum_values)
     }
 }
 

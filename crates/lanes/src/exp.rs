@@ -13,7 +13,7 @@
 //! 0. Outside the laws' use: x < −708 gives 0 (the exact value is below 3.3e-308,
 //! subnormal), x > 709 gives +inf (the exact value overflows at 709.78), NaN gives NaN.
 
-use crate::{clamp, Real};
+use crate::{clamp, Mask, Real};
 
 const LOG2E: f64 = std::f64::consts::LOG2_E;
 /// 1.5 · 2^52: adding it rounds to an integer held in the mantissa's low bits.
@@ -43,10 +43,22 @@ const INV_FACT: [f64; 12] = [
 /// e^x (see the module documentation for the error).
 #[inline(always)]
 pub fn exp<R: Real>(x: R) -> R {
-    let xc = clamp(x, LOW, HIGH);
-    let t = xc * R::splat(LOG2E) + R::splat(SHIFTER);
+    // every lane in [LOW, HIGH] (the laws' case): the clamp and the limits' selects
+    // would leave each lane as it is, so they are skipped (the same bits)
+    if Mask::all(R::and(R::splat(LOW).le(x), x.le(R::splat(HIGH)))) {
+        return exp_within(x);
+    }
+    let y = exp_within(clamp(x, LOW, HIGH));
+    let y = R::select(x.lt(R::splat(LOW)), R::splat(0.0), y);
+    R::select(x.gt(R::splat(HIGH)), R::splat(f64::INFINITY), y)
+}
+
+/// e^x for x in [LOW, HIGH].
+#[inline(always)]
+fn exp_within<R: Real>(x: R) -> R {
+    let t = x * R::splat(LOG2E) + R::splat(SHIFTER);
     let kf = t - R::splat(SHIFTER);
-    let r = (xc - kf * R::splat(LN2_HI)) - kf * R::splat(LN2_LO);
+    let r = (x - kf * R::splat(LN2_HI)) - kf * R::splat(LN2_LO);
     let mut q = R::splat(INV_FACT[0]);
     for c in &INV_FACT[1..] {
         q = q * r + R::splat(*c);
@@ -55,9 +67,7 @@ pub fn exp<R: Real>(x: R) -> R {
     // t's mantissa holds k + 2^51 (two's complement): (k + 1023) << 52 is 2^k, the
     // shifter's own bits shift out
     let scale = t.map_bits(|b| b.wrapping_add(1023) << 52);
-    let y = p * scale;
-    let y = R::select(x.lt(R::splat(LOW)), R::splat(0.0), y);
-    R::select(x.gt(R::splat(HIGH)), R::splat(f64::INFINITY), y)
+    p * scale
 }
 
 #[cfg(test)]
@@ -121,11 +131,17 @@ mod tests {
 
     #[test]
     fn lanes_exp_equals_scalar_exp() {
-        for base in [-30.0, -1.0, 0.0, 0.3, 5.0, 700.0] {
-            let x = Lanes::from_fn(|i| base + 0.173 * i as f64);
+        // chunks within [LOW, HIGH], and chunks with lanes beyond either limit or NaN
+        // (the clamped path), lane by lane as the scalar
+        for base in [-30.0, -1.0, 0.0, 0.3, 5.0, 700.0, 708.5, -708.9] {
+            let mut x = Lanes::from_fn(|i| base + 0.173 * i as f64);
+            if base == 0.3 {
+                x.0[5] = f64::NAN;
+            }
             let y = exp(x);
             for i in 0..LANES {
-                assert_eq!(y.lane(i).to_bits(), exp(x.lane(i)).to_bits());
+                let (a, b) = (y.lane(i), exp(x.lane(i)));
+                assert!(a.to_bits() == b.to_bits() || (a.is_nan() && b.is_nan()));
             }
         }
     }
