@@ -43,9 +43,10 @@ const INV_FACT: [f64; 12] = [
 /// e^x (see the module documentation for the error).
 #[inline(always)]
 pub fn exp<R: Real>(x: R) -> R {
-    // every lane in [LOW, HIGH] (the laws' case): the clamp and the limits' selects
-    // would leave each lane as it is, so they are skipped (the same bits)
-    if Mask::all(R::and(R::splat(LOW).le(x), x.le(R::splat(HIGH)))) {
+    // a scalar in [LOW, HIGH] (the laws' case): the clamp and the limits' selects
+    // would leave it as it is, so they are skipped (the same bits); lanes always take
+    // the selects (`Real::SCALAR`: a branch there costs compile time, not run time)
+    if R::SCALAR && Mask::all(R::and(R::splat(LOW).le(x), x.le(R::splat(HIGH)))) {
         return exp_within(x);
     }
     let y = exp_within(clamp(x, LOW, HIGH));
