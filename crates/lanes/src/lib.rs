@@ -38,9 +38,9 @@ pub trait Real:
     /// The comparison result: `bool` for `f64`, one per lane for [`Lanes`].
     type Mask: Mask;
     /// One number (`f64`): a branch on a comparison is as cheap as a select. Not for
-    /// [`Lanes`]: a branch there needs the mask's reduction, and LLVM copies the code
-    /// after it through the inlined kernel (a branch in [`exp`] alone took a release
-    /// build of muscle-unit from 2 min 44 s to 4 min 30 s, docs/batched.md).
+    /// [`Lanes`]: a branch there needs the mask's reduction and gained nothing at run
+    /// time, while one in [`exp`] alone took a release build of muscle-unit from
+    /// 2 min 44 s to 4 min 30 s (docs/batched.md).
     const SCALAR: bool = false;
     fn splat(x: f64) -> Self;
     fn lt(self, o: Self) -> Self::Mask;
