@@ -165,9 +165,10 @@ impl Kernel {
         self.id
     }
 
-    /// The force–velocity law in force.
-    pub fn law(&self) -> ForceVelocityLaw {
-        self.law.law
+    /// The tendon's stiffness at F0 in units of F0 / (LT0 - LTs): dg/dx at x = 1 of
+    /// (4.6) as normalised above, JT / (1 - exp(-JT)) (3.16 at the default JT = 3).
+    pub fn tendon_slope_at_f0(&self) -> f64 {
+        self.jt * self.inv_den
     }
 
     /// The constants of [`LANES`] muscles as one chunk, lane i from `ks[i]` (all of one
@@ -271,6 +272,12 @@ impl Kernel {
 }
 
 impl<R: Real> Kernel<R> {
+    /// The force–velocity law in force.
+    #[inline(always)]
+    pub fn law(&self) -> ForceVelocityLaw {
+        self.law.law
+    }
+
     /// (FT, dFT/dLT).
     #[inline(always)]
     fn tendon(&self, lt: R) -> (R, R) {

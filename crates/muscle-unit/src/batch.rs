@@ -43,6 +43,15 @@ impl LaneSystem<Lanes> for ElasticLanes<'_> {
         let (v, d_lm, d_l) = self.k.velocity_and_partials(y, self.l_at(t), self.a);
         (v, d_lm, d_l * self.l_dot)
     }
+
+    /// As `ode::Fibre::switch` (a chunk's lanes share their law).
+    #[inline(always)]
+    fn switch(&self, _y: Lanes, lm_dot: Lanes) -> Lanes {
+        match self.k.law() {
+            ForceVelocityLaw::EccentricSaturating => lm_dot,
+            ForceVelocityLaw::Thesis => Lanes::splat(1.0),
+        }
+    }
 }
 
 /// One chunk's attempt, the solver states after it and the evolution law at its end

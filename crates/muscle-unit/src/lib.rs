@@ -355,10 +355,11 @@ impl Unit {
 
     /// Absolute error allowed on LM per step. FT's sensitivity to LM is the tendon
     /// stiffness (~1e6 N/m at F0), so an error budget relative to LMopt would allow
-    /// ~1e-3 F0 of force error at rtol 1e-6; the budget is instead relative to the
-    /// tendon's stretch at F0, LT0 - LTs (docs/solver.md, "tolerance scaling").
+    /// ~1e-3 F0 of force error at rtol 1e-6; the budget is instead rtol F0 of tendon
+    /// force at F0: the tendon's stretch at F0, LT0 - LTs, divided by its stiffness
+    /// there in F0 / (LT0 - LTs) (docs/solver.md, "tolerance scaling").
     pub fn lm_tolerance(&self, rtol: f64) -> f64 {
-        rtol * (self.params.lt0() - self.params.lts)
+        rtol * (self.params.lt0() - self.params.lts) / self.kernel.tendon_slope_at_f0()
     }
 
     /// The first step of a run (Co-Simulation) in which no master has set

@@ -3,7 +3,7 @@
 //! precomputed [`Kernel`] (same laws as `muscle_velocity`, fewer transcendental calls;
 //! docs/performance.md), the Jacobian from the same evaluation as the RHS.
 
-use hill_physics::Kernel;
+use hill_physics::{ForceVelocityLaw, Kernel};
 use stiff_ode::OdeSystem;
 
 use crate::activation::{activation_rate, ActivationParams};
@@ -34,6 +34,16 @@ impl Fibre {
         self.k.velocity(lm, self.l.at(t), a)
     }
 
+    /// The switching function of the law's kink: law 2 changes branch at v = 0
+    /// (FV-1/FV-2, continuous in slope, not in curvature; docs/solver.md, "Kinks"),
+    /// and dLM/dt has the sign of v. The thesis' law is smooth there.
+    fn switch(&self, lm_dot: f64) -> f64 {
+        match self.k.law() {
+            ForceVelocityLaw::EccentricSaturating => lm_dot,
+            ForceVelocityLaw::Thesis => 1.0,
+        }
+    }
+
     /// (dLM/dt, its partial by LM, its partial by t through L(t)).
     fn velocity_and_partials(&self, t: f64, lm: f64, a: f64) -> (f64, f64, f64) {
         let (v, d_lm, d_l) = self.k.velocity_and_partials(lm, self.l.at(t), a);
@@ -54,6 +64,10 @@ impl ScalarLaw for ElasticOde {
 
     fn f_and_partials(&self, t: f64, lm: f64) -> (f64, f64, f64) {
         self.fibre.velocity_and_partials(t, lm, self.a)
+    }
+
+    fn switch(&self, _lm: f64, lm_dot: f64) -> f64 {
+        self.fibre.switch(lm_dot)
     }
 }
 
@@ -79,6 +93,10 @@ pub(crate) trait ScalarLaw {
     fn f(&self, t: f64, y: f64) -> f64;
     /// (f, df/dy, df/dt).
     fn f_and_partials(&self, t: f64, y: f64) -> (f64, f64, f64);
+    /// As [`OdeSystem::switch`].
+    fn switch(&self, _y: f64, _f: f64) -> f64 {
+        1.0
+    }
 }
 
 /// A [`ScalarLaw`] as a one-component system (the Jacobian analytic).
@@ -99,6 +117,10 @@ impl<L: ScalarLaw> OdeSystem<1> for Scalar<L> {
     fn rhs_and_jacobian(&mut self, t: f64, y: &[f64; 1]) -> ([f64; 1], [[f64; 1]; 1], [f64; 1]) {
         let (f, d_y, d_t) = self.0.f_and_partials(t, y[0]);
         ([f], [[d_y]], [d_t])
+    }
+
+    fn switch(&self, y: &[f64; 1], f: &[f64; 1]) -> f64 {
+        self.0.switch(y[0], f[0])
     }
 }
 
@@ -127,6 +149,10 @@ impl OdeSystem<2> for ElasticActivationOde {
     fn jacobian(&mut self, t: f64, y: &[f64; 2]) -> ([[f64; 2]; 2], [f64; 2]) {
         let (_, j, ft) = self.rhs_and_jacobian(t, y);
         (j, ft)
+    }
+
+    fn switch(&self, _y: &[f64; 2], f: &[f64; 2]) -> f64 {
+        self.fibre.switch(f[0])
     }
 
     fn rhs_and_jacobian(&mut self, t: f64, y: &[f64; 2]) -> ([f64; 2], [[f64; 2]; 2], [f64; 2]) {

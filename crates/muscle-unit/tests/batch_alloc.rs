@@ -40,7 +40,8 @@ fn batched_steps_allocate_nothing() {
                 .sum::<usize>()
         });
         assert_eq!(allocs, 0, "{isa:?}");
-        // the chunks took the steps (not only the scalar path)
-        assert!(laned * 4 > 3 * 500 * units.len(), "{isa:?}: {laned}");
+        // the chunks took most steps (not only the scalar path; 60 % with the
+        // tolerance in force, the rest after the activation's jumps)
+        assert!(laned * 2 > 500 * units.len(), "{isa:?}: {laned}");
     }
 }

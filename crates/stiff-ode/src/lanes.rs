@@ -17,6 +17,11 @@ pub trait LaneSystem<R: Real> {
     fn rhs(&mut self, t: f64, y: R) -> R;
     /// (f, df/dy, df/dt).
     fn rhs_and_jacobian(&mut self, t: f64, y: R) -> (R, R, R);
+    /// As [`crate::OdeSystem::switch`].
+    #[inline(always)]
+    fn switch(&self, _y: R, _f: R) -> R {
+        R::splat(1.0)
+    }
 }
 
 /// Whether [`integrate`](crate::integrate) from `state` over `[t0, t_end]` (t_end > t0)
@@ -35,7 +40,8 @@ pub fn whole_step_first(state: &SolverState, opts: &Options<1>, t0: f64, t_end: 
 }
 
 /// The attempt of every lane: the new state, the error norm, and whether the attempt
-/// was accepted (finite stages, non-singular matrix, error norm ≤ 1).
+/// was accepted (finite stages, non-singular matrix, error norm ≤ 1, no kink crossed
+/// well inside, [`crate::kink_inside`]).
 pub struct Attempt<R: Real> {
     pub y_new: R,
     pub err: R,
@@ -119,6 +125,12 @@ pub fn attempt<R: Real, S: LaneSystem<R>>(
     let q = err / sk;
     let norm = ((zero + q * q) / R::splat(1.0)).sqrt();
     ok = R::and(ok, R::and(finite(norm), norm.le(R::splat(1.0))));
+    if tab.ends_at_end() {
+        // a lane crossing a kink well inside is left to the scalar integrator, which
+        // redoes the step up to the crossing (crate::kink_inside)
+        let (kink, _) = crate::kink_inside(sys.switch(y, f0), sys.switch(y_new, fi));
+        ok = R::and(ok, R::not(kink));
+    }
     Attempt {
         y_new,
         err: norm,

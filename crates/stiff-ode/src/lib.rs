@@ -46,6 +46,8 @@
 
 use core::fmt;
 
+use ::lanes::Real;
+
 pub mod lanes;
 mod lu;
 mod tableau;
@@ -91,6 +93,34 @@ pub trait OdeSystem<const N: usize> {
         let (j, ft) = self.jacobian(t, y);
         (f, j, ft)
     }
+
+    /// A switching function of (y, f(t, y)) whose sign change marks a point where `f`
+    /// is not smooth (a piecewise law changing branch): a step that crosses one well
+    /// inside is redone up to the crossing ([`kink_inside`]). Default: no switch.
+    #[inline(always)]
+    fn switch(&self, _y: &[f64; N], _f: &[f64; N]) -> f64 {
+        1.0
+    }
+}
+
+/// A crossing this far from either end of a step, as a fraction of the step, is taken
+/// as it is; one farther inside makes the step end at the crossing (docs/solver.md,
+/// "Kinks").
+pub const KINK_EDGE: f64 = 0.05;
+
+/// Whether a switching function going from `s0` at a step's start to `s1` at its end
+/// changes sign more than [`KINK_EDGE`] from either end (a mask per lane), and the
+/// crossing's fraction of the step by linear interpolation, `s0 / (s0 - s1)`. The same
+/// operations for `f64` and lanes, so a lane decides as the scalar integrator does.
+#[inline(always)]
+pub fn kink_inside<R: Real>(s0: R, s1: R) -> (R::Mask, R) {
+    let theta = s0 / (s0 - s1);
+    let crossed = (s0 * s1).lt(R::splat(0.0));
+    let inside = R::and(
+        theta.gt(R::splat(KINK_EDGE)),
+        theta.lt(R::splat(1.0 - KINK_EDGE)),
+    );
+    (R::and(crossed, inside), theta)
 }
 
 /// Forward finite-difference Jacobian `df/dy` and `df/dt` of `sys` at
@@ -355,7 +385,12 @@ fn all_finite<const N: usize>(v: &[f64; N]) -> bool {
 /// Result of one Rosenbrock step attempt.
 enum StepOutcome<const N: usize> {
     /// New solution and error estimate.
-    Done { y_new: [f64; N], err: [f64; N] },
+    /// `f_end`: the last stage's RHS, at the step's end if [`Tableau::ends_at_end`].
+    Done {
+        y_new: [f64; N],
+        err: [f64; N],
+        f_end: [f64; N],
+    },
     /// `I/(hγ) - J` singular.
     Singular,
     /// A stage RHS or a stage increment was not finite.
@@ -455,7 +490,11 @@ fn ros_step<const N: usize, S: OdeSystem<N>>(
     if !all_finite(&y_new) {
         return StepOutcome::NonFinite;
     }
-    StepOutcome::Done { y_new, err }
+    StepOutcome::Done {
+        y_new,
+        err,
+        f_end: fi,
+    }
 }
 
 /// Hairer's weighted RMS error norm.
@@ -609,10 +648,10 @@ pub fn integrate<const N: usize, S: OdeSystem<N>>(
         let outcome = ros_step(sys, tab, t, t_next, h, &yc, &f0, &jac, &dfdt, &mut stats);
         // (y_new, its error norm) of a step with a finite outcome and error, else None
         let done = match outcome {
-            StepOutcome::Done { y_new, err } => {
+            StepOutcome::Done { y_new, err, f_end } => {
                 singular_count = 0;
                 let e = error_norm(opts, &yc, &y_new, &err);
-                e.is_finite().then_some((y_new, e))
+                e.is_finite().then_some((y_new, e, f_end))
             }
             StepOutcome::Singular => {
                 singular_count += 1;
@@ -625,7 +664,7 @@ pub fn integrate<const N: usize, S: OdeSystem<N>>(
             }
             StepOutcome::NonFinite => None,
         };
-        let Some((y_new, err)) = done else {
+        let Some((y_new, err, f_end)) = done else {
             stats.rejected += 1;
             habs = shrunk(h_used, opts.fac_min, h_min, SolverError::NonFinite { t })?;
             reject = true;
@@ -633,6 +672,17 @@ pub fn integrate<const N: usize, S: OdeSystem<N>>(
         };
         let ep = root(err);
         let fac = ctl.fac(ep);
+        if err <= 1.0 && tab.ends_at_end() {
+            // a branch change of the law well inside: the error estimate assumes a
+            // smooth f, so end the step at the crossing instead
+            let (kink, theta) = kink_inside(sys.switch(&yc, &f0), sys.switch(&y_new, &f_end));
+            if kink && h_used * theta >= h_min {
+                stats.rejected += 1;
+                reject = true;
+                habs = h_used * theta;
+                continue;
+            }
+        }
         if err <= 1.0 {
             // accepted
             stats.steps += 1;
@@ -817,7 +867,7 @@ pub fn local_error_estimate<const N: usize, S: OdeSystem<N>>(
     let f0 = sys.rhs(t, y);
     let (jac, dfdt) = sys.jacobian(t, y);
     match ros_step(sys, &tab, t, t + h, h, y, &f0, &jac, &dfdt, &mut stats) {
-        StepOutcome::Done { y_new, err } => Some((y_new, err)),
+        StepOutcome::Done { y_new, err, .. } => Some((y_new, err)),
         _ => None,
     }
 }

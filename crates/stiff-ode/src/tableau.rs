@@ -54,6 +54,22 @@ pub struct Tableau {
     pub new_f: [bool; MAX_STAGES],
 }
 
+impl Tableau {
+    /// Whether the last stage with a new RHS evaluation sits at the step's end
+    /// (`α = 1`), so that its RHS is f at (nearly) the step's result: true for both
+    /// methods here (stiffly accurate).
+    pub const fn ends_at_end(&self) -> bool {
+        let mut i = self.stages;
+        while i > 1 {
+            i -= 1;
+            if self.new_f[i] {
+                return self.alpha[i] == 1.0;
+            }
+        }
+        false
+    }
+}
+
 impl Method {
     /// The coefficients of this method, by reference (no copy per call).
     pub const fn coefficients(self) -> &'static Tableau {

@@ -509,3 +509,84 @@ fn lu_solves_with_pivoting() {
     }
     assert!(Lu::factor([[1.0, 2.0], [2.0, 4.0]]).is_none());
 }
+
+/// y' = phi(LAMBDA (c(t) - y)), phi(x) = x for x <= 0 and x + 500 x^2 for x > 0:
+/// continuous in slope, not in curvature, at x = 0 (as law 2 of the force–velocity
+/// relation at v = 0). c(t) = Y(t) + phi^-1(Y'(t)) / LAMBDA makes Y(t) = 0.1 sin 3t
+/// the solution, so the kink is crossed where Y' = 0 (t = pi/6). phi keeps the sign of
+/// x, so the switching function is f itself when `switch` is on.
+struct Kinked {
+    switch: bool,
+}
+
+const LAMBDA: f64 = 1.0;
+
+fn phi(x: f64) -> f64 {
+    if x <= 0.0 {
+        x
+    } else {
+        x + 500.0 * x * x
+    }
+}
+
+fn phi_inv(w: f64) -> f64 {
+    if w <= 0.0 {
+        w
+    } else {
+        2.0 * w / (1.0 + (1.0 + 2000.0 * w).sqrt())
+    }
+}
+
+fn kinked_exact(t: f64) -> f64 {
+    0.1 * (3.0 * t).sin()
+}
+
+impl OdeSystem<1> for Kinked {
+    fn rhs(&mut self, t: f64, y: &[f64; 1]) -> [f64; 1] {
+        let c = kinked_exact(t) + phi_inv(0.3 * (3.0 * t).cos()) / LAMBDA;
+        [phi(LAMBDA * (c - y[0]))]
+    }
+    fn switch(&self, _y: &[f64; 1], f: &[f64; 1]) -> f64 {
+        if self.switch {
+            f[0]
+        } else {
+            1.0
+        }
+    }
+}
+
+/// A step across a kink well inside is redone up to the kink (`kink_inside`): the
+/// error stays near the tolerance; without the switch the error estimate, which
+/// assumes a smooth f, lets a larger error through at the crossing.
+#[test]
+fn kink_ends_a_step() {
+    let opts = Options::<1>::new(0.0, 1e-7);
+    let mut errs = [0.0f64; 2];
+    for (i, switch) in [true, false].into_iter().enumerate() {
+        let mut state = SolverState::default();
+        let mut y = [kinked_exact(0.0)];
+        for k in 0..100 {
+            let (t0, t1) = (0.01 * k as f64, 0.01 * (k + 1) as f64);
+            integrate(&mut Kinked { switch }, &mut state, &opts, t0, t1, &mut y).unwrap();
+            errs[i] = errs[i].max((y[0] - kinked_exact(t1)).abs());
+        }
+    }
+    println!(
+        "max error with the switch {:e}, without {:e}",
+        errs[0], errs[1]
+    );
+    assert!(errs[0] <= 2e-7, "{errs:?}");
+    assert!(errs[1] > 2.0 * errs[0], "{errs:?}");
+}
+
+/// `kink_inside`: a sign change counts only well inside the step.
+#[test]
+fn kink_inside_only_well_inside() {
+    assert!(kink_inside(1.0, -1.0).0); // at 0.5
+    assert!(!kink_inside(1.0, 1.0).0); // no sign change
+    assert!(!kink_inside(1.0, -0.01).0); // at 0.99: near the end
+    assert!(!kink_inside(0.01, -1.0).0); // at 0.0099: near the start
+    assert!(!kink_inside(0.0, -1.0).0); // starts on the kink
+    let (k, theta) = kink_inside(-3.0, 1.0);
+    assert!(k && (theta - 0.75).abs() < 1e-15);
+}
