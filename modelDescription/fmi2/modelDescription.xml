@@ -279,7 +279,7 @@
       <Real declaredType="m"/>
     </ScalarVariable>
     <!-- index 43 -->
-    <ScalarVariable name="relativeTolerance" valueReference="101" description="Integrator tolerance: local error of LM &lt;= relativeTolerance * (LT0 - LTs), i.e. relative to the tendon force; if not set, the master&apos;s experiment tolerance is used when given" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="relativeTolerance" valueReference="101" description="Integrator tolerance: local error of LM &lt;= relativeTolerance * (LT0 - LTs) / s, s = JT / (1 - exp(-JT)) the tendon&apos;s slope at F0, i.e. at most relativeTolerance * F0 of tendon force; if not set, the master&apos;s experiment tolerance is used when given" causality="parameter" variability="fixed" initial="exact">
       <Real declaredType="1" min="1e-14" max="0.1" start="1e-6"/>
     </ScalarVariable>
   </ModelVariables>

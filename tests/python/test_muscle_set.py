@@ -137,7 +137,10 @@ def test_each_muscle_equals_a_single_hill_muscle(versions, tendon, dynamics, law
     if isa == "off" or (tendon, dynamics) != (1, 1):
         assert laned == 0, laned
     else:
-        assert 0.9 * n * chunked < laned <= n * chunked, (laned, chunked)
+        # most steps in chunks; the rest on the scalar path: steps that need more than one
+        # attempt (law 2 at relativeTolerance 1e-8: 86 % in chunks, the steps across v = 0
+        # redone up to it, docs/solver.md "Kinks")
+        assert 0.8 * n * chunked < laned <= n * chunked, (laned, chunked)
     for i in [s, *singles.values()]:
         i.free()
 

@@ -2,9 +2,12 @@
 thesis options; written by commit 2fb21bf) and version 3 (before forceVelocityLaw and
 pennation; commit 8f4444a), each with that FMU's own continuation of the run
 (fixtures/make_state_v1.py). The current FMU, loading the old state, gets the thesis'
-force-velocity law and no pennation and continues as the old FMU did: to 1e-11 relative, not to the bit, since the laws' `exp` is
-the project's own since issue 18 (within 1 ulp of libm's; docs/batched.md), so the
-continuation differs in the last digits (2.6e-14 relative seen)."""
+force-velocity law and no pennation and continues as the old FMU did, within the
+integrator's tolerance: not to the bit, since the laws' `exp` is the project's own since
+issue 18 (within 1 ulp of libm's; docs/batched.md; 2.6e-14 relative then) and the
+tolerance became one in force at issue 18's fifth stop (LM's error budget divided by the
+tendon's slope at F0, docs/solver.md): 1.5e-9 of the largest tendon force seen, 8.2e-9 of
+the largest fibre speed, at the states' relativeTolerance 1e-8."""
 
 from __future__ import annotations
 
@@ -42,6 +45,8 @@ def test_old_state_continues_as_the_old_fmu_did(fmu_path, tag):
         # the v1 state's parameters came with it
         assert m.get("tendonSlackLength")["tendonSlackLength"] == 0.0615
         assert m.get("activationDynamics")["activationDynamics"] == 1
+        rtol = m.get("relativeTolerance")["relativeTolerance"]
+        assert rtol == 1e-8
         scale, diff = {}, {}
         for j, k in enumerate(range(100, 200)):
             L, Ld = inputs(k)
@@ -50,13 +55,13 @@ def test_old_state_continues_as_the_old_fmu_did(fmu_path, tag):
             got = m.get(*OUTS)
             for o in OUTS:
                 x, y = got[o], expected[j][o]
-                assert x == pytest.approx(y, rel=1e-11, abs=1e-12), (k, o, x, y)
+                assert np.isfinite(x), (k, o, x)
                 scale[o] = max(scale.get(o, 0.0), abs(y))
                 diff[o] = max(diff.get(o, 0.0), abs(x - y))
-        # the continuation follows the old one to rounding: each output within 1e-12 of its
-        # largest value in the run (2.6e-14 seen), far inside the tolerance above
+        # each output within 10 relativeTolerance of its largest value in the run (at most
+        # 8.2e-9 seen, the fibre speed), the integrator's budget for a different step sequence
         for o in OUTS:
-            assert diff[o] <= 1e-12 * scale[o], (o, diff[o], scale[o])
+            assert diff[o] <= 10 * rtol * scale[o], (o, diff[o], scale[o])
 
 
 def test_a_corrupted_old_state_is_refused(fmu_path):
