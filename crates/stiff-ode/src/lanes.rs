@@ -36,7 +36,8 @@ pub fn whole_step_first(state: &SolverState, opts: &Options<1>, t0: f64, t_end: 
         && t0.is_finite()
         && t_end > t0
         && t_end.is_finite()
-        && habs * 1.0001 >= (t_end - t0).abs()
+        && habs * opts.last_step_stretch() >= (t_end - t0).abs()
+        && (t_end - t0).abs() <= h_max
 }
 
 /// The attempt of every lane: the new state, the error norm, and whether the attempt

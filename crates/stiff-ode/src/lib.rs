@@ -103,10 +103,12 @@ pub trait OdeSystem<const N: usize> {
     }
 }
 
-/// A crossing this far from either end of a step, as a fraction of the step, is taken
+/// A crossing this close to either end of a step, as a fraction of the step, is taken
 /// as it is; one farther inside makes the step end at the crossing (docs/solver.md,
-/// "Kinks").
-pub const KINK_EDGE: f64 = 0.05;
+/// "Kinks"). At least 1 - 1 / [`LAST_STEP_STRETCH`]: the step redone up to a crossing
+/// is then never stretched back over it.
+pub const KINK_EDGE: f64 = 0.1;
+const _: () = assert!(KINK_EDGE * LAST_STEP_STRETCH >= LAST_STEP_STRETCH - 1.0);
 
 /// Whether a switching function going from `s0` at a step's start to `s1` at its end
 /// changes sign more than [`KINK_EDGE`] from either end (a mask per lane), and the
@@ -244,7 +246,22 @@ pub struct Options<const N: usize> {
     pub method: Method,
 }
 
+/// A call's step that reaches `t_end` within this factor is stretched to end there, so
+/// that a step size a little short of the communication step does not leave a sliver
+/// to integrate (docs/solver.md, "The last step"). Capped by 1 / safety, see
+/// [`Options::last_step_stretch`].
+pub const LAST_STEP_STRETCH: f64 = 1.1;
+
 impl<const N: usize> Options<N> {
+    /// The factor by which a step may be stretched to end the call:
+    /// [`LAST_STEP_STRETCH`], at most 1 / safety. A rejected step shrinks by more than
+    /// 1 / safety (its error norm exceeds 1), so the retry is never stretched back to the
+    /// attempt that failed.
+    #[inline]
+    pub fn last_step_stretch(&self) -> f64 {
+        LAST_STEP_STRETCH.min(1.0 / self.safety)
+    }
+
     /// The largest step size in force: `h_max`, or unlimited when it is not > 0.
     pub fn step_limit(&self) -> f64 {
         if self.h_max > 0.0 {
@@ -639,7 +656,7 @@ pub fn integrate<const N: usize, S: OdeSystem<N>>(
         let h_min = opts.h_min.max(16.0 * f64::EPSILON * t.abs());
         let h_wanted = habs;
         let remaining = (t_end - t).abs();
-        let last = habs * 1.0001 >= remaining;
+        let last = habs * opts.last_step_stretch() >= remaining && remaining <= h_max;
         let h_used = if last { remaining } else { habs };
         let h = dir * h_used;
         let t_next = if last { t_end } else { t + h };

@@ -590,3 +590,40 @@ fn kink_inside_only_well_inside() {
     let (k, theta) = kink_inside(-3.0, 1.0);
     assert!(k && (theta - 0.75).abs() < 1e-15);
 }
+
+/// A carried step within LAST_STEP_STRETCH of the interval ends the call in one step
+/// (no sliver left to integrate), within the error test; `h_max` is never exceeded for it.
+#[test]
+fn last_step_is_stretched_within_bounds() {
+    let run = |h_next: f64, h_max: f64| {
+        let mut sys = Relax {
+            lambda: -50.0,
+            a: 0.1,
+            w: 3.0,
+            b: 1.0,
+        };
+        let mut opts = Options::<1>::new(0.0, 1e-3);
+        opts.h_max = h_max;
+        let mut state = SolverState {
+            h_next,
+            ..Default::default()
+        };
+        let mut y = [1.0];
+        integrate(&mut sys, &mut state, &opts, 0.0, 1e-2, &mut y).unwrap()
+    };
+    // 0.95 of the interval: stretched, one attempt
+    let s = run(0.95e-2, 0.0);
+    assert_eq!((s.steps, s.rejected), (1, 0), "{s:?}");
+    // 0.85 of the interval: beyond the stretch, two steps
+    let s = run(0.85e-2, 0.0);
+    assert_eq!(s.steps, 2, "{s:?}");
+    // within the stretch but h_max below the interval: not stretched past h_max
+    let s = run(0.95e-2, 0.95e-2);
+    assert_eq!(s.steps, 2, "{s:?}");
+    assert_eq!(Options::<1>::new(0.0, 1.0).last_step_stretch(), LAST_STEP_STRETCH);
+    let cautious = Options::<1> {
+        safety: 0.95,
+        ..Options::new(0.0, 1.0)
+    };
+    assert_eq!(cautious.last_step_stretch(), 1.0 / 0.95);
+}
