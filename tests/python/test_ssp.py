@@ -46,18 +46,18 @@ SYSTEMS = ("biceps-curl", "isotonic", "isometric", "curl-dynamic", "sinusoid",
 
 # max |dFT| in N over all muscles of the system, per master (docs/ssp.md, table).
 # Uncoupled systems: rounding (isometric); the sinusoid's moving lengths, fed with the
-# masters' different roundings of time, move the integrator's step decisions: its
-# difference stays far inside the tolerance (1e-6 F0 = 2.9e-4 N per step), the test's
-# bound is the measured x 1.5 (docs/ssp.md).  Coupled: the measured coupling difference
+# masters' different roundings of time, can move the integrator's step decisions: the
+# difference is then far inside the tolerance (1e-6 F0 = 2.9e-4 N per step) but above
+# rounding; the test's bound is the measured x 1.5 (docs/ssp.md).  Coupled: the measured coupling difference
 # x 1.5.
 ROUNDING = 1e-9
 TOL = {
     "ecos": {"isotonic": 3.6, "isometric": ROUNDING, "curl-dynamic": 0.17,
-             "sinusoid": 2.9e-5},
+             "sinusoid": 7.0e-9},
     "libcosim": {"isotonic": 6.1, "isometric": ROUNDING, "curl-dynamic": 0.23,
-                 "sinusoid": 3.5e-5},
+                 "sinusoid": 9.4e-9},
     "fmpy": {"biceps-curl": 0.34, "isotonic": 18.6, "isometric": ROUNDING,
-             "curl-dynamic": 0.23, "sinusoid": 3.6e-5},
+             "curl-dynamic": 0.23, "sinusoid": 9.4e-9},
 }
 CASES = [(m, s) for m in TOL for s in TOL[m]]
 MODULES = {"ecos": "ecospy", "libcosim": "libcosimpy", "fmpy": "fmpy"}
