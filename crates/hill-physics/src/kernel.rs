@@ -278,6 +278,18 @@ impl<R: Real> Kernel<R> {
         self.law.law
     }
 
+    /// A switching function of the law's kink, given dLM/dt (the integrator's
+    /// `OdeSystem::switch`): law 2 changes branch at v = 0 (FV-1 / FV-2, continuous in
+    /// slope, not in curvature; docs/solver.md, "Kinks") and dLM/dt has the sign of v;
+    /// the thesis' law is smooth there (a constant, no switch).
+    #[inline(always)]
+    pub fn kink_switch(&self, lm_dot: R) -> R {
+        match self.law.law {
+            ForceVelocityLaw::EccentricSaturating => lm_dot,
+            ForceVelocityLaw::Thesis => R::splat(1.0),
+        }
+    }
+
     /// (FT, dFT/dLT).
     #[inline(always)]
     fn tendon(&self, lt: R) -> (R, R) {

@@ -44,13 +44,10 @@ impl LaneSystem<Lanes> for ElasticLanes<'_> {
         (v, d_lm, d_l * self.l_dot)
     }
 
-    /// As `ode::Fibre::switch` (a chunk's lanes share their law).
+    /// As `ode::ElasticOde`'s (a chunk's lanes share their law).
     #[inline(always)]
     fn switch(&self, _y: Lanes, lm_dot: Lanes) -> Lanes {
-        match self.k.law() {
-            ForceVelocityLaw::EccentricSaturating => lm_dot,
-            ForceVelocityLaw::Thesis => Lanes::splat(1.0),
-        }
+        self.k.kink_switch(lm_dot)
     }
 }
 

@@ -3,7 +3,7 @@
 //! precomputed [`Kernel`] (same laws as `muscle_velocity`, fewer transcendental calls;
 //! docs/performance.md), the Jacobian from the same evaluation as the RHS.
 
-use hill_physics::{ForceVelocityLaw, Kernel};
+use hill_physics::Kernel;
 use stiff_ode::OdeSystem;
 
 use crate::activation::{activation_rate, ActivationParams};
@@ -34,16 +34,6 @@ impl Fibre {
         self.k.velocity(lm, self.l.at(t), a)
     }
 
-    /// The switching function of the law's kink: law 2 changes branch at v = 0
-    /// (FV-1/FV-2, continuous in slope, not in curvature; docs/solver.md, "Kinks"),
-    /// and dLM/dt has the sign of v. The thesis' law is smooth there.
-    fn switch(&self, lm_dot: f64) -> f64 {
-        match self.k.law() {
-            ForceVelocityLaw::EccentricSaturating => lm_dot,
-            ForceVelocityLaw::Thesis => 1.0,
-        }
-    }
-
     /// (dLM/dt, its partial by LM, its partial by t through L(t)).
     fn velocity_and_partials(&self, t: f64, lm: f64, a: f64) -> (f64, f64, f64) {
         let (v, d_lm, d_l) = self.k.velocity_and_partials(lm, self.l.at(t), a);
@@ -67,7 +57,7 @@ impl ScalarLaw for ElasticOde {
     }
 
     fn switch(&self, _lm: f64, lm_dot: f64) -> f64 {
-        self.fibre.switch(lm_dot)
+        self.fibre.k.kink_switch(lm_dot)
     }
 }
 
@@ -152,7 +142,7 @@ impl OdeSystem<2> for ElasticActivationOde {
     }
 
     fn switch(&self, _y: &[f64; 2], f: &[f64; 2]) -> f64 {
-        self.fibre.switch(f[0])
+        self.fibre.k.kink_switch(f[0])
     }
 
     fn rhs_and_jacobian(&mut self, t: f64, y: &[f64; 2]) -> ([f64; 2], [[f64; 2]; 2], [f64; 2]) {

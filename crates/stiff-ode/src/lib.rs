@@ -689,14 +689,12 @@ pub fn integrate<const N: usize, S: OdeSystem<N>>(
         };
         let ep = root(err);
         let fac = ctl.fac(ep);
-        if err <= 1.0 && tab.ends_at_end() {
-            // a branch change of the law well inside: the error estimate assumes a
-            // smooth f, so end the step at the crossing instead
-            let (kink, theta) = kink_inside(sys.switch(&yc, &f0), sys.switch(&y_new, &f_end));
-            if kink && h_used * theta >= h_min {
+        if err <= 1.0 {
+            if let Some(h_kink) = kink_retry(sys, tab, (&yc, &f0), (&y_new, &f_end), h_used, h_min)
+            {
                 stats.rejected += 1;
                 reject = true;
-                habs = h_used * theta;
+                habs = h_kink;
                 continue;
             }
         }
@@ -807,6 +805,24 @@ impl Controller {
     pub(crate) fn fac(&self, ep: f64) -> f64 {
         (ep / self.safe).clamp(self.fac_lo, self.fac_hi)
     }
+}
+
+/// The step size to redo an attempt with that passed the error test but crosses a kink
+/// of `sys` well inside ([`kink_inside`]): the step up to the crossing, unless that is
+/// below `h_min`. The error estimate assumes a smooth f, so such a step ends there.
+fn kink_retry<const N: usize, S: OdeSystem<N>>(
+    sys: &S,
+    tab: &Tableau,
+    (y, f0): (&[f64; N], &[f64; N]),
+    (y_new, f_end): (&[f64; N], &[f64; N]),
+    h_used: f64,
+    h_min: f64,
+) -> Option<f64> {
+    if !tab.ends_at_end() {
+        return None;
+    }
+    let (kink, theta) = kink_inside(sys.switch(y, f0), sys.switch(y_new, f_end));
+    (kink && h_used * theta >= h_min).then_some(h_used * theta)
 }
 
 /// A rejected attempt's next step size, `h_used * factor`, or `fail` below `h_min`.

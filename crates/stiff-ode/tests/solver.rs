@@ -620,7 +620,10 @@ fn last_step_is_stretched_within_bounds() {
     // within the stretch but h_max below the interval: not stretched past h_max
     let s = run(0.95e-2, 0.95e-2);
     assert_eq!(s.steps, 2, "{s:?}");
-    assert_eq!(Options::<1>::new(0.0, 1.0).last_step_stretch(), LAST_STEP_STRETCH);
+    assert_eq!(
+        Options::<1>::new(0.0, 1.0).last_step_stretch(),
+        LAST_STEP_STRETCH
+    );
     let cautious = Options::<1> {
         safety: 0.95,
         ..Options::new(0.0, 1.0)
